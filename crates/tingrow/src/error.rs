@@ -1,0 +1,111 @@
+//! The one error type of the crate.
+
+use std::fmt;
+
+/// Why a triangulation could not be made. Every variant has a stable kebab-case name
+/// ([`Error::kind`]) shared by the command-line tool and the Python package.
+#[derive(Clone, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum Error {
+    /// A coordinate (x, y, or z when given) is NaN or infinite.
+    NonFinite {
+        /// Index of the offending point in the input.
+        index: usize,
+    },
+    /// Fewer than three distinct points.
+    TooFewPoints {
+        /// Number of distinct points after merging exact duplicates.
+        distinct: usize,
+    },
+    /// All distinct points lie on one line: no triangle exists.
+    AllCollinear {
+        /// Number of distinct points.
+        distinct: usize,
+    },
+    /// More points than 32-bit half-edge ids can address (see [`crate::MAX_POINTS`]).
+    TooManyPoints {
+        /// Number of points given (or distinct points, when the limit is hit after merging).
+        count: usize,
+        /// The limit.
+        max: usize,
+    },
+    /// The coordinates span more binary orders of magnitude than one power-of-two rescaling can
+    /// bring into the range where the exact predicates cannot underflow or overflow.
+    CoordinateSpread {
+        /// Bits between the highest and the lowest set bit over all coordinates.
+        bits: u32,
+        /// The largest supported spread ([`crate::MAX_SPREAD_BITS`]).
+        max: u32,
+    },
+    /// A duplicate policy that compares z was chosen but no z values were given.
+    MissingZ,
+    /// The z array does not have one value per point.
+    LengthMismatch {
+        /// Number of points.
+        points: usize,
+        /// Number of z values.
+        z: usize,
+    },
+    /// An algorithm would make more triangles than any triangulation of the points has
+    /// (the paper's algorithms stop here instead of running away).
+    TriangleLimit {
+        /// The limit that would have been passed.
+        limit: usize,
+    },
+    /// The caller's [`crate::Control`] asked to stop.
+    Cancelled,
+}
+
+impl Error {
+    /// Stable machine-readable name of the error kind.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Error::NonFinite { .. } => "non-finite",
+            Error::TooFewPoints { .. } => "too-few-points",
+            Error::AllCollinear { .. } => "all-collinear",
+            Error::TooManyPoints { .. } => "too-many-points",
+            Error::CoordinateSpread { .. } => "coordinate-spread",
+            Error::MissingZ => "missing-z",
+            Error::LengthMismatch { .. } => "length-mismatch",
+            Error::TriangleLimit { .. } => "triangle-limit",
+            Error::Cancelled => "cancelled",
+        }
+    }
+}
+
+impl fmt::Display for Error {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Error::NonFinite { index } => {
+                write!(f, "point {index} has a coordinate that is NaN or infinite")
+            }
+            Error::TooFewPoints { distinct } => write!(
+                f,
+                "a triangulation needs at least 3 distinct points, got {distinct}"
+            ),
+            Error::AllCollinear { distinct } => {
+                write!(f, "all {distinct} distinct points lie on one line: there is no triangle")
+            }
+            Error::TooManyPoints { count, max } => {
+                write!(f, "{count} points is more than the supported {max}")
+            }
+            Error::CoordinateSpread { bits, max } => write!(
+                f,
+                "coordinates span {bits} binary orders of magnitude (at most {max} are supported \
+                 exactly); round the input or split it"
+            ),
+            Error::MissingZ => write!(f, "the duplicate policy compares z but no z values were given"),
+            Error::LengthMismatch { points, z } => {
+                write!(f, "{points} points but {z} z values")
+            }
+            Error::TriangleLimit { limit } => write!(
+                f,
+                "the algorithm would make more than {limit} triangles (the most any triangulation \
+                 of these points has)"
+            ),
+            Error::Cancelled => write!(f, "cancelled"),
+        }
+    }
+}
+
+impl std::error::Error for Error {}

@@ -1,0 +1,580 @@
+//! The spatial index of the third-point search: an adaptive tree of uniform grids.
+//!
+//! Each node is a uniform grid over a box. A cell holding more than [`LEAF_MAX`] points (that
+//! are not all identical) becomes a child node: a grid over the tight bounding box of its
+//! points. The root grid has at most `≈ 4√n` cells, so empty space is skipped at the coarse
+//! levels and dense clusters are refined at fine ones; no "input shape" is detected, the tree
+//! simply follows the points. Points are stored contiguously per cell, in cell order, so a
+//! point's position in the working arrays is its id during growth.
+//!
+//! Closed points are *removed* from the index (the paper's key idea applied to the index):
+//! every cell keeps a count of its live points and every node the count of its subtree, so
+//! searches skip dead cells and dead subtrees without touching their points.
+//!
+//! Exactness: the index never decides geometry. Cell enumeration for a query box is exact by
+//! monotonicity (the float cell-index function is non-decreasing in the coordinate, so the
+//! cells of all points inside a box lie in the index range of the box's corners), and cell
+//! boxes used for pruning are widened by a proven bound on the rounding of the cell
+//! assignment (see [`Node::cell_box`]).
+//!
+//! Memory: 4 bytes per cell start plus 1 byte per cell live count, about 2.5 bytes a point at
+//! [`RHO`] = 2 points a cell, plus the small node array.
+
+use crate::predicates::{Point, U};
+
+/// Sentinel for "no node / no cell".
+pub(crate) const NONE: u32 = u32::MAX;
+/// Target mean number of points in a leaf cell.
+pub(crate) const RHO: f64 = 2.0;
+/// A cell with more points than this becomes a child grid.
+pub(crate) const LEAF_MAX: u32 = 16;
+
+#[derive(Clone, Debug)]
+pub(crate) struct Node {
+    x0: f64,
+    y0: f64,
+    /// Cells per unit length.
+    sx: f64,
+    sy: f64,
+    /// Cell size.
+    cw: f64,
+    ch: f64,
+    /// Margins covering the rounding of the cell assignment.
+    mx: f64,
+    my: f64,
+    pub nx: u32,
+    pub ny: u32,
+    /// Offset of this node's `nx·ny + 1` cell starts in [`GridIndex::starts`].
+    start_base: u32,
+    /// Offset of this node's `nx·ny` live counts in [`GridIndex::live`].
+    cell_base: u32,
+    /// Offset of this node's child table in [`GridIndex::children`], or [`NONE`].
+    child_base: u32,
+    /// Live points in the subtree.
+    pub live: u32,
+}
+
+impl Node {
+    fn new(bbox: [f64; 4], count: usize) -> Node {
+        let w = bbox[2] - bbox[0];
+        let h = bbox[3] - bbox[1];
+        let cap = (4.0 * (count as f64).sqrt()).max(256.0);
+        let target = (count as f64 / RHO).clamp(1.0, cap);
+        let (nx, ny) = if w <= 0.0 && h <= 0.0 {
+            (1.0, 1.0)
+        } else if w <= 0.0 {
+            (1.0, target.ceil())
+        } else if h <= 0.0 {
+            (target.ceil(), 1.0)
+        } else {
+            let nx = (target * w / h).sqrt().round().clamp(1.0, target.ceil());
+            let ny = (target / nx).ceil().clamp(1.0, target.ceil());
+            (nx, ny)
+        };
+        let nx = nx as u32;
+        let ny = ny as u32;
+        let sx = if w > 0.0 { nx as f64 / w } else { 0.0 };
+        let sy = if h > 0.0 { ny as f64 / h } else { 0.0 };
+        Node {
+            x0: bbox[0],
+            y0: bbox[1],
+            sx,
+            sy,
+            cw: if nx > 0 { w / nx as f64 } else { 0.0 },
+            ch: if ny > 0 { h / ny as f64 } else { 0.0 },
+            mx: 16.0 * U * (bbox[0].abs() + 4.0 * w),
+            my: 16.0 * U * (bbox[1].abs() + 4.0 * h),
+            nx,
+            ny,
+            start_base: 0,
+            cell_base: 0,
+            child_base: NONE,
+            live: 0,
+        }
+    }
+
+    #[inline(always)]
+    fn ix(&self, x: f64) -> u32 {
+        let t = (x - self.x0) * self.sx;
+        // `as` saturates: negatives (and -0) give 0.
+        (t as u32).min(self.nx - 1)
+    }
+
+    #[inline(always)]
+    fn iy(&self, y: f64) -> u32 {
+        let t = (y - self.y0) * self.sy;
+        (t as u32).min(self.ny - 1)
+    }
+
+    #[inline(always)]
+    fn cell_of(&self, p: Point) -> u32 {
+        self.iy(p[1]) * self.nx + self.ix(p[0])
+    }
+
+    /// A box that surely contains every point assigned to cell `(i, j)`.
+    ///
+    /// Assignment computes `t = fl(fl(x − x0)·sx)` and takes `⌊t⌋`: three roundings, so a
+    /// point of cell `i` has `x − x0 ∈ [i, i+1]·cw·(1 ± 4u)`, within `4u·W` of the nominal edge;
+    /// the nominal edge `fl(x0 + fl(i·cw))` is itself within `u(|x0| + W) + 2uW` of
+    /// `x0 + i·W/nx`. The margin `16u(|x0| + 4W)` covers both with room to spare.
+    #[inline(always)]
+    fn cell_box(&self, i: u32, j: u32) -> [f64; 4] {
+        let x = self.x0 + i as f64 * self.cw;
+        let y = self.y0 + j as f64 * self.ch;
+        [x - self.mx, y - self.my, x + self.cw + self.mx, y + self.ch + self.my]
+    }
+
+    /// Inclusive cell-index ranges covering the box `q`.
+    #[inline(always)]
+    fn range(&self, q: &[f64; 4]) -> (u32, u32, u32, u32) {
+        (self.ix(q[0]), self.ix(q[2]), self.iy(q[1]), self.iy(q[3]))
+    }
+}
+
+/// What a search does with the index: prune boxes and examine points.
+pub(crate) trait CellVisitor {
+    /// False only if no point of interest can lie in the box `[x0, y0, x1, y1]`.
+    fn may_meet(&self, bx: &[f64; 4]) -> bool;
+    /// Examine the points at working positions `start..end`.
+    fn scan(&mut self, start: u32, end: u32);
+}
+
+/// The adaptive grid tree over the working points.
+#[derive(Clone, Debug)]
+pub(crate) struct GridIndex {
+    pub nodes: Vec<Node>,
+    starts: Vec<u32>,
+    live: Vec<u8>,
+    children: Vec<u32>,
+}
+
+/// Result of building the index: the index, and the positions of exact duplicates.
+pub(crate) struct Built {
+    pub index: GridIndex,
+    /// Runs of identical points found, as position ranges `start..end` (each of length ≥ 2) in
+    /// the reordered arrays, before duplicate removal.
+    pub duplicate_runs: Vec<(u32, u32)>,
+}
+
+impl GridIndex {
+    /// Builds the index over `coords` (and the parallel `ids`), reordering both into cell order
+    /// and sorting each leaf cell lexicographically. Exact duplicates end up adjacent; their
+    /// runs are reported so the caller can merge them (see [`GridIndex::remove_positions`]).
+    pub fn build(coords: &mut [Point], ids: &mut [u32], bbox: [f64; 4]) -> Built {
+        let n = coords.len();
+        let mut index = GridIndex { nodes: Vec::new(), starts: Vec::new(), live: Vec::new(), children: Vec::new() };
+        let mut duplicate_runs = Vec::new();
+        if n == 0 {
+            let mut root = Node::new([0.0, 0.0, 0.0, 0.0], 0);
+            root.start_base = 0;
+            index.starts.extend([0, 0]);
+            index.live.push(0);
+            index.nodes.push(root);
+            return Built { index, duplicate_runs };
+        }
+        // Work list of (node, start, end); node boxes are set at creation.
+        let mut work: Vec<(u32, u32, u32)> = Vec::new();
+        let root = index.new_node(bbox, n);
+        work.push((root, 0, n as u32));
+        let mut cell_of: Vec<u32> = Vec::new();
+        let mut tmp_c: Vec<Point> = Vec::new();
+        let mut tmp_i: Vec<u32> = Vec::new();
+        while let Some((node_id, s, e)) = work.pop() {
+            let node = index.nodes[node_id as usize].clone();
+            let ncells = (node.nx * node.ny) as usize;
+            let (s, e) = (s as usize, e as usize);
+            let count = e - s;
+            // Counting sort of the node's points into its cells.
+            cell_of.clear();
+            cell_of.extend(coords[s..e].iter().map(|p| node.cell_of(*p)));
+            let sb = node.start_base as usize;
+            {
+                let starts = &mut index.starts[sb..sb + ncells + 1];
+                starts.fill(0);
+                for &c in &cell_of {
+                    starts[c as usize + 1] += 1;
+                }
+                starts[0] = s as u32;
+                for c in 0..ncells {
+                    starts[c + 1] += starts[c];
+                }
+            }
+            if ncells > 1 {
+                tmp_c.clear();
+                tmp_c.extend_from_slice(&coords[s..e]);
+                tmp_i.clear();
+                tmp_i.extend_from_slice(&ids[s..e]);
+                let mut fill: Vec<u32> = index.starts[sb..sb + ncells].to_vec();
+                for k in 0..count {
+                    let c = cell_of[k] as usize;
+                    let dst = fill[c] as usize;
+                    fill[c] += 1;
+                    coords[dst] = tmp_c[k];
+                    ids[dst] = tmp_i[k];
+                }
+            }
+            // Classify cells.
+            let mut dense: Vec<(u32, [f64; 4])> = Vec::new();
+            for c in 0..ncells {
+                let cs = index.starts[sb + c] as usize;
+                let ce = index.starts[sb + c + 1] as usize;
+                let cnt = ce - cs;
+                if cnt as u32 > LEAF_MAX {
+                    let b = crate::input::bounding_box(&coords[cs..ce]);
+                    if b[0] < b[2] || b[1] < b[3] {
+                        dense.push((c as u32, b));
+                        continue;
+                    }
+                }
+                if cnt >= 2 {
+                    sort_and_find_duplicates(&mut coords[cs..ce], &mut ids[cs..ce], cs as u32, &mut duplicate_runs);
+                }
+            }
+            if !dense.is_empty() {
+                let child_base = index.children.len() as u32;
+                index.children.resize(index.children.len() + ncells, NONE);
+                index.nodes[node_id as usize].child_base = child_base;
+                for (c, b) in dense {
+                    let cs = index.starts[sb + c as usize];
+                    let ce = index.starts[sb + c as usize + 1];
+                    let child = index.new_node(b, (ce - cs) as usize);
+                    index.children[(child_base + c) as usize] = child;
+                    work.push((child, cs, ce));
+                }
+            }
+        }
+        index.recount();
+        Built { index, duplicate_runs }
+    }
+
+    fn new_node(&mut self, bbox: [f64; 4], count: usize) -> u32 {
+        let mut node = Node::new(bbox, count);
+        let ncells = (node.nx * node.ny) as usize;
+        node.start_base = self.starts.len() as u32;
+        node.cell_base = self.live.len() as u32;
+        self.starts.resize(self.starts.len() + ncells + 1, 0);
+        self.live.resize(self.live.len() + ncells, 0);
+        self.nodes.push(node);
+        (self.nodes.len() - 1) as u32
+    }
+
+    #[inline(always)]
+    fn child(&self, node: &Node, c: u32) -> u32 {
+        if node.child_base == NONE {
+            NONE
+        } else {
+            self.children[(node.child_base + c) as usize]
+        }
+    }
+
+    /// Recomputes every live count from the cell starts (all points live).
+    fn recount(&mut self) {
+        // Children are created after their parents, so a reverse pass sees children first.
+        for id in (0..self.nodes.len()).rev() {
+            let node = self.nodes[id].clone();
+            let ncells = node.nx * node.ny;
+            let sb = node.start_base as usize;
+            let mut total = 0u32;
+            for c in 0..ncells {
+                let cnt = self.starts[sb + c as usize + 1] - self.starts[sb + c as usize];
+                total += cnt;
+                let child = self.child(&node, c);
+                let v = if child != NONE { u32::from(self.nodes[child as usize].live > 0) } else { cnt.min(255) };
+                self.live[(node.cell_base + c) as usize] = v as u8;
+            }
+            self.nodes[id].live = total;
+        }
+    }
+
+    /// Removes the points at the given sorted positions from the arrays and the index
+    /// (used to merge duplicates). `coords` and `ids` are compacted in place.
+    pub fn remove_positions(&mut self, removed: &[u32], coords: &mut Vec<Point>, ids: &mut Vec<u32>) {
+        if removed.is_empty() {
+            return;
+        }
+        let shift = |s: u32| s - removed.partition_point(|&r| r < s) as u32;
+        for s in self.starts.iter_mut() {
+            *s = shift(*s);
+        }
+        let mut w = 0usize;
+        let mut r = 0usize;
+        for i in 0..coords.len() {
+            if r < removed.len() && removed[r] as usize == i {
+                r += 1;
+                continue;
+            }
+            coords[w] = coords[i];
+            ids[w] = ids[i];
+            w += 1;
+        }
+        coords.truncate(w);
+        ids.truncate(w);
+        self.recount();
+    }
+
+    /// Marks the point `p` (at some position, with coordinates `pt`) dead.
+    pub fn remove(&mut self, pt: Point) {
+        let mut node_id = 0usize;
+        loop {
+            let node = &mut self.nodes[node_id];
+            node.live -= 1;
+            let c = node.cell_of(pt);
+            let cell = (node.cell_base + c) as usize;
+            let node = &self.nodes[node_id];
+            let child = self.child(node, c);
+            if child == NONE {
+                self.live[cell] -= 1;
+                return;
+            }
+            if self.nodes[child as usize].live == 1 {
+                self.live[cell] = 0;
+            }
+            node_id = child as usize;
+        }
+    }
+
+    /// Live points in the whole index.
+    #[allow(dead_code)]
+    pub fn live_points(&self) -> u32 {
+        self.nodes[0].live
+    }
+
+    /// Root bounding box (the data's).
+    pub fn root_box(&self) -> [f64; 4] {
+        let r = &self.nodes[0];
+        [r.x0, r.y0, r.x0 + r.cw * r.nx as f64, r.y0 + r.ch * r.ny as f64]
+    }
+
+    /// Visits every live cell whose index range meets `query` and that no earlier query of
+    /// the same search (`skip`, at most 8) enumerated, pruning with `visitor.may_meet`.
+    /// Returns the number of leaf cells scanned.
+    ///
+    /// A cell counts as enumerated by an earlier query only if that query reached its node,
+    /// i.e. the enclosing cell at every ancestor lay in the earlier query's range (clamped
+    /// ranges of a node the earlier query never reached would be wrong). A cell the earlier
+    /// query pruned stays irrelevant: later search regions only shrink on the candidate side.
+    pub fn visit<V: CellVisitor>(&self, query: &[f64; 4], skip: &[[f64; 4]], visitor: &mut V) -> u64 {
+        let mut scanned = 0;
+        let skip = &skip[..skip.len().min(8)];
+        let active = ((1u32 << skip.len()) - 1) as u8;
+        self.visit_node(0, query, skip, active, visitor, &mut scanned);
+        scanned
+    }
+
+    fn visit_node<V: CellVisitor>(
+        &self,
+        node_id: u32,
+        query: &[f64; 4],
+        skip: &[[f64; 4]],
+        active: u8,
+        visitor: &mut V,
+        scanned: &mut u64,
+    ) {
+        let node = &self.nodes[node_id as usize];
+        if node.live == 0 {
+            return;
+        }
+        let (i0, i1, j0, j1) = node.range(query);
+        let mut skip_ranges = [(0u32, 0u32, 0u32, 0u32); 8];
+        for (k, s) in skip.iter().enumerate() {
+            if active & (1 << k) != 0 {
+                skip_ranges[k] = node.range(s);
+            }
+        }
+        let sb = node.start_base as usize;
+        for j in j0..=j1 {
+            let row = j * node.nx;
+            for i in i0..=i1 {
+                let c = row + i;
+                if self.live[(node.cell_base + c) as usize] == 0 {
+                    continue;
+                }
+                let mut inside = 0u8;
+                for (k, &(a0, a1, b0, b1)) in skip_ranges.iter().enumerate().take(skip.len()) {
+                    if active & (1 << k) != 0 && i >= a0 && i <= a1 && j >= b0 && j <= b1 {
+                        inside |= 1 << k;
+                    }
+                }
+                let child = self.child(node, c);
+                if child == NONE {
+                    if inside != 0 {
+                        continue;
+                    }
+                    if !visitor.may_meet(&node.cell_box(i, j)) {
+                        continue;
+                    }
+                    *scanned += 1;
+                    visitor.scan(self.starts[sb + c as usize], self.starts[sb + c as usize + 1]);
+                } else {
+                    if !visitor.may_meet(&node.cell_box(i, j)) {
+                        continue;
+                    }
+                    self.visit_node(child, query, skip, inside, visitor, scanned);
+                }
+            }
+        }
+    }
+
+    /// Calls `f(start, end, box)` for every leaf cell, and lets `prune(box)` skip whole cells
+    /// and subtrees (used by the hull filter).
+    pub fn for_each_leaf(&self, prune: &mut impl FnMut(&[f64; 4]) -> bool, f: &mut impl FnMut(u32, u32)) {
+        self.leaf_walk(0, prune, f);
+    }
+
+    fn leaf_walk(&self, node_id: u32, prune: &mut impl FnMut(&[f64; 4]) -> bool, f: &mut impl FnMut(u32, u32)) {
+        let node = &self.nodes[node_id as usize];
+        let sb = node.start_base as usize;
+        for j in 0..node.ny {
+            for i in 0..node.nx {
+                let c = j * node.nx + i;
+                let (s, e) = (self.starts[sb + c as usize], self.starts[sb + c as usize + 1]);
+                if s == e || prune(&node.cell_box(i, j)) {
+                    continue;
+                }
+                let child = self.child(node, c);
+                if child == NONE {
+                    f(s, e);
+                } else {
+                    self.leaf_walk(child, prune, f);
+                }
+            }
+        }
+    }
+
+    /// Bytes held by the index.
+    pub fn heap_bytes(&self) -> usize {
+        self.nodes.capacity() * std::mem::size_of::<Node>()
+            + self.starts.capacity() * 4
+            + self.live.capacity()
+            + self.children.capacity() * 4
+    }
+
+    /// Number of leaf cells (for statistics).
+    #[allow(dead_code)]
+    pub fn cell_count(&self) -> usize {
+        self.live.len()
+    }
+}
+
+/// Sorts a leaf cell lexicographically by (x, y) and records runs of identical points.
+fn sort_and_find_duplicates(coords: &mut [Point], ids: &mut [u32], base: u32, runs: &mut Vec<(u32, u32)>) {
+    let n = coords.len();
+    if n == 2 {
+        let (p, q) = (coords[0], coords[1]);
+        if crate::predicates::lex_less(q, p) {
+            coords.swap(0, 1);
+            ids.swap(0, 1);
+        } else if p == q {
+            runs.push((base, base + 2));
+        }
+        return;
+    }
+    let mut order: Vec<(Point, u32)> = coords.iter().copied().zip(ids.iter().copied()).collect();
+    order.sort_unstable_by(|a, b| a.0[0].total_cmp(&b.0[0]).then(a.0[1].total_cmp(&b.0[1])).then(a.1.cmp(&b.1)));
+    for (k, (p, id)) in order.iter().enumerate() {
+        coords[k] = *p;
+        ids[k] = *id;
+    }
+    let mut k = 0;
+    while k < n {
+        let mut m = k + 1;
+        while m < n && coords[m] == coords[k] {
+            m += 1;
+        }
+        if m - k >= 2 {
+            runs.push((base + k as u32, base + m as u32));
+        }
+        k = m;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    struct Collect<'a> {
+        pts: &'a [Point],
+        q: [f64; 4],
+        found: Vec<u32>,
+    }
+    impl CellVisitor for Collect<'_> {
+        fn may_meet(&self, bx: &[f64; 4]) -> bool {
+            bx[0] <= self.q[2] && bx[2] >= self.q[0] && bx[1] <= self.q[3] && bx[3] >= self.q[1]
+        }
+        fn scan(&mut self, s: u32, e: u32) {
+            for i in s..e {
+                let p = self.pts[i as usize];
+                if p[0] >= self.q[0] && p[0] <= self.q[2] && p[1] >= self.q[1] && p[1] <= self.q[3] {
+                    self.found.push(i);
+                }
+            }
+        }
+    }
+
+    fn clustered(n: usize) -> Vec<Point> {
+        // Deterministic multi-scale clusters without a RNG dependency.
+        let mut s = 0x9E3779B97F4A7C15u64;
+        let mut next = || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        (0..n)
+            .map(|i| {
+                let scale = [1.0, 1e-3, 1e-6][i % 3];
+                let cx = (i % 7) as f64;
+                [cx + scale * next(), 0.5 + scale * next()]
+            })
+            .collect()
+    }
+
+    #[test]
+    fn box_queries_find_exactly_the_points_inside() {
+        let mut pts = clustered(5000);
+        let mut ids: Vec<u32> = (0..pts.len() as u32).collect();
+        let bbox = crate::input::bounding_box(&pts);
+        let built = GridIndex::build(&mut pts, &mut ids, bbox);
+        assert!(built.index.nodes.len() > 1, "clusters must be refined");
+        let queries = [[0.0, 0.0, 7.0, 1.0], [2.0, 0.5, 2.001, 0.501], [3.0, 0.5, 3.000001, 0.5000001], [0.5, 0.2, 4.5, 0.6]];
+        for q in queries {
+            let mut v = Collect { pts: &pts, q, found: Vec::new() };
+            built.index.visit(&q, &[], &mut v);
+            let mut expect: Vec<u32> = (0..pts.len() as u32)
+                .filter(|&i| {
+                    let p = pts[i as usize];
+                    p[0] >= q[0] && p[0] <= q[2] && p[1] >= q[1] && p[1] <= q[3]
+                })
+                .collect();
+            v.found.sort_unstable();
+            expect.sort_unstable();
+            assert_eq!(v.found, expect, "query {q:?}");
+            assert!(!expect.is_empty());
+        }
+    }
+
+    #[test]
+    fn removal_hides_points_and_duplicates_are_found() {
+        let mut pts: Vec<Point> = (0..400).map(|i| [(i % 20) as f64, (i / 20) as f64]).collect();
+        pts.push([3.0, 4.0]);
+        pts.push([3.0, 4.0]);
+        let mut ids: Vec<u32> = (0..pts.len() as u32).collect();
+        let bbox = crate::input::bounding_box(&pts);
+        let mut built = GridIndex::build(&mut pts, &mut ids, bbox);
+        assert_eq!(built.duplicate_runs.len(), 1);
+        let (s, e) = built.duplicate_runs[0];
+        assert_eq!(e - s, 3);
+        let removed: Vec<u32> = (s + 1..e).collect();
+        built.index.remove_positions(&removed, &mut pts, &mut ids);
+        assert_eq!(pts.len(), 400);
+        assert_eq!(built.index.live_points(), 400);
+        for p in pts.clone() {
+            built.index.remove(p);
+        }
+        assert_eq!(built.index.live_points(), 0);
+        let q = [-1.0, -1.0, 30.0, 30.0];
+        let mut v = Collect { pts: &pts, q, found: Vec::new() };
+        built.index.visit(&q, &[], &mut v);
+        assert!(v.found.is_empty());
+    }
+}

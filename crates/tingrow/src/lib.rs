@@ -1,0 +1,80 @@
+//! # tingrow — exact, fast 2-D Delaunay triangulation by triangulation growth
+//!
+//! tingrow builds the Delaunay triangulation of a planar point set with the *priority-point
+//! triangulation-growth* algorithm of You Lei, Tang Shouzheng and Song Xinyu, "Growth algorithm
+//! centered on priority point for constructing the Delaunay triangulation", Journal of Image
+//! and Graphics 21(1):60–68, 2016 (doi:10.11834/jig.20160108), made fast with an adaptive grid
+//! index and made exact with Shewchuk's predicates and a symbolic perturbation.
+//!
+//! * **Exact.** Every geometric decision is an exact orientation or incircle sign
+//!   ([`predicates`]); cocircular ties are broken by one symbolic perturbation, so every input
+//!   with three non-collinear distinct points gets exactly one triangulation, whatever the
+//!   input order. Coordinates from `1e-300` to `1e300` work (one exact power-of-two rescale).
+//! * **Growth.** Triangles are made outward from a hull edge and never revisited; closed points
+//!   leave the search index. A growth over part of the points can tell which of its triangles
+//!   are final for the whole set ([`region`]), the basis of multi-core and out-of-core work.
+//! * **Flat output**, Delaunator-style but counter-clockwise in y-up coordinates: see
+//!   [`Triangulation`].
+//!
+//! ```
+//! # fn main() -> Result<(), tingrow::Error> {
+//! let points = [[0.0, 0.0], [4.0, 0.0], [0.0, 3.0], [4.0, 3.0], [2.0, 1.0]];
+//! let tri = tingrow::triangulate(&points)?;
+//! assert_eq!(tri.num_triangles(), 4);
+//! for [a, b, c] in tri.triangle_iter() {
+//!     // Every triangle is counter-clockwise.
+//!     assert!(tingrow::predicates::orient2d(points[a as usize], points[b as usize], points[c as usize]) > 0.0);
+//! }
+//! assert!(tingrow::check_flat(&points, &tri.triangles).is_valid());
+//! # Ok(()) }
+//! ```
+//!
+//! The paper's own algorithms A, B and C are available for its experiment
+//! ([`Algorithm::PaperA`], …); they produce the same triangles, slowly.
+
+mod check;
+mod error;
+mod growth;
+mod hull;
+mod index;
+mod input;
+mod paper;
+pub mod predicates;
+pub mod region;
+mod triangulation;
+
+pub use check::{check, check_flat, CheckReport, Problem};
+pub use error::Error;
+pub use input::{PointSet, MAX_POINTS, MAX_SPREAD_BITS};
+pub use triangulation::{
+    triangulate, Algorithm, Duplicates, PhaseTimes, Stats, Triangulation, TriangulationBuilder, UnknownName,
+};
+
+/// Sentinel in [`Triangulation::halfedges`] for a hull half-edge (no twin): `u32::MAX`.
+pub const NONE: u32 = u32::MAX;
+
+/// Progress reporting and cancellation for long runs.
+///
+/// The engines call [`Control::keep_going`] every 65 536 triangles or so, from the thread that
+/// runs them. Returning `false` stops the run with [`Error::Cancelled`].
+pub trait Control: Sync {
+    /// `done` of about `total` units of work are finished; return `false` to cancel.
+    fn keep_going(&self, done: u64, total: u64) -> bool;
+}
+
+/// A [`Control`] that never cancels and reports nothing.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct NoControl;
+
+impl Control for NoControl {
+    fn keep_going(&self, _done: u64, _total: u64) -> bool {
+        true
+    }
+}
+
+/// Cancels when the flag is set (for example from a signal handler or another thread).
+impl Control for std::sync::atomic::AtomicBool {
+    fn keep_going(&self, _done: u64, _total: u64) -> bool {
+        !self.load(std::sync::atomic::Ordering::Relaxed)
+    }
+}

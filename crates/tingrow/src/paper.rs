@@ -1,0 +1,312 @@
+//! The paper's three algorithms, faithfully, for its experiment (You, Tang & Song 2016, §5).
+//!
+//! All three expand directed edges first-in-first-out, orient triangles counter-clockwise
+//! (§2.4), and pick the third point by the maximum-angle rule (§2.5), evaluated here with the
+//! crate's exact perturbed incircle so that they terminate on grids and cocircular sets too.
+//! The third-point search is brute force, as in the paper. They differ only where the paper
+//! says:
+//!
+//! * **A** — start edge: point 0 and its nearest neighbour; every new triangle is looked up in
+//!   the triangle list (a linear search) and dropped if already there; both new edges are
+//!   always queued, so each edge is searched from both sides; an edge with no point on its
+//!   left is a hull edge and yields nothing.
+//! * **B** — start edge: the hull edge `H0 → H1`; the §2.1 rule: a hull edge is not queued,
+//!   an edge whose reverse is queued removes the reverse, any other edge is queued.
+//! * **C** — B plus closed-point removal and the priority point (§2.3). A point is closed when
+//!   it has had a triangle and has no queued edge (the exact form of "angle sum = 360°", see
+//!   [`crate::growth`]); it leaves the candidate set. The priority point rule: a new edge that
+//!   contains the priority point goes to the front of the queue, others to the back; when
+//!   there is no live priority point, the endpoint of the new edge that belongs to the base
+//!   edge becomes the priority point and its queued edges move to the front.
+//!
+//! A run stops with [`Error::TriangleLimit`] if it would make more than `2n − 5` triangles.
+
+use rustc_hash::{FxHashMap, FxHashSet};
+use std::collections::VecDeque;
+
+use crate::error::Error;
+use crate::growth::CONTROL_EVERY;
+use crate::index::NONE;
+use crate::predicates::{Point, PredicateCounts, Predicates};
+use crate::Control;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Variant {
+    A,
+    B,
+    C,
+}
+
+pub(crate) struct PaperOutput {
+    pub triangles: Vec<u32>,
+    pub pending_peak: u64,
+    pub points_evaluated: u64,
+    pub closed_points: u64,
+    pub searches: u64,
+    pub predicates: PredicateCounts,
+}
+
+#[inline(always)]
+fn key(from: u32, to: u32) -> u64 {
+    ((from as u64) << 32) | to as u64
+}
+
+struct Run<'a> {
+    pts: &'a [Point],
+    preds: Predicates,
+    evaluated: u64,
+    searches: u64,
+}
+
+impl Run<'_> {
+    /// Brute-force third point left of `a → b` among `candidates` (eq. 3 via exact incircle).
+    fn third_point(&mut self, a: u32, b: u32, candidates: &[u32]) -> u32 {
+        self.searches += 1;
+        let (pa, pb) = (self.pts[a as usize], self.pts[b as usize]);
+        let mut best = NONE;
+        for &p in candidates {
+            self.evaluated += 1;
+            if p == a || p == b {
+                continue;
+            }
+            let pp = self.pts[p as usize];
+            if !self.preds.left_of(pa, pb, pp) {
+                continue;
+            }
+            if best == NONE || self.preds.in_circle(pa, pb, self.pts[best as usize], pp) {
+                best = p;
+            }
+        }
+        best
+    }
+}
+
+/// The pending list N: a deque with lazy deletion and a set of the edges really in it.
+#[derive(Default)]
+struct Pending {
+    queue: VecDeque<u64>,
+    live: FxHashSet<u64>,
+    peak: u64,
+}
+
+impl Pending {
+    fn push_back(&mut self, k: u64) {
+        self.live.insert(k);
+        self.queue.push_back(k);
+        self.peak = self.peak.max(self.live.len() as u64);
+    }
+    fn push_front(&mut self, k: u64) {
+        self.live.insert(k);
+        self.queue.push_front(k);
+        self.peak = self.peak.max(self.live.len() as u64);
+    }
+    fn remove(&mut self, k: u64) -> bool {
+        self.live.remove(&k)
+    }
+    fn contains(&self, k: u64) -> bool {
+        self.live.contains(&k)
+    }
+    fn pop(&mut self) -> Option<u64> {
+        while let Some(k) = self.queue.pop_front() {
+            if self.live.remove(&k) {
+                return Some(k);
+            }
+        }
+        None
+    }
+}
+
+pub(crate) fn run(variant: Variant, pts: &[Point], hull: &[u32], control: &dyn Control) -> Result<PaperOutput, Error> {
+    let n = pts.len();
+    let limit = 2 * n - 5;
+    let mut run = Run { pts, preds: Predicates::default(), evaluated: 0, searches: 0 };
+    let all: Vec<u32> = (0..n as u32).collect();
+    let mut triangles: Vec<u32> = Vec::new();
+    let mut next_check = CONTROL_EVERY;
+    let mut check = |made: usize| -> Result<(), Error> {
+        if made > limit {
+            return Err(Error::TriangleLimit { limit });
+        }
+        if made >= next_check {
+            next_check += CONTROL_EVERY;
+            if !control.keep_going(made as u64, limit as u64) {
+                return Err(Error::Cancelled);
+            }
+        }
+        Ok(())
+    };
+
+    if variant == Variant::A {
+        let (p, q) = start_edge_a(&mut run, &all, hull);
+        let mut queue: VecDeque<(u32, u32)> = VecDeque::from([(p, q), (q, p)]);
+        let mut peak = 2u64;
+        while let Some((i, j)) = queue.pop_front() {
+            let k = run.third_point(i, j, &all);
+            if k == NONE {
+                continue;
+            }
+            // Linear search of the triangle list, as in the paper's experiment.
+            let duplicate = triangles.chunks_exact(3).any(|t| {
+                (t[0] == i && t[1] == j && t[2] == k) || (t[0] == j && t[1] == k && t[2] == i) || (t[0] == k && t[1] == i && t[2] == j)
+            });
+            if duplicate {
+                continue;
+            }
+            triangles.extend_from_slice(&[i, j, k]);
+            check(triangles.len() / 3)?;
+            queue.push_back((k, j));
+            queue.push_back((i, k));
+            peak = peak.max(queue.len() as u64);
+        }
+        return Ok(PaperOutput {
+            triangles,
+            pending_peak: peak,
+            points_evaluated: run.evaluated,
+            closed_points: 0,
+            searches: run.searches,
+            predicates: run.preds.counts,
+        });
+    }
+
+    // B and C.
+    let mut hull_next: FxHashMap<u32, u32> = FxHashMap::default();
+    for k in 0..hull.len() {
+        hull_next.insert(hull[k], hull[(k + 1) % hull.len()]);
+    }
+    let is_hull_edge = |u: u32, v: u32| hull_next.get(&u) == Some(&v);
+    let mut pending = Pending::default();
+    // C only: candidate set with removal, queued-edge counts, and the priority point.
+    let mut alive: Vec<u32> = all.clone();
+    let mut slot: Vec<u32> = all.clone();
+    let mut count = vec![0u32; if variant == Variant::C { n } else { 0 }];
+    let mut has_triangle = vec![false; if variant == Variant::C { n } else { 0 }];
+    let mut closed_points = 0u64;
+    let mut priority = NONE;
+
+    // The base edge i → j is expanded on its left.
+    let (mut i, mut j) = (hull[0], hull[1]);
+    loop {
+        let candidates: &[u32] = if variant == Variant::C { &alive } else { &all };
+        let k = run.third_point(i, j, candidates);
+        if k == NONE {
+            // Only a hull edge has no point on its left, and hull edges are never queued.
+            return Err(Error::TriangleLimit { limit });
+        }
+        triangles.extend_from_slice(&[i, j, k]);
+        check(triangles.len() / 3)?;
+        if variant == Variant::C {
+            // The base edge left the queue when it was popped.
+            for v in [i, j, k] {
+                has_triangle[v as usize] = true;
+            }
+        }
+        let mut queued: [Option<(u32, u32, u32)>; 2] = [None, None];
+        for (slot_no, (u, v, older)) in [(k, j, j), (i, k, i)].into_iter().enumerate() {
+            if is_hull_edge(v, u) {
+                continue;
+            }
+            if pending.remove(key(v, u)) {
+                if variant == Variant::C {
+                    count[u as usize] -= 1;
+                    count[v as usize] -= 1;
+                }
+                continue;
+            }
+            queued[slot_no] = Some((u, v, older));
+        }
+        for (u, v, older) in queued.into_iter().flatten() {
+            let e = key(u, v);
+            if variant == Variant::C {
+                count[u as usize] += 1;
+                count[v as usize] += 1;
+                if priority != NONE {
+                    if u == priority || v == priority {
+                        pending.push_front(e);
+                    } else {
+                        pending.push_back(e);
+                    }
+                } else {
+                    priority = older;
+                    let mine: Vec<u64> = pending
+                        .queue
+                        .iter()
+                        .copied()
+                        .filter(|&q| pending.contains(q) && ((q >> 32) as u32 == older || q as u32 == older))
+                        .collect();
+                    for q in mine.into_iter().rev() {
+                        pending.push_front(q);
+                    }
+                    pending.push_front(e);
+                }
+            } else {
+                pending.push_back(e);
+            }
+        }
+        if variant == Variant::C {
+            for v in [i, j, k] {
+                if has_triangle[v as usize] && count[v as usize] == 0 && slot[v as usize] != NONE {
+                    let s = slot[v as usize] as usize;
+                    let last = *alive.last().expect("alive point");
+                    alive.swap_remove(s);
+                    if last != v {
+                        slot[last as usize] = s as u32;
+                    }
+                    slot[v as usize] = NONE;
+                    closed_points += 1;
+                }
+            }
+            if priority != NONE && slot[priority as usize] == NONE {
+                priority = NONE;
+            }
+        }
+        match pending.pop() {
+            Some(e) => {
+                i = (e >> 32) as u32;
+                j = e as u32;
+                if variant == Variant::C {
+                    count[i as usize] -= 1;
+                    count[j as usize] -= 1;
+                }
+            }
+            None => break,
+        }
+    }
+    Ok(PaperOutput {
+        triangles,
+        pending_peak: pending.peak,
+        points_evaluated: run.evaluated,
+        closed_points,
+        searches: run.searches,
+        predicates: run.preds.counts,
+    })
+}
+
+/// Algorithm A's start edge: point 0 and its nearest neighbour (by float distance), checked
+/// exactly to be a Delaunay edge (the circle through it and its best left point must not
+/// contain its best right point). A near-tie that fails the check falls back to the hull edge
+/// `H0 → H1`, which is always a Delaunay edge.
+fn start_edge_a(run: &mut Run<'_>, all: &[u32], hull: &[u32]) -> (u32, u32) {
+    let p = 0u32;
+    let pp = run.pts[0];
+    let mut q = NONE;
+    let mut best = f64::INFINITY;
+    for &c in all.iter().skip(1) {
+        let pc = run.pts[c as usize];
+        let d = (pc[0] - pp[0]).powi(2) + (pc[1] - pp[1]).powi(2);
+        if d < best {
+            best = d;
+            q = c;
+        }
+    }
+    let left = run.third_point(p, q, all);
+    let right = run.third_point(q, p, all);
+    let pts = run.pts;
+    let ok = left == NONE
+        || right == NONE
+        || !run.preds.in_circle(pts[p as usize], pts[q as usize], pts[left as usize], pts[right as usize]);
+    if ok {
+        (p, q)
+    } else {
+        (hull[0], hull[1])
+    }
+}

@@ -1,0 +1,477 @@
+//! Exact geometric predicates and the one symbolic perturbation the whole crate uses.
+//!
+//! **Orientation convention (the only place it is fixed):** the plane is y-up and
+//! counter-clockwise (CCW) is positive. [`orient2d`]`(a, b, c) > 0` means `c` lies strictly to
+//! the *left* of the directed line `a → b`, i.e. `(a, b, c)` is a CCW triangle. Every triangle
+//! the crate emits is CCW in this sense.
+//!
+//! **Exactness:** signs come from Shewchuk's adaptive predicates (the `robust` crate). A cheap
+//! floating-point filter with Shewchuk's stage-A error bound runs first so that the statistics
+//! can count how often the exact stage was needed; when the filter cannot certify the sign the
+//! call goes to `robust`, whose answer is exact. Both are valid only while no intermediate value
+//! underflows or overflows; [`crate::input`] rescales the coordinates by a power of two so that
+//! this holds.
+//!
+//! **Symbolic perturbation (tie-break for cocircular points):** the lifted coordinate
+//! `w(p) = x² + y²` of every point is perturbed to `w(p) + ε^(r(p))`, where `r` ranks the points
+//! by *descending* lexicographic `(x, y)` order (the lexicographically largest point gets the
+//! dominant perturbation) and `ε` is infinitesimal. The plane coordinates are not perturbed, so
+//! [`orient2d`] stays exact and unperturbed: no zero-area triangle is ever made and collinear
+//! hull points stay hull vertices. Because the rank depends only on coordinates, the result
+//! does not depend on input order. See [`in_circle`] for the resulting rule.
+
+use robust::Coord;
+
+/// A point of the plane, `[x, y]`.
+pub type Point = [f64; 2];
+
+/// Unit roundoff of `f64` (2⁻⁵³).
+pub(crate) const U: f64 = f64::EPSILON * 0.5;
+
+/// Shewchuk's stage-A bound for orient2d: `(3 + 16u)u`.
+const CCW_BOUND_A: f64 = (3.0 + 16.0 * U) * U;
+/// Shewchuk's stage-A bound for incircle: `(10 + 96u)u`.
+const ICC_BOUND_A: f64 = (10.0 + 96.0 * U) * U;
+
+#[inline(always)]
+fn coord(p: Point) -> Coord<f64> {
+    Coord { x: p[0], y: p[1] }
+}
+
+/// Counts of predicate evaluations, and how many needed the exact (adaptive) stage.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct PredicateCounts {
+    /// orient2d evaluations.
+    pub orient: u64,
+    /// orient2d evaluations the float filter could not decide.
+    pub orient_exact: u64,
+    /// incircle evaluations.
+    pub incircle: u64,
+    /// incircle evaluations the float filter could not decide.
+    pub incircle_exact: u64,
+}
+
+impl PredicateCounts {
+    /// Adds another set of counts to this one.
+    pub fn add(&mut self, other: &PredicateCounts) {
+        self.orient += other.orient;
+        self.orient_exact += other.orient_exact;
+        self.incircle += other.incircle;
+        self.incircle_exact += other.incircle_exact;
+    }
+}
+
+/// Exact orientation: positive if `c` is strictly left of `a → b` (CCW), negative if strictly
+/// right, zero if the three points are collinear. Only the sign is meaningful.
+#[inline]
+pub fn orient2d(a: Point, b: Point, c: Point) -> f64 {
+    robust::orient2d(coord(a), coord(b), coord(c))
+}
+
+/// Exact incircle: positive if `d` lies strictly inside the circle through the CCW triangle
+/// `(a, b, c)`, negative if strictly outside, zero if on it. Unperturbed.
+#[inline]
+pub fn incircle(a: Point, b: Point, c: Point, d: Point) -> f64 {
+    robust::incircle(coord(a), coord(b), coord(c), coord(d))
+}
+
+/// Lexicographic `(x, y)` order of points, the order that ranks the perturbation.
+#[inline]
+pub fn lex_less(p: Point, q: Point) -> bool {
+    p[0] < q[0] || (p[0] == q[0] && p[1] < q[1])
+}
+
+/// Predicate evaluator that counts calls. All geometric decisions of the engines go through it.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Predicates {
+    pub counts: PredicateCounts,
+}
+
+impl Predicates {
+    /// Sign of orient2d(a, b, c): `1` left (CCW), `-1` right, `0` collinear.
+    #[inline]
+    pub fn orient(&mut self, a: Point, b: Point, c: Point) -> i32 {
+        self.counts.orient += 1;
+        let left = (a[0] - c[0]) * (b[1] - c[1]);
+        let right = (a[1] - c[1]) * (b[0] - c[0]);
+        let det = left - right;
+        let bound = CCW_BOUND_A * (left.abs() + right.abs());
+        if det > bound {
+            1
+        } else if -det > bound {
+            -1
+        } else if bound == 0.0 {
+            // Both products are exactly zero, so det is exactly zero.
+            0
+        } else {
+            self.counts.orient_exact += 1;
+            sign(orient2d(a, b, c))
+        }
+    }
+
+    /// True if `c` is strictly left of `a → b`.
+    #[inline]
+    pub fn left_of(&mut self, a: Point, b: Point, c: Point) -> bool {
+        self.orient(a, b, c) > 0
+    }
+
+    /// Sign of the unperturbed incircle test.
+    #[inline]
+    pub fn incircle_sign(&mut self, a: Point, b: Point, c: Point, d: Point) -> i32 {
+        self.counts.incircle += 1;
+        let adx = a[0] - d[0];
+        let bdx = b[0] - d[0];
+        let cdx = c[0] - d[0];
+        let ady = a[1] - d[1];
+        let bdy = b[1] - d[1];
+        let cdy = c[1] - d[1];
+        let bc1 = bdx * cdy;
+        let bc2 = cdx * bdy;
+        let alift = adx * adx + ady * ady;
+        let ca1 = cdx * ady;
+        let ca2 = adx * cdy;
+        let blift = bdx * bdx + bdy * bdy;
+        let ab1 = adx * bdy;
+        let ab2 = bdx * ady;
+        let clift = cdx * cdx + cdy * cdy;
+        let det = alift * (bc1 - bc2) + blift * (ca1 - ca2) + clift * (ab1 - ab2);
+        let permanent = (bc1.abs() + bc2.abs()) * alift
+            + (ca1.abs() + ca2.abs()) * blift
+            + (ab1.abs() + ab2.abs()) * clift;
+        let bound = ICC_BOUND_A * permanent;
+        if det > bound {
+            1
+        } else if -det > bound {
+            -1
+        } else {
+            self.counts.incircle_exact += 1;
+            sign(incircle(a, b, c, d))
+        }
+    }
+
+    /// Perturbed incircle: is `d` inside the circle through the CCW triangle `(a, b, c)`?
+    ///
+    /// Never "on": an exact tie is decided by the symbolic perturbation of the module docs.
+    /// Requires `(a, b, c)` strictly CCW and `d` distinct from `a`, `b` and `c`.
+    #[inline]
+    pub fn in_circle(&mut self, a: Point, b: Point, c: Point, d: Point) -> bool {
+        match self.incircle_sign(a, b, c, d) {
+            1 => true,
+            -1 => false,
+            _ => self.perturbed_tie(a, b, c, d),
+        }
+    }
+
+    /// Sign of the leading perturbation term when incircle(a, b, c, d) is exactly zero.
+    ///
+    /// With lifted coordinates `w`, the incircle determinant `I` has the partial derivatives
+    /// `∂I/∂w_d = −orient(a,b,c)`, `∂I/∂w_a = orient(b,c,d)`, `∂I/∂w_b = −orient(a,c,d)`,
+    /// `∂I/∂w_c = orient(a,b,d)`. The perturbation of the lexicographically largest point
+    /// dominates; if its coefficient vanishes the next largest decides, and so on.
+    /// For four distinct cocircular points no three are collinear, so the largest always
+    /// decides; the loop is kept general all the same.
+    #[cold]
+    fn perturbed_tie(&mut self, a: Point, b: Point, c: Point, d: Point) -> bool {
+        let mut order = [(a, 0u8), (b, 1), (c, 2), (d, 3)];
+        // Descending lexicographic order.
+        order.sort_by(|p, q| {
+            if lex_less(q.0, p.0) {
+                std::cmp::Ordering::Less
+            } else if lex_less(p.0, q.0) {
+                std::cmp::Ordering::Greater
+            } else {
+                std::cmp::Ordering::Equal
+            }
+        });
+        for &(_, which) in &order {
+            let coefficient = match which {
+                0 => self.orient(b, c, d),
+                1 => -self.orient(a, c, d),
+                2 => self.orient(a, b, d),
+                _ => -self.orient(a, b, c),
+            };
+            if coefficient != 0 {
+                return coefficient > 0;
+            }
+        }
+        // Unreachable for a strictly CCW (a, b, c): the d coefficient is nonzero.
+        false
+    }
+}
+
+#[inline(always)]
+fn sign(v: f64) -> i32 {
+    if v > 0.0 {
+        1
+    } else if v < 0.0 {
+        -1
+    } else {
+        0
+    }
+}
+
+/// A closed disk that surely contains a given closed circumdisk, computed in floating point
+/// with a proven error bound (see [`CircumDisk::enclosing`]).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct CircumDisk {
+    /// Centre (float approximation).
+    pub cx: f64,
+    /// Centre (float approximation).
+    pub cy: f64,
+    /// Radius bound `R`: the true closed circumdisk lies within distance `R` of `(cx, cy)`.
+    pub radius: f64,
+    /// Threshold on the *computed* squared distance: a point `p` with
+    /// `fl((px − cx)² + (py − cy)²) > reject` is surely outside the true closed disk.
+    pub reject: f64,
+    /// Bound on how far the true circle can be from the computed one (`radius` minus the
+    /// computed radius): the true centre is within `slack` of `(cx, cy)`.
+    pub slack: f64,
+}
+
+impl CircumDisk {
+    /// Encloses the closed circumdisk of the triangle `(a, b, c)`, or `None` when the triangle
+    /// is too flat for a useful float bound (then callers must not prune with it).
+    ///
+    /// Error analysis (u = 2⁻⁵³; all bounds are applied to computed magnitudes and inflated
+    /// well past the first-order constants so that the rounding of the bounds themselves is
+    /// covered): with `X1 = bx − ax`, … the differences carry relative error `u`; the lifted
+    /// lengths `L = X² + Y²` carry `4u`; the numerators `Nx = Y2·L1 − Y1·L2`,
+    /// `Ny = X1·L2 − X2·L1` have absolute error below `8u·(|Y2·L1| + |Y1·L2|)` (resp.), taken
+    /// here as `16u·…`; the determinant `D = X1·Y2 − Y1·X2` has absolute error
+    /// `eD ≤ 4u·(|X1·Y2| + |Y1·X2|)`, taken as `8u·…`. When `|D| > 4·eD` the centre offset
+    /// `o = N / 2D` is off by at most `(eN + |N|·eD/(|D| − eD)) / (2(|D| − eD)) + 4u|o|` per
+    /// axis; the true disk then lies inside the disk about the computed centre whose radius is
+    /// `|o| + 2·(eox + eoy) + (rounding of a + o)`, multiplied by `1 + 16u`.
+    pub fn enclosing(a: Point, b: Point, c: Point) -> Option<CircumDisk> {
+        let x1 = b[0] - a[0];
+        let y1 = b[1] - a[1];
+        let x2 = c[0] - a[0];
+        let y2 = c[1] - a[1];
+        let d = x1 * y2 - y1 * x2;
+        let ed = 8.0 * U * ((x1 * y2).abs() + (y1 * x2).abs());
+        if !(d.abs() > 4.0 * ed) {
+            return None;
+        }
+        let l1 = x1 * x1 + y1 * y1;
+        let l2 = x2 * x2 + y2 * y2;
+        let nx = y2 * l1 - y1 * l2;
+        let ny = x1 * l2 - x2 * l1;
+        let enx = 16.0 * U * ((y2 * l1).abs() + (y1 * l2).abs());
+        let eny = 16.0 * U * ((x1 * l2).abs() + (x2 * l1).abs());
+        let inv = 0.5 / d;
+        let ox = nx * inv;
+        let oy = ny * inv;
+        let dd = d.abs() - ed;
+        let eox = (enx + (nx.abs() + enx) * ed / dd) / (2.0 * dd) + 4.0 * U * ox.abs();
+        let eoy = (eny + (ny.abs() + eny) * ed / dd) / (2.0 * dd) + 4.0 * U * oy.abs();
+        let cx = a[0] + ox;
+        let cy = a[1] + oy;
+        let e_center = 2.0 * U * (cx.abs() + cy.abs());
+        let r = (ox * ox + oy * oy).sqrt() * (1.0 + 4.0 * U);
+        let radius = (r + 2.0 * (eox + eoy) + e_center) * (1.0 + 16.0 * U);
+        if !radius.is_finite() {
+            return None;
+        }
+        Some(CircumDisk {
+            cx,
+            cy,
+            radius,
+            reject: radius * radius * (1.0 + 32.0 * U),
+            slack: radius - (ox * ox + oy * oy).sqrt() * (1.0 - 4.0 * U),
+        })
+    }
+
+    /// The disk with diameter `ab`, enlarged to cover rounding (used as a bound on the part of
+    /// any circle through `a` and `b` that lies left of `a → b` when its centre is right of it).
+    pub fn diametral(a: Point, b: Point) -> CircumDisk {
+        let cx = 0.5 * (a[0] + b[0]);
+        let cy = 0.5 * (a[1] + b[1]);
+        let dx = b[0] - a[0];
+        let dy = b[1] - a[1];
+        let half = 0.5 * (dx * dx + dy * dy).sqrt();
+        let radius = (half * (1.0 + 8.0 * U) + 2.0 * U * (cx.abs() + cy.abs())) * (1.0 + 16.0 * U);
+        CircumDisk {
+            cx,
+            cy,
+            radius,
+            reject: radius * radius * (1.0 + 32.0 * U),
+            slack: radius - half * (1.0 - 8.0 * U),
+        }
+    }
+
+    /// False only if `p` is surely outside the closed disk.
+    #[inline(always)]
+    pub fn may_contain(&self, p: Point) -> bool {
+        let dx = p[0] - self.cx;
+        let dy = p[1] - self.cy;
+        dx * dx + dy * dy <= self.reject
+    }
+
+    /// False only if the axis-aligned box `[x0, x1] × [y0, y1]` surely misses the closed disk.
+    #[inline(always)]
+    pub fn may_meet_box(&self, bx: &[f64; 4]) -> bool {
+        let dx = (bx[0] - self.cx).max(self.cx - bx[2]).max(0.0);
+        let dy = (bx[1] - self.cy).max(self.cy - bx[3]).max(0.0);
+        dx * dx + dy * dy <= self.reject
+    }
+
+    /// A box containing the part of the true closed disk that lies in the closed half-plane
+    /// left of `a → b`, where `a` and `b` are on the true circle.
+    ///
+    /// That part is bounded by the chord `ab` and the arc from `a` to `b`; its extreme in each
+    /// axis direction is `a`, `b`, or the circle's extreme point in that direction if that
+    /// point is on the arc. An extreme point of the widened disk is left out only if it lies
+    /// right of `a → b` by more than `4·slack`, so the true extreme point (within `3·slack` of
+    /// it) is surely right too. The box is widened by the rounding of its own corners.
+    pub fn left_part_box(&self, a: Point, b: Point) -> [f64; 4] {
+        let r = self.radius * (1.0 + 4.0 * U);
+        let ex = b[0] - a[0];
+        let ey = b[1] - a[1];
+        let len = (ex * ex + ey * ey).sqrt();
+        let keep = |q: Point| {
+            let t1 = ex * (q[1] - a[1]);
+            let t2 = ey * (q[0] - a[0]);
+            t1 - t2 >= -(8.0 * U * (t1.abs() + t2.abs()) + 4.0 * self.slack * len * (1.0 + 8.0 * U))
+        };
+        let mut bx = [a[0].min(b[0]), a[1].min(b[1]), a[0].max(b[0]), a[1].max(b[1])];
+        if keep([self.cx - r, self.cy]) {
+            bx[0] = bx[0].min(self.cx - r);
+        }
+        if keep([self.cx, self.cy - r]) {
+            bx[1] = bx[1].min(self.cy - r);
+        }
+        if keep([self.cx + r, self.cy]) {
+            bx[2] = bx[2].max(self.cx + r);
+        }
+        if keep([self.cx, self.cy + r]) {
+            bx[3] = bx[3].max(self.cy + r);
+        }
+        let sx = 4.0 * U * (self.cx.abs() + r) + self.slack;
+        let sy = 4.0 * U * (self.cy.abs() + r) + self.slack;
+        [bx[0] - sx, bx[1] - sy, bx[2] + sx, bx[3] + sy]
+    }
+}
+
+/// True unless the box `[x0, y0, x1, y1]` surely lies in the closed half-plane right of `a → b`
+/// (where no candidate third point can be).
+#[inline(always)]
+pub(crate) fn box_may_reach_left(a: Point, b: Point, bx: &[f64; 4]) -> bool {
+    let ex = b[0] - a[0];
+    let ey = b[1] - a[1];
+    // orient(a, b, q) = ex·(qy − ay) − ey·(qx − ax); pick the corner maximising it.
+    let qy = if ex > 0.0 { bx[3] } else { bx[1] };
+    let qx = if ey > 0.0 { bx[0] } else { bx[2] };
+    let t1 = ex * (qy - a[1]);
+    let t2 = ey * (qx - a[0]);
+    // Computed terms carry at most ~4u relative error each; 8u is a safe margin.
+    t1 - t2 >= -8.0 * U * (t1.abs() + t2.abs())
+}
+
+/// True if the angle at `k` in triangle `(a, b, k)` is surely obtuse, i.e. the circumcentre is
+/// surely right of `a → b` when `k` is left of it.
+#[inline]
+pub(crate) fn surely_obtuse_at(a: Point, b: Point, k: Point) -> bool {
+    let ux = a[0] - k[0];
+    let uy = a[1] - k[1];
+    let vx = b[0] - k[0];
+    let vy = b[1] - k[1];
+    let p1 = ux * vx;
+    let p2 = uy * vy;
+    let dot = p1 + p2;
+    dot < -8.0 * U * (p1.abs() + p2.abs())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn orientation_convention_is_ccw_positive() {
+        let mut p = Predicates::default();
+        assert_eq!(p.orient([0.0, 0.0], [1.0, 0.0], [0.0, 1.0]), 1);
+        assert_eq!(p.orient([0.0, 0.0], [0.0, 1.0], [1.0, 0.0]), -1);
+        assert_eq!(p.orient([0.0, 0.0], [1.0, 1.0], [2.0, 2.0]), 0);
+        assert!(orient2d([0.0, 0.0], [1.0, 0.0], [0.0, 1.0]) > 0.0);
+    }
+
+    #[test]
+    fn filter_agrees_with_exact_on_near_collinear_points() {
+        // Points on the line y = x shifted by one ulp: the filter must defer to exact.
+        let mut p = Predicates::default();
+        for i in 0..2000 {
+            let t = 0.5 + i as f64 * 1e-3;
+            let c = [t, f64::from_bits(t.to_bits() + (i % 3) as u64 - 1)];
+            let expect = sign(orient2d([0.1, 0.1], [12.0, 12.0], c));
+            assert_eq!(p.orient([0.1, 0.1], [12.0, 12.0], c), expect);
+        }
+        assert!(p.counts.orient_exact > 0);
+    }
+
+    #[test]
+    fn perturbation_pushes_the_lexicographically_largest_point_out() {
+        let mut p = Predicates::default();
+        // Unit square: all four cocircular.
+        let (a, b, c, d) = ([0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]);
+        assert_eq!(p.incircle_sign(a, b, c, d), 0);
+        // d = (0,1) is not the largest; the largest is c = (1,1), coefficient orient(a,b,d) > 0.
+        assert!(p.in_circle(a, b, c, d));
+        // Query the largest point against the circle of the other three: it is outside.
+        assert!(!p.in_circle(a, b, d, c));
+        // Consistency: of the two diagonals exactly one triangle pair is Delaunay.
+        // Triangles (a,b,c) + (a,c,d) use diagonal ac; (a,b,d) + (b,c,d) use bd.
+        let ac_ok = !p.in_circle(a, b, c, d) && !p.in_circle(a, c, d, b);
+        let bd_ok = !p.in_circle(a, b, d, c) && !p.in_circle(b, c, d, a);
+        assert!(ac_ok ^ bd_ok, "exactly one diagonal must be perturbed-Delaunay");
+    }
+
+    #[test]
+    fn perturbed_incircle_is_antisymmetric_in_the_pencil() {
+        // For cocircular points on a circle, the candidate order through a fixed edge is strict.
+        let mut p = Predicates::default();
+        let a = [-3.0, -4.0];
+        let b = [3.0, -4.0];
+        let on: Vec<Point> = [[5.0, 0.0], [4.0, 3.0], [0.0, 5.0], [-4.0, 3.0], [-5.0, 0.0], [3.0, 4.0]].to_vec();
+        for &k1 in &on {
+            for &k2 in &on {
+                if k1 == k2 {
+                    continue;
+                }
+                let x = p.in_circle(a, b, k1, k2);
+                let y = p.in_circle(a, b, k2, k1);
+                assert!(x ^ y, "pencil order must be strict for {k1:?} {k2:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn enclosing_disk_contains_points_exactly_on_the_circle() {
+        let mut p = Predicates::default();
+        // Integer points on the circle x² + y² = 25 and random triangles far from the origin.
+        let on = [[5.0, 0.0], [4.0, 3.0], [3.0, 4.0], [0.0, 5.0], [-3.0, 4.0], [-4.0, -3.0], [0.0, -5.0]];
+        let off = [1.0e6 + 0.5, -3.0e6 + 0.25];
+        for i in 0..on.len() {
+            for j in 0..on.len() {
+                for k in 0..on.len() {
+                    let (a, b, c) = (on[i], on[j], on[k]);
+                    let sh = |q: Point| [q[0] + off[0], q[1] + off[1]];
+                    let (a, b, c) = (sh(a), sh(b), sh(c));
+                    if p.orient(a, b, c) <= 0 {
+                        continue;
+                    }
+                    let disk = CircumDisk::enclosing(a, b, c).expect("well-shaped triangle");
+                    for q in on {
+                        assert!(disk.may_contain(sh(q)));
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn flat_triangles_give_no_bound() {
+        let a = [0.0, 0.0];
+        let b = [1.0, 0.0];
+        let c = [0.5, 1e-300];
+        assert!(CircumDisk::enclosing(a, b, c).is_none());
+    }
+}

@@ -1,0 +1,484 @@
+//! The public result type, the options, and the pipeline that connects the modules:
+//! working copy → index (with duplicate merging) → hull → growth → output in input indices.
+
+use std::fmt;
+use std::str::FromStr;
+use std::time::Instant;
+
+use crate::error::Error;
+use crate::growth::{self, Discipline, Engine};
+use crate::hull::convex_hull;
+use crate::index::{GridIndex, NONE};
+use crate::input::{PointSet, MAX_POINTS};
+use crate::paper;
+use crate::predicates::{PredicateCounts, Predicates};
+use crate::{Control, NoControl};
+
+/// Which algorithm builds the triangulation. All four give the same (perturbed-Delaunay)
+/// triangle set; they differ in speed and in the paper's counters.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Algorithm {
+    /// The production engine: priority-point growth with an adaptive grid index (default).
+    #[default]
+    Growth,
+    /// The paper's Algorithm A: nearest-neighbour start edge, brute-force third point, duplicate
+    /// triangles found by searching the triangle list.
+    PaperA,
+    /// The paper's Algorithm B: hull start edge and the §2.1 reverse-edge rule.
+    PaperB,
+    /// The paper's Algorithm C: B plus priority points and closed-point removal.
+    PaperC,
+}
+
+impl Algorithm {
+    /// All algorithms, production engine first.
+    pub const ALL: [Algorithm; 4] = [Algorithm::Growth, Algorithm::PaperA, Algorithm::PaperB, Algorithm::PaperC];
+
+    /// The name used by the CLI and Python: `growth`, `paper-a`, `paper-b`, `paper-c`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Algorithm::Growth => "growth",
+            Algorithm::PaperA => "paper-a",
+            Algorithm::PaperB => "paper-b",
+            Algorithm::PaperC => "paper-c",
+        }
+    }
+}
+
+impl fmt::Display for Algorithm {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Error of parsing a name that is not one of the allowed values.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct UnknownName {
+    /// The name given.
+    pub given: String,
+    /// The allowed names.
+    pub allowed: &'static [&'static str],
+}
+
+impl fmt::Display for UnknownName {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "unknown value '{}' (expected one of: {})", self.given, self.allowed.join(", "))
+    }
+}
+
+impl std::error::Error for UnknownName {}
+
+impl FromStr for Algorithm {
+    type Err = UnknownName;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Algorithm::ALL
+            .into_iter()
+            .find(|a| a.name() == s)
+            .ok_or_else(|| UnknownName { given: s.to_string(), allowed: &["growth", "paper-a", "paper-b", "paper-c"] })
+    }
+}
+
+/// Which input index represents a set of points with identical (x, y).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Duplicates {
+    /// The smallest input index (default).
+    #[default]
+    First,
+    /// The largest input index.
+    Last,
+    /// The point with the highest z (ties: the smallest index). Needs z.
+    Highest,
+    /// The point with the lowest z (ties: the smallest index). Needs z.
+    Lowest,
+}
+
+impl Duplicates {
+    /// All policies.
+    pub const ALL: [Duplicates; 4] = [Duplicates::First, Duplicates::Last, Duplicates::Highest, Duplicates::Lowest];
+
+    /// The name used by the CLI and Python: `first`, `last`, `highest`, `lowest`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Duplicates::First => "first",
+            Duplicates::Last => "last",
+            Duplicates::Highest => "highest",
+            Duplicates::Lowest => "lowest",
+        }
+    }
+
+    /// True if the policy compares z.
+    pub fn needs_z(self) -> bool {
+        matches!(self, Duplicates::Highest | Duplicates::Lowest)
+    }
+}
+
+impl fmt::Display for Duplicates {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for Duplicates {
+    type Err = UnknownName;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Duplicates::ALL
+            .into_iter()
+            .find(|d| d.name() == s)
+            .ok_or_else(|| UnknownName { given: s.to_string(), allowed: &["first", "last", "highest", "lowest"] })
+    }
+}
+
+/// Wall-clock seconds spent in each phase.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PhaseTimes {
+    /// Building the index, which also finds and merges duplicates.
+    pub index: f64,
+    /// Convex hull.
+    pub hull: f64,
+    /// Triangle growth.
+    pub growth: f64,
+    /// Mapping the output back to input indices.
+    pub output: f64,
+}
+
+/// What a run did. Counters of the paper's experiment are `triangles`, `pending_peak` (the
+/// paper's k), `points_evaluated` and `closed_points`.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Stats {
+    /// The algorithm that ran.
+    pub algorithm: Algorithm,
+    /// Points given, duplicates included.
+    pub input_points: usize,
+    /// Distinct points, i.e. vertices.
+    pub vertices: usize,
+    /// Input points merged into another point with the same (x, y).
+    pub duplicates: usize,
+    /// Hull vertices, collinear boundary points included.
+    pub hull_vertices: usize,
+    /// Triangles made.
+    pub triangles: usize,
+    /// Longest pending-edge list during growth (the paper's k).
+    pub pending_peak: u64,
+    /// Candidate points examined by third-point searches.
+    pub points_evaluated: u64,
+    /// Index cells scanned by third-point searches (0 for the paper's brute-force algorithms).
+    pub cells_visited: u64,
+    /// Third-point searches made.
+    pub searches: u64,
+    /// Search rounds (query boxes) over all searches.
+    pub search_rounds: u64,
+    /// Points closed (and removed from the candidate set) during growth.
+    pub closed_points: u64,
+    /// Predicate calls and how many needed the exact stage.
+    pub predicates: PredicateCounts,
+    /// Power of two the coordinates were scaled by (0 for ordinary inputs).
+    pub scale_exponent: i32,
+    /// Bytes of the index and engine structures at their peak (outside points and output).
+    pub engine_bytes: usize,
+    /// Time per phase.
+    pub seconds: PhaseTimes,
+}
+
+impl Stats {
+    /// Share of predicate calls that needed the exact stage.
+    pub fn exact_share(&self) -> f64 {
+        let p = &self.predicates;
+        let calls = p.orient + p.incircle;
+        if calls == 0 {
+            0.0
+        } else {
+            (p.orient_exact + p.incircle_exact) as f64 / calls as f64
+        }
+    }
+}
+
+/// A Delaunay triangulation, in the indices of the input array.
+///
+/// * `triangles`: 3 vertex indices per triangle (`u32`), counter-clockwise in y-up coordinates
+///   (`orient2d > 0`). Triangle `t` is `triangles[3t..3t + 3]`.
+/// * `halfedges`: half-edge `e` belongs to triangle `e / 3` and runs from `triangles[e]` to
+///   `triangles[next(e)]`, with `next(e) = e − e % 3 + (e + 1) % 3`; `halfedges[e]` is the
+///   opposite half-edge in the neighbouring triangle, or [`NONE`] (`u32::MAX`) on the hull.
+///   (This is Delaunator's layout, but counter-clockwise in y-up coordinates.)
+/// * `hull`: the convex hull's vertices, counter-clockwise, collinear boundary points included.
+/// * `vertex_of[i]`: the input index whose point represents input point `i` (`i` itself unless
+///   `i` was an exact duplicate merged into another point).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Triangulation {
+    /// Vertex indices, 3 per triangle, counter-clockwise.
+    pub triangles: Vec<u32>,
+    /// Twin half-edge of each half-edge, or [`NONE`] on the hull.
+    pub halfedges: Vec<u32>,
+    /// Hull vertices, counter-clockwise.
+    pub hull: Vec<u32>,
+    /// Representative input index of every input point.
+    pub vertex_of: Vec<u32>,
+    /// Counters and timings.
+    pub stats: Stats,
+}
+
+impl Triangulation {
+    /// Number of triangles.
+    pub fn num_triangles(&self) -> usize {
+        self.triangles.len() / 3
+    }
+
+    /// The three vertices of triangle `t`, counter-clockwise.
+    pub fn triangle(&self, t: usize) -> [u32; 3] {
+        [self.triangles[3 * t], self.triangles[3 * t + 1], self.triangles[3 * t + 2]]
+    }
+
+    /// Iterator over all triangles as vertex triples.
+    pub fn triangle_iter(&self) -> impl ExactSizeIterator<Item = [u32; 3]> + '_ {
+        self.triangles.chunks_exact(3).map(|c| [c[0], c[1], c[2]])
+    }
+
+    /// The next half-edge in the same triangle (counter-clockwise).
+    pub fn next_halfedge(e: u32) -> u32 {
+        growth::next_halfedge(e)
+    }
+
+    /// The previous half-edge in the same triangle.
+    pub fn prev_halfedge(e: u32) -> u32 {
+        growth::prev_halfedge(e)
+    }
+
+    /// Starts a builder with default options.
+    pub fn builder<'c>() -> TriangulationBuilder<'c> {
+        TriangulationBuilder::default()
+    }
+}
+
+/// Options of a triangulation run, set with chained calls.
+///
+/// ```
+/// use tingrow::{Algorithm, Duplicates, Triangulation};
+/// # fn main() -> Result<(), tingrow::Error> {
+/// let points = [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 1.0], [1.0, 1.0]];
+/// let z = [5.0, 6.0, 7.0, 8.0, 9.0];
+/// let tri = Triangulation::builder()
+///     .algorithm(Algorithm::Growth)
+///     .duplicates(Duplicates::Highest)
+///     .build_with_z(&points, &z)?;
+/// assert_eq!(tri.num_triangles(), 2);
+/// assert_eq!(tri.vertex_of[3], 4); // the higher of the two points at (1, 1) represents both
+/// # Ok(()) }
+/// ```
+#[derive(Clone, Copy)]
+pub struct TriangulationBuilder<'c> {
+    algorithm: Algorithm,
+    duplicates: Duplicates,
+    threads: usize,
+    control: &'c dyn Control,
+}
+
+impl Default for TriangulationBuilder<'_> {
+    fn default() -> Self {
+        TriangulationBuilder { algorithm: Algorithm::Growth, duplicates: Duplicates::First, threads: 1, control: &NoControl }
+    }
+}
+
+impl fmt::Debug for TriangulationBuilder<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("TriangulationBuilder")
+            .field("algorithm", &self.algorithm)
+            .field("duplicates", &self.duplicates)
+            .field("threads", &self.threads)
+            .finish()
+    }
+}
+
+impl<'c> TriangulationBuilder<'c> {
+    /// Chooses the algorithm (default [`Algorithm::Growth`]).
+    pub fn algorithm(mut self, algorithm: Algorithm) -> Self {
+        self.algorithm = algorithm;
+        self
+    }
+
+    /// Chooses which input point represents a set of exact duplicates (default first).
+    pub fn duplicates(mut self, duplicates: Duplicates) -> Self {
+        self.duplicates = duplicates;
+        self
+    }
+
+    /// Number of threads for the production engine (`0` = all cores; default 1).
+    pub fn threads(mut self, threads: usize) -> Self {
+        self.threads = threads;
+        self
+    }
+
+    /// Progress reporting and cancellation.
+    pub fn control(mut self, control: &'c dyn Control) -> Self {
+        self.control = control;
+        self
+    }
+
+    /// Triangulates `points` (copied once into the engine's working arrays).
+    pub fn build(&self, points: &[[f64; 2]]) -> Result<Triangulation, Error> {
+        self.build_point_set(PointSet::new(points)?)
+    }
+
+    /// Triangulates `points`, with `z` for the duplicate policy.
+    pub fn build_with_z(&self, points: &[[f64; 2]], z: &[f64]) -> Result<Triangulation, Error> {
+        self.build_point_set(PointSet::new(points)?.with_z(z.to_vec())?)
+    }
+
+    /// Triangulates a prepared working copy (consumed: its arrays become the engine's).
+    pub fn build_point_set(&self, set: PointSet) -> Result<Triangulation, Error> {
+        if self.duplicates.needs_z() && set.z.is_none() {
+            return Err(Error::MissingZ);
+        }
+        run_pipeline(set, self)
+    }
+}
+
+/// Triangulates `points` with the default options (production engine, first duplicate kept).
+///
+/// ```
+/// # fn main() -> Result<(), tingrow::Error> {
+/// let tri = tingrow::triangulate(&[[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 1.0]])?;
+/// assert_eq!(tri.num_triangles(), 2);
+/// assert!(tingrow::check_flat(&[[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 1.0]], &tri.triangles).is_valid());
+/// # Ok(()) }
+/// ```
+pub fn triangulate(points: &[[f64; 2]]) -> Result<Triangulation, Error> {
+    TriangulationBuilder::default().build(points)
+}
+
+fn run_pipeline(set: PointSet, options: &TriangulationBuilder<'_>) -> Result<Triangulation, Error> {
+    let n = set.len();
+    let PointSet { coords, z, scale_exponent, bbox } = set;
+    let mut coords = coords;
+    let mut ids: Vec<u32> = (0..n as u32).collect();
+
+    let t0 = Instant::now();
+    let mut built = GridIndex::build(&mut coords, &mut ids, bbox);
+    let mut removed: Vec<u32> = Vec::new();
+    let mut merged: Vec<(u32, u32)> = Vec::new();
+    for &(s, e) in &built.duplicate_runs {
+        let run = s as usize..e as usize;
+        let rep = match options.duplicates {
+            Duplicates::First => run.start,
+            Duplicates::Last => run.end - 1,
+            Duplicates::Highest | Duplicates::Lowest => {
+                let zs = z.as_ref().ok_or(Error::MissingZ)?;
+                let mut best = run.start;
+                for p in run.clone() {
+                    let (zp, zb) = (zs[ids[p] as usize], zs[ids[best] as usize]);
+                    let better = if options.duplicates == Duplicates::Highest { zp > zb } else { zp < zb };
+                    if better {
+                        best = p;
+                    }
+                }
+                best
+            }
+        };
+        ids.swap(run.start, rep);
+        for p in run.start + 1..run.end {
+            removed.push(p as u32);
+            merged.push((ids[p], ids[run.start]));
+        }
+    }
+    drop(z);
+    removed.sort_unstable();
+    built.index.remove_positions(&removed, &mut coords, &mut ids);
+    drop(removed);
+    let index = built.index;
+    let vertices = coords.len();
+    if vertices > MAX_POINTS {
+        return Err(Error::TooManyPoints { count: vertices, max: MAX_POINTS });
+    }
+    let t1 = Instant::now();
+
+    let mut preds = Predicates::default();
+    let hull = convex_hull(&coords, &index, &mut preds)?;
+    let expected = 2 * vertices - hull.len() - 2;
+    let t2 = Instant::now();
+
+    let mut stats = Stats {
+        algorithm: options.algorithm,
+        input_points: n,
+        vertices,
+        duplicates: merged.len(),
+        hull_vertices: hull.len(),
+        scale_exponent,
+        ..Stats::default()
+    };
+    let (mut triangles, mut halfedges) = match options.algorithm {
+        Algorithm::Growth => {
+            let index_bytes = index.heap_bytes();
+            let mut engine = Engine::new(&coords, index, &hull, expected, Discipline::Priority);
+            engine.run(&hull, options.control)?;
+            stats.engine_bytes = engine.heap_bytes().max(index_bytes);
+            let (triangles, halfedges, c) = engine.into_output();
+            stats.pending_peak = c.pending_peak;
+            stats.points_evaluated = c.points_evaluated;
+            stats.cells_visited = c.cells_visited;
+            stats.searches = c.searches;
+            stats.search_rounds = c.search_rounds;
+            stats.closed_points = c.closed_points;
+            preds.counts.add(&c.predicates);
+            if triangles.len() / 3 != expected {
+                return Err(Error::TriangleLimit { limit: expected });
+            }
+            (triangles, halfedges)
+        }
+        paper_algorithm => {
+            drop(index);
+            let variant = match paper_algorithm {
+                Algorithm::PaperA => paper::Variant::A,
+                Algorithm::PaperB => paper::Variant::B,
+                _ => paper::Variant::C,
+            };
+            let out = paper::run(variant, &coords, &hull, options.control)?;
+            stats.pending_peak = out.pending_peak;
+            stats.points_evaluated = out.points_evaluated;
+            stats.searches = out.searches;
+            stats.closed_points = out.closed_points;
+            preds.counts.add(&out.predicates);
+            let halfedges = halfedges_of(&out.triangles);
+            (out.triangles, halfedges)
+        }
+    };
+    let t3 = Instant::now();
+    drop(coords);
+
+    for v in triangles.iter_mut() {
+        *v = ids[*v as usize];
+    }
+    let hull: Vec<u32> = hull.iter().map(|&v| ids[v as usize]).collect();
+    drop(ids);
+    let mut vertex_of: Vec<u32> = (0..n as u32).collect();
+    for &(dup, rep) in &merged {
+        vertex_of[dup as usize] = rep;
+    }
+    triangles.shrink_to_fit();
+    halfedges.shrink_to_fit();
+    stats.triangles = triangles.len() / 3;
+    stats.predicates = preds.counts;
+    stats.seconds = PhaseTimes {
+        index: (t1 - t0).as_secs_f64(),
+        hull: (t2 - t1).as_secs_f64(),
+        growth: (t3 - t2).as_secs_f64(),
+        output: t3.elapsed().as_secs_f64(),
+    };
+    Ok(Triangulation { triangles, halfedges, hull, vertex_of, stats })
+}
+
+/// Twin half-edges of a triangle list (for the paper's algorithms, which do not track them).
+pub(crate) fn halfedges_of(triangles: &[u32]) -> Vec<u32> {
+    let mut map: rustc_hash::FxHashMap<u64, u32> = rustc_hash::FxHashMap::default();
+    map.reserve(triangles.len());
+    let mut halfedges = vec![NONE; triangles.len()];
+    for e in 0..triangles.len() as u32 {
+        let u = triangles[e as usize];
+        let v = triangles[growth::next_halfedge(e) as usize];
+        if let Some(f) = map.remove(&(((v as u64) << 32) | u as u64)) {
+            halfedges[e as usize] = f;
+            halfedges[f as usize] = e;
+        } else {
+            map.insert(((u as u64) << 32) | v as u64, e);
+        }
+    }
+    halfedges
+}
