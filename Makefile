@@ -1,0 +1,41 @@
+# tingrow task runner. `make help` lists the targets. CI runs `make test` (see .ci/run).
+SHELL := /bin/bash
+CARGO ?= cargo
+PYTHON ?= python3
+
+.DEFAULT_GOAL := help
+
+help: ## list the targets
+	@grep -hE '^[a-zA-Z_-]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  %-16s %s\n", $$1, $$2}'
+
+build: ## build the CLI and libraries (release)
+	$(CARGO) build --release --workspace
+
+demo: ## triangulate the bundled real LiDAR sample, validate it, render it (writes demo-out/)
+	$(CARGO) run --release -q -p tingrow-cli -- demo --out demo-out
+
+test: test-rust test-python ## run every test (Rust unit, property, CLI end-to-end; Python)
+
+test-rust: ## Rust tests only
+	$(CARGO) test --workspace --release
+
+test-python: ## Python package tests (builds the extension into .venv)
+	bash python/scripts/test.sh
+
+fuzz: ## long randomized run of the core ("no panic, validator passes"); FUZZ_SECONDS=600 by default
+	bash scripts/fuzz.sh
+
+bench: ## peer comparison (CGAL, spade, delaunator); writes BENCHMARKS.md
+	bash bench/run.sh
+
+bench-python: ## Python peer comparison (scipy, triangle, startinpy); writes BENCHMARKS.md section
+	bash python/scripts/bench.sh
+
+lint: ## rustfmt check and clippy with warnings as errors
+	$(CARGO) fmt --all -- --check
+	$(CARGO) clippy --workspace --all-targets -- -D warnings
+
+fmt: ## format the code
+	$(CARGO) fmt --all
+
+.PHONY: help build demo test test-rust test-python fuzz bench bench-python lint fmt

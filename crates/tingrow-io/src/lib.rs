@@ -1,0 +1,1 @@
+//! Placeholder: the readers and writers land here.

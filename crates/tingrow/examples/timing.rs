@@ -1,0 +1,32 @@
+//! Quick timing of the production engine on uniform points: `cargo run --release --example timing -- 1000000`.
+use std::time::Instant;
+fn main() {
+    let n: usize = std::env::args().nth(1).and_then(|s| s.parse().ok()).unwrap_or(1_000_000);
+    let kind = std::env::args().nth(2).unwrap_or_else(|| "uniform".into());
+    let mut s = 0x2545F4914F6CDD1Du64;
+    let mut next = move || {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        (s >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let pts: Vec<[f64; 2]> = match kind.as_str() {
+        "grid" => {
+            let side = (n as f64).sqrt() as usize;
+            (0..side * side).map(|i| [(i % side) as f64, (i / side) as f64]).collect()
+        }
+        _ => (0..n).map(|_| [next(), next()]).collect(),
+    };
+    for _ in 0..3 {
+        let t = Instant::now();
+        let tri = tingrow::triangulate(&pts).unwrap();
+        let el = t.elapsed().as_secs_f64();
+        let st = &tri.stats;
+        println!(
+            "{} pts: {:.3} s = {:.0} ns/pt | index {:.3} hull {:.3} growth {:.3} out {:.3} | cells/tri {:.2} evals/tri {:.2} rounds/search {:.2} exact {:.4}% pending {}",
+            pts.len(), el, el * 1e9 / pts.len() as f64, st.seconds.index, st.seconds.hull, st.seconds.growth, st.seconds.output,
+            st.cells_visited as f64 / st.triangles as f64, st.points_evaluated as f64 / st.triangles as f64,
+            st.search_rounds as f64 / st.searches as f64, 100.0 * st.exact_share(), st.pending_peak
+        );
+    }
+}

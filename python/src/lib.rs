@@ -1,0 +1,1 @@
+//! Placeholder: the PyO3 module lands here.
