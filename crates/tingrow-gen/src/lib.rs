@@ -1,0 +1,187 @@
+//! Deterministic point-set generators shared by tingrow's tests and benchmarks.
+//!
+//! Every generator takes a point count (or size) and a seed and returns `Vec<[f64; 2]>`; the
+//! same arguments always give the same points. They cover the shapes the engine must handle:
+//! uniform, clustered, multi-scale clusters, exact grids (also rotated), exactly cocircular
+//! points, collinear runs, duplicates, and LiDAR-like millimetre-quantised tiles.
+
+use rand::prelude::*;
+use rand::rngs::StdRng;
+
+fn rng(seed: u64) -> StdRng {
+    StdRng::seed_from_u64(seed)
+}
+
+/// Standard normal sample (Box–Muller).
+fn normal(r: &mut StdRng) -> f64 {
+    let u: f64 = r.gen_range(f64::EPSILON..1.0);
+    let v: f64 = r.gen();
+    (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
+}
+
+/// `n` points uniform in the unit square.
+pub fn uniform(n: usize, seed: u64) -> Vec<[f64; 2]> {
+    let mut r = rng(seed);
+    (0..n).map(|_| [r.gen(), r.gen()]).collect()
+}
+
+/// `n` points in Gaussian clusters of equal size (σ = 0.01) at uniform centres in the unit square.
+pub fn clustered(n: usize, seed: u64) -> Vec<[f64; 2]> {
+    let mut r = rng(seed);
+    let clusters = (n / 1000).clamp(1, 1000);
+    let centres: Vec<[f64; 2]> = (0..clusters).map(|_| [r.gen(), r.gen()]).collect();
+    (0..n)
+        .map(|i| {
+            let c = centres[i % clusters];
+            [c[0] + 0.01 * normal(&mut r), c[1] + 0.01 * normal(&mut r)]
+        })
+        .collect()
+}
+
+/// `n` points in clusters whose sizes span six orders of magnitude (σ from 1e-1 to 1e-6 of the
+/// unit square), plus 5% uniform background: a uniform grid of any one cell size is wrong for
+/// most of them.
+pub fn multiscale(n: usize, seed: u64) -> Vec<[f64; 2]> {
+    let mut r = rng(seed);
+    let clusters = 60usize;
+    let centres: Vec<([f64; 2], f64)> =
+        (0..clusters).map(|k| ([r.gen(), r.gen()], 10f64.powi(-1 - (k % 6) as i32))).collect();
+    (0..n)
+        .map(|_| {
+            if r.gen::<f64>() < 0.05 {
+                [r.gen(), r.gen()]
+            } else {
+                let (c, s) = centres[r.gen_range(0..clusters)];
+                [c[0] + s * normal(&mut r), c[1] + s * normal(&mut r)]
+            }
+        })
+        .collect()
+}
+
+/// An exact `nx × ny` integer grid (fully cocircular: every grid square is a cocircular quad).
+pub fn grid(nx: usize, ny: usize) -> Vec<[f64; 2]> {
+    (0..nx * ny).map(|i| [(i % nx) as f64, (i / nx) as f64]).collect()
+}
+
+/// An `nx × ny` grid rotated by `angle` radians and shifted (rounded coordinates: nearly, not
+/// exactly, cocircular quads).
+pub fn rotated_grid(nx: usize, ny: usize, angle: f64) -> Vec<[f64; 2]> {
+    let (s, c) = angle.sin_cos();
+    grid(nx, ny).into_iter().map(|[x, y]| [1000.0 + c * x - s * y, -500.0 + s * x + c * y]).collect()
+}
+
+/// Integer points exactly on the circle `x² + y² = r²` for the largest `r ≤ 5^k` with many
+/// representations, plus its centre if `with_centre`. All boundary points are exactly
+/// cocircular.
+pub fn integer_circle(k: u32, with_centre: bool) -> Vec<[f64; 2]> {
+    let r = 5i64.pow(k); // 5^k has many representations as a sum of two squares
+    let mut pts = Vec::new();
+    for x in -r..=r {
+        let y2 = r * r - x * x;
+        let y = (y2 as f64).sqrt().round() as i64;
+        if y * y == y2 {
+            pts.push([x as f64, y as f64]);
+            if y != 0 {
+                pts.push([x as f64, -y as f64]);
+            }
+        }
+    }
+    if with_centre {
+        pts.push([0.0, 0.0]);
+    }
+    pts
+}
+
+/// `n` points on the unit circle at uniformly random angles (rounded: nearly cocircular).
+pub fn circle(n: usize, seed: u64) -> Vec<[f64; 2]> {
+    let mut r = rng(seed);
+    (0..n).map(|_| {
+        let t: f64 = r.gen::<f64>() * std::f64::consts::TAU;
+        [t.cos(), t.sin()]
+    }).collect()
+}
+
+/// Runs of exactly collinear points on a few random lines (integer coordinates) plus a few
+/// points off them, so that the set is not all collinear.
+pub fn collinear_runs(n: usize, seed: u64) -> Vec<[f64; 2]> {
+    let mut r = rng(seed);
+    let mut pts = Vec::with_capacity(n);
+    while pts.len() + 3 < n {
+        let (x0, y0) = (r.gen_range(-100i64..100), r.gen_range(-100i64..100));
+        let (dx, dy) = (r.gen_range(-3i64..=3), r.gen_range(-3i64..=3));
+        if dx == 0 && dy == 0 {
+            continue;
+        }
+        let len = r.gen_range(3..40).min(n - 3 - pts.len());
+        for t in 0..len as i64 {
+            pts.push([(x0 + t * dx) as f64, (y0 + t * dy) as f64]);
+        }
+    }
+    for _ in pts.len()..n {
+        pts.push([r.gen_range(-150.0..150.0), r.gen_range(-150.0..150.0)]);
+    }
+    pts
+}
+
+/// `base` points with about `share` of them repeated (exact copies, shuffled in).
+pub fn with_duplicates(mut base: Vec<[f64; 2]>, share: f64, seed: u64) -> Vec<[f64; 2]> {
+    let mut r = rng(seed);
+    let extra = (base.len() as f64 * share) as usize;
+    for _ in 0..extra {
+        let p = base[r.gen_range(0..base.len())];
+        base.push(p);
+    }
+    base.shuffle(&mut r);
+    base
+}
+
+/// A LiDAR-like tile: `n` points in a 1000 m × 1000 m tile at RD-New-like offsets
+/// (x ≈ 85 000, y ≈ 447 000), denser along scan lines, quantised to millimetres as LAS stores
+/// them (integer millimetres times 0.001 plus the offset), which makes duplicates and exactly
+/// collinear and cocircular subsets common.
+pub fn lidar_tile(n: usize, seed: u64) -> Vec<[f64; 2]> {
+    let mut r = rng(seed);
+    let (ox, oy) = (85_000.0, 447_000.0);
+    let lines = ((n as f64).sqrt() as usize).max(1);
+    (0..n)
+        .map(|i| {
+            let line = i % lines;
+            let along: f64 = r.gen::<f64>() * 1000.0;
+            let across = (line as f64 + 0.5) * 1000.0 / lines as f64 + 0.3 * normal(&mut r);
+            let (x, y) = (along, across.clamp(0.0, 1000.0));
+            let q = |v: f64| (v * 1000.0).round() * 0.001;
+            [ox + q(x), oy + q(y)]
+        })
+        .collect()
+}
+
+/// Multiplies every coordinate by `factor` (for huge/tiny coordinate tests; a power of ten is
+/// not exact, which is the point: the set is new, not a rescaled copy).
+pub fn scaled(points: &[[f64; 2]], factor: f64) -> Vec<[f64; 2]> {
+    points.iter().map(|p| [p[0] * factor, p[1] * factor]).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn generators_are_deterministic_and_sized() {
+        assert_eq!(uniform(100, 1), uniform(100, 1));
+        assert_ne!(uniform(100, 1), uniform(100, 2));
+        assert_eq!(clustered(5000, 3).len(), 5000);
+        assert_eq!(multiscale(5000, 3).len(), 5000);
+        assert_eq!(grid(7, 5).len(), 35);
+        assert_eq!(collinear_runs(300, 4).len(), 300);
+        assert_eq!(lidar_tile(1000, 5).len(), 1000);
+        assert_eq!(with_duplicates(uniform(100, 1), 0.2, 1).len(), 120);
+    }
+
+    #[test]
+    fn integer_circle_points_are_exactly_on_the_circle() {
+        let pts = integer_circle(3, false);
+        assert!(pts.len() >= 16);
+        let r2 = 125.0f64 * 125.0;
+        assert!(pts.iter().all(|p| p[0] * p[0] + p[1] * p[1] == r2));
+    }
+}
