@@ -383,6 +383,7 @@ impl<'a> Engine<'a> {
         let mut nskip = 0usize;
         let mut s = S0;
         let mut rounds = 0u64;
+        let mut region = [0.0f64; 4];
         loop {
             rounds += 1;
             let query = if search.best == NONE {
@@ -391,7 +392,7 @@ impl<'a> Engine<'a> {
                 let r = len * (0.25 + s * s).sqrt() * 1.000001;
                 [cx - r, cy - r, cx + r, cy + r]
             } else {
-                search.region_box()
+                region
             };
             self.counters.cells_visited += self.index.visit(&query, &skips[..nskip], &mut search);
             let scanned_all = contains(&query, &self.root_box);
@@ -400,8 +401,8 @@ impl<'a> Engine<'a> {
                 nskip += 1;
             }
             if search.best != NONE {
-                let bb = search.region_box();
-                if contains(&query, &bb) || skips[..nskip].iter().any(|q| contains(q, &bb)) {
+                region = search.region_box();
+                if contains(&query, &region) || skips[..nskip].iter().any(|q| contains(q, &region)) {
                     break;
                 }
             } else if scanned_all {

@@ -376,42 +376,49 @@ impl GridIndex {
         }
         let (i0, i1, j0, j1) = node.range(query);
         let mut skip_ranges = [(0u32, 0u32, 0u32, 0u32); 8];
-        for (k, s) in skip.iter().enumerate() {
-            if active & (1 << k) != 0 {
-                skip_ranges[k] = node.range(s);
+        if active != 0 {
+            for (k, s) in skip.iter().enumerate() {
+                if active & (1 << k) != 0 {
+                    skip_ranges[k] = node.range(s);
+                }
             }
         }
         let sb = node.start_base as usize;
-        for j in j0..=j1 {
+        let cb = node.cell_base as usize;
+        let mut j = j0;
+        while j <= j1 {
             let row = j * node.nx;
-            for i in i0..=i1 {
+            let mut i = i0;
+            while i <= i1 {
                 let c = row + i;
-                if self.live[(node.cell_base + c) as usize] == 0 {
+                i += 1;
+                if self.live[cb + c as usize] == 0 {
                     continue;
                 }
                 let mut inside = 0u8;
-                for (k, &(a0, a1, b0, b1)) in skip_ranges.iter().enumerate().take(skip.len()) {
-                    if active & (1 << k) != 0 && i >= a0 && i <= a1 && j >= b0 && j <= b1 {
-                        inside |= 1 << k;
+                if active != 0 {
+                    for (k, &(a0, a1, b0, b1)) in skip_ranges.iter().enumerate().take(skip.len()) {
+                        let ci = i - 1;
+                        if active & (1 << k) != 0 && ci >= a0 && ci <= a1 && j >= b0 && j <= b1 {
+                            inside |= 1 << k;
+                        }
                     }
                 }
                 let child = self.child(node, c);
                 if child == NONE {
-                    if inside != 0 {
-                        continue;
-                    }
-                    if !visitor.may_meet(&node.cell_box(i, j)) {
+                    if inside != 0 || !visitor.may_meet(&node.cell_box(i - 1, j)) {
                         continue;
                     }
                     *scanned += 1;
                     visitor.scan(self.starts[sb + c as usize], self.starts[sb + c as usize + 1]);
                 } else {
-                    if !visitor.may_meet(&node.cell_box(i, j)) {
+                    if !visitor.may_meet(&node.cell_box(i - 1, j)) {
                         continue;
                     }
                     self.visit_node(child, query, skip, inside, visitor, scanned);
                 }
             }
+            j += 1;
         }
     }
 
