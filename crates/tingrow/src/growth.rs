@@ -28,7 +28,7 @@ use std::collections::VecDeque;
 
 use crate::error::Error;
 use crate::index::{CellVisitor, GridIndex, NONE};
-use crate::predicates::{box_may_reach_left, surely_obtuse_at, CircumDisk, Point, PredicateCounts, Predicates};
+use crate::predicates::{box_may_reach_left, surely_obtuse_at, CircumDisk, Point, PredicateCounts, Predicates, U};
 use crate::Control;
 
 pub(crate) const HAS_TRIANGLE: u8 = 0x80;
@@ -351,61 +351,50 @@ impl<'a> Engine<'a> {
     /// incircle decides), i.e. the point maximising the angle `a-k-b` (the paper's eq. 3).
     /// Returns [`NONE`] if no point lies left of the edge.
     ///
-    /// The search scans index cells in rounds. A round enumerates the cells meeting a query box;
-    /// each cell is pruned unless it may meet the left half-plane and the current best disk. The
-    /// first query covers the pencil circle of [`S0`]; while no candidate is found the pencil
-    /// parameter grows fourfold. Once there is a candidate, the search ends as soon as the box
-    /// of its disk's left part lies inside an already scanned query box (then every point that
-    /// could beat it was examined); otherwise one more round scans that box. Boxes only shrink
-    /// as the candidate improves, so that round is the last.
+    /// Circles through `a` and `b` form a pencil: centre `m + s·n` with `m` the midpoint and
+    /// `n` the left normal `(−(by−ay), bx−ax)`. A point `p` left of the edge lies on the pencil
+    /// circle with `s(p) = (|p−m|² − |ab|²/4) / (2 (p−m)·n)`, and it beats the candidate `q`
+    /// exactly when `s(p) < s(q)`; left of the edge, the circles of smaller `s` are nested
+    /// inside those of larger `s`. The search compares candidates by `s` in floating point
+    /// with a proven error bound and falls back to the exact perturbed incircle whenever the
+    /// bound cannot separate them (see [`ThirdPoint::consider`]).
+    ///
+    /// It scans index cells in rounds: round `k` scans every live cell meeting the box of the
+    /// left part of the pencil circle `s_k` (`s_0 = `[`S0`]). If the best candidate then
+    /// surely has `s ≤ s_k`, every point that could beat it lies in that circle, so it was
+    /// examined: done. Otherwise the next round uses `s_{k+1} = ` the candidate's upper bound
+    /// (or `4·s_k` while there is no candidate), skipping cells already scanned.
     pub fn find_third(&mut self, a: u32, b: u32) -> u32 {
         let pa = self.pts[a as usize];
         let pb = self.pts[b as usize];
-        let ex = pb[0] - pa[0];
-        let ey = pb[1] - pa[1];
-        let len = (ex * ex + ey * ey).sqrt();
-        let mx = 0.5 * (pa[0] + pb[0]);
-        let my = 0.5 * (pa[1] + pb[1]);
-        let mut search = ThirdPoint {
-            pts: self.pts,
-            state: &self.state,
-            a,
-            b,
-            pa,
-            pb,
-            best: NONE,
-            disk: None,
-            lens: None,
-            preds: &mut self.preds,
-            evaluated: 0,
-        };
+        let mut search = ThirdPoint::new(self.pts, &self.state, a, b, pa, pb, &mut self.preds);
         let mut skips = [[0.0f64; 4]; 8];
         let mut nskip = 0usize;
         let mut s = S0;
         let mut rounds = 0u64;
-        let mut region = [0.0f64; 4];
         loop {
             rounds += 1;
-            let query = if search.best == NONE {
-                let cx = mx - s * ey;
-                let cy = my + s * ex;
-                let r = len * (0.25 + s * s).sqrt() * 1.000001;
-                [cx - r, cy - r, cx + r, cy + r]
-            } else {
-                region
-            };
+            let query = search.pencil_box(s);
             self.counters.cells_visited += self.index.visit(&query, &skips[..nskip], &mut search);
-            let scanned_all = contains(&query, &self.root_box);
             if nskip < skips.len() {
                 skips[nskip] = query;
                 nskip += 1;
             }
             if search.best != NONE {
-                region = search.region_box();
-                if contains(&query, &region) || skips[..nskip].iter().any(|q| contains(q, &region)) {
+                if search.best_hi <= s {
                     break;
                 }
-            } else if scanned_all {
+                if !search.best_hi.is_finite() {
+                    // The best candidate's s is not bounded in floating point (it is almost on
+                    // the edge's line): finish with its rigorous circumdisk instead.
+                    let region = search.region_box();
+                    if !(contains(&query, &region) || skips[..nskip].iter().any(|q| contains(q, &region))) {
+                        self.counters.cells_visited += self.index.visit(&region, &skips[..nskip], &mut search);
+                    }
+                    break;
+                }
+                s = search.best_hi;
+            } else if contains(&query, &self.root_box) {
                 break;
             } else {
                 s *= 4.0;
@@ -444,6 +433,14 @@ fn intersect(p: [f64; 4], q: [f64; 4]) -> [f64; 4] {
 }
 
 /// The third-point search of one base edge, as an index visitor.
+///
+/// Float quantities are computed from the rounded midpoint `m̃` and normal `ñ`; every bound
+/// below covers those roundings (`u` = 2⁻⁵³, `M = max(|m̃x|, |m̃y|)`):
+/// * `d = p − m̃` is within `u(M + |d|)` of `p − m` per axis;
+/// * `dn = d·ñ` is within `e_dn = 4u·|ñ|₁·(M + 2|d|₁)` of the exact `(p − m)·n`;
+/// * `num = |d|² − L/4` is within `e_num = u·(2|d|₁M + 6|d|² + 8·L/4)` of its exact value;
+/// * when `dn > 2·e_dn` (the point is surely left), `s̃ = num/(2dn)` is within
+///   `e_s = (e_num + 2|s̃|e_dn)/dn·(1 + 16u) + 4u|s̃|` of the exact `s`.
 struct ThirdPoint<'s> {
     pts: &'s [Point],
     state: &'s [u8],
@@ -451,29 +448,154 @@ struct ThirdPoint<'s> {
     b: u32,
     pa: Point,
     pb: Point,
+    /// Rounded midpoint and left normal, `|ñ|₁`, `L̃/4`, `M`.
+    mx: f64,
+    my: f64,
+    nx: f64,
+    ny: f64,
+    n1: f64,
+    l4: f64,
+    big_m: f64,
     best: u32,
-    disk: Option<CircumDisk>,
-    lens: Option<CircumDisk>,
+    best_pt: Point,
+    /// Float `s` of the best candidate and a proven upper bound of its exact `s`
+    /// (`+∞` when the float bound failed and only exact comparisons are valid).
+    best_s: f64,
+    best_hi: f64,
+    best_lo: f64,
+    /// Pruning disk of the pencil circle `best_hi` (centre, squared-distance threshold).
+    disk: Option<(f64, f64, f64)>,
     preds: &'s mut Predicates,
     evaluated: u64,
 }
 
-impl ThirdPoint<'_> {
-    fn set_best(&mut self, k: u32) {
-        self.best = k;
-        let pk = self.pts[k as usize];
-        self.disk = CircumDisk::enclosing(self.pa, self.pb, pk);
-        self.lens = if surely_obtuse_at(self.pa, self.pb, pk) { Some(CircumDisk::diametral(self.pa, self.pb)) } else { None };
+impl<'s> ThirdPoint<'s> {
+    fn new(pts: &'s [Point], state: &'s [u8], a: u32, b: u32, pa: Point, pb: Point, preds: &'s mut Predicates) -> Self {
+        let mx = 0.5 * (pa[0] + pb[0]);
+        let my = 0.5 * (pa[1] + pb[1]);
+        let nx = -(pb[1] - pa[1]);
+        let ny = pb[0] - pa[0];
+        ThirdPoint {
+            pts,
+            state,
+            a,
+            b,
+            pa,
+            pb,
+            mx,
+            my,
+            nx,
+            ny,
+            n1: nx.abs() + ny.abs(),
+            l4: 0.25 * (nx * nx + ny * ny),
+            big_m: mx.abs().max(my.abs()),
+            best: NONE,
+            best_pt: [0.0, 0.0],
+            best_s: f64::INFINITY,
+            best_hi: f64::INFINITY,
+            best_lo: f64::NEG_INFINITY,
+            disk: None,
+            preds,
+            evaluated: 0,
+        }
     }
 
-    /// A box holding every point that could still beat the best candidate.
+    /// A box containing the part left of `a → b` of the exact pencil circle with parameter
+    /// `s ≥ 0`: the bounding box of `a`, `b` and those of the circle's four axis-extreme points
+    /// that are not clearly right of the edge, widened well past the rounding of `m̃`, `ñ`.
+    fn pencil_box(&self, s: f64) -> [f64; 4] {
+        let cx = self.mx + s * self.nx;
+        let cy = self.my + s * self.ny;
+        let r = (4.0 * self.l4 * (0.25 + s * s)).sqrt();
+        let len = (4.0 * self.l4).sqrt();
+        let slack = 1e-6 * r * len;
+        let left = |qx: f64, qy: f64| (qx - self.mx) * self.nx + (qy - self.my) * self.ny > -slack;
+        let (pa, pb) = (self.pa, self.pb);
+        let mut bx = [pa[0].min(pb[0]), pa[1].min(pb[1]), pa[0].max(pb[0]), pa[1].max(pb[1])];
+        if left(cx - r, cy) {
+            bx[0] = bx[0].min(cx - r);
+        }
+        if left(cx + r, cy) {
+            bx[2] = bx[2].max(cx + r);
+        }
+        if left(cx, cy - r) {
+            bx[1] = bx[1].min(cy - r);
+        }
+        if left(cx, cy + r) {
+            bx[3] = bx[3].max(cy + r);
+        }
+        let margin = 1e-9 * (r + len) + 8.0 * U * (self.big_m + s.abs() * self.n1 + r);
+        [bx[0] - margin, bx[1] - margin, bx[2] + margin, bx[3] + margin]
+    }
+
+    /// Examines a candidate point.
+    #[inline(always)]
+    fn consider(&mut self, i: u32, p: Point) {
+        let dx = p[0] - self.mx;
+        let dy = p[1] - self.my;
+        let dn = dx * self.nx + dy * self.ny;
+        let d1 = dx.abs() + dy.abs();
+        let e_dn = 4.0 * U * self.n1 * (self.big_m + 2.0 * d1);
+        if dn <= 2.0 * e_dn {
+            if dn < -e_dn {
+                return; // surely right of the edge
+            }
+            // Too close to the edge's line for the float filter.
+            if self.preds.left_of(self.pa, self.pb, p)
+                && (self.best == NONE || self.preds.in_circle(self.pa, self.pb, self.best_pt, p))
+            {
+                self.set_best(i, p, f64::NAN, f64::INFINITY);
+            }
+            return;
+        }
+        let dd = dx * dx + dy * dy;
+        let num = dd - self.l4;
+        let e_num = U * (2.0 * d1 * self.big_m + 6.0 * dd + 8.0 * self.l4);
+        let inv = 1.0 / dn;
+        let sp = 0.5 * num * inv;
+        let e = (e_num + 2.0 * sp.abs() * e_dn) * inv * (1.0 + 16.0 * U) + 4.0 * U * sp.abs();
+        if self.best == NONE {
+            self.set_best(i, p, sp, e);
+            return;
+        }
+        if sp - e > self.best_hi {
+            return; // surely worse
+        }
+        if sp + e < self.best_lo || self.preds.in_circle(self.pa, self.pb, self.best_pt, p) {
+            self.set_best(i, p, sp, e);
+        }
+    }
+
+    #[inline(always)]
+    fn set_best(&mut self, i: u32, p: Point, sp: f64, e: f64) {
+        self.best = i;
+        self.best_pt = p;
+        self.best_s = sp;
+        if e.is_finite() {
+            self.best_hi = sp + e;
+            self.best_lo = sp - e;
+            let cx = self.mx + self.best_hi * self.nx;
+            let cy = self.my + self.best_hi * self.ny;
+            let r2 = 4.0 * self.l4 * (0.25 + self.best_hi * self.best_hi);
+            let margin = 1e-9 * r2.sqrt() + 8.0 * U * (self.big_m + self.best_hi.abs() * self.n1);
+            let r = r2.sqrt() * (1.0 + 1e-9) + margin;
+            self.disk = Some((cx, cy, r * r));
+        } else {
+            self.best_hi = f64::INFINITY;
+            self.best_lo = f64::NEG_INFINITY;
+            self.disk = CircumDisk::enclosing(self.pa, self.pb, p).map(|d| (d.cx, d.cy, d.reject));
+        }
+    }
+
+    /// A box holding every point that could still beat the best candidate (from its rigorous
+    /// circumdisk; used only when the float bound on `s` failed).
     fn region_box(&self) -> [f64; 4] {
         let mut bb = [f64::NEG_INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::INFINITY];
-        if let Some(d) = &self.disk {
+        if let Some(d) = CircumDisk::enclosing(self.pa, self.pb, self.best_pt) {
             bb = intersect(bb, d.left_part_box(self.pa, self.pb));
         }
-        if let Some(l) = &self.lens {
-            bb = intersect(bb, l.left_part_box(self.pa, self.pb));
+        if surely_obtuse_at(self.pa, self.pb, self.best_pt) {
+            bb = intersect(bb, CircumDisk::diametral(self.pa, self.pb).left_part_box(self.pa, self.pb));
         }
         bb
     }
@@ -482,9 +604,17 @@ impl ThirdPoint<'_> {
 impl CellVisitor for ThirdPoint<'_> {
     #[inline(always)]
     fn may_meet(&self, bx: &[f64; 4]) -> bool {
-        box_may_reach_left(self.pa, self.pb, bx)
-            && self.disk.as_ref().is_none_or(|d| d.may_meet_box(bx))
-            && self.lens.as_ref().is_none_or(|d| d.may_meet_box(bx))
+        if !box_may_reach_left(self.pa, self.pb, bx) {
+            return false;
+        }
+        match self.disk {
+            None => true,
+            Some((cx, cy, r2)) => {
+                let dx = (bx[0] - cx).max(cx - bx[2]).max(0.0);
+                let dy = (bx[1] - cy).max(cy - bx[3]).max(0.0);
+                dx * dx + dy * dy <= r2 * (1.0 + 32.0 * U)
+            }
+        }
     }
 
     #[inline]
@@ -495,22 +625,7 @@ impl CellVisitor for ThirdPoint<'_> {
             }
             self.evaluated += 1;
             let p = self.pts[i as usize];
-            if let Some(d) = &self.disk {
-                if !d.may_contain(p) {
-                    continue;
-                }
-            }
-            if let Some(l) = &self.lens {
-                if !l.may_contain(p) {
-                    continue;
-                }
-            }
-            if !self.preds.left_of(self.pa, self.pb, p) {
-                continue;
-            }
-            if self.best == NONE || self.preds.in_circle(self.pa, self.pb, self.pts[self.best as usize], p) {
-                self.set_best(i);
-            }
+            self.consider(i, p);
         }
     }
 }
