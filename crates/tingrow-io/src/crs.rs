@@ -1,0 +1,244 @@
+//! Coordinate reference systems as point files carry them: the WKT text and the EPSG codes
+//! found in it (or in GeoTIFF keys). This module only reads labels; it never transforms
+//! coordinates.
+
+use std::fmt;
+
+/// A coordinate reference system read from a point file.
+///
+/// ```
+/// use tingrow_io::Crs;
+/// let crs = Crs::from_wkt(r#"PROJCS["Amersfoort / RD New",GEOGCS["Amersfoort",AUTHORITY["EPSG","4289"]],AUTHORITY["EPSG","28992"]]"#);
+/// assert_eq!(crs.epsg, Some(28992));
+/// assert_eq!(crs.name.as_deref(), Some("Amersfoort / RD New"));
+/// assert_eq!(crs.to_string(), "EPSG:28992 (Amersfoort / RD New)");
+/// ```
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+#[non_exhaustive]
+pub struct Crs {
+    /// The EPSG code of the whole system (compound when the file has a vertical part).
+    pub epsg: Option<u32>,
+    /// The EPSG code of the horizontal (projected or geographic) part, when it differs.
+    pub horizontal_epsg: Option<u32>,
+    /// The name the WKT gives the system.
+    pub name: Option<String>,
+    /// The WKT text, as stored in the file (one line).
+    pub wkt: Option<String>,
+}
+
+impl Crs {
+    /// A CRS known only by its EPSG code.
+    pub fn from_epsg(code: u32) -> Crs {
+        Crs {
+            epsg: Some(code),
+            ..Crs::default()
+        }
+    }
+
+    /// Reads the name and the EPSG codes of the outermost system (and of a compound system's
+    /// horizontal part) from WKT 1 (`AUTHORITY["EPSG","…"]`) or WKT 2 (`ID["EPSG",…]`).
+    pub fn from_wkt(wkt: &str) -> Crs {
+        let wkt = wkt.trim_matches(char::from(0)).trim();
+        let wkt: String = wkt
+            .split(['\n', '\r'])
+            .map(str::trim)
+            .collect::<Vec<_>>()
+            .join("");
+        let root = parse_node(&wkt);
+        let mut crs = Crs {
+            wkt: Some(wkt.clone()),
+            ..Crs::default()
+        };
+        if let Some(root) = root {
+            crs.name = root.name.clone();
+            crs.epsg = root.epsg;
+            if root.keyword.eq_ignore_ascii_case("COMPD_CS")
+                || root.keyword.eq_ignore_ascii_case("COMPOUNDCRS")
+            {
+                crs.horizontal_epsg = root.children.first().and_then(|c| c.epsg);
+            }
+        }
+        crs
+    }
+
+    /// `EPSG:7415` style label, when a code is known.
+    pub fn epsg_label(&self) -> Option<String> {
+        self.epsg.map(|c| format!("EPSG:{c}"))
+    }
+}
+
+impl fmt::Display for Crs {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match (self.epsg, &self.name) {
+            (Some(code), Some(name)) => write!(f, "EPSG:{code} ({name})"),
+            (Some(code), None) => write!(f, "EPSG:{code}"),
+            (None, Some(name)) => write!(f, "{name}"),
+            (None, None) => write!(f, "unnamed CRS"),
+        }
+    }
+}
+
+/// One bracketed WKT node: its keyword, quoted name, EPSG code and child nodes.
+struct Node {
+    keyword: String,
+    name: Option<String>,
+    epsg: Option<u32>,
+    children: Vec<Node>,
+}
+
+fn parse_node(s: &str) -> Option<Node> {
+    let mut parser = Parser {
+        bytes: s.as_bytes(),
+        pos: 0,
+    };
+    parser.node(0)
+}
+
+struct Parser<'a> {
+    bytes: &'a [u8],
+    pos: usize,
+}
+
+impl Parser<'_> {
+    fn skip_ws(&mut self) {
+        while self.pos < self.bytes.len() && (self.bytes[self.pos] as char).is_whitespace() {
+            self.pos += 1;
+        }
+    }
+
+    fn node(&mut self, depth: usize) -> Option<Node> {
+        if depth > 64 {
+            return None;
+        }
+        self.skip_ws();
+        let start = self.pos;
+        while self.pos < self.bytes.len()
+            && (self.bytes[self.pos].is_ascii_alphanumeric() || self.bytes[self.pos] == b'_')
+        {
+            self.pos += 1;
+        }
+        let keyword = String::from_utf8_lossy(&self.bytes[start..self.pos]).into_owned();
+        self.skip_ws();
+        if keyword.is_empty()
+            || self.pos >= self.bytes.len()
+            || !matches!(self.bytes[self.pos], b'[' | b'(')
+        {
+            return None;
+        }
+        self.pos += 1;
+        let mut node = Node {
+            keyword,
+            name: None,
+            epsg: None,
+            children: Vec::new(),
+        };
+        let mut values: Vec<String> = Vec::new();
+        loop {
+            self.skip_ws();
+            let c = *self.bytes.get(self.pos)?;
+            match c {
+                b']' | b')' => {
+                    self.pos += 1;
+                    break;
+                }
+                b',' => self.pos += 1,
+                b'"' => {
+                    self.pos += 1;
+                    let s = self.pos;
+                    while *self.bytes.get(self.pos)? != b'"' {
+                        self.pos += 1;
+                    }
+                    values.push(String::from_utf8_lossy(&self.bytes[s..self.pos]).into_owned());
+                    self.pos += 1;
+                }
+                c if c.is_ascii_alphabetic() => {
+                    let save = self.pos;
+                    // A child node, or a bare enum value such as EAST.
+                    match self.node(depth + 1) {
+                        Some(child) => {
+                            let kw = child.keyword.to_ascii_uppercase();
+                            if kw == "AUTHORITY" || kw == "ID" {
+                                if let Some(code) = child
+                                    .name
+                                    .as_deref()
+                                    .filter(|a| a.eq_ignore_ascii_case("EPSG"))
+                                    .and(child.epsg)
+                                {
+                                    node.epsg = Some(code);
+                                }
+                            } else {
+                                node.children.push(child);
+                            }
+                        }
+                        None => {
+                            self.pos = save;
+                            while self.pos < self.bytes.len()
+                                && !matches!(self.bytes[self.pos], b',' | b']' | b')')
+                            {
+                                self.pos += 1;
+                            }
+                        }
+                    }
+                }
+                _ => {
+                    let s = self.pos;
+                    while self.pos < self.bytes.len()
+                        && !matches!(self.bytes[self.pos], b',' | b']' | b')')
+                    {
+                        self.pos += 1;
+                    }
+                    values.push(
+                        String::from_utf8_lossy(&self.bytes[s..self.pos])
+                            .trim()
+                            .to_string(),
+                    );
+                }
+            }
+        }
+        node.name = values.first().cloned();
+        let kw = node.keyword.to_ascii_uppercase();
+        if kw == "AUTHORITY" || kw == "ID" {
+            node.epsg = values.get(1).and_then(|v| v.trim().parse().ok());
+        }
+        Some(node)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn compound_wkt1_gives_both_codes() {
+        let wkt = r#"COMPD_CS["Amersfoort / RD New + NAP height",PROJCS["Amersfoort / RD New",GEOGCS["Amersfoort",AUTHORITY["EPSG","4289"]],AXIS["Easting",EAST],AUTHORITY["EPSG","28992"]],VERT_CS["NAP height",AUTHORITY["EPSG","5709"]],AUTHORITY["EPSG","7415"]]"#;
+        let crs = Crs::from_wkt(wkt);
+        assert_eq!(crs.epsg, Some(7415));
+        assert_eq!(crs.horizontal_epsg, Some(28992));
+        assert_eq!(
+            crs.name.as_deref(),
+            Some("Amersfoort / RD New + NAP height")
+        );
+    }
+
+    #[test]
+    fn wkt2_id() {
+        let crs = Crs::from_wkt(
+            r#"PROJCRS["WGS 84 / UTM zone 31N",BASEGEOGCRS["WGS 84",ID["EPSG",4326]],ID["EPSG",32631]]"#,
+        );
+        assert_eq!(crs.epsg, Some(32631));
+    }
+
+    #[test]
+    fn garbage_gives_no_code_and_no_panic() {
+        for s in [
+            "",
+            "[[[",
+            "PROJCS[\"unterminated",
+            "AUTHORITY[\"EPSG\",\"x\"]",
+            "\u{0}\u{0}",
+        ] {
+            let crs = Crs::from_wkt(s);
+            assert_eq!(crs.epsg, None, "{s}");
+        }
+    }
+}

@@ -1,0 +1,138 @@
+//! Output files that appear complete or not at all: every writer writes to a temporary file
+//! in the target folder and renames it over the target only when everything is written.
+//! This module owns the path checks and the rename; it knows no format.
+
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
+
+use tempfile::NamedTempFile;
+
+use crate::error::{IoError, IoErrorKind};
+
+/// Checks that `path` can be created: its folder exists and is a folder, and `path` is not
+/// itself a folder. Callers use it to fail before long work; writers call it again.
+///
+/// ```
+/// use tingrow_io::{check_output_path, IoErrorKind};
+/// let err = check_output_path("no/such/folder/mesh.ply".as_ref()).unwrap_err();
+/// assert_eq!(err.kind(), IoErrorKind::OutputPath);
+/// ```
+pub fn check_output_path(path: &Path) -> Result<(), IoError> {
+    let dir = folder_of(path);
+    match std::fs::metadata(&dir) {
+        Ok(m) if m.is_dir() => {}
+        Ok(_) => {
+            return Err(IoError::new(
+                IoErrorKind::OutputPath,
+                path,
+                format!(
+                    "cannot write here: '{}' is a file, not a folder",
+                    dir.display()
+                ),
+            ))
+        }
+        Err(_) => {
+            // The nearest existing ancestor tells whether a regular file is in the way.
+            let mut anc = dir.as_path();
+            while let Some(parent) = anc.parent() {
+                if let Ok(m) = std::fs::metadata(parent) {
+                    if !m.is_dir() {
+                        return Err(IoError::new(
+                            IoErrorKind::OutputPath,
+                            path,
+                            format!(
+                                "cannot write here: '{}' is a file, not a folder",
+                                parent.display()
+                            ),
+                        ));
+                    }
+                    break;
+                }
+                anc = parent;
+            }
+            return Err(IoError::new(
+                IoErrorKind::OutputPath,
+                path,
+                format!(
+                    "cannot write here: the folder '{}' does not exist",
+                    dir.display()
+                ),
+            ));
+        }
+    }
+    if path.is_dir() {
+        return Err(IoError::new(
+            IoErrorKind::OutputPath,
+            path,
+            "is a folder; give a file name",
+        ));
+    }
+    Ok(())
+}
+
+fn folder_of(path: &Path) -> PathBuf {
+    match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    }
+}
+
+/// A file being written under a temporary name beside its final path.
+pub(crate) struct PendingFile {
+    temp: NamedTempFile,
+    path: PathBuf,
+}
+
+impl PendingFile {
+    /// Creates the temporary file (hidden name `.NAME.XXXXXX` in the target folder).
+    pub(crate) fn create(path: &Path) -> Result<PendingFile, IoError> {
+        check_output_path(path)?;
+        let name = path
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let temp = tempfile::Builder::new()
+            .prefix(&format!(".{name}."))
+            .suffix(".partial")
+            .tempfile_in(folder_of(path))
+            .map_err(|e| IoError::from_io(path, e))?;
+        Ok(PendingFile {
+            temp,
+            path: path.to_path_buf(),
+        })
+    }
+
+    /// A buffered writer on the temporary file.
+    pub(crate) fn writer(&self) -> Result<BufWriter<File>, IoError> {
+        let file = self
+            .temp
+            .as_file()
+            .try_clone()
+            .map_err(|e| IoError::from_io(&self.path, e))?;
+        Ok(BufWriter::with_capacity(1 << 20, file))
+    }
+
+    /// The final path.
+    pub(crate) fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Flushes to disk and renames the temporary file to the final path.
+    pub(crate) fn commit(self) -> Result<(), IoError> {
+        let path = self.path;
+        self.temp
+            .as_file()
+            .sync_all()
+            .map_err(|e| IoError::from_io(&path, e))?;
+        self.temp
+            .persist(&path)
+            .map_err(|e| IoError::from_io(&path, e.error))?;
+        Ok(())
+    }
+}
+
+/// Maps a write error to an [`IoError`] about `path`.
+pub(crate) fn write_err(path: &Path) -> impl Fn(std::io::Error) -> IoError + '_ {
+    move |e| IoError::from_io(path, e)
+}

@@ -1,0 +1,374 @@
+//! The point-cloud reading API: [`read_points`], its options and its result. This module
+//! dispatches to the format readers and applies the options every format shares (class
+//! filter); it never triangulates.
+
+use std::path::Path;
+
+use tingrow::{Control, NoControl};
+
+use crate::crs::Crs;
+use crate::error::{IoError, IoErrorKind};
+use crate::{las_format, ply, text};
+
+/// A point file format.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum PointFormat {
+    /// ASPRS LAS 1.0–1.4, point formats 0–10 (`.las`).
+    Las,
+    /// LASzip-compressed LAS (`.laz`).
+    Laz,
+    /// Delimited text: CSV, TXT, XYZ, PTS (`.csv`, `.txt`, `.xyz`, `.pts`).
+    Text,
+    /// Stanford PLY, ASCII or binary (`.ply`).
+    Ply,
+}
+
+impl PointFormat {
+    /// All formats.
+    pub const ALL: [PointFormat; 4] = [
+        PointFormat::Las,
+        PointFormat::Laz,
+        PointFormat::Text,
+        PointFormat::Ply,
+    ];
+
+    /// The name used on the command line: `las`, `laz`, `csv`, `ply`.
+    pub fn name(self) -> &'static str {
+        match self {
+            PointFormat::Las => "las",
+            PointFormat::Laz => "laz",
+            PointFormat::Text => "csv",
+            PointFormat::Ply => "ply",
+        }
+    }
+
+    /// Parses a name (`las`, `laz`, `csv`, `txt`, `xyz`, `ply`).
+    pub fn from_name(name: &str) -> Option<PointFormat> {
+        match name.to_ascii_lowercase().as_str() {
+            "las" => Some(PointFormat::Las),
+            "laz" => Some(PointFormat::Laz),
+            "csv" | "txt" | "xyz" | "pts" | "text" => Some(PointFormat::Text),
+            "ply" => Some(PointFormat::Ply),
+            _ => None,
+        }
+    }
+
+    /// The format a file name's extension stands for.
+    pub fn from_path(path: &Path) -> Option<PointFormat> {
+        path.extension()
+            .and_then(|e| e.to_str())
+            .and_then(PointFormat::from_name)
+    }
+}
+
+/// Column choice for text files: a 0-based index or a header name (case-insensitive).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Column {
+    /// 0-based column index.
+    Index(usize),
+    /// Column name in the header line.
+    Name(String),
+}
+
+impl std::str::FromStr for Column {
+    type Err = std::convert::Infallible;
+    /// A number is a 1-based column index as users count (`1` = first column); anything else
+    /// is a header name.
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Ok(match s.parse::<usize>() {
+            Ok(n) if n >= 1 => Column::Index(n - 1),
+            _ => Column::Name(s.to_string()),
+        })
+    }
+}
+
+/// Options of [`read_points`]. Build with [`ReadOptions::default`] and the chained setters;
+/// the fields are public for reading.
+///
+/// ```
+/// use tingrow_io::ReadOptions;
+/// let options = ReadOptions::default().classes(vec![2, 9]);
+/// assert_eq!(options.classes.as_deref(), Some(&[2u8, 9][..]));
+/// ```
+#[derive(Clone, Debug)]
+#[non_exhaustive]
+pub struct ReadOptions {
+    /// Keep only points with one of these classification codes (LAS, or PLY/CSV with a
+    /// `classification` column). `None` keeps every point.
+    pub classes: Option<Vec<u8>>,
+    /// The format, instead of detecting it from the extension.
+    pub format: Option<PointFormat>,
+    /// Text: the field delimiter. `None` detects it from the first lines (comma, semicolon,
+    /// tab, `|`, or runs of spaces).
+    pub delimiter: Option<u8>,
+    /// Text: whether the first non-comment line is a header. `None` detects it (a line with a
+    /// field that is not a number is a header).
+    pub header: Option<bool>,
+    /// Text: the x, y and z columns. `None` means the header's `x`/`y`/`z` (or `easting`,
+    /// `lon`, ...) columns, or columns 1, 2, 3 without a header. A file without a z column
+    /// gets z = 0 and [`PointCloud::has_z`] false.
+    pub x_column: Option<Column>,
+    /// See [`ReadOptions::x_column`].
+    pub y_column: Option<Column>,
+    /// See [`ReadOptions::x_column`].
+    pub z_column: Option<Column>,
+    /// LAS/LAZ: check the points against the header's point count and bounding box (default
+    /// true). A mismatch is an error of kind `truncated` or `corrupt`.
+    pub check_header: bool,
+}
+
+impl Default for ReadOptions {
+    fn default() -> Self {
+        ReadOptions {
+            classes: None,
+            format: None,
+            delimiter: None,
+            header: None,
+            x_column: None,
+            y_column: None,
+            z_column: None,
+            check_header: true,
+        }
+    }
+}
+
+impl ReadOptions {
+    /// Keeps only these classification codes.
+    pub fn classes(mut self, classes: Vec<u8>) -> Self {
+        self.classes = Some(classes);
+        self
+    }
+    /// Sets the format instead of detecting it.
+    pub fn format(mut self, format: PointFormat) -> Self {
+        self.format = Some(format);
+        self
+    }
+    /// Sets the text delimiter.
+    pub fn delimiter(mut self, delimiter: u8) -> Self {
+        self.delimiter = Some(delimiter);
+        self
+    }
+    /// Says whether a text file has a header line.
+    pub fn header(mut self, header: bool) -> Self {
+        self.header = Some(header);
+        self
+    }
+    /// Chooses the text columns of x, y and (optionally) z.
+    pub fn columns(mut self, x: Column, y: Column, z: Option<Column>) -> Self {
+        self.x_column = Some(x);
+        self.y_column = Some(y);
+        self.z_column = z;
+        self
+    }
+    /// Turns the LAS header consistency check on or off.
+    pub fn check_header(mut self, check: bool) -> Self {
+        self.check_header = check;
+        self
+    }
+}
+
+/// Facts about the file a [`PointCloud`] came from.
+#[derive(Clone, Debug, Default, PartialEq)]
+#[non_exhaustive]
+pub struct SourceInfo {
+    /// The format read (`None` only for clouds built in memory).
+    pub format: Option<PointFormat>,
+    /// Points in the file, before the class filter.
+    pub points_in_file: u64,
+    /// Points dropped by [`ReadOptions::classes`].
+    pub filtered_out: u64,
+    /// LAS version, e.g. `1.4`.
+    pub las_version: Option<String>,
+    /// LAS point format number (0–10).
+    pub las_point_format: Option<u8>,
+    /// Text: the 1-based line number of every kept point is not stored; this is the number of
+    /// header and comment lines skipped.
+    pub skipped_lines: u64,
+}
+
+/// Points read from a file: columns of equal length.
+///
+/// Coordinates are `f64` in the file's units (LAS: scaled and offset, as `X·scale + offset`).
+#[derive(Clone, Debug, Default, PartialEq)]
+#[non_exhaustive]
+pub struct PointCloud {
+    /// x, y of every point, in file order (after the class filter).
+    pub xy: Vec<[f64; 2]>,
+    /// z of every point (0 when the file has none, see [`PointCloud::has_z`]).
+    pub z: Vec<f64>,
+    /// False when the file has no z (text with two columns, PLY without `z`).
+    pub has_z: bool,
+    /// LAS classification code of every point (also PLY/CSV `classification` columns).
+    pub classification: Option<Vec<u8>>,
+    /// LAS intensity of every point (also PLY/CSV `intensity` columns).
+    pub intensity: Option<Vec<u16>>,
+    /// The coordinate reference system, when the file names one.
+    pub crs: Option<Crs>,
+    /// Where the points came from.
+    pub source: SourceInfo,
+}
+
+impl PointCloud {
+    /// A cloud from coordinates in memory.
+    pub fn from_xyz(xy: Vec<[f64; 2]>, z: Option<Vec<f64>>) -> PointCloud {
+        let has_z = z.is_some();
+        let z = z.unwrap_or_else(|| vec![0.0; xy.len()]);
+        assert_eq!(xy.len(), z.len(), "one z per point");
+        PointCloud {
+            xy,
+            z,
+            has_z,
+            ..PointCloud::default()
+        }
+    }
+
+    /// Number of points.
+    pub fn len(&self) -> usize {
+        self.xy.len()
+    }
+
+    /// True if there are no points.
+    pub fn is_empty(&self) -> bool {
+        self.xy.is_empty()
+    }
+
+    /// Bounding box `[xmin, ymin, xmax, ymax]` (NaN-free input assumed; infinities for none).
+    pub fn bbox(&self) -> [f64; 4] {
+        let mut b = [
+            f64::INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NEG_INFINITY,
+        ];
+        for p in &self.xy {
+            b[0] = b[0].min(p[0]);
+            b[1] = b[1].min(p[1]);
+            b[2] = b[2].max(p[0]);
+            b[3] = b[3].max(p[1]);
+        }
+        b
+    }
+
+    /// Range of z, `[min, max]`.
+    pub fn z_range(&self) -> [f64; 2] {
+        self.z
+            .iter()
+            .fold([f64::INFINITY, f64::NEG_INFINITY], |r, &z| {
+                [r[0].min(z), r[1].max(z)]
+            })
+    }
+
+    /// Keeps the points whose classification is in `classes`. Errors if there is no
+    /// classification column.
+    pub(crate) fn retain_classes(&mut self, path: &Path, classes: &[u8]) -> Result<(), IoError> {
+        let Some(class) = self.classification.as_ref() else {
+            return Err(IoError::new(
+                IoErrorKind::InvalidOption,
+                path,
+                "a class filter was given but the file has no classification",
+            ));
+        };
+        let mut keep = [false; 256];
+        for &c in classes {
+            keep[c as usize] = true;
+        }
+        let mask: Vec<bool> = class.iter().map(|&c| keep[c as usize]).collect();
+        let before = self.xy.len();
+        retain_by(&mut self.xy, &mask);
+        retain_by(&mut self.z, &mask);
+        if let Some(v) = self.classification.as_mut() {
+            retain_by(v, &mask);
+        }
+        if let Some(v) = self.intensity.as_mut() {
+            retain_by(v, &mask);
+        }
+        self.source.filtered_out += (before - self.xy.len()) as u64;
+        Ok(())
+    }
+}
+
+fn retain_by<T>(v: &mut Vec<T>, mask: &[bool]) {
+    let mut i = 0;
+    v.retain(|_| {
+        i += 1;
+        mask[i - 1]
+    });
+    v.shrink_to_fit();
+}
+
+/// Reads a point file: LAS/LAZ (1.0–1.4, point formats 0–10), delimited text (CSV, TXT, XYZ)
+/// or PLY (ASCII and binary). The format comes from [`ReadOptions::format`] or the extension.
+///
+/// Errors are one-line [`IoError`]s naming the file and, for text, the line. A corrupt or
+/// truncated LAS/LAZ file is an error, never a panic: decoder panics are contained and the
+/// points are checked against the header's count and bounding box. A NaN or infinite
+/// coordinate is an error of kind `non-finite`.
+///
+/// ```
+/// use std::path::Path;
+/// use tingrow_io::{read_points, ReadOptions};
+/// # fn main() -> Result<(), tingrow_io::IoError> {
+/// # let dir = tempfile::tempdir().unwrap();
+/// # let path = dir.path().join("points.csv");
+/// # std::fs::write(&path, "x,y,z\n0,0,1\n1,0,2\n0,1,3\n").unwrap();
+/// let cloud = read_points(&path, &ReadOptions::default())?;
+/// assert_eq!(cloud.xy, vec![[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]);
+/// assert_eq!(cloud.z, vec![1.0, 2.0, 3.0]);
+/// # Ok(()) }
+/// ```
+pub fn read_points(path: &Path, options: &ReadOptions) -> Result<PointCloud, IoError> {
+    read_points_with(path, options, &NoControl)
+}
+
+/// [`read_points`] with progress reporting and cancellation: `control.keep_going(done, total)`
+/// is called every few hundred thousand points (units: points for LAS/LAZ and PLY, bytes for
+/// text). Returning `false` stops with an error of kind `io` saying "cancelled".
+pub fn read_points_with(
+    path: &Path,
+    options: &ReadOptions,
+    control: &dyn Control,
+) -> Result<PointCloud, IoError> {
+    let format = match options.format.or_else(|| PointFormat::from_path(path)) {
+        Some(f) => f,
+        None => {
+            return Err(unknown_extension(path, "las, laz, csv, txt, xyz, ply"));
+        }
+    };
+    let meta = std::fs::metadata(path).map_err(|e| IoError::from_io(path, e))?;
+    if meta.is_dir() {
+        return Err(IoError::new(
+            IoErrorKind::Io,
+            path,
+            "is a folder, not a point file",
+        ));
+    }
+    let mut cloud = match format {
+        PointFormat::Las | PointFormat::Laz => las_format::read(path, options, control)?,
+        PointFormat::Text => text::read(path, options, control)?,
+        PointFormat::Ply => ply::read_points(path, options, control)?,
+    };
+    cloud.source.format = Some(format);
+    if let Some(classes) = &options.classes {
+        if !matches!(format, PointFormat::Las | PointFormat::Laz) {
+            cloud.retain_classes(path, classes)?;
+        }
+    }
+    Ok(cloud)
+}
+
+pub(crate) fn unknown_extension(path: &Path, known: &str) -> IoError {
+    let what = match path.extension().and_then(|e| e.to_str()) {
+        Some(ext) => format!("unknown file extension '.{ext}'"),
+        None => "no file extension".to_string(),
+    };
+    IoError::new(
+        IoErrorKind::UnknownFormat,
+        path,
+        format!("{what} (known: {known}; or give the format)"),
+    )
+}
+
+pub(crate) fn cancelled(path: &Path) -> IoError {
+    IoError::new(IoErrorKind::Io, path, "cancelled")
+}
