@@ -1,0 +1,155 @@
+//! One measurement: one engine on one input in a fresh child process, observed from outside.
+//!
+//! The child loads the points and says `ready`; the parent reads the child's `VmRSS` from
+//! `/proc/<pid>/status` (the baseline: program plus loaded input), resets its peak-RSS counter
+//! (`echo 5 > /proc/<pid>/clear_refs`) and says `go`; the child runs the timed call and says
+//! `done <seconds>`, keeping its result; the parent reads `VmHWM` (peak RSS since the reset).
+//! Peak memory of the call, output included, is `VmHWM − baseline`. Only then may the child
+//! dump its mesh for validation. This module never interprets the mesh.
+
+use std::io::{BufRead, BufReader, Write};
+use std::path::Path;
+use std::process::{Child, ChildStdin, Command, Stdio};
+use std::sync::mpsc::{channel, Receiver};
+use std::time::Duration;
+
+/// What one measurement saw.
+#[derive(Clone, Debug, Default)]
+pub struct Sample {
+    /// Seconds of the triangulation call, timed inside the child.
+    pub seconds: f64,
+    /// `VmHWM − VmRSS(after load)` in bytes.
+    pub peak_bytes: u64,
+    /// Whether the peak counter could be reset after loading (else the peak includes loading).
+    pub peak_reset: bool,
+    /// The `key=value` extras of the `done` line.
+    pub extras: Vec<(String, String)>,
+}
+
+/// A running engine process.
+struct Proc {
+    child: Child,
+    stdin: ChildStdin,
+    lines: Receiver<String>,
+    timeout: Duration,
+}
+
+impl Proc {
+    fn spawn(mut cmd: Command, timeout: Duration) -> Result<Proc, String> {
+        let mut child = cmd
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::inherit())
+            .spawn()
+            .map_err(|e| format!("cannot start {cmd:?}: {e}"))?;
+        let stdin = child.stdin.take().expect("piped stdin");
+        let stdout = child.stdout.take().expect("piped stdout");
+        let (tx, lines) = channel();
+        std::thread::spawn(move || {
+            for line in BufReader::new(stdout).lines() {
+                let Ok(line) = line else { break };
+                if tx.send(line).is_err() {
+                    break;
+                }
+            }
+        });
+        Ok(Proc {
+            child,
+            stdin,
+            lines,
+            timeout,
+        })
+    }
+
+    fn send(&mut self, msg: &str) -> Result<(), String> {
+        writeln!(self.stdin, "{msg}")
+            .and_then(|_| self.stdin.flush())
+            .map_err(|e| format!("engine process gone ({e})"))
+    }
+
+    /// The next line, which must start with `word`; an `error ...` line, EOF or timeout is an error.
+    fn expect(&mut self, word: &str) -> Result<String, String> {
+        match self.lines.recv_timeout(self.timeout) {
+            Ok(line) if line.starts_with(word) => Ok(line[word.len()..].trim().to_string()),
+            Ok(line) if line.starts_with("error") => Err(line[5..].trim().to_string()),
+            Ok(line) => Err(format!("unexpected reply {line:?} (wanted {word})")),
+            Err(std::sync::mpsc::RecvTimeoutError::Timeout) => Err(format!(
+                "no {word} within {} s (killed)",
+                self.timeout.as_secs()
+            )),
+            Err(_) => {
+                let status = self.child.wait().map(|s| s.to_string()).unwrap_or_default();
+                Err(format!("engine process ended before {word} ({status})"))
+            }
+        }
+    }
+
+    fn status_kb(&self, key: &str) -> Result<u64, String> {
+        let pid = self.child.id();
+        let text = std::fs::read_to_string(format!("/proc/{pid}/status"))
+            .map_err(|e| format!("/proc/{pid}/status: {e}"))?;
+        text.lines()
+            .find_map(|l| {
+                l.strip_prefix(key).and_then(|r| {
+                    r.trim_start_matches(':')
+                        .split_whitespace()
+                        .next()?
+                        .parse()
+                        .ok()
+                })
+            })
+            .ok_or_else(|| format!("no {key} in /proc/{pid}/status"))
+    }
+
+    fn reset_peak(&self) -> bool {
+        std::fs::write(format!("/proc/{}/clear_refs", self.child.id()), "5").is_ok()
+    }
+}
+
+impl Drop for Proc {
+    fn drop(&mut self) {
+        // Ends only this measurement's own child (if it is still there), by its handle.
+        if matches!(self.child.try_wait(), Ok(None)) {
+            let _ = writeln!(self.stdin, "exit");
+            let _ = self.stdin.flush();
+            std::thread::sleep(Duration::from_millis(20));
+            if matches!(self.child.try_wait(), Ok(None)) {
+                let _ = self.child.kill();
+            }
+        }
+        let _ = self.child.wait();
+    }
+}
+
+/// Runs one measurement. With `dump`, the child then writes its mesh there (after the
+/// measurement, outside the timed region and after the peak was read).
+pub fn measure(cmd: Command, timeout: Duration, dump: Option<&Path>) -> Result<Sample, String> {
+    let mut p = Proc::spawn(cmd, timeout)?;
+    p.expect("ready")?;
+    let base_kb = p.status_kb("VmRSS")?;
+    let peak_reset = p.reset_peak();
+    p.send("go")?;
+    let done = p.expect("done")?;
+    let hwm_kb = p.status_kb("VmHWM")?;
+    let mut words = done.split_whitespace();
+    let seconds: f64 = words
+        .next()
+        .and_then(|s| s.parse().ok())
+        .ok_or_else(|| format!("bad done line {done:?}"))?;
+    let extras = words
+        .filter_map(|w| w.split_once('='))
+        .map(|(k, v)| (k.to_string(), v.to_string()))
+        .collect();
+    if let Some(path) = dump {
+        p.send(&format!("dump {}", path.display()))?;
+        p.expect("dumped")?;
+    }
+    p.send("exit")?;
+    let _ = p.child.wait();
+    Ok(Sample {
+        seconds,
+        peak_bytes: hwm_kb.saturating_sub(base_kb) * 1024,
+        peak_reset,
+        extras,
+    })
+}

@@ -1,0 +1,543 @@
+//! The report: the environment of the run and the Markdown section of `BENCHMARKS.md`.
+//!
+//! The section lies between `<!-- bench-rust:start -->` and `<!-- bench-rust:end -->`; writing
+//! replaces only that part of the file (or appends it), through a temporary file renamed into
+//! place. Every number in it comes from the run that writes it.
+
+use std::fmt::Write as _;
+use std::path::Path;
+use std::process::Command;
+use std::time::Duration;
+
+use crate::points::Input;
+use crate::{label_n, median, Engine, InputResult};
+
+/// Start marker of this section.
+pub const START: &str = "<!-- bench-rust:start -->";
+/// End marker of this section.
+pub const END: &str = "<!-- bench-rust:end -->";
+
+/// Machine, OS and versions.
+#[derive(Debug, Default)]
+pub struct Environment {
+    pub cpu: String,
+    pub cpus: String,
+    pub memory: String,
+    pub os: String,
+    pub rustc: String,
+    pub tingrow_commit: String,
+    pub tingrow_dirty: String,
+    pub spade_version: String,
+    pub delaunator_version: String,
+    pub cgal_version: String,
+    pub cgal_build: String,
+    pub date: String,
+    pub load_start: String,
+    pub command: String,
+}
+
+fn load_average() -> String {
+    std::fs::read_to_string("/proc/loadavg")
+        .map(|s| s.split_whitespace().take(3).collect::<Vec<_>>().join(" "))
+        .unwrap_or_default()
+}
+
+fn output(cmd: &str, args: &[&str], dir: &Path) -> Option<String> {
+    let out = Command::new(cmd)
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .ok()?;
+    out.status
+        .success()
+        .then(|| String::from_utf8_lossy(&out.stdout).trim().to_string())
+}
+
+/// The version of `name` in the workspace's Cargo.lock (the one this binary was built with).
+fn locked_version(root: &Path, name: &str) -> String {
+    let lock = std::fs::read_to_string(root.join("Cargo.lock")).unwrap_or_default();
+    let mut lines = lock.lines();
+    while let Some(l) = lines.next() {
+        if l.trim() == format!("name = \"{name}\"") {
+            if let Some(v) = lines
+                .next()
+                .and_then(|v| v.trim().strip_prefix("version = "))
+            {
+                return v.trim_matches('"').to_string();
+            }
+        }
+    }
+    "?".into()
+}
+
+impl Environment {
+    /// Reads the machine and the versions (the CGAL adapter is asked with `--version`).
+    pub fn collect(root: &Path, cgal: Option<&Path>) -> Result<Environment, String> {
+        let lscpu = output("lscpu", &[], root).unwrap_or_default();
+        let field = |k: &str| {
+            lscpu.lines().find_map(|l| {
+                l.strip_prefix(k)
+                    .map(|r| r.trim_start_matches(':').trim().to_string())
+            })
+        };
+        let num = |k: &str| field(k).and_then(|v| v.parse::<usize>().ok());
+        let cpus = match (num("Core(s) per socket"), num("Socket(s)"), num("CPU(s)")) {
+            (Some(c), Some(s), Some(l)) => format!("{} cores ({l} logical CPUs)", c * s),
+            _ => format!(
+                "{} logical CPUs",
+                std::thread::available_parallelism()
+                    .map(|n| n.get())
+                    .unwrap_or(0)
+            ),
+        };
+        let meminfo = std::fs::read_to_string("/proc/meminfo").unwrap_or_default();
+        let mem_kb: f64 = meminfo
+            .lines()
+            .find_map(|l| {
+                l.strip_prefix("MemTotal:")?
+                    .split_whitespace()
+                    .next()?
+                    .parse()
+                    .ok()
+            })
+            .unwrap_or(0.0);
+        let os_release = std::fs::read_to_string("/etc/os-release").unwrap_or_default();
+        let pretty = os_release
+            .lines()
+            .find_map(|l| l.strip_prefix("PRETTY_NAME="))
+            .map(|s| s.trim_matches('"').to_string())
+            .unwrap_or_else(|| "unknown OS".into());
+        let kernel = std::fs::read_to_string("/proc/sys/kernel/osrelease").unwrap_or_default();
+        let commit =
+            output("git", &["rev-parse", "HEAD"], root).unwrap_or_else(|| "unknown".into());
+        let dirty = output(
+            "git",
+            &[
+                "status",
+                "--porcelain",
+                "--",
+                "crates/tingrow",
+                "crates/tingrow-gen",
+                "bench",
+            ],
+            root,
+        )
+        .unwrap_or_default();
+        let (cgal_version, cgal_build) = match cgal {
+            None => ("(not run)".to_string(), String::new()),
+            Some(bin) => {
+                let v = Command::new(bin)
+                    .arg("--version")
+                    .output()
+                    .map_err(|e| format!("cannot run the CGAL adapter {}: {e}", bin.display()))?;
+                let text = String::from_utf8_lossy(&v.stdout).trim().to_string();
+                // "CGAL 5.5.1|g++ 12.2.0 ..."
+                let (ver, build) = text.split_once('|').unwrap_or((&text, ""));
+                (
+                    ver.trim_start_matches("CGAL ").to_string(),
+                    build.to_string(),
+                )
+            }
+        };
+        Ok(Environment {
+            cpu: field("Model name").unwrap_or_else(|| "unknown CPU".into()),
+            cpus,
+            memory: format!("{:.1} GiB", mem_kb / (1024.0 * 1024.0)),
+            os: format!("{pretty}, Linux {}", kernel.trim()),
+            rustc: env!("TINGROW_BENCH_RUSTC").to_string(),
+            tingrow_commit: commit,
+            tingrow_dirty: if dirty.is_empty() {
+                String::new()
+            } else {
+                " (with uncommitted changes in crates/tingrow, crates/tingrow-gen or bench)".into()
+            },
+            spade_version: locked_version(root, "spade"),
+            delaunator_version: locked_version(root, "delaunator"),
+            cgal_version,
+            cgal_build,
+            date: output("date", &["-u", "+%Y-%m-%d %H:%M UTC"], root).unwrap_or_default(),
+            load_start: load_average(),
+            command: std::env::var("TINGROW_BENCH_COMMAND")
+                .unwrap_or_else(|_| std::env::args().collect::<Vec<_>>().join(" ")),
+        })
+    }
+}
+
+/// What the report is made from.
+pub struct Run<'a> {
+    pub env: &'a Environment,
+    pub engines: &'a [Engine],
+    pub results: &'a [(Input, InputResult)],
+    pub quick: bool,
+    pub elapsed: Duration,
+    pub validated: bool,
+}
+
+fn med_seconds(r: &InputResult, key: &str) -> Option<f64> {
+    r.samples
+        .get(key)
+        .filter(|s| !s.is_empty())
+        .map(|s| median(s.iter().map(|x| x.seconds).collect()))
+}
+
+fn fastest_peer(run: &Run, r: &InputResult) -> Option<(f64, &'static str)> {
+    run.engines
+        .iter()
+        .filter(|e| e.peer)
+        .filter_map(|e| med_seconds(r, e.key).map(|s| (s, e.key)))
+        .min_by(|a, b| a.0.total_cmp(&b.0))
+}
+
+fn header(out: &mut String, first: &[&str], engines: &[Engine], last: &[&str]) {
+    let mut cols: Vec<String> = first.iter().map(|s| s.to_string()).collect();
+    cols.extend(engines.iter().map(|e| e.label.clone()));
+    cols.extend(last.iter().map(|s| s.to_string()));
+    let _ = writeln!(out, "| {} |", cols.join(" | "));
+    let _ = writeln!(
+        out,
+        "|{}|",
+        cols.iter()
+            .enumerate()
+            .map(|(i, _)| if i == 0 { "---" } else { "---:" })
+            .collect::<Vec<_>>()
+            .join("|")
+    );
+}
+
+/// The Markdown section, markers included.
+pub fn section(run: &Run) -> String {
+    let env = run.env;
+    let mut s = String::new();
+    let _ = writeln!(s, "{START}");
+    if run.quick {
+        let _ = writeln!(s, "## Rust peers — SMOKE RUN (`--quick`: small inputs, 1 repetition; not a measurement)\n");
+    } else {
+        let _ = writeln!(
+            s,
+            "## Rust peers: tingrow vs CGAL, spade and delaunator (one thread)\n"
+        );
+    }
+    let _ = writeln!(
+        s,
+        "Written by `{}` (`make bench` runs `bash bench/run.sh`) on {}; the measuring run, builds excluded, took \
+         {:.1} min. Every number in this section comes from that one run.\n",
+        env.command,
+        env.date,
+        run.elapsed.as_secs_f64() / 60.0
+    );
+    let _ = writeln!(
+        s,
+        "- **Machine**: {}, {}, {} memory; {}.",
+        env.cpu, env.cpus, env.memory, env.os
+    );
+    let _ = writeln!(
+        s,
+        "  The machine is shared and noisy (other work runs on its two cores; load average {} at the start, \
+         {} at the end): engines are interleaved and medians are reported to keep that noise from favouring one engine.",
+        env.load_start,
+        load_average()
+    );
+    let _ = writeln!(
+        s,
+        "- **tingrow** commit `{}`{}: `Triangulation::builder().algorithm(Algorithm::Growth).threads(1).build(&points)`, \
+         the tested build (exact predicates, symbolic perturbation, duplicate merging; no flags), {}, release profile of the \
+         workspace (`codegen-units = 1`, thin LTO).",
+        env.tingrow_commit, env.tingrow_dirty, env.rustc
+    );
+    let _ = writeln!(
+        s,
+        "- **CGAL {}**: `CGAL::Delaunay_triangulation_2<Exact_predicates_inexact_constructions_kernel>`, range insertion \
+         `insert(begin, end)` (spatial sort), Debian's `libcgal-dev`; adapter `bench/cgal/cgal_adapter.cpp`, {}.",
+        env.cgal_version, env.cgal_build
+    );
+    let _ = writeln!(
+        s,
+        "- **spade {}**: `DelaunayTriangulation::<Point2<f64>>::bulk_load`. **delaunator {}**: `delaunator::triangulate`.",
+        env.spade_version, env.delaunator_version
+    );
+    let _ = writeln!(
+        s,
+        "- **Method**: each input is made once (generators of `tingrow-gen`, fixed seeds) and written to a binary file. \
+         Each measurement is a fresh child process that loads the points into its engine's own point type, then makes \
+         the one timed call (timed inside the child; output conversion and freeing are not timed). Per input, every \
+         repetition runs each engine once, round-robin, the order rotated every repetition; {} repetitions ({} for \
+         inputs of 2M points or more); the median is reported. Peak memory is read from outside: `VmRSS` of \
+         `/proc/<pid>/status` after loading, the peak counter reset (`clear_refs`), then `VmHWM` when the call has \
+         returned with its result alive: *peak RSS minus RSS after loading*, output included.",
+        run.results.iter().map(|(_, r)| r.reps).min().unwrap_or(0),
+        run.results.iter().map(|(_, r)| r.reps).max().unwrap_or(0)
+    );
+    if run.validated {
+        let _ = writeln!(
+            s,
+            "- **Validity**: the first repetition's output of each engine is checked with `tingrow::check` (exact: CCW, \
+             no overlap, hull edges exactly the convex hull with collinear points, every distinct point a vertex, \
+             every interior edge locally Delaunay). delaunator's triangles are reoriented to CCW (its convention, taken \
+             from its first non-degenerate triangle); spade's and CGAL's own vertex tables must equal the distinct \
+             input points."
+        );
+    }
+    s.push('\n');
+
+    // Inputs.
+    let _ = writeln!(
+        s,
+        "### Inputs (generators of `tingrow-gen`, with their seeds)\n"
+    );
+    let _ = writeln!(s, "| input | points | distinct | made by |");
+    let _ = writeln!(s, "|---|---:|---:|---|");
+    for (input, r) in run.results {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} |",
+            input.name, r.n, r.distinct, input.recipe
+        );
+    }
+    s.push('\n');
+
+    // Time.
+    let _ = writeln!(
+        s,
+        "### Time: ns per point (median), and ratio to the fastest peer\n"
+    );
+    header(
+        &mut s,
+        &["input", "points"],
+        run.engines,
+        &["fastest peer", "tingrow ÷ fastest peer"],
+    );
+    for (input, r) in run.results {
+        let fastest = fastest_peer(run, r);
+        let mut row = vec![input.name.clone(), r.n.to_string()];
+        let best_overall = run
+            .engines
+            .iter()
+            .filter_map(|e| med_seconds(r, e.key))
+            .min_by(f64::total_cmp)
+            .unwrap_or(f64::NAN);
+        for e in run.engines {
+            row.push(match (med_seconds(r, e.key), fastest) {
+                (Some(t), Some((f, _))) => {
+                    let ns = t * 1e9 / r.n as f64;
+                    let cell = format!("{ns:.0} ({:.2}×)", t / f);
+                    if t == best_overall {
+                        format!("**{cell}**")
+                    } else {
+                        cell
+                    }
+                }
+                (Some(t), None) => format!("{:.0}", t * 1e9 / r.n as f64),
+                _ => "failed".into(),
+            });
+        }
+        let label = |k: &str| {
+            run.engines
+                .iter()
+                .find(|e| e.key == k)
+                .map(|e| e.label.clone())
+                .unwrap_or_default()
+        };
+        row.push(fastest.map(|(_, k)| label(k)).unwrap_or_else(|| "—".into()));
+        row.push(match (med_seconds(r, "tingrow"), fastest) {
+            (Some(t), Some((f, _))) => format!("{:.2}", t / f),
+            _ => "—".into(),
+        });
+        let _ = writeln!(s, "| {} |", row.join(" | "));
+    }
+    let _ = writeln!(s, "\nBold: the fastest engine on that input. Ratios below 1 are faster than the fastest peer.\n");
+
+    // Raw medians.
+    let _ = writeln!(
+        s,
+        "### Raw medians: seconds per call (min–max over the repetitions)\n"
+    );
+    header(&mut s, &["input", "reps"], run.engines, &[]);
+    for (input, r) in run.results {
+        let mut row = vec![input.name.clone(), r.reps.to_string()];
+        for e in run.engines {
+            row.push(match r.samples.get(e.key).filter(|v| !v.is_empty()) {
+                Some(v) => {
+                    let t: Vec<f64> = v.iter().map(|x| x.seconds).collect();
+                    let (lo, hi) = t
+                        .iter()
+                        .fold((f64::INFINITY, 0f64), |(a, b), &x| (a.min(x), b.max(x)));
+                    format!("{:.4} ({:.4}–{:.4})", median(t), lo, hi)
+                }
+                None => "failed".into(),
+            });
+        }
+        let _ = writeln!(s, "| {} |", row.join(" | "));
+    }
+    s.push('\n');
+
+    // Memory.
+    let all_reset = run
+        .results
+        .iter()
+        .all(|(_, r)| r.samples.values().flatten().all(|x| x.peak_reset));
+    let _ = writeln!(
+        s,
+        "### Peak memory: bytes per point beyond the loaded input, output included (median)\n"
+    );
+    header(&mut s, &["input"], run.engines, &[]);
+    for (input, r) in run.results {
+        let mut row = vec![input.name.clone()];
+        for e in run.engines {
+            row.push(match r.samples.get(e.key).filter(|v| !v.is_empty()) {
+                Some(v) => format!(
+                    "{:.0}",
+                    median(v.iter().map(|x| x.peak_bytes as f64 / r.n as f64).collect())
+                ),
+                None => "failed".into(),
+            });
+        }
+        let _ = writeln!(s, "| {} |", row.join(" | "));
+    }
+    let _ = writeln!(
+        s,
+        "\nThe core's target is at most 80 B/pt. The loaded input itself (16 B/pt) is not counted; an engine's own \
+         copy of it is.{}\n",
+        if all_reset { "" } else { " (The peak counter could not be reset on some runs: their peak includes loading.)" }
+    );
+
+    // Validity.
+    if run.validated {
+        let _ = writeln!(s, "### Validity of the output (`tingrow::check`)\n");
+        header(&mut s, &["input"], run.engines, &[]);
+        for (input, r) in run.results {
+            let mut row = vec![input.name.clone()];
+            for e in run.engines {
+                row.push(match (r.verdicts.get(e.key), r.errors.get(e.key)) {
+                    (_, Some(err)) => format!("**failed**: {}", err.replace('|', "/")),
+                    (Some(v), None) => v.summary.clone(),
+                    (None, None) => "—".into(),
+                });
+            }
+            let _ = writeln!(s, "| {} |", row.join(" | "));
+        }
+        s.push('\n');
+    }
+
+    // Linear cost.
+    let uniform: Vec<&(Input, InputResult)> =
+        run.results.iter().filter(|(i, _)| i.uniform).collect();
+    if uniform.len() >= 2 {
+        let _ = writeln!(s, "### Linear cost: ns per point on uniform points\n");
+        let mut cols = vec!["engine".to_string()];
+        cols.extend(uniform.iter().map(|(_, r)| label_n(r.n)));
+        cols.push(format!(
+            "{} ÷ {}",
+            label_n(uniform.last().unwrap().1.n),
+            label_n(uniform[0].1.n)
+        ));
+        let _ = writeln!(s, "| {} |", cols.join(" | "));
+        let _ = writeln!(s, "|---|{}", "---:|".repeat(cols.len() - 1));
+        for e in run.engines {
+            let ns: Vec<Option<f64>> = uniform
+                .iter()
+                .map(|(_, r)| med_seconds(r, e.key).map(|t| t * 1e9 / r.n as f64))
+                .collect();
+            let mut row = vec![e.label.clone()];
+            row.extend(ns.iter().map(|v| {
+                v.map(|x| format!("{x:.0}"))
+                    .unwrap_or_else(|| "failed".into())
+            }));
+            row.push(
+                match (ns.first().copied().flatten(), ns.last().copied().flatten()) {
+                    (Some(a), Some(b)) => format!("{:.2}", b / a),
+                    _ => "—".into(),
+                },
+            );
+            let _ = writeln!(s, "| {} |", row.join(" | "));
+        }
+        s.push('\n');
+    }
+
+    // tingrow internals.
+    let _ = writeln!(
+        s,
+        "### tingrow's own counters (the run with the median time)\n"
+    );
+    let _ = writeln!(
+        s,
+        "| input | index s | hull s | growth s | output s | cells / triangle | points evaluated / triangle | exact share | engine B/pt |"
+    );
+    let _ = writeln!(s, "|---|---:|---:|---:|---:|---:|---:|---:|---:|");
+    for (input, r) in run.results {
+        let Some(v) = r.samples.get("tingrow").filter(|v| !v.is_empty()) else {
+            continue;
+        };
+        let m = median(v.iter().map(|x| x.seconds).collect());
+        let pick = v
+            .iter()
+            .min_by(|a, b| (a.seconds - m).abs().total_cmp(&(b.seconds - m).abs()))
+            .unwrap();
+        let get = |k: &str| {
+            pick.extras
+                .iter()
+                .find(|(a, _)| a == k)
+                .map(|(_, b)| b.clone())
+                .unwrap_or_else(|| "?".into())
+        };
+        let share = get("exact_share")
+            .parse::<f64>()
+            .map(|x| format!("{:.3}%", 100.0 * x))
+            .unwrap_or_else(|_| "?".into());
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            input.name,
+            get("index"),
+            get("hull"),
+            get("growth"),
+            get("output"),
+            get("cells_per_tri"),
+            get("evals_per_tri"),
+            share,
+            get("engine_bytes_per_pt")
+        );
+    }
+    let _ = writeln!(s, "{END}");
+    s
+}
+
+/// Replaces (or appends) this section in `path`, leaving the rest of the file as it was.
+pub fn write_section(path: &Path, section: &str) -> std::io::Result<()> {
+    let old = match std::fs::read_to_string(path) {
+        Ok(s) => s,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => "# Benchmarks\n".to_string(),
+        Err(e) => return Err(e),
+    };
+    let section = section.trim_end();
+    let new = match (old.find(START), old.find(END)) {
+        (Some(a), Some(b)) if b > a => format!("{}{}{}", &old[..a], section, &old[b + END.len()..]),
+        _ => format!("{}\n\n{}\n", old.trim_end(), section),
+    };
+    let tmp = path.with_extension("md.tmp-bench-rust");
+    std::fs::write(&tmp, new)?;
+    std::fs::rename(&tmp, path)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn write_section_replaces_only_its_own_part() {
+        let dir = std::env::temp_dir().join(format!("tingrow-bench-test-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("B.md");
+        std::fs::write(
+            &path,
+            "# Benchmarks\n\nintro\n\n<!-- bench-python:start -->\npy\n<!-- bench-python:end -->\n",
+        )
+        .unwrap();
+        write_section(&path, &format!("{START}\nfirst\n{END}\n")).unwrap();
+        write_section(&path, &format!("{START}\nsecond\n{END}\n")).unwrap();
+        let text = std::fs::read_to_string(&path).unwrap();
+        assert!(text.contains("intro") && text.contains("<!-- bench-python:start -->\npy\n"));
+        assert!(text.contains("second") && !text.contains("first"));
+        assert_eq!(text.matches(START).count(), 1);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
