@@ -34,8 +34,10 @@ use crate::Control;
 pub(crate) const HAS_TRIANGLE: u8 = 0x80;
 pub(crate) const CLOSED: u8 = 0x40;
 pub(crate) const HULL: u8 = 0x20;
-const COUNT_MASK: u8 = 0x1f;
-const COUNT_OVERFLOW: u8 = 0x1f;
+/// The point has (or had) more than one outgoing pending edge: look in `Engine::extra` too.
+const MULTI: u8 = 0x10;
+const COUNT_MASK: u8 = 0x0f;
+const COUNT_OVERFLOW: u8 = 0x0f;
 
 /// Pencil-circle parameter of the first search round: the first query box covers the circle
 /// through the base edge whose centre lies `S0·|ab|` left of the edge's midpoint, i.e. every
@@ -99,7 +101,12 @@ pub(crate) struct Engine<'a> {
     hull_next: FxHashMap<u32, u32>,
     pub triangles: Vec<u32>,
     pub halfedges: Vec<u32>,
-    pending: FxHashMap<u64, u32>,
+    /// A pending half-edge leaving each point, or [`NONE`]. A point on the growth front
+    /// usually has exactly one; further ones (where the front touches itself) go to `extra`.
+    out: Vec<u32>,
+    /// Pending half-edges beyond the first of their start point, keyed by (from, to).
+    extra: FxHashMap<u64, u32>,
+    pending_count: u64,
     queue: VecDeque<u32>,
     priority: u32,
     discipline: Discipline,
@@ -129,7 +136,9 @@ impl<'a> Engine<'a> {
             hull_next,
             triangles: Vec::with_capacity(3 * triangle_limit),
             halfedges: Vec::with_capacity(3 * triangle_limit),
-            pending: FxHashMap::default(),
+            out: vec![NONE; pts.len()],
+            extra: FxHashMap::default(),
+            pending_count: 0,
             queue: VecDeque::new(),
             priority: NONE,
             discipline,
@@ -194,15 +203,15 @@ impl<'a> Engine<'a> {
         }
         if base != NONE {
             self.link(t, base);
-            self.pending.remove(&key(b, a));
+            self.pending_remove(b, a, base);
             self.dec(a);
             self.dec(b);
         }
         // New edges b → k and k → a.
         let e1 = self.attach(t + 1, b, k, k_is_new);
         let e2 = self.attach(t + 2, k, a, k_is_new);
-        if self.pending.len() as u64 > self.counters.pending_peak {
-            self.counters.pending_peak = self.pending.len() as u64;
+        if self.pending_count > self.counters.pending_peak {
+            self.counters.pending_peak = self.pending_count;
         }
         if e1 {
             self.enqueue(t + 1, b, k, b, t);
@@ -224,7 +233,9 @@ impl<'a> Engine<'a> {
     #[inline]
     fn attach(&mut self, e: u32, u: u32, v: u32, fresh: bool) -> bool {
         if !fresh {
-            if let Some(twin) = self.pending.remove(&key(v, u)) {
+            let twin = self.pending_find(v, u);
+            if twin != NONE {
+                self.pending_remove(v, u, twin);
                 self.link(e, twin);
                 self.dec(u);
                 self.dec(v);
@@ -234,10 +245,54 @@ impl<'a> Engine<'a> {
         if self.state[u as usize] & self.state[v as usize] & HULL != 0 && self.hull_next.get(&u) == Some(&v) {
             return false;
         }
-        self.pending.insert(key(u, v), e);
+        self.pending_insert(u, v, e);
         self.inc(u);
         self.inc(v);
         true
+    }
+
+    /// The pending half-edge `from → to`, or [`NONE`].
+    #[inline(always)]
+    fn pending_find(&self, from: u32, to: u32) -> u32 {
+        let e = self.out[from as usize];
+        if e != NONE && self.triangles[next_halfedge(e) as usize] == to {
+            return e;
+        }
+        if self.state[from as usize] & MULTI != 0 {
+            if let Some(&e) = self.extra.get(&key(from, to)) {
+                return e;
+            }
+        }
+        NONE
+    }
+
+    #[inline(always)]
+    fn pending_insert(&mut self, from: u32, to: u32, e: u32) {
+        self.pending_count += 1;
+        let slot = &mut self.out[from as usize];
+        if *slot == NONE {
+            *slot = e;
+        } else {
+            self.extra.insert(key(from, to), e);
+            self.state[from as usize] |= MULTI;
+        }
+    }
+
+    #[inline(always)]
+    fn pending_remove(&mut self, from: u32, to: u32, e: u32) {
+        self.pending_count -= 1;
+        let slot = &mut self.out[from as usize];
+        if *slot == e {
+            *slot = NONE;
+            if self.state[from as usize] & MULTI != 0 {
+                // Promote another pending edge of `from`, if any, so `out` stays the fast path.
+                if let Some(k) = self.extra.keys().copied().find(|k| (k >> 32) as u32 == from) {
+                    *slot = self.extra.remove(&k).expect("key just found");
+                }
+            }
+        } else {
+            self.extra.remove(&key(from, to));
+        }
     }
 
     #[inline(always)]
@@ -303,7 +358,7 @@ impl<'a> Engine<'a> {
     fn is_pending(&self, h: u32) -> bool {
         let u = self.triangles[h as usize];
         let v = self.triangles[next_halfedge(h) as usize];
-        self.pending.get(&key(u, v)) == Some(&h)
+        self.pending_find(u, v) == h
     }
 
     #[inline(always)]
@@ -410,7 +465,8 @@ impl<'a> Engine<'a> {
     pub fn heap_bytes(&self) -> usize {
         self.index.heap_bytes()
             + self.state.capacity()
-            + self.pending.capacity() * 16
+            + self.out.capacity() * 4
+            + self.extra.capacity() * 16
             + self.queue.capacity() * 4
             + self.hull_next.capacity() * 12
     }
@@ -531,6 +587,12 @@ impl<'s> ThirdPoint<'s> {
     /// Examines a candidate point.
     #[inline(always)]
     fn consider(&mut self, i: u32, p: Point) {
+        if let Some((cx, cy, r2)) = self.disk {
+            let (ex, ey) = (p[0] - cx, p[1] - cy);
+            if ex * ex + ey * ey > r2 * (1.0 + 32.0 * U) {
+                return; // surely outside the best candidate's pencil circle
+            }
+        }
         let dx = p[0] - self.mx;
         let dy = p[1] - self.my;
         let dn = dx * self.nx + dy * self.ny;

@@ -406,7 +406,9 @@ impl GridIndex {
                 }
                 let child = self.child(node, c);
                 if child == NONE {
-                    if inside != 0 || !visitor.may_meet(&node.cell_box(i - 1, j)) {
+                    // Leaf cells hold about two points: testing the points directly is cheaper
+                    // than testing the cell's box first.
+                    if inside != 0 {
                         continue;
                     }
                     *scanned += 1;

@@ -301,6 +301,7 @@ impl CircumDisk {
 
     /// False only if `p` is surely outside the closed disk.
     #[inline(always)]
+    #[allow(dead_code)]
     pub fn may_contain(&self, p: Point) -> bool {
         let dx = p[0] - self.cx;
         let dy = p[1] - self.cy;
@@ -309,6 +310,7 @@ impl CircumDisk {
 
     /// False only if the axis-aligned box `[x0, x1] × [y0, y1]` surely misses the closed disk.
     #[inline(always)]
+    #[allow(dead_code)]
     pub fn may_meet_box(&self, bx: &[f64; 4]) -> bool {
         let dx = (bx[0] - self.cx).max(self.cx - bx[2]).max(0.0);
         let dy = (bx[1] - self.cy).max(self.cy - bx[3]).max(0.0);
