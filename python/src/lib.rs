@@ -1,1 +1,31 @@
-//! Placeholder: the PyO3 module lands here.
+//! `tingrow._core`: the native module of the `tingrow` Python package.
+//!
+//! A thin binding over the core crate: it owns the conversion of Python inputs into the
+//! engine's working arrays ([`points`]), the release of the GIL around every engine run, the
+//! handing of the engine's output to NumPy without copies ([`triangulation`]), progress and
+//! cancellation ([`control`]) and the one error mapping ([`errors`]). It never does geometry
+//! itself: every geometric decision is the core's. The Python package (`python/tingrow/`)
+//! re-exports this module and adds the scipy drop-in (`tingrow.Delaunay`).
+
+use pyo3::prelude::*;
+
+mod check;
+mod control;
+mod errors;
+mod points;
+mod triangulation;
+
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add_function(wrap_pyfunction!(triangulation::triangulate, m)?)?;
+    m.add_function(wrap_pyfunction!(check::check, m)?)?;
+    m.add_function(wrap_pyfunction!(points::points_array_py, m)?)?;
+    m.add_class::<triangulation::Triangulation>()?;
+    m.add_class::<triangulation::Stats>()?;
+    m.add_class::<check::CheckReport>()?;
+    m.add_class::<check::Problem>()?;
+    m.add_class::<control::CancelToken>()?;
+    errors::register(m)?;
+    Ok(())
+}

@@ -1,0 +1,382 @@
+//! `tingrow.triangulate` and the objects it returns (`Triangulation`, `Stats`).
+//!
+//! One call: validate the options, copy the points into the engine's working arrays while the
+//! GIL is held ([`crate::points`]), release the GIL for the engine, then hand the engine's
+//! output vectors to NumPy without copying them (`u32` ids become `int32` in place; the hull
+//! sentinel `u32::MAX` becomes −1). This module never parses input arrays and never builds an
+//! exception itself.
+
+use ndarray::{Array1, Array2, ArrayView1};
+use numpy::{IntoPyArray, PyArray1, PyArrayMethods};
+use pyo3::prelude::*;
+use pyo3::sync::PyOnceLock;
+use pyo3::types::{PyDict, PySlice};
+
+use crate::control::{CancelToken, PyControl};
+use crate::errors;
+use crate::points::{self, PointsArray};
+
+/// Counters and timings of one run (see the Rust `tingrow::Stats`).
+#[pyclass(frozen, get_all, module = "tingrow")]
+pub struct Stats {
+    /// The algorithm that ran: "growth", "paper-a", "paper-b" or "paper-c".
+    algorithm: String,
+    /// Points given, duplicates included.
+    input_points: usize,
+    /// Distinct points, i.e. vertices.
+    vertices: usize,
+    /// Input points merged into another point with the same (x, y).
+    duplicates: usize,
+    /// Hull vertices, collinear boundary points included.
+    hull_vertices: usize,
+    /// Triangles made.
+    triangles: usize,
+    /// Longest pending-edge list during growth (the paper's k).
+    pending_peak: u64,
+    /// Candidate points examined by third-point searches.
+    points_evaluated: u64,
+    /// Index cells scanned by third-point searches.
+    cells_visited: u64,
+    /// Third-point searches made.
+    searches: u64,
+    /// Search rounds over all searches.
+    search_rounds: u64,
+    /// Points closed during growth.
+    closed_points: u64,
+    /// Power of two the coordinates were scaled by (0 for ordinary inputs).
+    scale_exponent: i32,
+    /// Bytes of the index and engine structures at their peak.
+    engine_bytes: usize,
+    /// Predicate calls: {"orient", "orient_exact", "incircle", "incircle_exact"}.
+    predicates: Py<PyDict>,
+    /// Wall-clock seconds per phase: {"index", "hull", "growth", "output"}.
+    seconds: Py<PyDict>,
+}
+
+#[pymethods]
+impl Stats {
+    /// Share of predicate calls that needed the exact stage.
+    fn exact_share(&self, py: Python<'_>) -> PyResult<f64> {
+        let p = self.predicates.bind(py);
+        let get = |k: &str| -> PyResult<u64> {
+            match p.get_item(k)? {
+                Some(v) => v.extract(),
+                None => Ok(0),
+            }
+        };
+        let calls = get("orient")? + get("incircle")?;
+        let exact = get("orient_exact")? + get("incircle_exact")?;
+        Ok(if calls == 0 {
+            0.0
+        } else {
+            exact as f64 / calls as f64
+        })
+    }
+
+    /// All counters as a plain dict (nested dicts for `predicates` and `seconds`).
+    fn as_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        d.set_item("algorithm", &self.algorithm)?;
+        d.set_item("input_points", self.input_points)?;
+        d.set_item("vertices", self.vertices)?;
+        d.set_item("duplicates", self.duplicates)?;
+        d.set_item("hull_vertices", self.hull_vertices)?;
+        d.set_item("triangles", self.triangles)?;
+        d.set_item("pending_peak", self.pending_peak)?;
+        d.set_item("points_evaluated", self.points_evaluated)?;
+        d.set_item("cells_visited", self.cells_visited)?;
+        d.set_item("searches", self.searches)?;
+        d.set_item("search_rounds", self.search_rounds)?;
+        d.set_item("closed_points", self.closed_points)?;
+        d.set_item("scale_exponent", self.scale_exponent)?;
+        d.set_item("engine_bytes", self.engine_bytes)?;
+        d.set_item("predicates", self.predicates.bind(py).copy()?)?;
+        d.set_item("seconds", self.seconds.bind(py).copy()?)?;
+        Ok(d)
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Stats(algorithm='{}', input_points={}, vertices={}, duplicates={}, hull_vertices={}, triangles={})",
+            self.algorithm, self.input_points, self.vertices, self.duplicates, self.hull_vertices, self.triangles
+        )
+    }
+}
+
+impl Stats {
+    fn new(py: Python<'_>, s: &tingrow::Stats) -> PyResult<Stats> {
+        let predicates = PyDict::new(py);
+        predicates.set_item("orient", s.predicates.orient)?;
+        predicates.set_item("orient_exact", s.predicates.orient_exact)?;
+        predicates.set_item("incircle", s.predicates.incircle)?;
+        predicates.set_item("incircle_exact", s.predicates.incircle_exact)?;
+        let seconds = PyDict::new(py);
+        seconds.set_item("index", s.seconds.index)?;
+        seconds.set_item("hull", s.seconds.hull)?;
+        seconds.set_item("growth", s.seconds.growth)?;
+        seconds.set_item("output", s.seconds.output)?;
+        Ok(Stats {
+            algorithm: s.algorithm.name().to_string(),
+            input_points: s.input_points,
+            vertices: s.vertices,
+            duplicates: s.duplicates,
+            hull_vertices: s.hull_vertices,
+            triangles: s.triangles,
+            pending_peak: s.pending_peak,
+            points_evaluated: s.points_evaluated,
+            cells_visited: s.cells_visited,
+            searches: s.searches,
+            search_rounds: s.search_rounds,
+            closed_points: s.closed_points,
+            scale_exponent: s.scale_exponent,
+            engine_bytes: s.engine_bytes,
+            predicates: predicates.unbind(),
+            seconds: seconds.unbind(),
+        })
+    }
+}
+
+/// A Delaunay triangulation in the indices of the input array. See `_core.pyi`.
+#[pyclass(frozen, module = "tingrow")]
+pub struct Triangulation {
+    points: Py<PyAny>,
+    triangles: Py<PyAny>,
+    halfedges: Py<PyAny>,
+    hull: Py<PyAny>,
+    vertex_of: Py<PyAny>,
+    stats: Py<Stats>,
+    neighbors: PyOnceLock<Py<PyAny>>,
+}
+
+#[pymethods]
+impl Triangulation {
+    /// The input points as given (an (n, 2) or (n, 3) array; not a copy when it was an array).
+    #[getter]
+    fn points(&self, py: Python<'_>) -> Py<PyAny> {
+        self.points.clone_ref(py)
+    }
+
+    /// (m, 3) int32: vertex indices of each triangle, counter-clockwise.
+    #[getter]
+    fn triangles(&self, py: Python<'_>) -> Py<PyAny> {
+        self.triangles.clone_ref(py)
+    }
+
+    /// (3m,) int32: twin of each half-edge, -1 on the hull.
+    #[getter]
+    fn halfedges(&self, py: Python<'_>) -> Py<PyAny> {
+        self.halfedges.clone_ref(py)
+    }
+
+    /// (h,) int32: hull vertices, counter-clockwise, collinear boundary points included.
+    #[getter]
+    fn hull(&self, py: Python<'_>) -> Py<PyAny> {
+        self.hull.clone_ref(py)
+    }
+
+    /// (n,) int32: input index of the point that represents each input point.
+    #[getter]
+    fn vertex_of(&self, py: Python<'_>) -> Py<PyAny> {
+        self.vertex_of.clone_ref(py)
+    }
+
+    /// Counters and timings of the run.
+    #[getter]
+    fn stats(&self, py: Python<'_>) -> Py<Stats> {
+        self.stats.clone_ref(py)
+    }
+
+    /// (m, 3) int32: the neighbour opposite each vertex, -1 on the hull (computed on first use).
+    #[getter]
+    fn neighbors(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        if let Some(n) = self.neighbors.get(py) {
+            return Ok(n.clone_ref(py));
+        }
+        let halfedges = self.halfedges.bind(py);
+        let computed = if let Ok(a) = halfedges.cast::<PyArray1<i32>>() {
+            neighbors_of(a.try_readonly()?.as_array())
+        } else {
+            neighbors_of(
+                halfedges
+                    .cast::<PyArray1<i64>>()?
+                    .try_readonly()?
+                    .as_array(),
+            )
+        };
+        let array = computed.into_pyarray(py).into_any().unbind();
+        Ok(self.neighbors.get_or_init(py, || array).clone_ref(py))
+    }
+
+    /// A `matplotlib.tri.Triangulation` of the same triangles (needs matplotlib).
+    fn to_matplotlib<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let numpy = py.import("numpy")?;
+        let points = self.points.bind(py);
+        let column = |c: usize| -> PyResult<Bound<'py, PyAny>> {
+            let col = points.get_item((PySlice::full(py), c))?;
+            numpy.call_method1("asarray", (col, numpy.getattr("float64")?))
+        };
+        let mtri = py.import("matplotlib.tri")?;
+        mtri.call_method1(
+            "Triangulation",
+            (column(0)?, column(1)?, self.triangles.bind(py)),
+        )
+    }
+
+    fn __repr__(&self, py: Python<'_>) -> String {
+        let s = self.stats.get();
+        let _ = py;
+        format!(
+            "Triangulation({} points, {} vertices, {} triangles, algorithm='{}')",
+            s.input_points, s.vertices, s.triangles, s.algorithm
+        )
+    }
+}
+
+/// `halfedges` → scipy-style neighbours: entry k of triangle t is the triangle across the edge
+/// opposite vertex k, i.e. across half-edge 3t + (k + 1) % 3.
+fn neighbors_of<T: Copy + Into<i64>>(halfedges: ArrayView1<'_, T>) -> Array2<i32> {
+    let m = halfedges.len() / 3;
+    let mut out = Array2::<i32>::from_elem((m, 3), -1);
+    for t in 0..m {
+        for k in 0..3 {
+            let twin: i64 = halfedges[3 * t + (k + 1) % 3].into();
+            if twin >= 0 {
+                out[[t, k]] = (twin / 3) as i32;
+            }
+        }
+    }
+    out
+}
+
+/// `u32` ids as `int32`, in place (`u32::MAX`, the sentinel, becomes −1). Callers guarantee
+/// every other value is below 2^31.
+fn ids_to_i32(v: Vec<u32>) -> Vec<i32> {
+    // Same size and alignment: the standard library reuses the allocation.
+    v.into_iter().map(|x| x as i32).collect()
+}
+
+fn halfedges_array(py: Python<'_>, halfedges: Vec<u32>) -> Py<PyAny> {
+    if halfedges.len() <= i32::MAX as usize {
+        Array1::from_vec(ids_to_i32(halfedges))
+            .into_pyarray(py)
+            .into_any()
+            .unbind()
+    } else {
+        // More than 2^31 half-edges (over ~357 million points): int32 cannot hold the ids.
+        let wide: Vec<i64> = halfedges
+            .into_iter()
+            .map(|e| if e == tingrow::NONE { -1 } else { e as i64 })
+            .collect();
+        Array1::from_vec(wide).into_pyarray(py).into_any().unbind()
+    }
+}
+
+/// Turns a finished core triangulation into the Python object.
+pub fn wrap(
+    py: Python<'_>,
+    points: Py<PyAny>,
+    tri: tingrow::Triangulation,
+) -> PyResult<Triangulation> {
+    let tingrow::Triangulation {
+        triangles,
+        halfedges,
+        hull,
+        vertex_of,
+        stats,
+        ..
+    } = tri;
+    let m = triangles.len() / 3;
+    let triangles = Array2::from_shape_vec((m, 3), ids_to_i32(triangles))
+        .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?;
+    Ok(Triangulation {
+        points,
+        triangles: triangles.into_pyarray(py).into_any().unbind(),
+        halfedges: halfedges_array(py, halfedges),
+        hull: Array1::from_vec(ids_to_i32(hull))
+            .into_pyarray(py)
+            .into_any()
+            .unbind(),
+        vertex_of: Array1::from_vec(ids_to_i32(vertex_of))
+            .into_pyarray(py)
+            .into_any()
+            .unbind(),
+        stats: Py::new(py, Stats::new(py, &stats)?)?,
+        neighbors: PyOnceLock::new(),
+    })
+}
+
+/// Parsed options of a call.
+pub struct Options {
+    pub algorithm: tingrow::Algorithm,
+    pub duplicates: tingrow::Duplicates,
+    pub threads: usize,
+}
+
+/// Parses the keyword options shared by `triangulate` and `Delaunay`.
+pub fn parse_options(algorithm: &str, duplicates: &str, threads: i64) -> PyResult<Options> {
+    let algorithm = algorithm
+        .parse()
+        .map_err(|e| errors::unknown_name("algorithm", &e))?;
+    let duplicates = duplicates
+        .parse()
+        .map_err(|e| errors::unknown_name("duplicates", &e))?;
+    if threads < 0 {
+        return Err(errors::bad_argument(format!(
+            "threads must be 0 (all cores) or more, got {threads}"
+        )));
+    }
+    Ok(Options {
+        algorithm,
+        duplicates,
+        threads: threads as usize,
+    })
+}
+
+/// Triangulates the x, y columns of `points`; see `_core.pyi` for the full contract.
+#[pyfunction]
+#[pyo3(signature = (points, *, algorithm = "growth", duplicates = "first", threads = 0, progress = None, cancel = None))]
+pub fn triangulate(
+    py: Python<'_>,
+    points: &Bound<'_, PyAny>,
+    algorithm: &str,
+    duplicates: &str,
+    threads: i64,
+    progress: Option<Bound<'_, PyAny>>,
+    cancel: Option<Bound<'_, CancelToken>>,
+) -> PyResult<Triangulation> {
+    let options = parse_options(algorithm, duplicates, threads)?;
+    if let Some(p) = &progress {
+        if !p.is_callable() {
+            return Err(pyo3::exceptions::PyTypeError::new_err(format!(
+                "progress must be a callable taking (done, total), got {}",
+                p.get_type().name()?
+            )));
+        }
+    }
+    let input: PointsArray<'_> = points::points_array(points, "points")?;
+    let control = PyControl::new(
+        py,
+        cancel.as_ref().map(|c| c.get()),
+        progress.map(Bound::unbind),
+    )?;
+    // The one copy, made while the GIL is held.
+    let set = match points::engine_input(&input, options.duplicates.needs_z())? {
+        Ok(engine_input) => engine_input.set,
+        Err(e) => return Err(errors::triangulation_error(py, &e)),
+    };
+    let result = py.detach(|| {
+        tingrow::Triangulation::builder()
+            .algorithm(options.algorithm)
+            .duplicates(options.duplicates)
+            .threads(options.threads)
+            .control(&control)
+            .build_point_set(set)
+    });
+    if let Some(e) = control.take_error() {
+        return Err(e);
+    }
+    match result {
+        Ok(tri) => wrap(py, input.array.into_any().unbind(), tri),
+        Err(e) => Err(errors::triangulation_error(py, &e)),
+    }
+}

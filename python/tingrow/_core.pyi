@@ -1,0 +1,362 @@
+"""Type stubs and documentation of the native module ``tingrow._core``.
+
+Everything here is re-exported by ``tingrow``; import it from there. The examples are run by
+the test suite (python/tests/test_docs.py).
+"""
+
+from typing import Callable, Optional
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+
+class TriangulationError(ValueError):
+    """A triangulation could not be made.
+
+    ``kind`` is the core's stable error name (for example ``"all-collinear"``); each kind has
+    its own subclass, named after it. The message comes from the core and names the point or
+    count involved.
+
+    >>> import tingrow
+    >>> try:
+    ...     tingrow.triangulate([[0, 0], [1, 1], [2, 2]])
+    ... except tingrow.TriangulationError as e:
+    ...     print(type(e).__name__, e.kind, e.distinct)
+    AllCollinearError all-collinear 3
+    """
+
+    kind: str
+
+class NonFiniteError(TriangulationError):
+    """A coordinate is NaN or infinite; ``index`` is the offending point's row.
+
+    >>> import math, tingrow
+    >>> try:
+    ...     tingrow.triangulate([[0, 0], [1, 0], [0, 1], [math.nan, 2]])
+    ... except tingrow.NonFiniteError as e:
+    ...     print(e.index, "-", e)
+    3 - point 3 has a coordinate that is NaN or infinite
+    """
+
+    index: int
+
+class TooFewPointsError(TriangulationError):
+    """Fewer than three distinct points; ``distinct`` says how many."""
+
+    distinct: int
+
+class AllCollinearError(TriangulationError):
+    """All distinct points lie on one line (no triangle exists); ``distinct`` says how many."""
+
+    distinct: int
+
+class TooManyPointsError(TriangulationError):
+    """More points (``count``) than 32-bit half-edge ids can address (``max``)."""
+
+    count: int
+    max: int
+
+class CoordinateSpreadError(TriangulationError):
+    """The coordinates span more binary orders of magnitude (``bits``) than one exact
+    power-of-two rescale can bring into the predicates' safe range (``max``), for example
+    1e-200 and 1e+200 in one set. Round the input or split it."""
+
+    bits: int
+    max: int
+
+class MissingZError(TriangulationError):
+    """``duplicates="highest"`` or ``"lowest"`` compares z: pass an (n, 3) array."""
+
+class LengthMismatchError(TriangulationError):
+    """The z values do not match the points in number."""
+
+    points: int
+    z: int
+
+class TriangleLimitError(TriangulationError):
+    """An algorithm would make more triangles (``limit``) than any triangulation of the
+    points has (the paper's algorithms stop here instead of running away)."""
+
+    limit: int
+
+class CancelledError(TriangulationError):
+    """The run was cancelled by a :class:`CancelToken` or by a progress callback that
+    returned ``False``. (Ctrl-C raises ``KeyboardInterrupt`` itself.)"""
+
+class CancelToken:
+    """Cancels the :func:`triangulate` calls it is passed to, from any thread.
+
+    The engine looks at the token about every 65 536 triangles; a cancelled run raises
+    :class:`CancelledError` and leaves nothing behind.
+
+    >>> import numpy as np, threading, tingrow
+    >>> token = tingrow.CancelToken()
+    >>> def on_progress(done, total):
+    ...     # cancel from another thread, as a GUI's "Stop" button would
+    ...     stopper = threading.Thread(target=token.cancel)
+    ...     stopper.start()
+    ...     stopper.join()
+    >>> points = np.random.default_rng(1).random((200_000, 2))
+    >>> try:
+    ...     tingrow.triangulate(points, progress=on_progress, cancel=token)
+    ... except tingrow.CancelledError as e:
+    ...     print("stopped:", e, token.cancelled)
+    stopped: cancelled True
+    """
+
+    def __init__(self) -> None: ...
+    def cancel(self) -> None:
+        """Asks every run that uses this token to stop."""
+    @property
+    def cancelled(self) -> bool:
+        """True once :meth:`cancel` was called."""
+
+class Stats:
+    """Counters and timings of one run (the Rust ``tingrow::Stats``).
+
+    ``triangles``, ``pending_peak`` (the paper's k), ``points_evaluated`` and
+    ``closed_points`` are the counters of the paper's experiment.
+    """
+
+    algorithm: str
+    """The algorithm that ran: "growth", "paper-a", "paper-b" or "paper-c"."""
+    input_points: int
+    """Points given, duplicates included."""
+    vertices: int
+    """Distinct points, i.e. vertices."""
+    duplicates: int
+    """Input points merged into another point with the same (x, y)."""
+    hull_vertices: int
+    """Hull vertices, collinear boundary points included."""
+    triangles: int
+    """Triangles made."""
+    pending_peak: int
+    """Longest pending-edge list during growth (the paper's k)."""
+    points_evaluated: int
+    """Candidate points examined by third-point searches."""
+    cells_visited: int
+    """Index cells scanned by third-point searches (0 for the paper's brute-force algorithms)."""
+    searches: int
+    """Third-point searches made."""
+    search_rounds: int
+    """Search rounds (query boxes) over all searches."""
+    closed_points: int
+    """Points closed (and removed from the candidate set) during growth."""
+    scale_exponent: int
+    """Power of two the coordinates were multiplied by internally (0 for ordinary inputs)."""
+    engine_bytes: int
+    """Bytes of the index and engine structures at their peak (outside points and output)."""
+    predicates: dict[str, int]
+    """Predicate calls: ``orient``, ``orient_exact``, ``incircle``, ``incircle_exact``."""
+    seconds: dict[str, float]
+    """Wall-clock seconds per phase: ``index``, ``hull``, ``growth``, ``output``."""
+    def exact_share(self) -> float:
+        """Share of predicate calls that needed the exact stage."""
+    def as_dict(self) -> dict[str, object]:
+        """All counters as a plain dict."""
+
+class Triangulation:
+    """A Delaunay triangulation, in the indices of the input array.
+
+    Made by :func:`triangulate`. Every index array is ``int32`` (``halfedges`` becomes
+    ``int64`` only above 2**31 half-edges, about 357 million points); -1 is the hull
+    sentinel. Orientation is counter-clockwise with y up.
+
+    >>> import tingrow
+    >>> tri = tingrow.triangulate([[0, 0], [4, 0], [0, 3], [4, 3], [2, 1]])
+    >>> tri.triangles
+    array([[0, 1, 4],
+           [4, 1, 3],
+           [0, 4, 2],
+           [2, 4, 3]], dtype=int32)
+    >>> tri.neighbors  # neighbours[t, k] is across the edge opposite vertex k
+    array([[ 1,  2, -1],
+           [-1,  3,  0],
+           [ 3, -1,  0],
+           [ 1, -1,  2]], dtype=int32)
+    >>> tri.hull
+    array([0, 1, 3, 2], dtype=int32)
+    """
+
+    @property
+    def points(self) -> npt.NDArray[np.generic]:
+        """The (n, 2) or (n, 3) input as given (the caller's array itself when it was a NumPy
+        array of a numeric dtype; ``numpy.asarray`` of it otherwise)."""
+    @property
+    def triangles(self) -> npt.NDArray[np.int32]:
+        """(m, 3) int32: the vertices of each triangle, counter-clockwise, as indices into
+        ``points``. Merged duplicates never appear (see ``vertex_of``)."""
+    @property
+    def halfedges(self) -> npt.NDArray[np.int32]:
+        """(3m,) int32: half-edge ``e`` belongs to triangle ``e // 3`` and runs from
+        ``triangles.flat[e]`` to the next vertex of that triangle (counter-clockwise);
+        ``halfedges[e]`` is the opposite half-edge in the neighbouring triangle, or -1 on
+        the hull (Delaunator's layout, but counter-clockwise)."""
+    @property
+    def neighbors(self) -> npt.NDArray[np.int32]:
+        """(m, 3) int32: ``neighbors[t, k]`` is the triangle across the edge opposite vertex
+        ``k`` of triangle ``t``, or -1 on the hull (scipy's convention). Computed on first
+        use."""
+    @property
+    def hull(self) -> npt.NDArray[np.int32]:
+        """(h,) int32: the convex hull's vertices, counter-clockwise, collinear boundary
+        points included."""
+    @property
+    def vertex_of(self) -> npt.NDArray[np.int32]:
+        """(n,) int32: ``vertex_of[i]`` is the input index of the point that represents
+        input point ``i`` (``i`` itself unless ``i`` was an exact duplicate).
+
+        >>> import tingrow
+        >>> tri = tingrow.triangulate([[0, 0], [1, 0], [0, 1], [1, 0]])
+        >>> tri.vertex_of
+        array([0, 1, 2, 1], dtype=int32)
+        """
+    @property
+    def stats(self) -> Stats:
+        """Counters and timings of the run."""
+    def to_matplotlib(self) -> object:
+        """The same triangles as a ``matplotlib.tri.Triangulation`` (needs matplotlib).
+
+        >>> import tingrow
+        >>> tri = tingrow.triangulate([[0, 0], [4, 0], [0, 3], [4, 3], [2, 1]])
+        >>> mtri = tri.to_matplotlib()
+        >>> type(mtri).__name__, mtri.triangles.shape
+        ('Triangulation', (4, 3))
+        """
+
+def triangulate(
+    points: npt.ArrayLike,
+    *,
+    algorithm: str = "growth",
+    duplicates: str = "first",
+    threads: int = 0,
+    progress: Optional[Callable[[int, int], object]] = None,
+    cancel: Optional[CancelToken] = None,
+) -> Triangulation:
+    """The Delaunay triangulation of the x, y columns of ``points``, computed exactly.
+
+    Parameters
+    ----------
+    points
+        An (n, 2) or (n, 3) array-like of numbers: float64, float32, any integer dtype, any
+        order or strides, read-only arrays, lists. A third column (z) is carried, not used
+        for triangulating, except by the ``"highest"``/``"lowest"`` duplicate policies.
+    algorithm
+        ``"growth"`` (the production engine) or the paper's ``"paper-a"``, ``"paper-b"``,
+        ``"paper-c"`` (same triangles, slowly; for its experiment).
+    duplicates
+        Which of several points with identical (x, y) represents them: ``"first"``,
+        ``"last"``, ``"highest"`` or ``"lowest"`` z (the last two need an (n, 3) array).
+    threads
+        Threads for the engine; 0 means all cores.
+    progress
+        Called as ``progress(done, total)`` about every 65 536 triangles, holding the GIL;
+        returning ``False`` cancels (:class:`CancelledError`); an exception it raises stops
+        the run and is re-raised.
+    cancel
+        A :class:`CancelToken`; cancelling it stops the run with :class:`CancelledError`.
+
+    Returns
+    -------
+    Triangulation
+        Triangles counter-clockwise, in the indices of ``points``.
+
+    Raises
+    ------
+    TriangulationError
+        A subclass named after the core's error kind (:class:`NonFiniteError` with
+        ``index``, :class:`AllCollinearError`, :class:`TooFewPointsError`, ...).
+    ValueError, TypeError
+        ``points`` is not an (n, 2) or (n, 3) array-like of numbers, or an option is unknown.
+    KeyboardInterrupt
+        Ctrl-C during the run (checked by the engine about every 65 536 triangles).
+
+    Notes
+    -----
+    The call reads ``points`` once, while it holds the GIL, into the engine's own working
+    arrays (16 bytes a point, 24 with z for the z policies); no other copy is made (lists
+    and exotic dtypes such as float16 are first turned into an array by NumPy). It then
+    releases the GIL, so several threads can triangulate at once. The output arrays are
+    the engine's own buffers, handed to NumPy without copying.
+
+    Examples
+    --------
+    >>> import numpy as np, tingrow
+    >>> points = np.array([[0.0, 0.0], [4.0, 0.0], [0.0, 3.0], [4.0, 3.0], [2.0, 1.0]])
+    >>> tri = tingrow.triangulate(points)
+    >>> tri.triangles.tolist()
+    [[0, 1, 4], [4, 1, 3], [0, 4, 2], [2, 4, 3]]
+
+    A 4 x 4 integer grid (every square is cocircular) has exactly 2(V - 1) - H triangles:
+
+    >>> grid = np.array([(x, y) for x in range(4) for y in range(4)], dtype=np.int32)
+    >>> tri = tingrow.triangulate(grid)
+    >>> len(tri.triangles), tingrow.check(grid, tri.triangles).is_valid()
+    (18, True)
+
+    Duplicates are merged; with z, the highest point can represent them:
+
+    >>> xyz = [[0, 0, 1.0], [1, 0, 2.0], [0, 1, 3.0], [1, 0, 9.0]]
+    >>> tingrow.triangulate(xyz, duplicates="highest").vertex_of.tolist()
+    [0, 3, 2, 3]
+    """
+
+def check(points: npt.ArrayLike, triangles: npt.ArrayLike) -> CheckReport:
+    """Validates ``triangles`` as the Delaunay triangulation of ``points``, exactly.
+
+    A mesh passes if and only if every triangle is strictly counter-clockwise, no directed
+    edge repeats, every distinct point is used exactly once, the boundary is the convex hull
+    (collinear hull points included), the triangle count is ``2V - H - 2`` and every interior
+    edge is locally Delaunay by exact incircle. Exact duplicates in ``points`` are allowed
+    (one of each set must be used). The validator shares no code with the engines.
+
+    Parameters
+    ----------
+    points
+        An (n, 2) or (n, 3) array-like of numbers (a third column is ignored).
+    triangles
+        An (m, 3) array-like of integer indices into ``points``.
+
+    >>> import tingrow
+    >>> points = [[0, 0], [1, 0], [0, 1], [1, 1]]
+    >>> tingrow.check(points, [[0, 1, 2], [2, 1, 3]]).is_valid()
+    True
+    >>> report = tingrow.check(points, [[0, 2, 1], [2, 1, 3]])
+    >>> report.is_valid(), report.problems[0].kind, str(report.problems[0])
+    (False, 'clockwise', 'triangle 0 is clockwise')
+    """
+
+class Problem:
+    """One thing wrong with a mesh, as found by :func:`check`."""
+
+    kind: str
+    """Kebab-case name: "index-out-of-range", "non-finite-point", "clockwise", "degenerate",
+    "repeated-edge", "shared-location", "missing-point", "not-hull-edge",
+    "missing-hull-edge", "triangle-count" or "not-delaunay"."""
+    message: str
+    """One line naming the triangles or points involved."""
+    data: dict[str, int]
+    """The numbers the message names, e.g. ``{"triangle": 4, "neighbour": 9}``."""
+
+class CheckReport:
+    """The validator's verdict on a mesh; ``str(report)`` is a readable summary."""
+
+    triangles: int
+    """Triangles in the mesh."""
+    distinct_points: int
+    """Distinct point locations."""
+    hull_points: int
+    """Hull points (collinear boundary points included)."""
+    interior_edges: int
+    """Interior edges tested for the empty-circle property."""
+    problems: list[Problem]
+    """The first problems found (at most 100)."""
+    problem_count: int
+    """How many problems there are in all."""
+    def is_valid(self) -> bool:
+        """True if the mesh is a Delaunay triangulation of the points."""
+
+def _points_array(obj: npt.ArrayLike, argument: str = "points") -> npt.NDArray[np.generic]:
+    """Validates an (n, 2) or (n, 3) array-like of numbers; returns it as an array (no copy
+    when it already is one). For tingrow's own Python layer."""
