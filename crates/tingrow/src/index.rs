@@ -27,7 +27,7 @@ pub(crate) const NONE: u32 = u32::MAX;
 /// Target mean number of points in a leaf cell.
 pub(crate) const RHO: f64 = 2.0;
 /// A cell with more points than this becomes a child grid.
-pub(crate) const LEAF_MAX: u32 = 16;
+pub(crate) const LEAF_MAX: u32 = 6;
 
 #[derive(Clone, Debug)]
 pub(crate) struct Node {
