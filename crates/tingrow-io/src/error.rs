@@ -31,11 +31,13 @@ pub enum IoErrorKind {
     /// An option does not fit the input (an unknown column name, a class filter on a file
     /// without classes, ...).
     InvalidOption,
+    /// The caller's [`tingrow::Control`] asked to stop.
+    Cancelled,
 }
 
 impl IoErrorKind {
     /// Stable machine-readable name: `not-found`, `io`, `unknown-format`, `parse`, `non-finite`,
-    /// `corrupt`, `truncated`, `unsupported`, `output-path`, `invalid-option`.
+    /// `corrupt`, `truncated`, `unsupported`, `output-path`, `invalid-option`, `cancelled`.
     pub fn name(self) -> &'static str {
         match self {
             IoErrorKind::NotFound => "not-found",
@@ -48,6 +50,7 @@ impl IoErrorKind {
             IoErrorKind::Unsupported => "unsupported",
             IoErrorKind::OutputPath => "output-path",
             IoErrorKind::InvalidOption => "invalid-option",
+            IoErrorKind::Cancelled => "cancelled",
         }
     }
 }

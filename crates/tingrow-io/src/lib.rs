@@ -54,7 +54,7 @@ mod text;
 pub use crs::Crs;
 pub use error::{IoError, IoErrorKind, Location};
 pub use mesh::{read_mesh, write_mesh, Mesh, MeshFormat, MeshRef, WrittenFiles};
-pub use output::check_output_path;
+pub use output::{check_output_path, write_file_atomically};
 pub use points::{
     read_points, read_points_with, Column, PointCloud, PointFormat, ReadOptions, SourceInfo,
 };

@@ -78,6 +78,29 @@ fn folder_of(path: &Path) -> PathBuf {
     }
 }
 
+/// Writes a file through `write`, under a temporary name beside `path` that is renamed to
+/// `path` only when `write` succeeded: a failed or interrupted write leaves no partial file.
+///
+/// ```
+/// # fn main() -> Result<(), tingrow_io::IoError> {
+/// # let dir = tempfile::tempdir().unwrap();
+/// let path = dir.path().join("note.txt");
+/// tingrow_io::write_file_atomically(&path, |w| w.write_all(b"complete"))?;
+/// assert_eq!(std::fs::read(&path).unwrap(), b"complete");
+/// # Ok(()) }
+/// ```
+pub fn write_file_atomically(
+    path: &Path,
+    write: impl FnOnce(&mut BufWriter<File>) -> std::io::Result<()>,
+) -> Result<(), IoError> {
+    let pending = PendingFile::create(path)?;
+    let mut w = pending.writer()?;
+    write(&mut w).map_err(write_err(path))?;
+    std::io::Write::flush(&mut w).map_err(write_err(path))?;
+    drop(w);
+    pending.commit()
+}
+
 /// A file being written under a temporary name beside its final path.
 pub(crate) struct PendingFile {
     temp: NamedTempFile,

@@ -323,7 +323,7 @@ pub fn read_points(path: &Path, options: &ReadOptions) -> Result<PointCloud, IoE
 
 /// [`read_points`] with progress reporting and cancellation: `control.keep_going(done, total)`
 /// is called every few hundred thousand points (units: points for LAS/LAZ and PLY, bytes for
-/// text). Returning `false` stops with an error of kind `io` saying "cancelled".
+/// text). Returning `false` stops with an error of kind `cancelled`.
 pub fn read_points_with(
     path: &Path,
     options: &ReadOptions,
@@ -370,5 +370,5 @@ pub(crate) fn unknown_extension(path: &Path, known: &str) -> IoError {
 }
 
 pub(crate) fn cancelled(path: &Path) -> IoError {
-    IoError::new(IoErrorKind::Io, path, "cancelled")
+    IoError::new(IoErrorKind::Cancelled, path, "cancelled")
 }

@@ -1,0 +1,167 @@
+//! `tingrow check POINTS MESH`: the exact validator (`tingrow::check`) on a mesh file against
+//! a point file. The mesh's vertices must be exactly the distinct points (matched by exact
+//! coordinates), and its triangles a Delaunay triangulation of them.
+
+use std::collections::HashMap;
+use std::path::PathBuf;
+
+use clap::builder::PossibleValuesParser;
+use serde_json::json;
+use tingrow_io::MeshFormat;
+
+use crate::context::{thousands, Context};
+use crate::error::{CliError, CliResult, EXIT_NOT_DELAUNAY};
+use crate::input::{load, PointOptions};
+
+const EXAMPLES: &str = "\
+Examples:
+  tingrow check tile.laz tin.ply
+  tingrow check tile.laz dtm.ply --class 2          (the mesh was made with --class 2)
+  tingrow check points.csv triangles.csv            (index CSV: rows of points.csv)
+  tingrow check points.csv mesh.ele --format json
+
+Exit status: 0 if the mesh is a Delaunay triangulation of the points, 3 if not (the problems
+are listed), 1 if a file cannot be read. Every test is exact (orientation and incircle signs
+by Shewchuk's adaptive predicates): no tolerance.";
+
+/// Options of `check`.
+#[derive(clap::Args)]
+#[command(after_help = EXAMPLES)]
+pub struct Args {
+    /// The point file the mesh was made from.
+    pub points: PathBuf,
+
+    /// The mesh: .ply, .obj, .off, .geojson, .node/.ele, or an index .csv (rows of POINTS).
+    pub mesh: PathBuf,
+
+    /// Mesh format instead of its extension: ply, obj, off, geojson, triangle, csv.
+    #[arg(long, value_name = "FORMAT")]
+    pub mesh_format: Option<String>,
+
+    #[command(flatten)]
+    pub input: PointOptions,
+
+    /// How to print the verdict on stdout: text or json.
+    #[arg(long, value_name = "FORMAT", default_value = "text", value_parser = PossibleValuesParser::new(["text", "json"]))]
+    pub format: String,
+}
+
+/// Exact-coordinate key (`-0.0` and `0.0` are one location).
+fn key(p: [f64; 2]) -> (u64, u64) {
+    ((p[0] + 0.0).to_bits(), (p[1] + 0.0).to_bits())
+}
+
+pub fn run(ctx: &Context, args: &Args) -> CliResult {
+    let format = match &args.mesh_format {
+        Some(f) => Some(
+            MeshFormat::from_name(f)
+                .ok_or_else(|| CliError::new(format!("--mesh-format: unknown format '{f}'")))?,
+        ),
+        None => None,
+    };
+    let (cloud, _) = load(ctx, &args.points, &args.input)?;
+    let mesh = tingrow_io::read_mesh(&args.mesh, format)?;
+    let mut problems: Vec<String> = Vec::new();
+    let mut extra = 0usize;
+    let report = if mesh.indices_only {
+        if let Some(&bad) = mesh.triangles.iter().find(|&&v| v as usize >= cloud.len()) {
+            return Err(CliError::new(format!(
+                "{}: triangle index {bad} is out of range: {} has {} points{}",
+                args.mesh.display(),
+                args.points.display(),
+                cloud.len(),
+                if args.input.classes.is_empty() {
+                    ""
+                } else {
+                    " in the chosen classes"
+                }
+            )));
+        }
+        tingrow::check_flat(&cloud.xy, &mesh.triangles)
+    } else {
+        // The vertex set must be the distinct point set, exactly.
+        let mut points: HashMap<(u64, u64), usize> = HashMap::with_capacity(cloud.len());
+        for (i, &p) in cloud.xy.iter().enumerate() {
+            points.entry(key(p)).or_insert(i);
+        }
+        let mut seen: HashMap<(u64, u64), usize> = HashMap::with_capacity(mesh.xy.len());
+        for (v, &p) in mesh.xy.iter().enumerate() {
+            if !points.contains_key(&key(p)) {
+                extra += 1;
+                if problems.len() < 10 {
+                    problems.push(format!(
+                        "mesh vertex {v} at ({}, {}) is not a point of {}",
+                        p[0],
+                        p[1],
+                        args.points.display()
+                    ));
+                }
+            }
+            seen.entry(key(p)).or_insert(v);
+        }
+        let mut missing = 0usize;
+        for (k, &i) in &points {
+            if !seen.contains_key(k) {
+                missing += 1;
+                if problems.len() < 20 {
+                    let p = cloud.xy[i];
+                    problems.push(format!(
+                        "point {i} at ({}, {}) is not a vertex of the mesh",
+                        p[0], p[1]
+                    ));
+                }
+            }
+        }
+        extra += missing;
+        tingrow::check_flat(&mesh.xy, &mesh.triangles)
+    };
+    let valid = report.is_valid() && extra == 0;
+    if args.format == "json" {
+        let value = json!({
+            "valid": valid,
+            "triangles": report.triangles,
+            "distinct_points": report.distinct_points,
+            "hull_points": report.hull_points,
+            "interior_edges": report.interior_edges,
+            "problem_count": report.problem_count + extra,
+            "problems": problems.iter().cloned().chain(report.problems.iter().map(|p| p.to_string())).collect::<Vec<_>>(),
+        });
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&value).expect("JSON of plain values")
+        );
+    } else if valid {
+        println!("{report}");
+    } else {
+        println!(
+            "not a Delaunay triangulation of {}: {} problem(s)",
+            args.points.display(),
+            report.problem_count + extra
+        );
+        for p in &problems {
+            println!("  - {p}");
+        }
+        for p in &report.problems {
+            println!("  - {p}");
+        }
+        if report.problem_count > report.problems.len() {
+            println!(
+                "  - ... and {} more",
+                report.problem_count - report.problems.len()
+            );
+        }
+    }
+    ctx.summary(&format!(
+        "{} against {}: {} ({} triangles, {} points)",
+        args.mesh.display(),
+        args.points.display(),
+        if valid {
+            "valid Delaunay triangulation"
+        } else {
+            "NOT a Delaunay triangulation"
+        },
+        thousands(report.triangles as u64),
+        thousands(cloud.len() as u64)
+    ));
+    Ok(if valid { 0 } else { EXIT_NOT_DELAUNAY })
+}

@@ -1,0 +1,412 @@
+//! `tingrow demo --out DIR`: the first thing a new user runs. It triangulates the bundled real
+//! LiDAR sample (Delft, 39,233 points, from startinpy's repository) twice — the surface with
+//! every point and the bare ground (class 2) — validates both exactly, checks that the
+//! paper's algorithm C makes the very same triangles, writes meshes and pictures, and prints
+//! what it did.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use tingrow::{Algorithm, Duplicates, Triangulation};
+use tingrow_io::{MeshRef, PointCloud, ReadOptions};
+
+use crate::commands::render::render_to_file;
+use crate::commands::triangulate::{triangulate, Build};
+use crate::context::{thousands, Context};
+use crate::error::{CliError, CliResult};
+use crate::render::Style;
+
+const EXAMPLES: &str = "\
+Examples:
+  tingrow demo                       writes demo-out/
+  tingrow demo --out /tmp/tin-demo
+  tingrow demo --data my-tile.laz    the same tour on your own LAS/LAZ file";
+
+/// Options of `demo`.
+#[derive(clap::Args)]
+#[command(after_help = EXAMPLES)]
+pub struct Args {
+    /// Folder for the meshes and pictures (created if missing).
+    #[arg(long, value_name = "DIR", default_value = "demo-out")]
+    pub out: PathBuf,
+
+    /// LAS/LAZ file to use instead of the bundled sample data/lidar_delft_small/small.laz.
+    #[arg(long, value_name = "FILE")]
+    pub data: Option<PathBuf>,
+}
+
+const SAMPLE: &str = "data/lidar_delft_small/small.laz";
+
+/// Points given to the paper's quadratic algorithm C in the demo (a second or so).
+const PAPER_POINTS: usize = 5000;
+
+/// Where the bundled sample is: the current folder (or one above it), beside the binary, or
+/// the source tree the binary was built from.
+fn find_sample() -> Result<PathBuf, CliError> {
+    let mut candidates: Vec<PathBuf> = Vec::new();
+    if let Ok(cwd) = std::env::current_dir() {
+        candidates.extend(cwd.ancestors().take(4).map(|d| d.join(SAMPLE)));
+    }
+    if let Ok(exe) = std::env::current_exe() {
+        candidates.extend(exe.ancestors().skip(1).take(5).map(|d| d.join(SAMPLE)));
+    }
+    candidates.push(
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../..")
+            .join(SAMPLE),
+    );
+    let cwd = std::env::current_dir().unwrap_or_default();
+    for c in &candidates {
+        if c.is_file() {
+            // Shown relative to the current folder when it is inside it.
+            let shown = c
+                .strip_prefix(&cwd)
+                .map(Path::to_path_buf)
+                .unwrap_or_else(|_| c.clone());
+            return Ok(shown);
+        }
+    }
+    Err(CliError::new(format!(
+        "cannot find the bundled LiDAR sample {SAMPLE} (looked in the current folder, beside the binary and in {}); run from the repository root or give --data FILE",
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").display()
+    )))
+}
+
+fn class_name(c: u8) -> &'static str {
+    match c {
+        0 => "never classified",
+        1 => "unclassified",
+        2 => "ground",
+        3..=5 => "vegetation",
+        6 => "building",
+        7 => "low noise",
+        9 => "water",
+        17 => "bridge deck",
+        26 => "ground (AHN: civil structures)",
+        _ => "other",
+    }
+}
+
+fn same_triangles(a: &[u32], b: &[u32]) -> bool {
+    let canon = |t: &[u32]| {
+        let mut v: Vec<[u32; 3]> = t
+            .chunks_exact(3)
+            .map(|t| {
+                let m = (0..3).min_by_key(|&k| t[k]).expect("3");
+                [t[m], t[(m + 1) % 3], t[(m + 2) % 3]]
+            })
+            .collect();
+        v.sort_unstable();
+        v
+    };
+    canon(a) == canon(b)
+}
+
+struct Made {
+    tri: Triangulation,
+    seconds: f64,
+    check: tingrow::CheckReport,
+    check_seconds: f64,
+}
+
+fn make(
+    ctx: &Context,
+    path: &Path,
+    cloud: &PointCloud,
+    duplicates: Duplicates,
+) -> Result<Made, CliError> {
+    let (tri, seconds) = triangulate(
+        ctx,
+        path,
+        cloud,
+        &Build {
+            algorithm: Algorithm::Growth,
+            duplicates,
+            threads: 1,
+        },
+    )?;
+    let t = Instant::now();
+    let check = tingrow::check_flat(&cloud.xy, &tri.triangles);
+    let check_seconds = t.elapsed().as_secs_f64();
+    if !check.is_valid() {
+        return Err(CliError::new(format!(
+            "the exact check failed (this is a bug; please report it): {check}"
+        )));
+    }
+    Ok(Made {
+        tri,
+        seconds,
+        check,
+        check_seconds,
+    })
+}
+
+fn ms(s: f64) -> String {
+    format!("{:.1} ms", s * 1e3)
+}
+
+pub fn run(ctx: &Context, args: &Args) -> CliResult {
+    let started = Instant::now();
+    let sample = match &args.data {
+        Some(p) => p.clone(),
+        None => find_sample()?,
+    };
+    if args.out.exists() && !args.out.is_dir() {
+        return Err(CliError::new(format!(
+            "{}: exists and is not a folder",
+            args.out.display()
+        )));
+    }
+    std::fs::create_dir_all(&args.out).map_err(|e| {
+        CliError::new(format!(
+            "{}: cannot create the folder: {e}",
+            args.out.display()
+        ))
+    })?;
+    let out = |name: &str| args.out.join(name);
+
+    let t = Instant::now();
+    let progress = ctx.progress("reading");
+    let cloud = tingrow_io::read_points_with(&sample, &ReadOptions::default(), &progress)?;
+    progress.finish();
+    let t_read = t.elapsed().as_secs_f64();
+    let Some(classes) = cloud.classification.clone() else {
+        return Err(CliError::new(format!(
+            "{}: the demo needs a LAS/LAZ file with classifications",
+            sample.display()
+        )));
+    };
+    let bb = cloud.bbox();
+    let zr = cloud.z_range();
+    let mut histogram: BTreeMap<u8, usize> = BTreeMap::new();
+    for &c in &classes {
+        *histogram.entry(c).or_default() += 1;
+    }
+
+    println!("tingrow demo: exact Delaunay TINs of real airborne LiDAR");
+    println!();
+    println!(
+        "input     {} (LAS {}, point format {}, read in {})",
+        sample.display(),
+        cloud.source.las_version.as_deref().unwrap_or("?"),
+        cloud
+            .source
+            .las_point_format
+            .map(|f| f.to_string())
+            .unwrap_or_default(),
+        ms(t_read)
+    );
+    println!(
+        "          {} points over {:.1} m x {:.1} m, z {:.2} to {:.2} m",
+        thousands(cloud.len() as u64),
+        bb[2] - bb[0],
+        bb[3] - bb[1],
+        zr[0],
+        zr[1]
+    );
+    println!(
+        "          CRS {}",
+        cloud
+            .crs
+            .as_ref()
+            .map(|c| c.to_string())
+            .unwrap_or_else(|| "not given".into())
+    );
+    let hist: Vec<String> = histogram
+        .iter()
+        .map(|(c, n)| format!("{} {} ({c})", thousands(*n as u64), class_name(*c)))
+        .collect();
+    println!("          classes: {}", hist.join(", "));
+    println!();
+
+    // 1. The surface: every point; a repeated xy keeps its highest z, as a surface model does.
+    let surface = make(ctx, &sample, &cloud, Duplicates::Highest)?;
+    let s = &surface.tri.stats;
+    println!(
+        "surface   all points, duplicates keep the highest z: {} vertices ({} duplicate xy merged), {} triangles, {} on the hull",
+        thousands(s.vertices as u64),
+        s.duplicates,
+        thousands(s.triangles as u64),
+        s.hull_vertices
+    );
+    println!(
+        "          growth engine {} ({:.0} ns a point); exact check: valid Delaunay, {} interior edges tested ({})",
+        ms(surface.seconds),
+        surface.seconds * 1e9 / cloud.len() as f64,
+        thousands(surface.check.interior_edges as u64),
+        ms(surface.check_seconds)
+    );
+    println!(
+        "          predicates: {} orientation and {} incircle tests, {:.3}% needed the exact stage",
+        thousands(s.predicates.orient),
+        thousands(s.predicates.incircle),
+        100.0 * s.exact_share()
+    );
+
+    // 2. The bare ground: class 2 only; a repeated xy keeps its lowest z.
+    let mut ground = cloud.clone();
+    {
+        let keep: Vec<bool> = classes.iter().map(|&c| c == 2).collect();
+        let mut i = 0;
+        ground.xy.retain(|_| {
+            i += 1;
+            keep[i - 1]
+        });
+        let mut i = 0;
+        ground.z.retain(|_| {
+            i += 1;
+            keep[i - 1]
+        });
+        for v in [ground.classification.as_mut()] {
+            let mut i = 0;
+            if let Some(v) = v {
+                v.retain(|_| {
+                    i += 1;
+                    keep[i - 1]
+                });
+            }
+        }
+        if let Some(v) = ground.intensity.as_mut() {
+            let mut i = 0;
+            v.retain(|_| {
+                i += 1;
+                keep[i - 1]
+            });
+        }
+    }
+    let ground_tin = if ground.len() >= 3 {
+        Some(make(ctx, &sample, &ground, Duplicates::Lowest)?)
+    } else {
+        None
+    };
+    if let Some(g) = &ground_tin {
+        println!(
+            "ground    class 2 only, duplicates keep the lowest z: {} points, {} triangles, growth {}, exact check: valid Delaunay",
+            thousands(ground.len() as u64),
+            thousands(g.tri.stats.triangles as u64),
+            ms(g.seconds)
+        );
+    }
+
+    // 3. The paper's algorithm C (brute force, quadratic) on a 5000-point subset makes the
+    //    same triangles as the production engine.
+    let source = if ground.len() >= 3 {
+        &ground.xy
+    } else {
+        &cloud.xy
+    };
+    let step = source.len().div_ceil(PAPER_POINTS).max(1);
+    let subset: Vec<[f64; 2]> = source.iter().step_by(step).copied().collect();
+    let t = Instant::now();
+    let paper = Triangulation::builder()
+        .algorithm(Algorithm::PaperC)
+        .control(&*ctx.interrupted)
+        .build(&subset);
+    let t_paper = t.elapsed().as_secs_f64();
+    let t = Instant::now();
+    let growth = Triangulation::builder()
+        .build(&subset)
+        .map_err(|e| CliError::core(&sample, e))?;
+    let t_growth = t.elapsed().as_secs_f64();
+    match paper {
+        Ok(p) => println!(
+            "paper     the paper's algorithm C on {} of these points: {}, growth engine {}; identical triangles: {}",
+            thousands(subset.len() as u64),
+            ms(t_paper),
+            ms(t_growth),
+            if same_triangles(&p.triangles, &growth.triangles) { "yes" } else { "NO" }
+        ),
+        Err(e) => println!("paper     the paper's algorithm C stopped: {e}"),
+    }
+    println!();
+
+    // 4. Files.
+    let mut files: Vec<PathBuf> = Vec::new();
+    let mut write_tin = |name: &str, c: &PointCloud, tri: &Triangulation| -> Result<(), CliError> {
+        let mesh = MeshRef {
+            xy: &c.xy,
+            z: Some(&c.z),
+            triangles: &tri.triangles,
+            classification: c.classification.as_deref(),
+            intensity: c.intensity.as_deref(),
+            crs: c.crs.as_ref(),
+        };
+        files.extend(tingrow_io::write_mesh(&out(name), None, &mesh)?.paths);
+        Ok(())
+    };
+    write_tin("surface.ply", &cloud, &surface.tri)?;
+    if let Some(g) = &ground_tin {
+        write_tin("ground.ply", &ground, &g.tri)?;
+        write_tin("ground.geojson", &ground, &g.tri)?;
+    }
+    let epsg = cloud
+        .crs
+        .as_ref()
+        .and_then(|c| c.epsg_label())
+        .map(|l| format!(", {l}"))
+        .unwrap_or_default();
+    let style = |title: String| Style {
+        width: 1600,
+        min_edge_px: 12.0,
+        z_factor: 1.0,
+        title,
+        unit: if cloud.crs.is_some() {
+            "m".into()
+        } else {
+            String::new()
+        },
+    };
+    let (t_render, _) = render_to_file(
+        &cloud.xy,
+        &cloud.z,
+        &surface.tri.triangles,
+        &style(format!(
+            "Delft LiDAR surface: {} triangles{epsg}",
+            thousands(s.triangles as u64)
+        )),
+        &out("surface.png"),
+    )?;
+    files.push(out("surface.png"));
+    if let Some(g) = &ground_tin {
+        render_to_file(
+            &ground.xy,
+            &ground.z,
+            &g.tri.triangles,
+            &style(format!(
+                "Delft LiDAR ground (class 2): {} triangles{epsg}",
+                thousands(g.tri.stats.triangles as u64)
+            )),
+            &out("ground.png"),
+        )?;
+        files.push(out("ground.png"));
+    }
+    println!("written   (pictures rendered in {})", ms(t_render));
+    for f in &files {
+        let size = std::fs::metadata(f).map(|m| m.len()).unwrap_or(0);
+        println!("          {}  ({:.1} MB)", f.display(), size as f64 / 1e6);
+    }
+    println!();
+    println!(
+        "next      tingrow triangulate {} --class 2 --max-edge 3 -o dtm.geojson",
+        sample.display()
+    );
+    println!(
+        "          tingrow check {} {}",
+        sample.display(),
+        out("surface.ply").display()
+    );
+    println!(
+        "          tingrow render {} -o ground.svg",
+        out("ground.ply").display()
+    );
+    println!("          tingrow experiment --format markdown");
+    ctx.summary(&format!(
+        "demo: {} points, 2 TINs validated, {} files in {} ({:.1} s)",
+        thousands(cloud.len() as u64),
+        files.len(),
+        args.out.display(),
+        started.elapsed().as_secs_f64()
+    ));
+    Ok(0)
+}

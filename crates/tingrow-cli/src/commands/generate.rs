@@ -1,0 +1,123 @@
+//! `tingrow generate -o FILE`: a synthetic, reproducible point cloud with terrain-like z,
+//! classes (ground and box-shaped "buildings") and intensity, quantised to millimetres as
+//! LiDAR is. For trying the tool without data, for tests, and for the 10M-point benchmark.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use clap::builder::PossibleValuesParser;
+use rand::{Rng, SeedableRng};
+use tingrow_io::{Crs, PointCloud, WritePointsOptions};
+
+use crate::context::{seconds, thousands, Context};
+use crate::error::{CliError, CliResult};
+
+const EXAMPLES: &str = "\
+Examples:
+  tingrow generate -o tile.laz --n 1000000
+  tingrow generate -o points.csv --n 5000 --distribution uniform
+  tingrow generate -o tile.las --n 200000 --seed 7
+
+Distributions: lidar (a 1 km tile at RD New coordinates, denser along scan lines, EPSG:28992),
+uniform (a 1 km square at the same place). Coordinates and z are whole millimetres.";
+
+/// Options of `generate`.
+#[derive(clap::Args)]
+#[command(after_help = EXAMPLES)]
+pub struct Args {
+    /// Point file to write: .las, .laz, .csv, .ply.
+    #[arg(short, long, value_name = "FILE")]
+    pub output: PathBuf,
+
+    /// Number of points.
+    #[arg(long, value_name = "N", default_value_t = 100_000)]
+    pub n: usize,
+
+    /// Point distribution: lidar or uniform.
+    #[arg(long, value_name = "KIND", default_value = "lidar", value_parser = PossibleValuesParser::new(["lidar", "uniform"]))]
+    pub distribution: String,
+
+    /// Random seed (the same seed gives the same points).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+}
+
+/// Ground height of the synthetic terrain at (x, y), metres.
+fn terrain(x: f64, y: f64) -> f64 {
+    4.0 * (x / 97.0).sin() * (y / 131.0).cos()
+        + 1.5 * (x / 23.0 + y / 37.0).sin()
+        + 0.002 * (x - 85_000.0)
+}
+
+/// Height of a "building" roof over (x, y), if there is one: a grid of boxes.
+fn building(x: f64, y: f64) -> Option<f64> {
+    let (cx, cy) = (
+        (x - 85_000.0).rem_euclid(120.0),
+        (y - 447_000.0).rem_euclid(150.0),
+    );
+    (cx > 30.0 && cx < 75.0 && cy > 40.0 && cy < 100.0)
+        .then(|| 6.0 + 3.0 * ((x / 120.0).floor() % 3.0).abs())
+}
+
+pub fn synthetic(n: usize, distribution: &str, seed: u64) -> PointCloud {
+    let xy: Vec<[f64; 2]> = match distribution {
+        "uniform" => tingrow_gen::uniform(n, seed)
+            .into_iter()
+            .map(|p| {
+                let q = |v: f64| (v * 1_000_000.0).round() * 0.001;
+                [85_000.0 + q(p[0]), 447_000.0 + q(p[1])]
+            })
+            .collect(),
+        _ => tingrow_gen::lidar_tile(n, seed),
+    };
+    let mut rng = rand::rngs::StdRng::seed_from_u64(seed.wrapping_add(0x9e37_79b9));
+    let mut z = Vec::with_capacity(n);
+    let mut class = Vec::with_capacity(n);
+    let mut intensity = Vec::with_capacity(n);
+    for p in &xy {
+        let ground = terrain(p[0], p[1]) + 0.03 * (rng.gen::<f64>() - 0.5);
+        let (h, c) = match building(p[0], p[1]) {
+            Some(roof) => (ground + roof, 6u8),
+            None => (ground, 2u8),
+        };
+        z.push((h * 1000.0).round() * 0.001);
+        class.push(c);
+        intensity.push(rng.gen_range(200..1800));
+    }
+    let mut cloud = PointCloud::from_xyz(xy, Some(z));
+    cloud.classification = Some(class);
+    cloud.intensity = Some(intensity);
+    cloud.crs = Some(Crs::from_wkt(RD_NEW_WKT));
+    cloud
+}
+
+/// EPSG:28992 (Amersfoort / RD New), WKT 1 as the EPSG registry gives it.
+const RD_NEW_WKT: &str = r#"PROJCS["Amersfoort / RD New",GEOGCS["Amersfoort",DATUM["Amersfoort",SPHEROID["Bessel 1841",6377397.155,299.1528128,AUTHORITY["EPSG","7004"]],AUTHORITY["EPSG","6289"]],PRIMEM["Greenwich",0,AUTHORITY["EPSG","8901"]],UNIT["degree",0.0174532925199433,AUTHORITY["EPSG","9122"]],AUTHORITY["EPSG","4289"]],PROJECTION["Oblique_Stereographic"],PARAMETER["latitude_of_origin",52.1561605555556],PARAMETER["central_meridian",5.38763888888889],PARAMETER["scale_factor",0.9999079],PARAMETER["false_easting",155000],PARAMETER["false_northing",463000],UNIT["metre",1,AUTHORITY["EPSG","9001"]],AXIS["Easting",EAST],AXIS["Northing",NORTH],AUTHORITY["EPSG","28992"]]"#;
+
+pub fn run(ctx: &Context, args: &Args) -> CliResult {
+    tingrow_io::check_output_path(&args.output)?;
+    let format = tingrow_io::PointFormat::from_path(&args.output).ok_or_else(|| {
+        CliError::new(format!(
+            "{}: unknown point file extension (known: .las .laz .csv .ply)",
+            args.output.display()
+        ))
+    })?;
+    if args.n < 1 {
+        return Err(CliError::new("--n: at least 1 point"));
+    }
+    let t = Instant::now();
+    let cloud = synthetic(args.n, &args.distribution, args.seed);
+    tingrow_io::write_points(
+        &args.output,
+        &cloud,
+        &WritePointsOptions::default().format(format),
+    )?;
+    ctx.summary(&format!(
+        "{}: {} {} points written ({})",
+        args.output.display(),
+        thousands(args.n as u64),
+        args.distribution,
+        seconds(t.elapsed().as_secs_f64())
+    ));
+    Ok(0)
+}

@@ -1,0 +1,43 @@
+//! One module per command; this one only lists them.
+
+use clap::Subcommand;
+
+use crate::context::Context;
+use crate::error::CliResult;
+
+pub mod check;
+pub mod demo;
+pub mod experiment;
+pub mod generate;
+pub mod render;
+pub mod triangulate;
+
+/// The commands.
+#[derive(Subcommand)]
+pub enum Command {
+    /// Triangulate a point cloud (LAS/LAZ, CSV/TXT/XYZ, PLY) into a TIN (PLY, OBJ, OFF, GeoJSON, Triangle, CSV).
+    Triangulate(triangulate::Args),
+    /// Check with exact arithmetic that a mesh is the Delaunay triangulation of a point file.
+    Check(check::Args),
+    /// Render a TIN as a shaded relief picture (PNG or SVG) with legend and scale bar.
+    Render(render::Args),
+    /// Reproduce the paper's Table 1: algorithms A, B, C and the production engine, timed.
+    Experiment(experiment::Args),
+    /// Triangulate, validate and render the bundled real LiDAR sample (what `make demo` runs).
+    Demo(demo::Args),
+    /// Write a synthetic point cloud (LAS/LAZ/CSV/PLY) for trying things out and benchmarks.
+    Generate(generate::Args),
+}
+
+impl Command {
+    pub fn run(&self, ctx: &Context) -> CliResult {
+        match self {
+            Command::Triangulate(a) => triangulate::run(ctx, a),
+            Command::Check(a) => check::run(ctx, a),
+            Command::Render(a) => render::run(ctx, a),
+            Command::Experiment(a) => experiment::run(ctx, a),
+            Command::Demo(a) => demo::run(ctx, a),
+            Command::Generate(a) => generate::run(ctx, a),
+        }
+    }
+}

@@ -1,0 +1,293 @@
+//! `tingrow triangulate INPUT -o OUTPUT`: read points, build the Delaunay TIN with the chosen
+//! algorithm and duplicate policy, optionally drop long-edged triangles, write the mesh.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use clap::builder::PossibleValuesParser;
+use serde_json::json;
+use tingrow::{Algorithm, Duplicates, Triangulation};
+use tingrow_io::{MeshFormat, MeshRef, PointCloud};
+
+use crate::context::{seconds, thousands, Context};
+use crate::error::{CliError, CliResult};
+use crate::input::{load, PointOptions};
+
+const EXAMPLES: &str = "\
+Examples:
+  tingrow triangulate tile.laz -o tin.ply
+  tingrow triangulate tile.laz --class 2 --duplicates lowest -o dtm.ply
+  tingrow triangulate tile.laz --class 2,9 --max-edge 5 -o dtm.geojson
+  tingrow triangulate points.csv --columns E,N,H -o tin.obj
+  tingrow triangulate points.xyz -o mesh.node             (writes mesh.node and mesh.ele)
+  tingrow triangulate tile.laz -o tin.ply --stats json > stats.json
+
+Output formats (from the extension or --format):
+  ply       binary PLY, x/y/z as double; classification and intensity for LAS input; CRS in a comment
+  obj       Wavefront OBJ (1-based faces); CRS as WKT in a .prj file beside it
+  off       Object File Format
+  geojson   FeatureCollection of counter-clockwise triangle Polygons, full precision; CRS member
+  triangle  Triangle's .node (z as attribute) and .ele pair, 1-based
+  csv       triangle indices a,b,c: 0-based rows of the input (after --class)
+
+Vertex formats store only points used by a triangle, in input order.";
+
+/// Options of `triangulate`.
+#[derive(clap::Args)]
+#[command(after_help = EXAMPLES)]
+pub struct Args {
+    /// Point file: .las, .laz, .csv, .txt, .xyz, .ply.
+    pub input: PathBuf,
+
+    /// Mesh file to write: .ply, .obj, .off, .geojson, .node/.ele, .csv.
+    #[arg(short, long, value_name = "FILE")]
+    pub output: PathBuf,
+
+    /// Mesh format instead of the output's extension: ply, obj, off, geojson, triangle, csv.
+    #[arg(long, value_name = "FORMAT")]
+    pub format: Option<String>,
+
+    #[command(flatten)]
+    pub points: PointOptions,
+
+    /// Which z a repeated (x, y) keeps: the first or last in file order, or the highest or lowest z.
+    #[arg(long, value_name = "POLICY", default_value = "first", value_parser = PossibleValuesParser::new(["first", "last", "highest", "lowest"]))]
+    pub duplicates: String,
+
+    /// Drop triangles with an edge longer than L (in x/y units) to follow a concave boundary.
+    #[arg(long, value_name = "L")]
+    pub max_edge: Option<f64>,
+
+    /// Triangulation algorithm: growth (production engine) or the paper's paper-a, paper-b, paper-c.
+    #[arg(long, value_name = "NAME", default_value = "growth", value_parser = PossibleValuesParser::new(["growth", "paper-a", "paper-b", "paper-c"]))]
+    pub algorithm: String,
+
+    /// Print the run's statistics to stdout: json.
+    #[arg(long, value_name = "FORMAT", value_parser = PossibleValuesParser::new(["json"]))]
+    pub stats: Option<String>,
+
+    /// Threads for the production engine (0 = all cores).
+    #[arg(long, value_name = "N", default_value_t = 1)]
+    pub threads: usize,
+}
+
+/// Options of one triangulation, as the commands that triangulate share them.
+pub struct Build {
+    pub algorithm: Algorithm,
+    pub duplicates: Duplicates,
+    pub threads: usize,
+}
+
+/// Triangulates `cloud` with a progress bar; returns the triangulation and its seconds.
+pub fn triangulate(
+    ctx: &Context,
+    path: &Path,
+    cloud: &PointCloud,
+    build: &Build,
+) -> Result<(Triangulation, f64), CliError> {
+    if build.duplicates.needs_z() && !cloud.has_z {
+        return Err(CliError::new(format!(
+            "{}: --duplicates {} compares z, but the file has no z",
+            path.display(),
+            build.duplicates.name()
+        )));
+    }
+    let t = Instant::now();
+    let progress = ctx.progress("triangulating");
+    let builder = Triangulation::builder()
+        .algorithm(build.algorithm)
+        .duplicates(build.duplicates)
+        .threads(build.threads)
+        .control(&progress);
+    let result = if build.duplicates.needs_z() {
+        builder.build_with_z(&cloud.xy, &cloud.z)
+    } else {
+        builder.build(&cloud.xy)
+    };
+    progress.finish();
+    let tri = result.map_err(|e| match e {
+        tingrow::Error::Cancelled => CliError::new("interrupted"),
+        e => CliError::core(path, e),
+    })?;
+    Ok((tri, t.elapsed().as_secs_f64()))
+}
+
+/// Triangles with no edge longer than `max_edge` (2-D length).
+pub fn drop_long_edges(xy: &[[f64; 2]], triangles: &[u32], max_edge: f64) -> Vec<u32> {
+    let limit = max_edge * max_edge;
+    let d2 = |a: u32, b: u32| {
+        let (p, q) = (xy[a as usize], xy[b as usize]);
+        (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)
+    };
+    triangles
+        .chunks_exact(3)
+        .filter(|t| d2(t[0], t[1]) <= limit && d2(t[1], t[2]) <= limit && d2(t[2], t[0]) <= limit)
+        .flatten()
+        .copied()
+        .collect()
+}
+
+pub fn mesh_format(output: &Path, format: Option<&str>) -> Result<MeshFormat, CliError> {
+    match format {
+        Some(name) => MeshFormat::from_name(name).ok_or_else(|| {
+            CliError::new(format!("--format: unknown mesh format '{name}' (expected ply, obj, off, geojson, triangle or csv)"))
+        }),
+        None => MeshFormat::from_path(output).ok_or_else(|| {
+            let what = match output.extension().and_then(|e| e.to_str()) {
+                Some(ext) => format!("unknown output extension '.{ext}'"),
+                None => "the output has no extension".to_string(),
+            };
+            CliError::new(format!(
+                "{}: {what} (known: .ply .obj .off .geojson .node/.ele .csv; or give --format)",
+                output.display()
+            ))
+        }),
+    }
+}
+
+pub fn run(ctx: &Context, args: &Args) -> CliResult {
+    let format = mesh_format(&args.output, args.format.as_deref())?;
+    tingrow_io::check_output_path(&args.output)?;
+    if let Some(l) = args.max_edge {
+        if !(l.is_finite() && l > 0.0) {
+            return Err(CliError::new(format!(
+                "--max-edge: {l} is not a positive length"
+            )));
+        }
+    }
+    let build = Build {
+        algorithm: args
+            .algorithm
+            .parse()
+            .map_err(|e| CliError::new(format!("--algorithm: {e}")))?,
+        duplicates: args
+            .duplicates
+            .parse()
+            .map_err(|e| CliError::new(format!("--duplicates: {e}")))?,
+        threads: args.threads,
+    };
+    let (cloud, t_read) = load(ctx, &args.input, &args.points)?;
+    let (tri, t_tri) = triangulate(ctx, &args.input, &cloud, &build)?;
+    let kept: Vec<u32>;
+    let triangles: &[u32] = match args.max_edge {
+        Some(l) => {
+            kept = drop_long_edges(&cloud.xy, &tri.triangles, l);
+            &kept
+        }
+        None => &tri.triangles,
+    };
+    let t = Instant::now();
+    let mesh = MeshRef {
+        xy: &cloud.xy,
+        z: cloud.has_z.then_some(&cloud.z[..]),
+        triangles,
+        classification: cloud.classification.as_deref(),
+        intensity: cloud.intensity.as_deref(),
+        crs: cloud.crs.as_ref(),
+    };
+    let written = tingrow_io::write_mesh(&args.output, Some(format), &mesh)?;
+    let t_write = t.elapsed().as_secs_f64();
+
+    let s = &tri.stats;
+    let dropped = tri.num_triangles() - triangles.len() / 3;
+    if args.stats.is_some() {
+        let value = json!({
+            "input": args.input.display().to_string(),
+            "outputs": written.paths.iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),
+            "format": format.name(),
+            "algorithm": s.algorithm.name(),
+            "duplicate_policy": build.duplicates.name(),
+            "points_in_file": cloud.source.points_in_file,
+            "points": cloud.len(),
+            "filtered_out": cloud.source.filtered_out,
+            "vertices": s.vertices,
+            "duplicates": s.duplicates,
+            "hull_vertices": s.hull_vertices,
+            "triangles": s.triangles,
+            "triangles_written": triangles.len() / 3,
+            "triangles_dropped_by_max_edge": dropped,
+            "max_edge": args.max_edge,
+            "crs": cloud.crs.as_ref().map(|c| json!({"epsg": c.epsg, "name": c.name})),
+            "pending_peak": s.pending_peak,
+            "points_evaluated": s.points_evaluated,
+            "cells_visited": s.cells_visited,
+            "searches": s.searches,
+            "closed_points": s.closed_points,
+            "predicates": {
+                "orient": s.predicates.orient,
+                "orient_exact": s.predicates.orient_exact,
+                "incircle": s.predicates.incircle,
+                "incircle_exact": s.predicates.incircle_exact,
+            },
+            "engine_bytes": s.engine_bytes,
+            "seconds": {
+                "read": t_read,
+                "triangulate": t_tri,
+                "index": s.seconds.index,
+                "hull": s.seconds.hull,
+                "growth": s.seconds.growth,
+                "output": s.seconds.output,
+                "write": t_write,
+            },
+        });
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&value).expect("JSON of plain values")
+        );
+    }
+    let mut line = format!(
+        "{} -> {}: {} points, ",
+        args.input.display(),
+        written
+            .paths
+            .iter()
+            .map(|p| p.display().to_string())
+            .collect::<Vec<_>>()
+            .join(" + "),
+        thousands(cloud.len() as u64)
+    );
+    if cloud.source.filtered_out > 0 {
+        line.push_str(&format!(
+            "({} not in class {}), ",
+            thousands(cloud.source.filtered_out),
+            join(&args.points.classes)
+        ));
+    }
+    if s.duplicates > 0 {
+        line.push_str(&format!(
+            "{} duplicate xy merged (kept {}), ",
+            thousands(s.duplicates as u64),
+            build.duplicates.name()
+        ));
+    }
+    line.push_str(&format!(
+        "{} triangles",
+        thousands(triangles.len() as u64 / 3)
+    ));
+    if args.max_edge.is_some() {
+        line.push_str(&format!(
+            " ({} dropped by --max-edge)",
+            thousands(dropped as u64)
+        ));
+    }
+    match &cloud.crs {
+        Some(crs) => line.push_str(&format!(", CRS {crs}")),
+        None => line.push_str(", no CRS"),
+    }
+    line.push_str(&format!(
+        "; read {}, {} {}, write {}",
+        seconds(t_read),
+        s.algorithm.name(),
+        seconds(t_tri),
+        seconds(t_write)
+    ));
+    ctx.summary(&line);
+    Ok(0)
+}
+
+fn join(v: &[u8]) -> String {
+    v.iter()
+        .map(|c| c.to_string())
+        .collect::<Vec<_>>()
+        .join(",")
+}

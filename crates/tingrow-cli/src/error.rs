@@ -1,0 +1,49 @@
+//! The CLI's error: a one-line message for people and the exit code. Library errors get the
+//! file they are about added here; nothing below this module prints.
+
+use std::fmt;
+use std::path::Path;
+
+/// Exit code of a failed run (bad input, unwritable output).
+pub const EXIT_ERROR: u8 = 1;
+/// Exit code of `check` when the mesh is not a Delaunay triangulation.
+pub const EXIT_NOT_DELAUNAY: u8 = 3;
+
+/// A failure of a command.
+#[derive(Debug)]
+pub struct CliError {
+    /// One line.
+    pub message: String,
+    /// Process exit code.
+    pub code: u8,
+}
+
+impl CliError {
+    /// An error with exit code 1.
+    pub fn new(message: impl Into<String>) -> CliError {
+        CliError {
+            message: message.into(),
+            code: EXIT_ERROR,
+        }
+    }
+
+    /// A triangulation error about the points of `path`.
+    pub fn core(path: &Path, err: tingrow::Error) -> CliError {
+        CliError::new(format!("{}: {err}", path.display()))
+    }
+}
+
+impl fmt::Display for CliError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.message)
+    }
+}
+
+impl From<tingrow_io::IoError> for CliError {
+    fn from(e: tingrow_io::IoError) -> CliError {
+        CliError::new(e.to_string())
+    }
+}
+
+/// Result of a command: the exit code on success.
+pub type CliResult = Result<u8, CliError>;
