@@ -44,8 +44,9 @@ pub fn clustered(n: usize, seed: u64) -> Vec<[f64; 2]> {
 pub fn multiscale(n: usize, seed: u64) -> Vec<[f64; 2]> {
     let mut r = rng(seed);
     let clusters = 60usize;
-    let centres: Vec<([f64; 2], f64)> =
-        (0..clusters).map(|k| ([r.gen(), r.gen()], 10f64.powi(-1 - (k % 6) as i32))).collect();
+    let centres: Vec<([f64; 2], f64)> = (0..clusters)
+        .map(|k| ([r.gen(), r.gen()], 10f64.powi(-1 - (k % 6) as i32)))
+        .collect();
     (0..n)
         .map(|_| {
             if r.gen::<f64>() < 0.05 {
@@ -60,14 +61,19 @@ pub fn multiscale(n: usize, seed: u64) -> Vec<[f64; 2]> {
 
 /// An exact `nx × ny` integer grid (fully cocircular: every grid square is a cocircular quad).
 pub fn grid(nx: usize, ny: usize) -> Vec<[f64; 2]> {
-    (0..nx * ny).map(|i| [(i % nx) as f64, (i / nx) as f64]).collect()
+    (0..nx * ny)
+        .map(|i| [(i % nx) as f64, (i / nx) as f64])
+        .collect()
 }
 
 /// An `nx × ny` grid rotated by `angle` radians and shifted (rounded coordinates: nearly, not
 /// exactly, cocircular quads).
 pub fn rotated_grid(nx: usize, ny: usize, angle: f64) -> Vec<[f64; 2]> {
     let (s, c) = angle.sin_cos();
-    grid(nx, ny).into_iter().map(|[x, y]| [1000.0 + c * x - s * y, -500.0 + s * x + c * y]).collect()
+    grid(nx, ny)
+        .into_iter()
+        .map(|[x, y]| [1000.0 + c * x - s * y, -500.0 + s * x + c * y])
+        .collect()
 }
 
 /// Integer points exactly on the circle `x² + y² = r²` for the largest `r ≤ 5^k` with many
@@ -95,10 +101,12 @@ pub fn integer_circle(k: u32, with_centre: bool) -> Vec<[f64; 2]> {
 /// `n` points on the unit circle at uniformly random angles (rounded: nearly cocircular).
 pub fn circle(n: usize, seed: u64) -> Vec<[f64; 2]> {
     let mut r = rng(seed);
-    (0..n).map(|_| {
-        let t: f64 = r.gen::<f64>() * std::f64::consts::TAU;
-        [t.cos(), t.sin()]
-    }).collect()
+    (0..n)
+        .map(|_| {
+            let t: f64 = r.gen::<f64>() * std::f64::consts::TAU;
+            [t.cos(), t.sin()]
+        })
+        .collect()
 }
 
 /// Runs of exactly collinear points on a few random lines (integer coordinates) plus a few
@@ -158,8 +166,198 @@ pub fn lidar_tile(n: usize, seed: u64) -> Vec<[f64; 2]> {
 /// Multiplies every coordinate by `factor` (for huge/tiny coordinate tests; a power of ten is
 /// not exact, which is the point: the set is new, not a rescaled copy).
 pub fn scaled(points: &[[f64; 2]], factor: f64) -> Vec<[f64; 2]> {
-    points.iter().map(|p| [p[0] * factor, p[1] * factor]).collect()
+    points
+        .iter()
+        .map(|p| [p[0] * factor, p[1] * factor])
+        .collect()
 }
+
+/// An `nx × ny` grid with spacing `step` starting at `origin` (exact when `origin` and `step`
+/// are representable and `step` is a power of two times a small integer).
+pub fn grid_at(nx: usize, ny: usize, origin: [f64; 2], step: f64) -> Vec<[f64; 2]> {
+    (0..nx * ny)
+        .map(|i| {
+            [
+                origin[0] + (i % nx) as f64 * step,
+                origin[1] + (i / nx) as f64 * step,
+            ]
+        })
+        .collect()
+}
+
+/// An exactly rotated square lattice: `(3i − 4j, 4i + 3j)` for `i < nx`, `j < ny` (rotation by
+/// the Pythagorean angle atan(4/3), side 5). Integer coordinates, so every lattice square is
+/// exactly cocircular, but no edge is axis-parallel.
+pub fn lattice_rotated(nx: usize, ny: usize) -> Vec<[f64; 2]> {
+    (0..nx * ny)
+        .map(|k| {
+            let (i, j) = ((k % nx) as i64, (k / nx) as i64);
+            [(3 * i - 4 * j) as f64, (4 * i + 3 * j) as f64]
+        })
+        .collect()
+}
+
+/// All integer points exactly on the circle `x² + y² = r²` around `centre` (`r` up to about
+/// 10⁷), in order of increasing x.
+pub fn integer_circle_radius(r: i64, centre: [i64; 2]) -> Vec<[f64; 2]> {
+    let mut pts = Vec::new();
+    for x in -r..=r {
+        let y2 = r * r - x * x;
+        let y = (y2 as f64).sqrt().round() as i64;
+        for y in [y - 1, y, y + 1] {
+            if y >= 0 && y * y == y2 {
+                pts.push([(centre[0] + x) as f64, (centre[1] + y) as f64]);
+                if y != 0 {
+                    pts.push([(centre[0] + x) as f64, (centre[1] - y) as f64]);
+                }
+            }
+        }
+    }
+    pts
+}
+
+/// Integer points on several concentric circles (radii with many representations as sums of
+/// two squares, such as 5, 25, 65, 85, 125, 325) around one centre, plus the centre: many
+/// exactly cocircular subsets, nested.
+pub fn cocircular_rings(radii: &[i64], centre: [i64; 2]) -> Vec<[f64; 2]> {
+    let mut pts: Vec<[f64; 2]> = radii
+        .iter()
+        .flat_map(|&r| integer_circle_radius(r, centre))
+        .collect();
+    pts.push([centre[0] as f64, centre[1] as f64]);
+    pts
+}
+
+/// `n` points chosen at random (without repetition) from the exactly cocircular integer points
+/// of radius `r` around `centre`, plus `inner` random integer points strictly inside the circle.
+pub fn cocircular_subset(
+    r: i64,
+    centre: [i64; 2],
+    n: usize,
+    inner: usize,
+    seed: u64,
+) -> Vec<[f64; 2]> {
+    let mut g = rng(seed);
+    let mut on = integer_circle_radius(r, centre);
+    on.shuffle(&mut g);
+    on.truncate(n);
+    let mut k = 0;
+    while k < inner {
+        let (x, y) = (g.gen_range(-r..=r), g.gen_range(-r..=r));
+        if x * x + y * y < r * r {
+            on.push([(centre[0] + x) as f64, (centre[1] + y) as f64]);
+            k += 1;
+        }
+    }
+    on
+}
+
+/// `n` points on the circle of `radius` around `centre` at random angles, rounded to doubles:
+/// nearly, not exactly, cocircular (an offset centre makes the incircle tests hard).
+pub fn circle_at(n: usize, seed: u64, centre: [f64; 2], radius: f64) -> Vec<[f64; 2]> {
+    let mut g = rng(seed);
+    (0..n)
+        .map(|_| {
+            let t: f64 = g.gen::<f64>() * std::f64::consts::TAU;
+            [centre[0] + radius * t.cos(), centre[1] + radius * t.sin()]
+        })
+        .collect()
+}
+
+/// `n` points on a few lines of irrational slope, rounded to doubles (nearly, not exactly,
+/// collinear runs, as in Delaunator's issue 43), plus a few points off the lines.
+pub fn near_collinear(n: usize, seed: u64) -> Vec<[f64; 2]> {
+    let mut g = rng(seed);
+    let mut pts = Vec::with_capacity(n);
+    while pts.len() + 3 < n {
+        let (x0, y0): (f64, f64) = (g.gen_range(-100.0..100.0), g.gen_range(-100.0..100.0));
+        let angle: f64 = g.gen_range(0.0..std::f64::consts::PI);
+        let (s, c) = angle.sin_cos();
+        let len = g.gen_range(3..60).min(n - 3 - pts.len());
+        let step: f64 = g.gen_range(0.01..3.0);
+        for t in 0..len {
+            let d = t as f64 * step;
+            pts.push([x0 + d * c, y0 + d * s]);
+        }
+    }
+    for _ in pts.len()..n {
+        pts.push([g.gen_range(-150.0..150.0), g.gen_range(-150.0..150.0)]);
+    }
+    pts
+}
+
+/// `n` points in `clusters` Gaussian clusters of standard deviation `sigma` at uniform centres
+/// in the unit square.
+pub fn clustered_with(n: usize, clusters: usize, sigma: f64, seed: u64) -> Vec<[f64; 2]> {
+    let mut g = rng(seed);
+    let clusters = clusters.max(1);
+    let centres: Vec<[f64; 2]> = (0..clusters).map(|_| [g.gen(), g.gen()]).collect();
+    (0..n)
+        .map(|i| {
+            let c = centres[i % clusters];
+            [c[0] + sigma * normal(&mut g), c[1] + sigma * normal(&mut g)]
+        })
+        .collect()
+}
+
+/// A square tile of side `side` at `origin`, `n` points uniform in it, every coordinate
+/// quantised to a multiple of `quantum` as LAS stores them (integer count times the quantum
+/// plus the offset). Small tiles with coarse quanta give many duplicates, collinear and
+/// cocircular subsets.
+pub fn quantised_tile(
+    n: usize,
+    seed: u64,
+    origin: [f64; 2],
+    side: f64,
+    quantum: f64,
+) -> Vec<[f64; 2]> {
+    let mut g = rng(seed);
+    let steps = (side / quantum).round() as i64;
+    (0..n)
+        .map(|_| {
+            let (i, j) = (g.gen_range(0..=steps), g.gen_range(0..=steps));
+            [
+                origin[0] + i as f64 * quantum,
+                origin[1] + j as f64 * quantum,
+            ]
+        })
+        .collect()
+}
+
+/// Multiplies every coordinate by `2^exponent`, exactly (no rounding, as long as the results
+/// stay within the normal and subnormal range without losing bits): the same geometry at
+/// another scale, e.g. `exponent = −1000` (≈ 1e−301) or `+990` (≈ 1e+298).
+pub fn scaled_pow2(points: &[[f64; 2]], exponent: i32) -> Vec<[f64; 2]> {
+    let mul = |v: f64| {
+        let (mut v, mut e) = (v, exponent);
+        while e != 0 {
+            let step = e.clamp(-500, 500);
+            v *= 2f64.powi(step);
+            e -= step;
+        }
+        v
+    };
+    points.iter().map(|p| [mul(p[0]), mul(p[1])]).collect()
+}
+
+/// The same points in a random order (a permutation chosen by `seed`).
+pub fn shuffled(points: &[[f64; 2]], seed: u64) -> Vec<[f64; 2]> {
+    let mut v = points.to_vec();
+    v.shuffle(&mut rng(seed));
+    v
+}
+
+/// One z value per point, drawn from `levels` distinct integer heights (few levels give ties).
+pub fn z_levels(n: usize, levels: u32, seed: u64) -> Vec<f64> {
+    let mut g = rng(seed);
+    (0..n)
+        .map(|_| g.gen_range(0..levels.max(1)) as f64)
+        .collect()
+}
+
+/// Decoding fuzzer bytes into small point sets with degenerate structure (used by the
+/// cargo-fuzz target in `fuzz/` and by the regression tests of the core crate).
+pub mod bytes;
 
 #[cfg(test)]
 mod tests {

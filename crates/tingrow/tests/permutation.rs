@@ -1,0 +1,87 @@
+//! Permutation invariance: the same points in any order give the same triangles as coordinate
+//! triples (the perturbation ranks points by coordinates, never by input index), on every
+//! family, degenerate ones included, and for every algorithm.
+
+mod common;
+
+use common::props;
+use common::sets;
+use proptest::prelude::*;
+use tingrow::{Algorithm, Duplicates};
+use tingrow_gen as gen;
+
+fn same_in_any_order(
+    points: &[[f64; 2]],
+    order_seed: u64,
+    policy: Duplicates,
+    algorithm: Algorithm,
+) {
+    let z = gen::z_levels(points.len(), 2, order_seed);
+    let z = policy.needs_z().then_some(&z[..]);
+    let a = props::checked(points, z, policy, algorithm);
+    // Shuffle points and z together.
+    let mut idx: Vec<usize> = (0..points.len()).collect();
+    idx = gen::shuffled(
+        &idx.iter().map(|&i| [i as f64, 0.0]).collect::<Vec<_>>(),
+        order_seed,
+    )
+    .iter()
+    .map(|p| p[0] as usize)
+    .collect();
+    let shuffled: Vec<[f64; 2]> = idx.iter().map(|&i| points[i]).collect();
+    let shuffled_z: Option<Vec<f64>> = z.map(|z| idx.iter().map(|&i| z[i]).collect());
+    let b = props::checked(&shuffled, shuffled_z.as_deref(), policy, algorithm);
+    match (a, b) {
+        (Some(a), Some(b)) => {
+            assert_eq!(
+                props::coord_triangles(points, &a.triangles),
+                props::coord_triangles(&shuffled, &b.triangles),
+                "{algorithm}/{policy}: the order changed the triangles"
+            );
+            let hull_a: std::collections::BTreeSet<[u64; 2]> = a
+                .hull
+                .iter()
+                .map(|&v| common::oracle::coord_key(points[v as usize]))
+                .collect();
+            let hull_b: std::collections::BTreeSet<[u64; 2]> = b
+                .hull
+                .iter()
+                .map(|&v| common::oracle::coord_key(shuffled[v as usize]))
+                .collect();
+            assert_eq!(
+                hull_a, hull_b,
+                "{algorithm}/{policy}: the order changed the hull"
+            );
+        }
+        (None, None) => panic!("test sets must be triangulable"),
+        _ => panic!("{algorithm}/{policy}: one order triangulates, the other does not"),
+    }
+}
+
+proptest! {
+    #![proptest_config(sets::config(256))]
+
+    #[test]
+    fn growth_is_invariant_under_permutation((kind, n, seed) in sets::any_set(sets::ALL, 2000), order in any::<u64>(), p in 0usize..4) {
+        let pts = sets::make(kind, n, seed);
+        same_in_any_order(&pts, order, Duplicates::ALL[p], Algorithm::Growth);
+    }
+
+    #[test]
+    fn paper_algorithms_are_invariant_under_permutation((kind, n, seed) in sets::any_set(sets::ALL, 100), order in any::<u64>(), a in 1usize..4) {
+        let pts = sets::make(kind, n, seed);
+        same_in_any_order(&pts, order, Duplicates::First, Algorithm::ALL[a]);
+    }
+}
+
+#[test]
+fn reversed_grid_gives_the_same_triangles() {
+    let pts = gen::grid(40, 30);
+    let rev: Vec<[f64; 2]> = pts.iter().rev().copied().collect();
+    let a = props::checked(&pts, None, Duplicates::First, Algorithm::Growth).unwrap();
+    let b = props::checked(&rev, None, Duplicates::First, Algorithm::Growth).unwrap();
+    assert_eq!(
+        props::coord_triangles(&pts, &a.triangles),
+        props::coord_triangles(&rev, &b.triangles)
+    );
+}
