@@ -1,7 +1,10 @@
 //! Quick timing of the production engine on uniform points: `cargo run --release --example timing -- 1000000`.
 use std::time::Instant;
 fn main() {
-    let n: usize = std::env::args().nth(1).and_then(|s| s.parse().ok()).unwrap_or(1_000_000);
+    let n: usize = std::env::args()
+        .nth(1)
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(1_000_000);
     let kind = std::env::args().nth(2).unwrap_or_else(|| "uniform".into());
     let mut s = 0x2545F4914F6CDD1Du64;
     let mut next = move || {
@@ -13,11 +16,16 @@ fn main() {
     let pts: Vec<[f64; 2]> = match kind.as_str() {
         "grid" => {
             let side = (n as f64).sqrt() as usize;
-            (0..side * side).map(|i| [(i % side) as f64, (i / side) as f64]).collect()
+            (0..side * side)
+                .map(|i| [(i % side) as f64, (i / side) as f64])
+                .collect()
         }
         _ => (0..n).map(|_| [next(), next()]).collect(),
     };
-    let reps: usize = std::env::args().nth(3).and_then(|s| s.parse().ok()).unwrap_or(3);
+    let reps: usize = std::env::args()
+        .nth(3)
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(3);
     for _ in 0..reps {
         let c0 = cpu_seconds();
         let t = Instant::now();

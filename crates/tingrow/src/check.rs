@@ -54,17 +54,40 @@ pub enum Problem {
 impl fmt::Display for Problem {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Problem::IndexOutOfRange { triangle, index } => write!(f, "triangle {triangle} refers to point {index}, which does not exist"),
+            Problem::IndexOutOfRange { triangle, index } => write!(
+                f,
+                "triangle {triangle} refers to point {index}, which does not exist"
+            ),
             Problem::NonFinitePoint { index } => write!(f, "point {index} is not finite"),
             Problem::Clockwise { triangle } => write!(f, "triangle {triangle} is clockwise"),
             Problem::Degenerate { triangle } => write!(f, "triangle {triangle} has zero area"),
-            Problem::RepeatedEdge { from, to } => write!(f, "edge {from} -> {to} belongs to two triangles"),
-            Problem::SharedLocation { first, second } => write!(f, "vertices {first} and {second} are at the same location"),
-            Problem::MissingPoint { index } => write!(f, "point {index} is not a vertex of any triangle"),
-            Problem::NotHullEdge { from, to } => write!(f, "edge {from} -> {to} has a triangle on one side only but is not on the convex hull"),
-            Problem::MissingHullEdge { from, to } => write!(f, "hull edge {from} -> {to} has no triangle"),
-            Problem::TriangleCount { expected, found } => write!(f, "{found} triangles, but a triangulation of these points has {expected}"),
-            Problem::NotDelaunay { triangle, neighbour } => write!(f, "the edge between triangles {triangle} and {neighbour} is not locally Delaunay"),
+            Problem::RepeatedEdge { from, to } => {
+                write!(f, "edge {from} -> {to} belongs to two triangles")
+            }
+            Problem::SharedLocation { first, second } => {
+                write!(f, "vertices {first} and {second} are at the same location")
+            }
+            Problem::MissingPoint { index } => {
+                write!(f, "point {index} is not a vertex of any triangle")
+            }
+            Problem::NotHullEdge { from, to } => write!(
+                f,
+                "edge {from} -> {to} has a triangle on one side only but is not on the convex hull"
+            ),
+            Problem::MissingHullEdge { from, to } => {
+                write!(f, "hull edge {from} -> {to} has no triangle")
+            }
+            Problem::TriangleCount { expected, found } => write!(
+                f,
+                "{found} triangles, but a triangulation of these points has {expected}"
+            ),
+            Problem::NotDelaunay {
+                triangle,
+                neighbour,
+            } => write!(
+                f,
+                "the edge between triangles {triangle} and {neighbour} is not locally Delaunay"
+            ),
         }
     }
 }
@@ -112,12 +135,20 @@ impl fmt::Display for CheckReport {
                 self.triangles, self.distinct_points, self.hull_points, self.interior_edges
             )
         } else {
-            write!(f, "not a Delaunay triangulation: {} problem(s)", self.problem_count)?;
+            write!(
+                f,
+                "not a Delaunay triangulation: {} problem(s)",
+                self.problem_count
+            )?;
             for p in &self.problems {
                 write!(f, "\n  - {p}")?;
             }
             if self.problem_count > self.problems.len() {
-                write!(f, "\n  - ... and {} more", self.problem_count - self.problems.len())?;
+                write!(
+                    f,
+                    "\n  - ... and {} more",
+                    self.problem_count - self.problems.len()
+                )?;
             }
             Ok(())
         }
@@ -126,7 +157,10 @@ impl fmt::Display for CheckReport {
 
 /// Validates a mesh given as a flat index list (3 per triangle).
 pub fn check_flat(points: &[[f64; 2]], triangles: &[u32]) -> CheckReport {
-    let tris: Vec<[u32; 3]> = triangles.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
+    let tris: Vec<[u32; 3]> = triangles
+        .chunks_exact(3)
+        .map(|c| [c[0], c[1], c[2]])
+        .collect();
     check(points, &tris)
 }
 
@@ -140,7 +174,10 @@ fn orient(a: [f64; 2], b: [f64; 2], p: [f64; 2]) -> f64 {
 
 /// Validates a mesh against its points. See the module docs for what is checked.
 pub fn check(points: &[[f64; 2]], triangles: &[[u32; 3]]) -> CheckReport {
-    let mut report = CheckReport { triangles: triangles.len(), ..CheckReport::default() };
+    let mut report = CheckReport {
+        triangles: triangles.len(),
+        ..CheckReport::default()
+    };
     let n = points.len();
     for (i, p) in points.iter().enumerate() {
         if !(p[0].is_finite() && p[1].is_finite()) {
@@ -150,7 +187,10 @@ pub fn check(points: &[[f64; 2]], triangles: &[[u32; 3]]) -> CheckReport {
     for (t, tri) in triangles.iter().enumerate() {
         for &v in tri {
             if v as usize >= n {
-                report.add(Problem::IndexOutOfRange { triangle: t, index: v });
+                report.add(Problem::IndexOutOfRange {
+                    triangle: t,
+                    index: v,
+                });
             }
         }
     }
@@ -178,7 +218,11 @@ pub fn check(points: &[[f64; 2]], triangles: &[[u32; 3]]) -> CheckReport {
 
     // Orientation.
     for (t, tri) in triangles.iter().enumerate() {
-        let o = orient(pts[tri[0] as usize], pts[tri[1] as usize], pts[tri[2] as usize]);
+        let o = orient(
+            pts[tri[0] as usize],
+            pts[tri[1] as usize],
+            pts[tri[2] as usize],
+        );
         if o < 0.0 {
             report.add(Problem::Clockwise { triangle: t });
         } else if o == 0.0 {
@@ -195,7 +239,10 @@ pub fn check(points: &[[f64; 2]], triangles: &[[u32; 3]]) -> CheckReport {
                 used_by[l] = v;
             } else if used_by[l] != v {
                 let (a, b) = (used_by[l].min(v), used_by[l].max(v));
-                report.add(Problem::SharedLocation { first: a, second: b });
+                report.add(Problem::SharedLocation {
+                    first: a,
+                    second: b,
+                });
                 used_by[l] = a;
             }
         }
@@ -217,10 +264,18 @@ pub fn check(points: &[[f64; 2]], triangles: &[[u32; 3]]) -> CheckReport {
     edges.sort_unstable();
     for w in edges.windows(2) {
         if w[0].0 == w[1].0 {
-            report.add(Problem::RepeatedEdge { from: (w[0].0 >> 32) as u32, to: w[0].0 as u32 });
+            report.add(Problem::RepeatedEdge {
+                from: (w[0].0 >> 32) as u32,
+                to: w[0].0 as u32,
+            });
         }
     }
-    let find = |k: u64| edges.binary_search_by(|e| e.0.cmp(&k)).ok().map(|i| edges[i].1 as usize);
+    let find = |k: u64| {
+        edges
+            .binary_search_by(|e| e.0.cmp(&k))
+            .ok()
+            .map(|i| edges[i].1 as usize)
+    };
 
     // Boundary against the hull (as location pairs).
     let hull = hull_locations(&pts, &reps);
@@ -242,15 +297,29 @@ pub fn check(points: &[[f64; 2]], triangles: &[[u32; 3]]) -> CheckReport {
     }
     boundary.sort_unstable();
     boundary.dedup();
-    let loc_rep = |l: u32| if used_by[l as usize] != u32::MAX { used_by[l as usize] } else { reps[l as usize] };
+    let loc_rep = |l: u32| {
+        if used_by[l as usize] != u32::MAX {
+            used_by[l as usize]
+        } else {
+            reps[l as usize]
+        }
+    };
     {
         let (mut i, mut j) = (0, 0);
         while i < boundary.len() || j < expected_boundary.len() {
-            if j == expected_boundary.len() || (i < boundary.len() && boundary[i] < expected_boundary[j]) {
-                report.add(Problem::NotHullEdge { from: loc_rep(boundary[i].0), to: loc_rep(boundary[i].1) });
+            if j == expected_boundary.len()
+                || (i < boundary.len() && boundary[i] < expected_boundary[j])
+            {
+                report.add(Problem::NotHullEdge {
+                    from: loc_rep(boundary[i].0),
+                    to: loc_rep(boundary[i].1),
+                });
                 i += 1;
             } else if i == boundary.len() || expected_boundary[j] < boundary[i] {
-                report.add(Problem::MissingHullEdge { from: loc_rep(expected_boundary[j].0), to: loc_rep(expected_boundary[j].1) });
+                report.add(Problem::MissingHullEdge {
+                    from: loc_rep(expected_boundary[j].0),
+                    to: loc_rep(expected_boundary[j].1),
+                });
                 j += 1;
             } else {
                 i += 1;
@@ -259,9 +328,16 @@ pub fn check(points: &[[f64; 2]], triangles: &[[u32; 3]]) -> CheckReport {
         }
     }
 
-    let expected = if collinear || distinct < 3 { 0 } else { 2 * distinct - hull.len() - 2 };
+    let expected = if collinear || distinct < 3 {
+        0
+    } else {
+        2 * distinct - hull.len() - 2
+    };
     if triangles.len() != expected {
-        report.add(Problem::TriangleCount { expected, found: triangles.len() });
+        report.add(Problem::TriangleCount {
+            expected,
+            found: triangles.len(),
+        });
     }
 
     // Local Delaunay on interior edges.
@@ -270,14 +346,25 @@ pub fn check(points: &[[f64; 2]], triangles: &[[u32; 3]]) -> CheckReport {
         if u > v {
             continue;
         }
-        let Some(t2) = find(((v as u64) << 32) | u as u64) else { continue };
-        let third = |tri: &[u32; 3], a: u32, b: u32| *tri.iter().find(|&&x| x != a && x != b).unwrap_or(&a);
+        let Some(t2) = find(((v as u64) << 32) | u as u64) else {
+            continue;
+        };
+        let third =
+            |tri: &[u32; 3], a: u32, b: u32| *tri.iter().find(|&&x| x != a && x != b).unwrap_or(&a);
         let w = third(&triangles[t as usize], u, v);
         let w2 = third(&triangles[t2], u, v);
         report.interior_edges += 1;
-        let (pu, pv, pw, pw2) = (pts[u as usize], pts[v as usize], pts[w as usize], pts[w2 as usize]);
+        let (pu, pv, pw, pw2) = (
+            pts[u as usize],
+            pts[v as usize],
+            pts[w as usize],
+            pts[w2 as usize],
+        );
         if robust::incircle(c(pu), c(pv), c(pw), c(pw2)) > 0.0 {
-            report.add(Problem::NotDelaunay { triangle: t as usize, neighbour: t2 });
+            report.add(Problem::NotDelaunay {
+                triangle: t as usize,
+                neighbour: t2,
+            });
         }
     }
     report
@@ -293,7 +380,11 @@ fn rescaled(points: &[[f64; 2]]) -> Vec<[f64; 2]> {
             let bits = v.to_bits();
             let biased = ((bits >> 52) & 0x7ff) as i32;
             let fraction = bits & ((1u64 << 52) - 1);
-            let (significand, unit) = if biased == 0 { (fraction, -1074) } else { (fraction | 1 << 52, biased - 1075) };
+            let (significand, unit) = if biased == 0 {
+                (fraction, -1074)
+            } else {
+                (fraction | 1 << 52, biased - 1075)
+            };
             top = top.max(unit + 63 - significand.leading_zeros() as i32);
             bottom = bottom.min(unit + significand.trailing_zeros() as i32);
         }
@@ -331,7 +422,9 @@ fn hull_locations(pts: &[[f64; 2]], reps: &[u32]) -> Vec<u32> {
     let mut build = |range: &mut dyn Iterator<Item = u32>| {
         let mut part: Vec<u32> = Vec::new();
         for l in range {
-            while part.len() >= 2 && orient(p(part[part.len() - 2]), p(part[part.len() - 1]), p(l)) < 0.0 {
+            while part.len() >= 2
+                && orient(p(part[part.len() - 2]), p(part[part.len() - 1]), p(l)) < 0.0
+            {
                 part.pop();
             }
             part.push(l);
@@ -349,7 +442,10 @@ mod tests {
     use super::*;
 
     fn square() -> (Vec<[f64; 2]>, Vec<[u32; 3]>) {
-        (vec![[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.1]], vec![[0, 1, 2], [0, 2, 3]])
+        (
+            vec![[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.1]],
+            vec![[0, 1, 2], [0, 2, 3]],
+        )
     }
 
     #[test]
@@ -365,7 +461,12 @@ mod tests {
         let (p, mut t) = square();
         t[0] = [0, 2, 1];
         let r = check(&p, &t);
-        assert!(r.problems.iter().any(|x| matches!(x, Problem::Clockwise { .. })), "{r}");
+        assert!(
+            r.problems
+                .iter()
+                .any(|x| matches!(x, Problem::Clockwise { .. })),
+            "{r}"
+        );
     }
 
     #[test]
@@ -374,7 +475,13 @@ mod tests {
         t.pop();
         let r = check(&p, &t);
         assert!(!r.is_valid());
-        assert!(r.problems.iter().any(|x| matches!(x, Problem::TriangleCount { .. } | Problem::MissingHullEdge { .. })), "{r}");
+        assert!(
+            r.problems.iter().any(|x| matches!(
+                x,
+                Problem::TriangleCount { .. } | Problem::MissingHullEdge { .. }
+            )),
+            "{r}"
+        );
     }
 
     #[test]
@@ -382,7 +489,12 @@ mod tests {
         let (p, mut t) = square();
         t.push(t[0]);
         let r = check(&p, &t);
-        assert!(r.problems.iter().any(|x| matches!(x, Problem::RepeatedEdge { .. })), "{r}");
+        assert!(
+            r.problems
+                .iter()
+                .any(|x| matches!(x, Problem::RepeatedEdge { .. })),
+            "{r}"
+        );
     }
 
     #[test]
@@ -391,7 +503,12 @@ mod tests {
         // Delaunay; the flipped diagonal 1-3 must be rejected.
         let (p, _) = square();
         let r = check(&p, &[[0, 1, 3], [1, 2, 3]]);
-        assert!(r.problems.iter().any(|x| matches!(x, Problem::NotDelaunay { .. })), "{r}");
+        assert!(
+            r.problems
+                .iter()
+                .any(|x| matches!(x, Problem::NotDelaunay { .. })),
+            "{r}"
+        );
         assert_eq!(r.problem_count, 1);
     }
 
@@ -399,9 +516,22 @@ mod tests {
     fn rejects_missing_point_and_shared_locations() {
         let p = vec![[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [0.2, 0.2], [1.0, 0.0]];
         let r = check(&p, &[[0, 1, 2]]);
-        assert!(r.problems.iter().any(|x| matches!(x, Problem::MissingPoint { index: 3 })), "{r}");
-        let r = check(&[[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 1.0], [1.0, 0.0]], &[[0, 1, 2], [4, 3, 2]]);
-        assert!(r.problems.iter().any(|x| matches!(x, Problem::SharedLocation { .. })), "{r}");
+        assert!(
+            r.problems
+                .iter()
+                .any(|x| matches!(x, Problem::MissingPoint { index: 3 })),
+            "{r}"
+        );
+        let r = check(
+            &[[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 1.0], [1.0, 0.0]],
+            &[[0, 1, 2], [4, 3, 2]],
+        );
+        assert!(
+            r.problems
+                .iter()
+                .any(|x| matches!(x, Problem::SharedLocation { .. })),
+            "{r}"
+        );
     }
 
     #[test]

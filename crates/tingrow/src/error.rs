@@ -54,6 +54,14 @@ pub enum Error {
     },
     /// The caller's [`crate::Control`] asked to stop.
     Cancelled,
+    /// A seed edge for region growth is not an edge of the Delaunay triangulation of the
+    /// loaded points (or names a point that does not exist).
+    InvalidSeed {
+        /// First endpoint (input index).
+        a: u32,
+        /// Second endpoint (input index).
+        b: u32,
+    },
 }
 
 impl Error {
@@ -69,6 +77,7 @@ impl Error {
             Error::LengthMismatch { .. } => "length-mismatch",
             Error::TriangleLimit { .. } => "triangle-limit",
             Error::Cancelled => "cancelled",
+            Error::InvalidSeed { .. } => "invalid-seed",
         }
     }
 }
@@ -84,7 +93,10 @@ impl fmt::Display for Error {
                 "a triangulation needs at least 3 distinct points, got {distinct}"
             ),
             Error::AllCollinear { distinct } => {
-                write!(f, "all {distinct} distinct points lie on one line: there is no triangle")
+                write!(
+                    f,
+                    "all {distinct} distinct points lie on one line: there is no triangle"
+                )
             }
             Error::TooManyPoints { count, max } => {
                 write!(f, "{count} points is more than the supported {max}")
@@ -94,7 +106,10 @@ impl fmt::Display for Error {
                 "coordinates span {bits} binary orders of magnitude (at most {max} are supported \
                  exactly); round the input or split it"
             ),
-            Error::MissingZ => write!(f, "the duplicate policy compares z but no z values were given"),
+            Error::MissingZ => write!(
+                f,
+                "the duplicate policy compares z but no z values were given"
+            ),
             Error::LengthMismatch { points, z } => {
                 write!(f, "{points} points but {z} z values")
             }
@@ -104,6 +119,12 @@ impl fmt::Display for Error {
                  of these points has)"
             ),
             Error::Cancelled => write!(f, "cancelled"),
+            Error::InvalidSeed { a, b } => {
+                write!(
+                    f,
+                    "the seed edge {a} -> {b} is not a Delaunay edge of the loaded points"
+                )
+            }
         }
     }
 }

@@ -28,7 +28,9 @@ use std::collections::VecDeque;
 
 use crate::error::Error;
 use crate::index::{CellVisitor, GridIndex, NONE};
-use crate::predicates::{box_may_reach_left, surely_obtuse_at, CircumDisk, Point, PredicateCounts, Predicates, U};
+use crate::predicates::{
+    box_may_reach_left, surely_obtuse_at, CircumDisk, Point, PredicateCounts, Predicates, U,
+};
 use crate::Control;
 
 pub(crate) const HAS_TRIANGLE: u8 = 0x80;
@@ -117,7 +119,13 @@ pub(crate) struct Engine<'a> {
 
 impl<'a> Engine<'a> {
     /// `hull`: CCW hull (working ids); `triangle_limit`: the exact triangle count expected.
-    pub fn new(pts: &'a [Point], index: GridIndex, hull: &[u32], triangle_limit: usize, discipline: Discipline) -> Self {
+    pub fn new(
+        pts: &'a [Point],
+        index: GridIndex,
+        hull: &[u32],
+        triangle_limit: usize,
+        discipline: Discipline,
+    ) -> Self {
         let mut state = vec![0u8; pts.len()];
         let mut hull_next = FxHashMap::default();
         hull_next.reserve(hull.len());
@@ -159,6 +167,116 @@ impl<'a> Engine<'a> {
         }
         self.make_triangle(a, b, k, NONE)?;
         self.grow(control)
+    }
+
+    /// True if `a — b` is an edge of the (perturbed) Delaunay triangulation: the circle through
+    /// it and its best point on the left does not contain its best point on the right.
+    pub fn is_delaunay_edge(&mut self, a: u32, b: u32) -> bool {
+        let left = self.find_third(a, b);
+        let right = self.find_third(b, a);
+        if left == NONE || right == NONE {
+            // One side is empty: an edge only if it joins consecutive hull points.
+            return self.hull_next.get(&a) == Some(&b) || self.hull_next.get(&b) == Some(&a);
+        }
+        let p = |v: u32| self.pts[v as usize];
+        !self.preds.in_circle(p(a), p(b), p(left), p(right))
+    }
+
+    /// Starts the growth from a known Delaunay edge `a — b` (not necessarily on the hull):
+    /// makes the triangle left of `a → b` (or of `b → a` if that side is empty) and leaves the
+    /// edge pending for its other side. Call [`Engine::grow`] next.
+    pub fn seed_edge(&mut self, a: u32, b: u32) -> Result<(), Error> {
+        let (a, b, k) = match self.find_third(a, b) {
+            NONE => (b, a, self.find_third(b, a)),
+            k => (a, b, k),
+        };
+        if k == NONE {
+            return Err(Error::TriangleLimit { limit: self.limit });
+        }
+        let t = self.triangles.len() as u32;
+        self.make_triangle(a, b, k, NONE)?;
+        let is_hull = self.state[a as usize] & self.state[b as usize] & HULL != 0
+            && self.hull_next.get(&a) == Some(&b);
+        if !is_hull {
+            self.pending_insert(a, b, t);
+            self.inc(a);
+            self.inc(b);
+            self.queue.push_back(t);
+            // a and b may have been closed by make_triangle before their edge was pending.
+            for v in [a, b] {
+                if self.state[v as usize] & CLOSED != 0 {
+                    self.state[v as usize] &= !CLOSED;
+                    self.counters.closed_points -= 1;
+                    self.index.restore(self.pts[v as usize]);
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Like [`Engine::new`], with `seeds` (working ids, 3 per triangle, CCW, all triangles of
+    /// the final triangulation) as the first triangles; call [`Engine::seed_own_triangles`].
+    pub fn with_triangles(
+        pts: &'a [Point],
+        index: GridIndex,
+        hull: &[u32],
+        triangle_limit: usize,
+        discipline: Discipline,
+        mut seeds: Vec<u32>,
+    ) -> Self {
+        let mut engine = Engine::new(pts, index, hull, 0, discipline);
+        engine.limit = triangle_limit;
+        seeds.reserve((3 * triangle_limit).saturating_sub(seeds.len()));
+        let mut halfedges = Vec::with_capacity(3 * triangle_limit);
+        halfedges.resize(seeds.len(), NONE);
+        engine.triangles = seeds;
+        engine.halfedges = halfedges;
+        engine
+    }
+
+    /// Starts from the triangles the engine already holds (see [`Engine::with_triangles`]):
+    /// links their twins, makes every other non-hull edge pending and closes points whose fan
+    /// is complete. Call [`Engine::grow`] next.
+    pub fn seed_own_triangles(&mut self) -> Result<(), Error> {
+        if self.triangles.len() / 3 > self.limit {
+            return Err(Error::TriangleLimit { limit: self.limit });
+        }
+        let base = 0u32;
+        let mut open: FxHashMap<u64, u32> = FxHashMap::default();
+        open.reserve(self.triangles.len() / 2);
+        for e in base..self.triangles.len() as u32 {
+            let u = self.triangles[e as usize];
+            let v = self.triangles[next_halfedge(e) as usize];
+            self.state[u as usize] |= HAS_TRIANGLE;
+            match open.remove(&key(v, u)) {
+                Some(f) => self.link(e, f),
+                None => {
+                    open.insert(key(u, v), e);
+                }
+            }
+        }
+        let mut open: Vec<(u64, u32)> = open.into_iter().collect();
+        open.sort_unstable();
+        for (k, e) in open {
+            let (u, v) = ((k >> 32) as u32, k as u32);
+            if self.state[u as usize] & self.state[v as usize] & HULL != 0
+                && self.hull_next.get(&u) == Some(&v)
+            {
+                continue;
+            }
+            self.pending_insert(u, v, e);
+            self.inc(u);
+            self.inc(v);
+            self.queue.push_back(e);
+        }
+        if self.pending_count > self.counters.pending_peak {
+            self.counters.pending_peak = self.pending_count;
+        }
+        for e in base..self.triangles.len() as u32 {
+            let v = self.triangles[e as usize];
+            self.close_if_done(v);
+        }
+        Ok(())
     }
 
     /// Expands pending edges until none is left.
@@ -242,7 +360,9 @@ impl<'a> Engine<'a> {
                 return false;
             }
         }
-        if self.state[u as usize] & self.state[v as usize] & HULL != 0 && self.hull_next.get(&u) == Some(&v) {
+        if self.state[u as usize] & self.state[v as usize] & HULL != 0
+            && self.hull_next.get(&u) == Some(&v)
+        {
             return false;
         }
         self.pending_insert(u, v, e);
@@ -286,7 +406,12 @@ impl<'a> Engine<'a> {
             *slot = NONE;
             if self.state[from as usize] & MULTI != 0 {
                 // Promote another pending edge of `from`, if any, so `out` stays the fast path.
-                if let Some(k) = self.extra.keys().copied().find(|k| (k >> 32) as u32 == from) {
+                if let Some(k) = self
+                    .extra
+                    .keys()
+                    .copied()
+                    .find(|k| (k >> 32) as u32 == from)
+                {
                     *slot = self.extra.remove(&k).expect("key just found");
                 }
             }
@@ -325,7 +450,9 @@ impl<'a> Engine<'a> {
     /// Walks the fan of `p` from triangle `t` and returns a pending half-edge at `p` other than
     /// `e`, if the fan component has one.
     fn other_boundary_edge(&self, p: u32, t: u32, e: u32) -> Option<u32> {
-        let start = (0..3).map(|i| t + i).find(|&h| self.triangles[h as usize] == p)?;
+        let start = (0..3)
+            .map(|i| t + i)
+            .find(|&h| self.triangles[h as usize] == p)?;
         // Clockwise: outgoing edges; stop at one without twin.
         let mut h = start;
         let mut steps = 0;
@@ -443,8 +570,11 @@ impl<'a> Engine<'a> {
                     // The best candidate's s is not bounded in floating point (it is almost on
                     // the edge's line): finish with its rigorous circumdisk instead.
                     let region = search.region_box();
-                    if !(contains(&query, &region) || skips[..nskip].iter().any(|q| contains(q, &region))) {
-                        self.counters.cells_visited += self.index.visit(&region, &skips[..nskip], &mut search);
+                    if !(contains(&query, &region)
+                        || skips[..nskip].iter().any(|q| contains(q, &region)))
+                    {
+                        self.counters.cells_visited +=
+                            self.index.visit(&region, &skips[..nskip], &mut search);
                     }
                     break;
                 }
@@ -485,7 +615,12 @@ fn contains(outer: &[f64; 4], inner: &[f64; 4]) -> bool {
 
 #[inline(always)]
 fn intersect(p: [f64; 4], q: [f64; 4]) -> [f64; 4] {
-    [p[0].max(q[0]), p[1].max(q[1]), p[2].min(q[2]), p[3].min(q[3])]
+    [
+        p[0].max(q[0]),
+        p[1].max(q[1]),
+        p[2].min(q[2]),
+        p[3].min(q[3]),
+    ]
 }
 
 /// The third-point search of one base edge, as an index visitor.
@@ -526,7 +661,15 @@ struct ThirdPoint<'s> {
 }
 
 impl<'s> ThirdPoint<'s> {
-    fn new(pts: &'s [Point], state: &'s [u8], a: u32, b: u32, pa: Point, pb: Point, preds: &'s mut Predicates) -> Self {
+    fn new(
+        pts: &'s [Point],
+        state: &'s [u8],
+        a: u32,
+        b: u32,
+        pa: Point,
+        pb: Point,
+        preds: &'s mut Predicates,
+    ) -> Self {
         let mx = 0.5 * (pa[0] + pb[0]);
         let my = 0.5 * (pa[1] + pb[1]);
         let nx = -(pb[1] - pa[1]);
@@ -567,7 +710,12 @@ impl<'s> ThirdPoint<'s> {
         let slack = 1e-6 * r * len;
         let left = |qx: f64, qy: f64| (qx - self.mx) * self.nx + (qy - self.my) * self.ny > -slack;
         let (pa, pb) = (self.pa, self.pb);
-        let mut bx = [pa[0].min(pb[0]), pa[1].min(pb[1]), pa[0].max(pb[0]), pa[1].max(pb[1])];
+        let mut bx = [
+            pa[0].min(pb[0]),
+            pa[1].min(pb[1]),
+            pa[0].max(pb[0]),
+            pa[1].max(pb[1]),
+        ];
         if left(cx - r, cy) {
             bx[0] = bx[0].min(cx - r);
         }
@@ -581,7 +729,12 @@ impl<'s> ThirdPoint<'s> {
             bx[3] = bx[3].max(cy + r);
         }
         let margin = 1e-9 * (r + len) + 8.0 * U * (self.big_m + s.abs() * self.n1 + r);
-        [bx[0] - margin, bx[1] - margin, bx[2] + margin, bx[3] + margin]
+        [
+            bx[0] - margin,
+            bx[1] - margin,
+            bx[2] + margin,
+            bx[3] + margin,
+        ]
     }
 
     /// Examines a candidate point.
@@ -652,12 +805,20 @@ impl<'s> ThirdPoint<'s> {
     /// A box holding every point that could still beat the best candidate (from its rigorous
     /// circumdisk; used only when the float bound on `s` failed).
     fn region_box(&self) -> [f64; 4] {
-        let mut bb = [f64::NEG_INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::INFINITY];
+        let mut bb = [
+            f64::NEG_INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::INFINITY,
+        ];
         if let Some(d) = CircumDisk::enclosing(self.pa, self.pb, self.best_pt) {
             bb = intersect(bb, d.left_part_box(self.pa, self.pb));
         }
         if surely_obtuse_at(self.pa, self.pb, self.best_pt) {
-            bb = intersect(bb, CircumDisk::diametral(self.pa, self.pb).left_part_box(self.pa, self.pb));
+            bb = intersect(
+                bb,
+                CircumDisk::diametral(self.pa, self.pb).left_part_box(self.pa, self.pb),
+            );
         }
         bb
     }
@@ -682,7 +843,8 @@ impl CellVisitor for ThirdPoint<'_> {
     #[inline]
     fn scan(&mut self, start: u32, end: u32) {
         for i in start..end {
-            if self.state[i as usize] & CLOSED != 0 || i == self.a || i == self.b || i == self.best {
+            if self.state[i as usize] & CLOSED != 0 || i == self.a || i == self.b || i == self.best
+            {
                 continue;
             }
             self.evaluated += 1;

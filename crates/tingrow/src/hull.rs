@@ -15,7 +15,11 @@ use crate::index::GridIndex;
 use crate::predicates::{lex_less, Point, Predicates};
 
 /// Computes the CCW hull (working ids), starting at the lexicographically smallest point.
-pub(crate) fn convex_hull(pts: &[Point], index: &GridIndex, preds: &mut Predicates) -> Result<Vec<u32>, Error> {
+pub(crate) fn convex_hull(
+    pts: &[Point],
+    index: &GridIndex,
+    preds: &mut Predicates,
+) -> Result<Vec<u32>, Error> {
     let n = pts.len();
     if n < 3 {
         return Err(Error::TooFewPoints { distinct: n });
@@ -52,7 +56,8 @@ pub(crate) fn convex_hull(pts: &[Point], index: &GridIndex, preds: &mut Predicat
             &mut |s: u32, e: u32| {
                 for i in s..e {
                     let p = pts[i as usize];
-                    let inside = (0..poly.len()).all(|k| point_preds.orient(poly[k], poly[(k + 1) % poly.len()], p) > 0);
+                    let inside = (0..poly.len())
+                        .all(|k| point_preds.orient(poly[k], poly[(k + 1) % poly.len()], p) > 0);
                     if !inside {
                         survivors.push(i);
                     }
@@ -77,7 +82,11 @@ fn monotone_chain(pts: &[Point], sorted: &[u32], preds: &mut Predicates) -> Vec<
     let mut lower: Vec<u32> = Vec::new();
     for &i in sorted {
         while lower.len() >= 2
-            && preds.orient(pts[lower[lower.len() - 2] as usize], pts[lower[lower.len() - 1] as usize], pts[i as usize]) < 0
+            && preds.orient(
+                pts[lower[lower.len() - 2] as usize],
+                pts[lower[lower.len() - 1] as usize],
+                pts[i as usize],
+            ) < 0
         {
             lower.pop();
         }
@@ -86,7 +95,11 @@ fn monotone_chain(pts: &[Point], sorted: &[u32], preds: &mut Predicates) -> Vec<
     let mut upper: Vec<u32> = Vec::new();
     for &i in sorted.iter().rev() {
         while upper.len() >= 2
-            && preds.orient(pts[upper[upper.len() - 2] as usize], pts[upper[upper.len() - 1] as usize], pts[i as usize]) < 0
+            && preds.orient(
+                pts[upper[upper.len() - 2] as usize],
+                pts[upper[upper.len() - 1] as usize],
+                pts[i as usize],
+            ) < 0
         {
             upper.pop();
         }
@@ -189,7 +202,9 @@ mod tests {
 
     #[test]
     fn grid_hull_keeps_collinear_points() {
-        let pts: Vec<Point> = (0..100).map(|i| [(i % 10) as f64, (i / 10) as f64]).collect();
+        let pts: Vec<Point> = (0..100)
+            .map(|i| [(i % 10) as f64, (i / 10) as f64])
+            .collect();
         let (h, all) = hull_of(pts);
         assert_eq!(h.len(), 36);
         assert_eq!(h.len(), brute_boundary(&all));
@@ -197,7 +212,10 @@ mod tests {
         for k in 0..h.len() {
             let (a, b) = (h[k], h[(k + 1) % h.len()]);
             for &p in &all {
-                assert!(preds.orient(a, b, p) >= 0, "hull must be CCW with all points left or on");
+                assert!(
+                    preds.orient(a, b, p) >= 0,
+                    "hull must be CCW with all points left or on"
+                );
             }
         }
         assert_eq!(h[0], [0.0, 0.0]);
@@ -207,7 +225,9 @@ mod tests {
     fn random_and_circle_hulls_match_brute_force() {
         let mut s = 12345u64;
         let mut next = || {
-            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             ((s >> 33) % 41) as f64
         };
         for _ in 0..20 {
@@ -218,7 +238,17 @@ mod tests {
             let (h, _) = hull_of(pts);
             assert_eq!(h.len(), expect);
         }
-        let circle: Vec<Point> = [[5.0, 0.0], [4.0, 3.0], [3.0, 4.0], [0.0, 5.0], [-3.0, 4.0], [-4.0, 3.0], [-5.0, 0.0], [0.0, 0.0]].to_vec();
+        let circle: Vec<Point> = [
+            [5.0, 0.0],
+            [4.0, 3.0],
+            [3.0, 4.0],
+            [0.0, 5.0],
+            [-3.0, 4.0],
+            [-4.0, 3.0],
+            [-5.0, 0.0],
+            [0.0, 0.0],
+        ]
+        .to_vec();
         // (0, 0) lies on the hull edge from (-5, 0) to (5, 0).
         let (h, _) = hull_of(circle);
         assert_eq!(h.len(), 8);
@@ -231,8 +261,14 @@ mod tests {
         let mut ids: Vec<u32> = (0..4).collect();
         let bbox = crate::input::bounding_box(&pts);
         let built = GridIndex::build(&mut pts, &mut ids, bbox);
-        assert_eq!(convex_hull(&pts, &built.index, &mut preds), Err(Error::AllCollinear { distinct: 4 }));
+        assert_eq!(
+            convex_hull(&pts, &built.index, &mut preds),
+            Err(Error::AllCollinear { distinct: 4 })
+        );
         let two: Vec<Point> = vec![[0.0, 0.0], [1.0, 1.0]];
-        assert_eq!(convex_hull(&two, &built.index, &mut preds), Err(Error::TooFewPoints { distinct: 2 }));
+        assert_eq!(
+            convex_hull(&two, &built.index, &mut preds),
+            Err(Error::TooFewPoints { distinct: 2 })
+        );
     }
 }

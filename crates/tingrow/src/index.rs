@@ -121,7 +121,12 @@ impl Node {
     fn cell_box(&self, i: u32, j: u32) -> [f64; 4] {
         let x = self.x0 + i as f64 * self.cw;
         let y = self.y0 + j as f64 * self.ch;
-        [x - self.mx, y - self.my, x + self.cw + self.mx, y + self.ch + self.my]
+        [
+            x - self.mx,
+            y - self.my,
+            x + self.cw + self.mx,
+            y + self.ch + self.my,
+        ]
     }
 
     /// Inclusive cell-index ranges covering the box `q`.
@@ -142,6 +147,8 @@ pub(crate) trait CellVisitor {
 /// The adaptive grid tree over the working points.
 #[derive(Clone, Debug)]
 pub(crate) struct GridIndex {
+    /// Exact bounding box of the points `[xmin, ymin, xmax, ymax]`.
+    bbox: [f64; 4],
     pub nodes: Vec<Node>,
     starts: Vec<u32>,
     live: Vec<u8>,
@@ -162,7 +169,13 @@ impl GridIndex {
     /// runs are reported so the caller can merge them (see [`GridIndex::remove_positions`]).
     pub fn build(coords: &mut [Point], ids: &mut [u32], bbox: [f64; 4]) -> Built {
         let n = coords.len();
-        let mut index = GridIndex { nodes: Vec::new(), starts: Vec::new(), live: Vec::new(), children: Vec::new() };
+        let mut index = GridIndex {
+            bbox,
+            nodes: Vec::new(),
+            starts: Vec::new(),
+            live: Vec::new(),
+            children: Vec::new(),
+        };
         let mut duplicate_runs = Vec::new();
         if n == 0 {
             let mut root = Node::new([0.0, 0.0, 0.0, 0.0], 0);
@@ -170,7 +183,10 @@ impl GridIndex {
             index.starts.extend([0, 0]);
             index.live.push(0);
             index.nodes.push(root);
-            return Built { index, duplicate_runs };
+            return Built {
+                index,
+                duplicate_runs,
+            };
         }
         // Work list of (node, start, end); node boxes are set at creation.
         let mut work: Vec<(u32, u32, u32)> = Vec::new();
@@ -227,7 +243,12 @@ impl GridIndex {
                     }
                 }
                 if cnt >= 2 {
-                    sort_and_find_duplicates(&mut coords[cs..ce], &mut ids[cs..ce], cs as u32, &mut duplicate_runs);
+                    sort_and_find_duplicates(
+                        &mut coords[cs..ce],
+                        &mut ids[cs..ce],
+                        cs as u32,
+                        &mut duplicate_runs,
+                    );
                 }
             }
             if !dense.is_empty() {
@@ -244,7 +265,10 @@ impl GridIndex {
             }
         }
         index.recount();
-        Built { index, duplicate_runs }
+        Built {
+            index,
+            duplicate_runs,
+        }
     }
 
     fn new_node(&mut self, bbox: [f64; 4], count: usize) -> u32 {
@@ -279,7 +303,11 @@ impl GridIndex {
                 let cnt = self.starts[sb + c as usize + 1] - self.starts[sb + c as usize];
                 total += cnt;
                 let child = self.child(&node, c);
-                let v = if child != NONE { u32::from(self.nodes[child as usize].live > 0) } else { cnt.min(255) };
+                let v = if child != NONE {
+                    u32::from(self.nodes[child as usize].live > 0)
+                } else {
+                    cnt.min(255)
+                };
                 self.live[(node.cell_base + c) as usize] = v as u8;
             }
             self.nodes[id].live = total;
@@ -288,7 +316,12 @@ impl GridIndex {
 
     /// Removes the points at the given sorted positions from the arrays and the index
     /// (used to merge duplicates). `coords` and `ids` are compacted in place.
-    pub fn remove_positions(&mut self, removed: &[u32], coords: &mut Vec<Point>, ids: &mut Vec<u32>) {
+    pub fn remove_positions(
+        &mut self,
+        removed: &[u32],
+        coords: &mut Vec<Point>,
+        ids: &mut Vec<u32>,
+    ) {
         if removed.is_empty() {
             return;
         }
@@ -333,16 +366,34 @@ impl GridIndex {
         }
     }
 
+    /// Marks a point that [`GridIndex::remove`] removed live again.
+    pub fn restore(&mut self, pt: Point) {
+        let mut node_id = 0usize;
+        loop {
+            let node = &mut self.nodes[node_id];
+            node.live += 1;
+            let c = node.cell_of(pt);
+            let cell = (node.cell_base + c) as usize;
+            let node = &self.nodes[node_id];
+            let child = self.child(node, c);
+            if child == NONE {
+                self.live[cell] += 1;
+                return;
+            }
+            self.live[cell] = 1;
+            node_id = child as usize;
+        }
+    }
+
     /// Live points in the whole index.
     #[allow(dead_code)]
     pub fn live_points(&self) -> u32 {
         self.nodes[0].live
     }
 
-    /// Root bounding box (the data's).
+    /// The exact bounding box of the points the index was built on.
     pub fn root_box(&self) -> [f64; 4] {
-        let r = &self.nodes[0];
-        [r.x0, r.y0, r.x0 + r.cw * r.nx as f64, r.y0 + r.ch * r.ny as f64]
+        self.bbox
     }
 
     /// Visits every live cell whose index range meets `query` and that no earlier query of
@@ -353,7 +404,12 @@ impl GridIndex {
     /// i.e. the enclosing cell at every ancestor lay in the earlier query's range (clamped
     /// ranges of a node the earlier query never reached would be wrong). A cell the earlier
     /// query pruned stays irrelevant: later search regions only shrink on the candidate side.
-    pub fn visit<V: CellVisitor>(&self, query: &[f64; 4], skip: &[[f64; 4]], visitor: &mut V) -> u64 {
+    pub fn visit<V: CellVisitor>(
+        &self,
+        query: &[f64; 4],
+        skip: &[[f64; 4]],
+        visitor: &mut V,
+    ) -> u64 {
         let mut scanned = 0;
         let skip = &skip[..skip.len().min(8)];
         let active = ((1u32 << skip.len()) - 1) as u8;
@@ -412,7 +468,10 @@ impl GridIndex {
                         continue;
                     }
                     *scanned += 1;
-                    visitor.scan(self.starts[sb + c as usize], self.starts[sb + c as usize + 1]);
+                    visitor.scan(
+                        self.starts[sb + c as usize],
+                        self.starts[sb + c as usize + 1],
+                    );
                 } else {
                     if !visitor.may_meet(&node.cell_box(i - 1, j)) {
                         continue;
@@ -426,17 +485,29 @@ impl GridIndex {
 
     /// Calls `f(start, end, box)` for every leaf cell, and lets `prune(box)` skip whole cells
     /// and subtrees (used by the hull filter).
-    pub fn for_each_leaf(&self, prune: &mut impl FnMut(&[f64; 4]) -> bool, f: &mut impl FnMut(u32, u32)) {
+    pub fn for_each_leaf(
+        &self,
+        prune: &mut impl FnMut(&[f64; 4]) -> bool,
+        f: &mut impl FnMut(u32, u32),
+    ) {
         self.leaf_walk(0, prune, f);
     }
 
-    fn leaf_walk(&self, node_id: u32, prune: &mut impl FnMut(&[f64; 4]) -> bool, f: &mut impl FnMut(u32, u32)) {
+    fn leaf_walk(
+        &self,
+        node_id: u32,
+        prune: &mut impl FnMut(&[f64; 4]) -> bool,
+        f: &mut impl FnMut(u32, u32),
+    ) {
         let node = &self.nodes[node_id as usize];
         let sb = node.start_base as usize;
         for j in 0..node.ny {
             for i in 0..node.nx {
                 let c = j * node.nx + i;
-                let (s, e) = (self.starts[sb + c as usize], self.starts[sb + c as usize + 1]);
+                let (s, e) = (
+                    self.starts[sb + c as usize],
+                    self.starts[sb + c as usize + 1],
+                );
                 if s == e || prune(&node.cell_box(i, j)) {
                     continue;
                 }
@@ -466,7 +537,12 @@ impl GridIndex {
 }
 
 /// Sorts a leaf cell lexicographically by (x, y) and records runs of identical points.
-fn sort_and_find_duplicates(coords: &mut [Point], ids: &mut [u32], base: u32, runs: &mut Vec<(u32, u32)>) {
+fn sort_and_find_duplicates(
+    coords: &mut [Point],
+    ids: &mut [u32],
+    base: u32,
+    runs: &mut Vec<(u32, u32)>,
+) {
     let n = coords.len();
     if n == 2 {
         let (p, q) = (coords[0], coords[1]);
@@ -479,7 +555,12 @@ fn sort_and_find_duplicates(coords: &mut [Point], ids: &mut [u32], base: u32, ru
         return;
     }
     let mut order: Vec<(Point, u32)> = coords.iter().copied().zip(ids.iter().copied()).collect();
-    order.sort_unstable_by(|a, b| a.0[0].total_cmp(&b.0[0]).then(a.0[1].total_cmp(&b.0[1])).then(a.1.cmp(&b.1)));
+    order.sort_unstable_by(|a, b| {
+        a.0[0]
+            .total_cmp(&b.0[0])
+            .then(a.0[1].total_cmp(&b.0[1]))
+            .then(a.1.cmp(&b.1))
+    });
     for (k, (p, id)) in order.iter().enumerate() {
         coords[k] = *p;
         ids[k] = *id;
@@ -513,7 +594,8 @@ mod tests {
         fn scan(&mut self, s: u32, e: u32) {
             for i in s..e {
                 let p = self.pts[i as usize];
-                if p[0] >= self.q[0] && p[0] <= self.q[2] && p[1] >= self.q[1] && p[1] <= self.q[3] {
+                if p[0] >= self.q[0] && p[0] <= self.q[2] && p[1] >= self.q[1] && p[1] <= self.q[3]
+                {
                     self.found.push(i);
                 }
             }
@@ -545,9 +627,18 @@ mod tests {
         let bbox = crate::input::bounding_box(&pts);
         let built = GridIndex::build(&mut pts, &mut ids, bbox);
         assert!(built.index.nodes.len() > 1, "clusters must be refined");
-        let queries = [[0.0, 0.0, 7.0, 1.0], [2.0, 0.5, 2.001, 0.501], [3.0, 0.5, 3.000001, 0.5000001], [0.5, 0.2, 4.5, 0.6]];
+        let queries = [
+            [0.0, 0.0, 7.0, 1.0],
+            [2.0, 0.5, 2.001, 0.501],
+            [3.0, 0.5, 3.000001, 0.5000001],
+            [0.5, 0.2, 4.5, 0.6],
+        ];
         for q in queries {
-            let mut v = Collect { pts: &pts, q, found: Vec::new() };
+            let mut v = Collect {
+                pts: &pts,
+                q,
+                found: Vec::new(),
+            };
             built.index.visit(&q, &[], &mut v);
             let mut expect: Vec<u32> = (0..pts.len() as u32)
                 .filter(|&i| {
@@ -564,7 +655,9 @@ mod tests {
 
     #[test]
     fn removal_hides_points_and_duplicates_are_found() {
-        let mut pts: Vec<Point> = (0..400).map(|i| [(i % 20) as f64, (i / 20) as f64]).collect();
+        let mut pts: Vec<Point> = (0..400)
+            .map(|i| [(i % 20) as f64, (i / 20) as f64])
+            .collect();
         pts.push([3.0, 4.0]);
         pts.push([3.0, 4.0]);
         let mut ids: Vec<u32> = (0..pts.len() as u32).collect();
@@ -582,7 +675,11 @@ mod tests {
         }
         assert_eq!(built.index.live_points(), 0);
         let q = [-1.0, -1.0, 30.0, 30.0];
-        let mut v = Collect { pts: &pts, q, found: Vec::new() };
+        let mut v = Collect {
+            pts: &pts,
+            q,
+            found: Vec::new(),
+        };
         built.index.visit(&q, &[], &mut v);
         assert!(v.found.is_empty());
     }

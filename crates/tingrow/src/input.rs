@@ -45,7 +45,10 @@ impl PointSet {
     /// copy the engine needs.
     pub fn from_fn(n: usize, mut point: impl FnMut(usize) -> [f64; 2]) -> Result<PointSet, Error> {
         if n > u32::MAX as usize - 1 {
-            return Err(Error::TooManyPoints { count: n, max: MAX_POINTS });
+            return Err(Error::TooManyPoints {
+                count: n,
+                max: MAX_POINTS,
+            });
         }
         let mut coords = Vec::with_capacity(n);
         let mut bits = BitRange::default();
@@ -65,13 +68,21 @@ impl PointSet {
             }
         }
         let bbox = bounding_box(&coords);
-        Ok(PointSet { coords, z: None, scale_exponent, bbox })
+        Ok(PointSet {
+            coords,
+            z: None,
+            scale_exponent,
+            bbox,
+        })
     }
 
     /// Attaches one z value per point (carried for duplicate policies that compare z).
     pub fn with_z(mut self, z: Vec<f64>) -> Result<PointSet, Error> {
         if z.len() != self.coords.len() {
-            return Err(Error::LengthMismatch { points: self.coords.len(), z: z.len() });
+            return Err(Error::LengthMismatch {
+                points: self.coords.len(),
+                z: z.len(),
+            });
         }
         if let Some(index) = z.iter().position(|v| !v.is_finite()) {
             return Err(Error::NonFinite { index });
@@ -98,7 +109,10 @@ impl PointSet {
     /// The `i`-th point in the original units.
     pub fn point(&self, i: usize) -> [f64; 2] {
         let p = self.coords[i];
-        [scale(p[0], -self.scale_exponent), scale(p[1], -self.scale_exponent)]
+        [
+            scale(p[0], -self.scale_exponent),
+            scale(p[1], -self.scale_exponent),
+        ]
     }
 
     /// The points in the engine's working (rescaled) units.
@@ -120,7 +134,12 @@ pub(crate) fn scale(v: f64, e: i32) -> f64 {
 }
 
 pub(crate) fn bounding_box(coords: &[Point]) -> [f64; 4] {
-    let mut b = [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY];
+    let mut b = [
+        f64::INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::NEG_INFINITY,
+    ];
     for p in coords {
         b[0] = b[0].min(p[0]);
         b[1] = b[1].min(p[1]);
@@ -145,7 +164,11 @@ impl BitRange {
         let bits = v.to_bits();
         let exp = ((bits >> 52) & 0x7ff) as i32;
         let frac = bits & ((1u64 << 52) - 1);
-        let (mantissa, e0) = if exp == 0 { (frac, -1074) } else { (frac | (1u64 << 52), exp - 1075) };
+        let (mantissa, e0) = if exp == 0 {
+            (frac, -1074)
+        } else {
+            (frac | (1u64 << 52), exp - 1075)
+        };
         let top = 63 - mantissa.leading_zeros() as i32 + e0;
         let bottom = mantissa.trailing_zeros() as i32 + e0;
         self.top = Some(self.top.map_or(top, |t| t.max(top)));
@@ -161,9 +184,16 @@ impl BitRange {
             return Ok(0);
         }
         if spread > MAX_SPREAD_BITS {
-            return Err(Error::CoordinateSpread { bits: spread + 1, max: MAX_SPREAD_BITS });
+            return Err(Error::CoordinateSpread {
+                bits: spread + 1,
+                max: MAX_SPREAD_BITS,
+            });
         }
-        Ok(if top > TOP_LIMIT { TOP_LIMIT - top } else { BOTTOM_LIMIT - bottom })
+        Ok(if top > TOP_LIMIT {
+            TOP_LIMIT - top
+        } else {
+            BOTTOM_LIMIT - bottom
+        })
     }
 }
 
@@ -181,7 +211,11 @@ mod tests {
     #[test]
     fn huge_and_tiny_sets_are_rescaled_exactly() {
         for factor in [1e300, 1e-300, 1e-310] {
-            let pts = [[1.0 * factor, 2.0 * factor], [3.5 * factor, -1.0 * factor], [0.0, 7.0 * factor]];
+            let pts = [
+                [1.0 * factor, 2.0 * factor],
+                [3.5 * factor, -1.0 * factor],
+                [0.0, 7.0 * factor],
+            ];
             let s = PointSet::new(&pts).unwrap();
             assert_ne!(s.scale_exponent(), 0);
             for (i, p) in pts.iter().enumerate() {

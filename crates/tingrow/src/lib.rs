@@ -39,6 +39,7 @@ mod hull;
 mod index;
 mod input;
 mod paper;
+mod parallel;
 pub mod predicates;
 pub mod region;
 mod triangulation;
@@ -46,8 +47,10 @@ mod triangulation;
 pub use check::{check, check_flat, CheckReport, Problem};
 pub use error::Error;
 pub use input::{PointSet, MAX_POINTS, MAX_SPREAD_BITS};
+pub use parallel::ParallelStats;
 pub use triangulation::{
-    triangulate, Algorithm, Duplicates, PhaseTimes, Stats, Triangulation, TriangulationBuilder, UnknownName,
+    triangulate, Algorithm, Duplicates, PhaseTimes, Stats, Triangulation, TriangulationBuilder,
+    UnknownName,
 };
 
 /// Sentinel in [`Triangulation::halfedges`] for a hull half-edge (no twin): `u32::MAX`.

@@ -116,10 +116,20 @@ impl Pending {
     }
 }
 
-pub(crate) fn run(variant: Variant, pts: &[Point], hull: &[u32], control: &dyn Control) -> Result<PaperOutput, Error> {
+pub(crate) fn run(
+    variant: Variant,
+    pts: &[Point],
+    hull: &[u32],
+    control: &dyn Control,
+) -> Result<PaperOutput, Error> {
     let n = pts.len();
     let limit = 2 * n - 5;
-    let mut run = Run { pts, preds: Predicates::default(), evaluated: 0, searches: 0 };
+    let mut run = Run {
+        pts,
+        preds: Predicates::default(),
+        evaluated: 0,
+        searches: 0,
+    };
     let all: Vec<u32> = (0..n as u32).collect();
     let mut triangles: Vec<u32> = Vec::new();
     let mut next_check = CONTROL_EVERY;
@@ -147,7 +157,9 @@ pub(crate) fn run(variant: Variant, pts: &[Point], hull: &[u32], control: &dyn C
             }
             // Linear search of the triangle list, as in the paper's experiment.
             let duplicate = triangles.chunks_exact(3).any(|t| {
-                (t[0] == i && t[1] == j && t[2] == k) || (t[0] == j && t[1] == k && t[2] == i) || (t[0] == k && t[1] == i && t[2] == j)
+                (t[0] == i && t[1] == j && t[2] == k)
+                    || (t[0] == j && t[1] == k && t[2] == i)
+                    || (t[0] == k && t[1] == i && t[2] == j)
             });
             if duplicate {
                 continue;
@@ -231,7 +243,9 @@ pub(crate) fn run(variant: Variant, pts: &[Point], hull: &[u32], control: &dyn C
                         .queue
                         .iter()
                         .copied()
-                        .filter(|&q| pending.contains(q) && ((q >> 32) as u32 == older || q as u32 == older))
+                        .filter(|&q| {
+                            pending.contains(q) && ((q >> 32) as u32 == older || q as u32 == older)
+                        })
                         .collect();
                     for q in mine.into_iter().rev() {
                         pending.push_front(q);
@@ -303,7 +317,12 @@ fn start_edge_a(run: &mut Run<'_>, all: &[u32], hull: &[u32]) -> (u32, u32) {
     let pts = run.pts;
     let ok = left == NONE
         || right == NONE
-        || !run.preds.in_circle(pts[p as usize], pts[q as usize], pts[left as usize], pts[right as usize]);
+        || !run.preds.in_circle(
+            pts[p as usize],
+            pts[q as usize],
+            pts[left as usize],
+            pts[right as usize],
+        );
     if ok {
         (p, q)
     } else {

@@ -335,7 +335,12 @@ impl CircumDisk {
             let t2 = ey * (q[0] - a[0]);
             t1 - t2 >= -(8.0 * U * (t1.abs() + t2.abs()) + 4.0 * self.slack * len * (1.0 + 8.0 * U))
         };
-        let mut bx = [a[0].min(b[0]), a[1].min(b[1]), a[0].max(b[0]), a[1].max(b[1])];
+        let mut bx = [
+            a[0].min(b[0]),
+            a[1].min(b[1]),
+            a[0].max(b[0]),
+            a[1].max(b[1]),
+        ];
         if keep([self.cx - r, self.cy]) {
             bx[0] = bx[0].min(self.cx - r);
         }
@@ -423,7 +428,10 @@ mod tests {
         // Triangles (a,b,c) + (a,c,d) use diagonal ac; (a,b,d) + (b,c,d) use bd.
         let ac_ok = !p.in_circle(a, b, c, d) && !p.in_circle(a, c, d, b);
         let bd_ok = !p.in_circle(a, b, d, c) && !p.in_circle(b, c, d, a);
-        assert!(ac_ok ^ bd_ok, "exactly one diagonal must be perturbed-Delaunay");
+        assert!(
+            ac_ok ^ bd_ok,
+            "exactly one diagonal must be perturbed-Delaunay"
+        );
     }
 
     #[test]
@@ -432,7 +440,15 @@ mod tests {
         let mut p = Predicates::default();
         let a = [-3.0, -4.0];
         let b = [3.0, -4.0];
-        let on: Vec<Point> = [[5.0, 0.0], [4.0, 3.0], [0.0, 5.0], [-4.0, 3.0], [-5.0, 0.0], [3.0, 4.0]].to_vec();
+        let on: Vec<Point> = [
+            [5.0, 0.0],
+            [4.0, 3.0],
+            [0.0, 5.0],
+            [-4.0, 3.0],
+            [-5.0, 0.0],
+            [3.0, 4.0],
+        ]
+        .to_vec();
         for &k1 in &on {
             for &k2 in &on {
                 if k1 == k2 {
@@ -449,7 +465,15 @@ mod tests {
     fn enclosing_disk_contains_points_exactly_on_the_circle() {
         let mut p = Predicates::default();
         // Integer points on the circle x² + y² = 25 and random triangles far from the origin.
-        let on = [[5.0, 0.0], [4.0, 3.0], [3.0, 4.0], [0.0, 5.0], [-3.0, 4.0], [-4.0, -3.0], [0.0, -5.0]];
+        let on = [
+            [5.0, 0.0],
+            [4.0, 3.0],
+            [3.0, 4.0],
+            [0.0, 5.0],
+            [-3.0, 4.0],
+            [-4.0, -3.0],
+            [0.0, -5.0],
+        ];
         let off = [1.0e6 + 0.5, -3.0e6 + 0.25];
         for i in 0..on.len() {
             for j in 0..on.len() {

@@ -1,2 +1,172 @@
 //! Growth over a subset of the points, and which of its triangles are final for the whole set.
-//! (Filled in below.)
+//!
+//! Load every point of a closed rectangle `R` (and possibly more) and triangulate what is
+//! loaded. A triangle of that triangulation is **final** — a triangle of the Delaunay
+//! triangulation of the *whole* set, whatever points lie outside `R` — when its closed
+//! circumdisk, clipped to the bounding box of the whole set (the *domain*), lies inside `R`:
+//! any point of the whole set inside or on that disk lies in the domain, hence in `R`, hence
+//! was loaded, and the loaded triangulation found the disk empty under the same perturbed
+//! predicate the full run uses. The test is done with the rigorous float enclosure of the
+//! circumdisk ([`crate::predicates`]), so "final" is never claimed wrongly; a triangle too flat
+//! for the float bound is simply not final.
+//!
+//! This is the basis of multi-core (tiles with halos), out-of-core (streamed chunks) and
+//! distributed triangulation: the union of the final triangles of several regions is a subset
+//! of the full triangulation, and the rest is finished by growth from their open edges.
+
+use crate::error::Error;
+use crate::input::{scale, PointSet};
+use crate::predicates::{CircumDisk, Point};
+use crate::triangulation::{Triangulation, TriangulationBuilder};
+
+/// A closed axis-aligned rectangle `[min[0], max[0]] × [min[1], max[1]]`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Rect {
+    /// Lower-left corner.
+    pub min: [f64; 2],
+    /// Upper-right corner.
+    pub max: [f64; 2],
+}
+
+impl Rect {
+    /// The rectangle with the given corners.
+    pub fn new(min: [f64; 2], max: [f64; 2]) -> Rect {
+        Rect { min, max }
+    }
+
+    /// The bounding box of `points` (`None` if empty or not finite).
+    pub fn bounding(points: &[[f64; 2]]) -> Option<Rect> {
+        let b = crate::input::bounding_box(points);
+        (b[0] <= b[2] && b[1] <= b[3] && b.iter().all(|v| v.is_finite()))
+            .then(|| Rect::new([b[0], b[1]], [b[2], b[3]]))
+    }
+
+    /// True if `p` lies in the closed rectangle.
+    pub fn contains(&self, p: [f64; 2]) -> bool {
+        p[0] >= self.min[0] && p[0] <= self.max[0] && p[1] >= self.min[1] && p[1] <= self.max[1]
+    }
+
+    fn as_box(&self) -> [f64; 4] {
+        [self.min[0], self.min[1], self.max[0], self.max[1]]
+    }
+}
+
+/// True if the triangle `(a, b, c)` (CCW) is surely final: its closed circumdisk, clipped to
+/// `domain`, lies inside `loaded`. Conservative: `false` when the float enclosure cannot show
+/// it. All inputs must be in the same units as the predicates use (see [`PointSet`]).
+pub fn is_final(a: Point, b: Point, c: Point, loaded: &Rect, domain: &Rect) -> bool {
+    let Some(disk) = CircumDisk::enclosing(a, b, c) else {
+        return false;
+    };
+    final_box(&disk, &loaded.as_box(), &domain.as_box())
+}
+
+/// `bbox(disk) ∩ domain ⊂ loaded`, which implies `disk ∩ domain ⊂ loaded`.
+pub(crate) fn final_box(disk: &CircumDisk, loaded: &[f64; 4], domain: &[f64; 4]) -> bool {
+    let r = disk.radius;
+    let x0 = (disk.cx - r).max(domain[0]);
+    let y0 = (disk.cy - r).max(domain[1]);
+    let x1 = (disk.cx + r).min(domain[2]);
+    let y1 = (disk.cy + r).min(domain[3]);
+    x0 >= loaded[0] && y0 >= loaded[1] && x1 <= loaded[2] && y1 <= loaded[3]
+}
+
+/// Where the growth of a region starts.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Seed {
+    /// From an edge of the loaded points' convex hull (the default).
+    #[default]
+    Hull,
+    /// From a known Delaunay edge of the loaded points, given as two input indices.
+    Edge(u32, u32),
+}
+
+/// The triangulation of the loaded points and which of its triangles are final.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RegionTriangulation {
+    /// The Delaunay triangulation of the loaded points (indices into the loaded array).
+    pub triangulation: Triangulation,
+    /// `is_final[t]`: triangle `t` is a triangle of the whole set's triangulation.
+    pub is_final: Vec<bool>,
+}
+
+impl RegionTriangulation {
+    /// Number of final triangles.
+    pub fn final_count(&self) -> usize {
+        self.is_final.iter().filter(|&&f| f).count()
+    }
+
+    /// The final triangles as vertex triples (indices into the loaded array).
+    pub fn final_triangles(&self) -> impl Iterator<Item = [u32; 3]> + '_ {
+        self.triangulation
+            .triangle_iter()
+            .zip(&self.is_final)
+            .filter(|(_, &f)| f)
+            .map(|(t, _)| t)
+    }
+}
+
+/// Triangulates the `loaded` points — which must include every point of the whole set that lies
+/// in the closed rectangle `region` — and marks the triangles that are final for the whole set,
+/// whose bounding box is `domain`.
+///
+/// ```
+/// use tingrow::region::{triangulate_region, Rect, Seed};
+/// # fn main() -> Result<(), tingrow::Error> {
+/// // The whole set: a 10 × 10 grid. Load the points of the left half only.
+/// let all: Vec<[f64; 2]> = (0..100).map(|i| [(i % 10) as f64, (i / 10) as f64]).collect();
+/// let region = Rect::new([0.0, 0.0], [4.0, 9.0]);
+/// let loaded: Vec<[f64; 2]> = all.iter().copied().filter(|&p| region.contains(p)).collect();
+/// let domain = Rect::bounding(&all).unwrap();
+/// let part = triangulate_region(&loaded, &region, &domain, Seed::Hull)?;
+/// assert!(part.final_count() > 0);
+/// // Every final triangle is a triangle of the full triangulation.
+/// let full = tingrow::triangulate(&all)?;
+/// let key = |t: [u32; 3], pts: &[[f64; 2]]| {
+///     let mut v: Vec<[u64; 2]> = t.iter().map(|&i| [pts[i as usize][0].to_bits(), pts[i as usize][1].to_bits()]).collect();
+///     v.sort();
+///     v
+/// };
+/// let full_set: std::collections::HashSet<_> = full.triangle_iter().map(|t| key(t, &all)).collect();
+/// assert!(part.final_triangles().all(|t| full_set.contains(&key(t, &loaded))));
+/// # Ok(()) }
+/// ```
+pub fn triangulate_region(
+    loaded: &[[f64; 2]],
+    region: &Rect,
+    domain: &Rect,
+    seed: Seed,
+) -> Result<RegionTriangulation, Error> {
+    let set = PointSet::new(loaded)?;
+    let e = set.scale_exponent();
+    let working: Vec<Point> = set.working_coords().to_vec();
+    let builder = TriangulationBuilder::default();
+    let triangulation = match seed {
+        Seed::Hull => builder.build_point_set(set)?,
+        Seed::Edge(a, b) => crate::triangulation::run_seeded(set, &builder, a, b)?,
+    };
+    let sc = |r: &Rect| {
+        [
+            scale(r.min[0], e),
+            scale(r.min[1], e),
+            scale(r.max[0], e),
+            scale(r.max[1], e),
+        ]
+    };
+    let (region_box, domain_box) = (sc(region), sc(domain));
+    let is_final = triangulation
+        .triangle_iter()
+        .map(|[a, b, c]| {
+            CircumDisk::enclosing(
+                working[a as usize],
+                working[b as usize],
+                working[c as usize],
+            )
+            .is_some_and(|d| final_box(&d, &region_box, &domain_box))
+        })
+        .collect();
+    Ok(RegionTriangulation {
+        triangulation,
+        is_final,
+    })
+}

@@ -32,7 +32,12 @@ pub enum Algorithm {
 
 impl Algorithm {
     /// All algorithms, production engine first.
-    pub const ALL: [Algorithm; 4] = [Algorithm::Growth, Algorithm::PaperA, Algorithm::PaperB, Algorithm::PaperC];
+    pub const ALL: [Algorithm; 4] = [
+        Algorithm::Growth,
+        Algorithm::PaperA,
+        Algorithm::PaperB,
+        Algorithm::PaperC,
+    ];
 
     /// The name used by the CLI and Python: `growth`, `paper-a`, `paper-b`, `paper-c`.
     pub fn name(self) -> &'static str {
@@ -62,7 +67,12 @@ pub struct UnknownName {
 
 impl fmt::Display for UnknownName {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "unknown value '{}' (expected one of: {})", self.given, self.allowed.join(", "))
+        write!(
+            f,
+            "unknown value '{}' (expected one of: {})",
+            self.given,
+            self.allowed.join(", ")
+        )
     }
 }
 
@@ -74,7 +84,10 @@ impl FromStr for Algorithm {
         Algorithm::ALL
             .into_iter()
             .find(|a| a.name() == s)
-            .ok_or_else(|| UnknownName { given: s.to_string(), allowed: &["growth", "paper-a", "paper-b", "paper-c"] })
+            .ok_or_else(|| UnknownName {
+                given: s.to_string(),
+                allowed: &["growth", "paper-a", "paper-b", "paper-c"],
+            })
     }
 }
 
@@ -94,7 +107,12 @@ pub enum Duplicates {
 
 impl Duplicates {
     /// All policies.
-    pub const ALL: [Duplicates; 4] = [Duplicates::First, Duplicates::Last, Duplicates::Highest, Duplicates::Lowest];
+    pub const ALL: [Duplicates; 4] = [
+        Duplicates::First,
+        Duplicates::Last,
+        Duplicates::Highest,
+        Duplicates::Lowest,
+    ];
 
     /// The name used by the CLI and Python: `first`, `last`, `highest`, `lowest`.
     pub fn name(self) -> &'static str {
@@ -124,7 +142,10 @@ impl FromStr for Duplicates {
         Duplicates::ALL
             .into_iter()
             .find(|d| d.name() == s)
-            .ok_or_else(|| UnknownName { given: s.to_string(), allowed: &["first", "last", "highest", "lowest"] })
+            .ok_or_else(|| UnknownName {
+                given: s.to_string(),
+                allowed: &["first", "last", "highest", "lowest"],
+            })
     }
 }
 
@@ -177,6 +198,8 @@ pub struct Stats {
     pub engine_bytes: usize,
     /// Time per phase.
     pub seconds: PhaseTimes,
+    /// How the multi-core engine split the work (`None` for one thread).
+    pub parallel: Option<crate::ParallelStats>,
 }
 
 impl Stats {
@@ -225,7 +248,11 @@ impl Triangulation {
 
     /// The three vertices of triangle `t`, counter-clockwise.
     pub fn triangle(&self, t: usize) -> [u32; 3] {
-        [self.triangles[3 * t], self.triangles[3 * t + 1], self.triangles[3 * t + 2]]
+        [
+            self.triangles[3 * t],
+            self.triangles[3 * t + 1],
+            self.triangles[3 * t + 2],
+        ]
     }
 
     /// Iterator over all triangles as vertex triples.
@@ -269,12 +296,19 @@ pub struct TriangulationBuilder<'c> {
     algorithm: Algorithm,
     duplicates: Duplicates,
     threads: usize,
+    tiles_per_thread: usize,
     control: &'c dyn Control,
 }
 
 impl Default for TriangulationBuilder<'_> {
     fn default() -> Self {
-        TriangulationBuilder { algorithm: Algorithm::Growth, duplicates: Duplicates::First, threads: 1, control: &NoControl }
+        TriangulationBuilder {
+            algorithm: Algorithm::Growth,
+            duplicates: Duplicates::First,
+            threads: 1,
+            tiles_per_thread: 4,
+            control: &NoControl,
+        }
     }
 }
 
@@ -301,9 +335,17 @@ impl<'c> TriangulationBuilder<'c> {
         self
     }
 
-    /// Number of threads for the production engine (`0` = all cores; default 1).
+    /// Number of threads for the production engine (`0` = all cores; default 1). The result
+    /// is the same triangle set for every thread count.
     pub fn threads(mut self, threads: usize) -> Self {
         self.threads = threads;
+        self
+    }
+
+    /// Tiles per thread of the multi-core engine (default 4; more tiles balance load better and
+    /// leave more triangles to the final serial pass). Mostly for tests and benchmarks.
+    pub fn tiles_per_thread(mut self, tiles: usize) -> Self {
+        self.tiles_per_thread = tiles.max(1);
         self
     }
 
@@ -328,8 +370,19 @@ impl<'c> TriangulationBuilder<'c> {
         if self.duplicates.needs_z() && set.z.is_none() {
             return Err(Error::MissingZ);
         }
-        run_pipeline(set, self)
+        run_pipeline(set, self, None)
     }
+}
+
+/// The pipeline, but growing from the known Delaunay edge between input points `a` and `b`
+/// (duplicates resolve to their representatives).
+pub(crate) fn run_seeded(
+    set: PointSet,
+    options: &TriangulationBuilder<'_>,
+    a: u32,
+    b: u32,
+) -> Result<Triangulation, Error> {
+    run_pipeline(set, options, Some((a, b)))
 }
 
 /// Triangulates `points` with the default options (production engine, first duplicate kept).
@@ -345,9 +398,18 @@ pub fn triangulate(points: &[[f64; 2]]) -> Result<Triangulation, Error> {
     TriangulationBuilder::default().build(points)
 }
 
-fn run_pipeline(set: PointSet, options: &TriangulationBuilder<'_>) -> Result<Triangulation, Error> {
+fn run_pipeline(
+    set: PointSet,
+    options: &TriangulationBuilder<'_>,
+    seed: Option<(u32, u32)>,
+) -> Result<Triangulation, Error> {
     let n = set.len();
-    let PointSet { coords, z, scale_exponent, bbox } = set;
+    let PointSet {
+        coords,
+        z,
+        scale_exponent,
+        bbox,
+    } = set;
     let mut coords = coords;
     let mut ids: Vec<u32> = (0..n as u32).collect();
 
@@ -365,7 +427,11 @@ fn run_pipeline(set: PointSet, options: &TriangulationBuilder<'_>) -> Result<Tri
                 let mut best = run.start;
                 for p in run.clone() {
                     let (zp, zb) = (zs[ids[p] as usize], zs[ids[best] as usize]);
-                    let better = if options.duplicates == Duplicates::Highest { zp > zb } else { zp < zb };
+                    let better = if options.duplicates == Duplicates::Highest {
+                        zp > zb
+                    } else {
+                        zp < zb
+                    };
                     if better {
                         best = p;
                     }
@@ -381,12 +447,17 @@ fn run_pipeline(set: PointSet, options: &TriangulationBuilder<'_>) -> Result<Tri
     }
     drop(z);
     removed.sort_unstable();
-    built.index.remove_positions(&removed, &mut coords, &mut ids);
+    built
+        .index
+        .remove_positions(&removed, &mut coords, &mut ids);
     drop(removed);
     let index = built.index;
     let vertices = coords.len();
     if vertices > MAX_POINTS {
-        return Err(Error::TooManyPoints { count: vertices, max: MAX_POINTS });
+        return Err(Error::TooManyPoints {
+            count: vertices,
+            max: MAX_POINTS,
+        });
     }
     let t1 = Instant::now();
 
@@ -405,10 +476,54 @@ fn run_pipeline(set: PointSet, options: &TriangulationBuilder<'_>) -> Result<Tri
         ..Stats::default()
     };
     let (mut triangles, mut halfedges) = match options.algorithm {
+        Algorithm::Growth if seed.is_none() && options.threads != 1 => {
+            let threads = if options.threads == 0 {
+                std::thread::available_parallelism().map_or(1, |n| n.get())
+            } else {
+                options.threads
+            };
+            stats.engine_bytes = index.heap_bytes();
+            let (triangles, halfedges, c, split) = crate::parallel::triangulate(
+                &coords,
+                index,
+                &hull,
+                expected,
+                threads,
+                options.tiles_per_thread,
+                options.control,
+            )?;
+            stats.pending_peak = c.pending_peak;
+            stats.points_evaluated = c.points_evaluated;
+            stats.cells_visited = c.cells_visited;
+            stats.searches = c.searches;
+            stats.search_rounds = c.search_rounds;
+            stats.closed_points = c.closed_points;
+            stats.parallel = Some(split);
+            preds.counts.add(&c.predicates);
+            if triangles.len() / 3 != expected {
+                return Err(Error::TriangleLimit { limit: expected });
+            }
+            (triangles, halfedges)
+        }
         Algorithm::Growth => {
             let index_bytes = index.heap_bytes();
             let mut engine = Engine::new(&coords, index, &hull, expected, Discipline::Priority);
-            engine.run(&hull, options.control)?;
+            match seed {
+                None => engine.run(&hull, options.control)?,
+                Some((a, b)) => {
+                    let rep = |v: u32| merged.iter().find(|m| m.0 == v).map_or(v, |m| m.1);
+                    let (a, b) = (rep(a), rep(b));
+                    let find = |v: u32| ids.iter().position(|&i| i == v).map(|p| p as u32);
+                    let (Some(wa), Some(wb)) = (find(a), find(b)) else {
+                        return Err(Error::InvalidSeed { a, b });
+                    };
+                    if wa == wb || !engine.is_delaunay_edge(wa, wb) {
+                        return Err(Error::InvalidSeed { a, b });
+                    }
+                    engine.seed_edge(wa, wb)?;
+                    engine.grow(options.control)?;
+                }
+            }
             stats.engine_bytes = engine.heap_bytes().max(index_bytes);
             let (triangles, halfedges, c) = engine.into_output();
             stats.pending_peak = c.pending_peak;
@@ -462,7 +577,13 @@ fn run_pipeline(set: PointSet, options: &TriangulationBuilder<'_>) -> Result<Tri
         growth: (t3 - t2).as_secs_f64(),
         output: t3.elapsed().as_secs_f64(),
     };
-    Ok(Triangulation { triangles, halfedges, hull, vertex_of, stats })
+    Ok(Triangulation {
+        triangles,
+        halfedges,
+        hull,
+        vertex_of,
+        stats,
+    })
 }
 
 /// Twin half-edges of a triangle list (for the paper's algorithms, which do not track them).

@@ -1,0 +1,285 @@
+//! Multi-core growth: tiles with halos in parallel, then one growth over the rest.
+//!
+//! 1. The domain is split into a grid of tiles with half-open bounds computed once.
+//! 2. Each tile, in parallel, loads every point of its tile grown by a halo (from the global
+//!    index), triangulates them, and keeps the triangles that are **final** (closed circumdisk,
+//!    clipped to the domain, inside the loaded box: see [`crate::region`]) and **owned** by the
+//!    tile: the tile holding the triangle's lexicographically smallest vertex. Final triangles
+//!    are triangles of the full triangulation and each has exactly one owner, so the union of
+//!    the kept triangles is a duplicate-free subset of the result.
+//! 3. The rest is grown by the ordinary engine over the full index, starting from the kept
+//!    triangles: their twin-less non-hull edges are pending, points with complete fans are
+//!    closed (enlarging halos alone may never finish long hull slivers; this pass always does).
+//!
+//! The perturbed Delaunay triangulation is unique, so the result is the same triangle set as
+//! the single-threaded run for every thread count and tile size.
+
+use rayon::prelude::*;
+use std::time::Instant;
+
+use crate::error::Error;
+use crate::growth::{Discipline, Engine, GrowthCounters};
+use crate::hull::convex_hull;
+use crate::index::{CellVisitor, GridIndex};
+use crate::predicates::{lex_less, CircumDisk, Point, Predicates};
+use crate::region::final_box;
+use crate::Control;
+
+/// How the work was split and what each part did.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ParallelStats {
+    /// Threads used.
+    pub threads: usize,
+    /// Tiles.
+    pub tiles: usize,
+    /// Triangles kept from the tiles.
+    pub tile_triangles: usize,
+    /// Triangles made by the final pass.
+    pub final_pass_triangles: usize,
+    /// Points loaded over all tiles (each point counts once per tile that loads it).
+    pub loaded_points: usize,
+    /// Triangles the tiles made in all (kept or not).
+    pub tile_triangles_made: usize,
+    /// Seconds in the tile phase (parallel).
+    pub tile_seconds: f64,
+    /// Seconds merging the tiles' triangles and seeding the final pass (serial).
+    pub stitch_seconds: f64,
+    /// Seconds in the final pass (serial).
+    pub final_pass_seconds: f64,
+}
+
+/// Tile layout: `nx × ny` tiles over the domain, half-open except at the far edges.
+struct Tiles {
+    x: Vec<f64>,
+    y: Vec<f64>,
+}
+
+impl Tiles {
+    fn new(domain: [f64; 4], n: usize, count: usize) -> Tiles {
+        let w = (domain[2] - domain[0]).max(f64::MIN_POSITIVE);
+        let h = (domain[3] - domain[1]).max(f64::MIN_POSITIVE);
+        let nx = ((count as f64 * w / h).sqrt().round() as usize).clamp(1, count.max(1));
+        let ny = count.div_ceil(nx).max(1);
+        let _ = n;
+        let edges = |lo: f64, hi: f64, k: usize| -> Vec<f64> {
+            (0..=k)
+                .map(|i| {
+                    if i == k {
+                        hi
+                    } else {
+                        lo + (hi - lo) * (i as f64 / k as f64)
+                    }
+                })
+                .collect()
+        };
+        Tiles {
+            x: edges(domain[0], domain[2], nx),
+            y: edges(domain[1], domain[3], ny),
+        }
+    }
+
+    fn nx(&self) -> usize {
+        self.x.len() - 1
+    }
+
+    fn count(&self) -> usize {
+        self.nx() * (self.y.len() - 1)
+    }
+
+    /// The tile holding `p`: `x[i] ≤ px < x[i+1]` (the last tile also takes `px = x[nx]`).
+    fn of(&self, p: Point) -> usize {
+        let find = |edges: &[f64], v: f64| edges[1..edges.len() - 1].partition_point(|&e| e <= v);
+        find(&self.y, p[1]) * self.nx() + find(&self.x, p[0])
+    }
+
+    fn bounds(&self, t: usize) -> [f64; 4] {
+        let (i, j) = (t % self.nx(), t / self.nx());
+        [self.x[i], self.y[j], self.x[i + 1], self.y[j + 1]]
+    }
+}
+
+/// Collects the ids of all points inside a closed box.
+struct Gather<'a> {
+    pts: &'a [Point],
+    b: [f64; 4],
+    ids: Vec<u32>,
+}
+
+impl CellVisitor for Gather<'_> {
+    fn may_meet(&self, c: &[f64; 4]) -> bool {
+        c[0] <= self.b[2] && c[2] >= self.b[0] && c[1] <= self.b[3] && c[3] >= self.b[1]
+    }
+    fn scan(&mut self, start: u32, end: u32) {
+        for i in start..end {
+            let p = self.pts[i as usize];
+            if p[0] >= self.b[0] && p[0] <= self.b[2] && p[1] >= self.b[1] && p[1] <= self.b[3] {
+                self.ids.push(i);
+            }
+        }
+    }
+}
+
+/// What one tile produced.
+struct TileOutput {
+    kept: Vec<u32>,
+    loaded: usize,
+    made: usize,
+    counters: GrowthCounters,
+}
+
+/// Triangulates the working points (distinct, in index order) on `threads` threads.
+/// `hull` and `expected` are those of the whole set. Returns triangles and half-edges in working
+/// ids, the engine counters, and the split statistics.
+pub(crate) fn triangulate(
+    pts: &[Point],
+    index: GridIndex,
+    hull: &[u32],
+    expected: usize,
+    threads: usize,
+    tiles_per_thread: usize,
+    control: &dyn Control,
+) -> Result<(Vec<u32>, Vec<u32>, GrowthCounters, ParallelStats), Error> {
+    let n = pts.len();
+    let domain = index.root_box();
+    let tile_count = (threads * tiles_per_thread).clamp(1, (n / 64).max(1));
+    let tiles = Tiles::new(domain, n, tile_count);
+    // Halo: a few mean point spacings of the tile's own density (at least of the domain's).
+    let area = ((domain[2] - domain[0]) * (domain[3] - domain[1])).max(f64::MIN_POSITIVE);
+    let spacing = (area / n as f64).sqrt();
+    let mut stats = ParallelStats {
+        threads,
+        tiles: tiles.count(),
+        ..ParallelStats::default()
+    };
+
+    let t0 = Instant::now();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|_| Error::Cancelled)?;
+    let outputs: Vec<Result<TileOutput, Error>> = pool.install(|| {
+        (0..tiles.count())
+            .into_par_iter()
+            .map(|t| tile_work(pts, &index, &tiles, t, domain, spacing, control))
+            .collect()
+    });
+    stats.tile_seconds = t0.elapsed().as_secs_f64();
+
+    let t1 = Instant::now();
+    let mut seeds: Vec<u32> = Vec::with_capacity(3 * expected);
+    let mut counters = GrowthCounters::default();
+    for out in outputs {
+        let out = out?;
+        seeds.extend_from_slice(&out.kept);
+        stats.loaded_points += out.loaded;
+        stats.tile_triangles_made += out.made;
+        counters.points_evaluated += out.counters.points_evaluated;
+        counters.cells_visited += out.counters.cells_visited;
+        counters.searches += out.counters.searches;
+        counters.search_rounds += out.counters.search_rounds;
+        counters.predicates.add(&out.counters.predicates);
+        counters.pending_peak = counters.pending_peak.max(out.counters.pending_peak);
+    }
+    stats.tile_triangles = seeds.len() / 3;
+    let mut engine =
+        Engine::with_triangles(pts, index, hull, expected, Discipline::Priority, seeds);
+    engine.seed_own_triangles()?;
+    stats.stitch_seconds = t1.elapsed().as_secs_f64();
+
+    let t2 = Instant::now();
+    if stats.tile_triangles == 0 {
+        // Nothing was final anywhere (for example points on one circle): grow it all.
+        engine.run(hull, control)?;
+    } else {
+        engine.grow(control)?;
+    }
+    stats.final_pass_seconds = t2.elapsed().as_secs_f64();
+    let (triangles, halfedges, c) = engine.into_output();
+    stats.final_pass_triangles = triangles.len() / 3 - stats.tile_triangles;
+    counters.points_evaluated += c.points_evaluated;
+    counters.cells_visited += c.cells_visited;
+    counters.searches += c.searches;
+    counters.search_rounds += c.search_rounds;
+    counters.closed_points = c.closed_points;
+    counters.predicates.add(&c.predicates);
+    counters.pending_peak = counters.pending_peak.max(c.pending_peak);
+    Ok((triangles, halfedges, counters, stats))
+}
+
+fn tile_work(
+    pts: &[Point],
+    index: &GridIndex,
+    tiles: &Tiles,
+    t: usize,
+    domain: [f64; 4],
+    spacing: f64,
+    control: &dyn Control,
+) -> Result<TileOutput, Error> {
+    let own = tiles.bounds(t);
+    let halo = 6.0 * spacing;
+    let loaded_box = [
+        (own[0] - halo).max(domain[0]),
+        (own[1] - halo).max(domain[1]),
+        (own[2] + halo).min(domain[2]),
+        (own[3] + halo).min(domain[3]),
+    ];
+    let mut gather = Gather {
+        pts,
+        b: loaded_box,
+        ids: Vec::new(),
+    };
+    index.visit(&loaded_box, &[], &mut gather);
+    let mut ids = gather.ids;
+    let loaded = ids.len();
+    let empty = TileOutput {
+        kept: Vec::new(),
+        loaded,
+        made: 0,
+        counters: GrowthCounters::default(),
+    };
+    if loaded < 3 {
+        return Ok(empty);
+    }
+    let mut coords: Vec<Point> = ids.iter().map(|&i| pts[i as usize]).collect();
+    let bbox = crate::input::bounding_box(&coords);
+    let built = GridIndex::build(&mut coords, &mut ids, bbox);
+    let local_index = built.index;
+    let mut preds = Predicates::default();
+    let hull = match convex_hull(&coords, &local_index, &mut preds) {
+        Ok(h) => h,
+        // A tile whose points are collinear contributes nothing; the final pass covers it.
+        Err(Error::AllCollinear { .. }) | Err(Error::TooFewPoints { .. }) => return Ok(empty),
+        Err(e) => return Err(e),
+    };
+    let expected = 2 * coords.len() - hull.len() - 2;
+    let mut engine = Engine::new(&coords, local_index, &hull, expected, Discipline::Priority);
+    engine.run(&hull, control)?;
+    let (triangles, _, counters) = engine.into_output();
+    let made = triangles.len() / 3;
+    let mut kept = Vec::new();
+    for tri in triangles.chunks_exact(3) {
+        let (a, b, c) = (
+            coords[tri[0] as usize],
+            coords[tri[1] as usize],
+            coords[tri[2] as usize],
+        );
+        let mut low = a;
+        for q in [b, c] {
+            if lex_less(q, low) {
+                low = q;
+            }
+        }
+        if tiles.of(low) != t {
+            continue;
+        }
+        if CircumDisk::enclosing(a, b, c).is_some_and(|d| final_box(&d, &loaded_box, &domain)) {
+            kept.extend(tri.iter().map(|&v| ids[v as usize]));
+        }
+    }
+    Ok(TileOutput {
+        kept,
+        loaded,
+        made,
+        counters,
+    })
+}
