@@ -8,7 +8,7 @@
 //! No other module builds an exception.
 
 use pyo3::create_exception;
-use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 
 create_exception!(
@@ -74,6 +74,15 @@ create_exception!(
     "The run was cancelled by a CancelToken or by a progress callback that returned False."
 );
 
+create_exception!(
+    tingrow,
+    ReadError,
+    PyOSError,
+    "A point file could not be read. `kind` is the reader's error kind (\"parse\", \"corrupt\", \
+     \"truncated\", \"unsupported\", \"non-finite\", ...), `path` the file, `location` the \
+     place in it (\"line 12\", \"point 40\") or None, `line` the line number for text files."
+);
+
 /// Registers the exception classes on the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
@@ -90,6 +99,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("LengthMismatchError", py.get_type::<LengthMismatchError>())?;
     m.add("TriangleLimitError", py.get_type::<TriangleLimitError>())?;
     m.add("CancelledError", py.get_type::<CancelledError>())?;
+    m.add("ReadError", py.get_type::<ReadError>())?;
     Ok(())
 }
 
@@ -140,6 +150,40 @@ pub fn triangulation_error(py: Python<'_>, error: &tingrow::Error) -> PyErr {
         let _ = value.setattr(name, v);
     }
     err
+}
+
+/// The Python exception for a reader error: `FileNotFoundError` for a missing file,
+/// `CancelledError` for a cancelled read, `ReadError` (an `OSError`) for everything else.
+pub fn read_error(py: Python<'_>, error: &tingrow_io::IoError) -> PyErr {
+    use tingrow_io::{IoErrorKind, Location};
+    let message = error.to_string();
+    let path = error.path().to_string_lossy().to_string();
+    let err = match error.kind() {
+        // The standard form: errno, text and filename ("[Errno 2] no such file: 'a.laz'").
+        IoErrorKind::NotFound => {
+            PyFileNotFoundError::new_err((2, error.message().to_string(), path.clone()))
+        }
+        IoErrorKind::Cancelled => CancelledError::new_err(message),
+        _ => ReadError::new_err(message),
+    };
+    let value = err.value(py);
+    let _ = value.setattr("kind", error.kind().name());
+    let _ = value.setattr("path", path);
+    let _ = value.setattr("location", error.location().map(|l| l.to_string()));
+    let line = match error.location() {
+        Some(Location::Line(n)) => Some(n),
+        _ => None,
+    };
+    let _ = value.setattr("line", line);
+    err
+}
+
+/// `TypeError` for a callback argument that cannot be called.
+pub fn not_callable(argument: &str, value: &Bound<'_, PyAny>) -> PyResult<PyErr> {
+    Ok(PyTypeError::new_err(format!(
+        "{argument} must be a callable taking (done, total), got {}",
+        value.get_type().name()?
+    )))
 }
 
 /// `ValueError` for an option whose value is not one of the allowed names.

@@ -3,7 +3,8 @@
 //! A thin binding over the core crate: it owns the conversion of Python inputs into the
 //! engine's working arrays ([`points`]), the release of the GIL around every engine run, the
 //! handing of the engine's output to NumPy without copies ([`triangulation`]), progress and
-//! cancellation ([`control`]) and the one error mapping ([`errors`]). It never does geometry
+//! cancellation ([`control`]), point files through the shared Rust readers ([`read`]) and the
+//! one error mapping ([`errors`]). It never does geometry
 //! itself: every geometric decision is the core's. The Python package (`python/tingrow/`)
 //! re-exports this module and adds the scipy drop-in (`tingrow.Delaunay`).
 
@@ -13,6 +14,7 @@ mod check;
 mod control;
 mod errors;
 mod points;
+mod read;
 mod triangulation;
 
 #[pymodule]
@@ -25,6 +27,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<triangulation::Stats>()?;
     m.add_class::<check::CheckReport>()?;
     m.add_class::<check::Problem>()?;
+    m.add_function(wrap_pyfunction!(read::read_points, m)?)?;
+    m.add_class::<read::PointCloud>()?;
     m.add_class::<control::CancelToken>()?;
     errors::register(m)?;
     Ok(())

@@ -225,6 +225,9 @@ pub fn triangles_copy(obj: &Bound<'_, PyAny>) -> PyResult<Vec<[u32; 3]>> {
 /// array of a numeric dtype), for the Python layer's own use.
 #[pyfunction]
 #[pyo3(name = "_points_array", signature = (obj, argument = "points"))]
-pub fn points_array_py<'py>(obj: &Bound<'py, PyAny>, argument: &str) -> PyResult<Bound<'py, PyUntypedArray>> {
+pub fn points_array_py<'py>(
+    obj: &Bound<'py, PyAny>,
+    argument: &str,
+) -> PyResult<Bound<'py, PyUntypedArray>> {
     Ok(points_array(obj, argument)?.array)
 }

@@ -347,10 +347,7 @@ pub fn triangulate(
     let options = parse_options(algorithm, duplicates, threads)?;
     if let Some(p) = &progress {
         if !p.is_callable() {
-            return Err(pyo3::exceptions::PyTypeError::new_err(format!(
-                "progress must be a callable taking (done, total), got {}",
-                p.get_type().name()?
-            )));
+            return Err(errors::not_callable("progress", p)?);
         }
     }
     let input: PointsArray<'_> = points::points_array(points, "points")?;

@@ -23,7 +23,9 @@ from tingrow._core import (
     LengthMismatchError,
     MissingZError,
     NonFiniteError,
+    PointCloud,
     Problem,
+    ReadError,
     Stats,
     TooFewPointsError,
     TooManyPointsError,
@@ -32,6 +34,7 @@ from tingrow._core import (
     TriangulationError,
     __version__,
     check,
+    read_points,
     triangulate,
 )
 
@@ -45,7 +48,9 @@ __all__ = [
     "LengthMismatchError",
     "MissingZError",
     "NonFiniteError",
+    "PointCloud",
     "Problem",
+    "ReadError",
     "Stats",
     "TooFewPointsError",
     "TooManyPointsError",
@@ -54,6 +59,7 @@ __all__ = [
     "TriangulationError",
     "__version__",
     "check",
+    "read_points",
     "triangulate",
 ]
 

@@ -4,7 +4,8 @@ Everything here is re-exported by ``tingrow``; import it from there. The example
 the test suite (python/tests/test_docs.py).
 """
 
-from typing import Callable, Optional
+import os
+from typing import Callable, Iterable, Optional, Sequence, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -356,6 +357,120 @@ class CheckReport:
     """How many problems there are in all."""
     def is_valid(self) -> bool:
         """True if the mesh is a Delaunay triangulation of the points."""
+
+class ReadError(OSError):
+    """A point file could not be read (a missing file raises ``FileNotFoundError`` instead).
+
+    ``kind`` is the reader's error kind: "parse", "corrupt", "truncated", "unsupported",
+    "non-finite", "unknown-format", "invalid-option" or "io". ``path`` is the file,
+    ``location`` the place in it ("line 3", "point 40") or None, ``line`` the 1-based line
+    of a text file or None. The message is one line: ``FILE: [PLACE: ]what is wrong``.
+
+    >>> import pathlib, tempfile, tingrow
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "bad.csv"
+    >>> _ = path.write_text("x,y,z\\n0,0,1\\n1,oops,2\\n")
+    >>> try:
+    ...     tingrow.read_points(path)
+    ... except tingrow.ReadError as e:
+    ...     print(e.kind, e.line)
+    parse 3
+    """
+
+    kind: str
+    path: str
+    location: Optional[str]
+    line: Optional[int]
+
+class PointCloud:
+    """Points read by :func:`read_points`: columns of equal length, in file order.
+
+    Coordinates are float64 in the file's units (LAS: ``X * scale + offset``).
+    """
+
+    @property
+    def xy(self) -> npt.NDArray[np.float64]:
+        """(n, 2) float64: x, y."""
+    @property
+    def z(self) -> npt.NDArray[np.float64]:
+        """(n,) float64: z (zeros when the file has none, see ``has_z``)."""
+    @property
+    def xyz(self) -> npt.NDArray[np.float64]:
+        """(n, 3) float64: x, y, z in one array, ready for :func:`triangulate` (a new array on
+        each access)."""
+    @property
+    def has_z(self) -> bool:
+        """False when the file has no z (two-column text, PLY without ``z``)."""
+    @property
+    def classification(self) -> Optional[npt.NDArray[np.uint8]]:
+        """(n,) uint8 classification codes (LAS, or a ``classification`` column), or None."""
+    @property
+    def intensity(self) -> Optional[npt.NDArray[np.uint16]]:
+        """(n,) uint16 intensities (LAS, or an ``intensity`` column), or None."""
+    @property
+    def crs(self) -> Optional[dict[str, object]]:
+        """The coordinate reference system the file names, as ``{"epsg", "horizontal_epsg",
+        "name", "wkt"}``, or None. A label only: coordinates are never transformed."""
+    @property
+    def source(self) -> dict[str, object]:
+        """Facts about the file: ``format``, ``points_in_file``, ``filtered_out``,
+        ``las_version``, ``las_point_format``, ``skipped_lines``."""
+    def __len__(self) -> int: ...
+
+def read_points(
+    path: Union[str, os.PathLike[str]],
+    *,
+    classes: Optional[Iterable[int]] = None,
+    format: Optional[str] = None,
+    delimiter: Optional[str] = None,
+    header: Optional[bool] = None,
+    columns: Optional[Sequence[Union[int, str]]] = None,
+    check_header: bool = True,
+    progress: Optional[Callable[[int, int], object]] = None,
+    cancel: Optional[CancelToken] = None,
+) -> PointCloud:
+    """Reads a point file with tingrow's Rust readers (the ones the ``tingrow`` CLI uses).
+
+    Formats: LAS and LAZ 1.0-1.4 (point formats 0-10, LASzip), delimited text (CSV, TXT,
+    XYZ, PTS: delimiter and header detected) and PLY (ASCII and binary). The format comes
+    from ``format`` or the extension. The columns are handed to NumPy without copies; the
+    read runs without the GIL.
+
+    Parameters
+    ----------
+    path
+        The file.
+    classes
+        Keep only points with these classification codes (e.g. ``[2]`` for ground).
+    format
+        ``"las"``, ``"laz"``, ``"csv"`` (also ``"txt"``, ``"xyz"``), ``"ply"``.
+    delimiter, header
+        Text only: the field delimiter and whether there is a header line (detected if None).
+    columns
+        Text only: the (x, y) or (x, y, z) columns, each a 0-based index or a header name.
+    check_header
+        LAS/LAZ: check the points against the header's count and bounding box.
+    progress, cancel
+        As for :func:`triangulate` (units: points, or bytes for text).
+
+    Raises
+    ------
+    FileNotFoundError
+        The file does not exist (``errno`` 2, ``filename`` the path, ``kind`` "not-found").
+    ReadError
+        The file cannot be read; ``kind`` says why, ``location`` where.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile, tingrow
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "ground.csv"
+    >>> _ = path.write_text("x,y,z\\n0,0,1\\n4,0,2\\n0,3,3\\n4,3,4\\n2,1,5\\n")
+    >>> cloud = tingrow.read_points(path)
+    >>> cloud.xyz.shape, cloud.has_z, cloud.source["format"]
+    ((5, 3), True, 'csv')
+    >>> tri = tingrow.triangulate(cloud.xyz)
+    >>> len(tri.triangles)
+    4
+    """
 
 def _points_array(obj: npt.ArrayLike, argument: str = "points") -> npt.NDArray[np.generic]:
     """Validates an (n, 2) or (n, 3) array-like of numbers; returns it as an array (no copy
