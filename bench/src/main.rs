@@ -55,7 +55,7 @@ struct RunArgs {
     #[arg(long)]
     quick: bool,
     /// Repetitions per engine and input (median reported).
-    #[arg(long, default_value_t = 7)]
+    #[arg(long, default_value_t = 5)]
     reps: usize,
     /// Repetitions for inputs of 2M points or more.
     #[arg(long, default_value_t = 5)]
@@ -78,6 +78,9 @@ struct RunArgs {
     /// Only the inputs whose name contains this (for development).
     #[arg(long)]
     only: Option<String>,
+    /// Only these engines, comma-separated (for development): tingrow,cgal,spade,delaunator.
+    #[arg(long, value_delimiter = ',')]
+    engines: Option<Vec<String>>,
 }
 
 /// One engine of the comparison.
@@ -166,6 +169,9 @@ fn run(args: RunArgs) -> Result<(), String> {
         peer: true,
     });
 
+    if let Some(keep) = &args.engines {
+        engines.retain(|e| keep.iter().any(|k| k == e.key));
+    }
     let (reps, reps_large) = if args.quick {
         (1, 1)
     } else {
@@ -208,7 +214,7 @@ fn run(args: RunArgs) -> Result<(), String> {
                 match measure::measure(cmd, timeout, dump.as_deref()) {
                     Ok(s) => {
                         eprintln!(
-                            "[{}/{}] {:<22} rep {}/{} {:<10} {:>8.3} s {:>6.0} ns/pt {:>6.1} B/pt",
+                            "[{}/{}] {:<22} rep {}/{} {:<10} {:>8.3} s (cpu {:>7.2} s) {:>6.0} ns/pt {:>6.1} B/pt",
                             k + 1,
                             total_inputs,
                             input.name,
@@ -216,6 +222,7 @@ fn run(args: RunArgs) -> Result<(), String> {
                             reps,
                             engine.key,
                             s.seconds,
+                            s.cpu_seconds,
                             s.seconds * 1e9 / pts.len() as f64,
                             s.peak_bytes as f64 / pts.len() as f64
                         );

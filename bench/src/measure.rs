@@ -22,6 +22,9 @@ pub struct Sample {
     pub peak_bytes: u64,
     /// Whether the peak counter could be reset after loading (else the peak includes loading).
     pub peak_reset: bool,
+    /// CPU seconds (user + system) of the child during the call, from `/proc/<pid>/stat`
+    /// (clock-tick resolution); much less than `seconds` means the machine was contended.
+    pub cpu_seconds: f64,
     /// The `key=value` extras of the `done` line.
     pub extras: Vec<(String, String)>,
 }
@@ -101,6 +104,24 @@ impl Proc {
             .ok_or_else(|| format!("no {key} in /proc/{pid}/status"))
     }
 
+    /// User + system CPU time so far, in clock ticks.
+    fn cpu_ticks(&self) -> Result<u64, String> {
+        let pid = self.child.id();
+        let text = std::fs::read_to_string(format!("/proc/{pid}/stat"))
+            .map_err(|e| format!("/proc/{pid}/stat: {e}"))?;
+        // Fields after the command name (which is in parentheses and may hold spaces):
+        // state is field 3, utime field 14, stime field 15.
+        let rest = text.rsplit_once(')').map(|(_, r)| r).unwrap_or("");
+        let f: Vec<&str> = rest.split_whitespace().collect();
+        match (
+            f.get(11).and_then(|v| v.parse::<u64>().ok()),
+            f.get(12).and_then(|v| v.parse::<u64>().ok()),
+        ) {
+            (Some(u), Some(s)) => Ok(u + s),
+            _ => Err(format!("cannot read CPU times from /proc/{pid}/stat")),
+        }
+    }
+
     fn reset_peak(&self) -> bool {
         std::fs::write(format!("/proc/{}/clear_refs", self.child.id()), "5").is_ok()
     }
@@ -128,9 +149,11 @@ pub fn measure(cmd: Command, timeout: Duration, dump: Option<&Path>) -> Result<S
     p.expect("ready")?;
     let base_kb = p.status_kb("VmRSS")?;
     let peak_reset = p.reset_peak();
+    let ticks0 = p.cpu_ticks()?;
     p.send("go")?;
     let done = p.expect("done")?;
     let hwm_kb = p.status_kb("VmHWM")?;
+    let ticks1 = p.cpu_ticks()?;
     let mut words = done.split_whitespace();
     let seconds: f64 = words
         .next()
@@ -150,6 +173,21 @@ pub fn measure(cmd: Command, timeout: Duration, dump: Option<&Path>) -> Result<S
         seconds,
         peak_bytes: hwm_kb.saturating_sub(base_kb) * 1024,
         peak_reset,
+        cpu_seconds: ticks1.saturating_sub(ticks0) as f64 / clock_ticks_per_second(),
         extras,
+    })
+}
+
+/// `getconf CLK_TCK` (100 on Linux unless told otherwise).
+fn clock_ticks_per_second() -> f64 {
+    static TCK: std::sync::OnceLock<f64> = std::sync::OnceLock::new();
+    *TCK.get_or_init(|| {
+        Command::new("getconf")
+            .arg("CLK_TCK")
+            .output()
+            .ok()
+            .and_then(|o| String::from_utf8(o.stdout).ok())
+            .and_then(|s| s.trim().parse().ok())
+            .unwrap_or(100.0)
     })
 }

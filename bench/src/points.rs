@@ -38,6 +38,8 @@ enum Source {
     Grid(usize),
     LidarTile(usize, u64),
     Csv(String),
+    RotatedGrid(usize, f64),
+    Circle(usize, u64),
 }
 
 impl Input {
@@ -61,6 +63,8 @@ impl Input {
             Source::Grid(side) => tingrow_gen::grid(*side, *side),
             Source::LidarTile(n, s) => tingrow_gen::lidar_tile(*n, *s),
             Source::Csv(rel) => read_xy_csv(&root.join(rel))?,
+            Source::RotatedGrid(side, angle) => tingrow_gen::rotated_grid(*side, *side, *angle),
+            Source::Circle(n, s) => tingrow_gen::circle(*n, *s),
         })
     }
 }
@@ -86,6 +90,7 @@ pub fn inputs(quick: bool) -> Vec<Input> {
     } else {
         (100_000, 1_000_000, 4_000_000, 1000)
     };
+    let (rot_side, circle_n) = if quick { (100, 1000) } else { (300, 10_000) };
     let u = |n: usize, seed: u64| {
         Input::new(
             &format!("uniform {}", size_label(n)),
@@ -131,6 +136,20 @@ pub fn inputs(quick: bool) -> Vec<Input> {
             ),
             mid,
             Source::LidarTile(mid, 6),
+        ),
+        // Extra, small degenerate inputs (beyond the list of the core's targets), mainly for the
+        // validity column: nearly cocircular quads and nearly cocircular everything.
+        Input::new(
+            &format!("rotated grid {rot_side}×{rot_side}"),
+            &format!("`rotated_grid({rot_side}, {rot_side}, 0.3)`: grid rotated and rounded, quads nearly cocircular (extra)"),
+            rot_side * rot_side,
+            Source::RotatedGrid(rot_side, 0.3),
+        ),
+        Input::new(
+            &format!("circle {}", size_label(circle_n)),
+            &format!("`circle({circle_n}, 7)`: points on the unit circle, rounded, all nearly cocircular (extra)"),
+            circle_n,
+            Source::Circle(circle_n, 7),
         ),
     ]
 }

@@ -370,6 +370,37 @@ pub fn section(run: &Run) -> String {
     }
     s.push('\n');
 
+    // CPU time.
+    let _ = writeln!(
+        s,
+        "### CPU time of the call: ns per point (user + system, median), and wall ÷ CPU of the same runs\n"
+    );
+    header(&mut s, &["input"], run.engines, &[]);
+    for (input, r) in run.results {
+        let mut row = vec![input.name.clone()];
+        for e in run.engines {
+            row.push(match r.samples.get(e.key).filter(|v| !v.is_empty()) {
+                Some(v) => {
+                    let cpu = median(v.iter().map(|x| x.cpu_seconds).collect());
+                    let wall = median(v.iter().map(|x| x.seconds).collect());
+                    if cpu > 0.0 {
+                        format!("{:.0} ({:.2})", cpu * 1e9 / r.n as f64, wall / cpu)
+                    } else {
+                        "< 1 tick".into()
+                    }
+                }
+                None => "failed".into(),
+            });
+        }
+        let _ = writeln!(s, "| {} |", row.join(" | "));
+    }
+    let _ = writeln!(
+        s,
+        "\nRead by the parent from `/proc/<pid>/stat` (clock ticks of 10 ms) around the call. A wall ÷ CPU ratio well \
+         above 1 means the engine waited for a core taken by other work on the machine; the CPU time is then the \
+         better guide, though cache and memory-bandwidth contention still inflate both.\n"
+    );
+
     // Memory.
     let all_reset = run
         .results

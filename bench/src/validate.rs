@@ -31,11 +31,69 @@ pub struct Verdict {
     pub summary: String,
 }
 
+/// The same mesh with its vertices renumbered in Morton (Z) order of their locations and its
+/// triangles sorted by first vertex: validity does not depend on numbering, and the
+/// validator's edge look-ups stay in cache this way (on a randomly numbered 4M-point mesh they
+/// take minutes; see the report).
+fn spatially_numbered(
+    points: &[[f64; 2]],
+    triangles: &[[u32; 3]],
+) -> (Vec<[f64; 2]>, Vec<[u32; 3]>) {
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for p in points {
+        for k in 0..2 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+    }
+    let spread = |k: usize| if hi[k] > lo[k] { hi[k] - lo[k] } else { 1.0 };
+    let spread = spread(0).max(spread(1));
+    let spread_bits = |v: f64, k: usize| -> u64 {
+        let q = ((v - lo[k]) / spread * (u32::MAX as f64)).clamp(0.0, u32::MAX as f64) as u64;
+        // Spread the 32 bits of q over the even bit positions of a u64.
+        let mut x = q & 0xffff_ffff;
+        x = (x | (x << 16)) & 0x0000_ffff_0000_ffff;
+        x = (x | (x << 8)) & 0x00ff_00ff_00ff_00ff;
+        x = (x | (x << 4)) & 0x0f0f_0f0f_0f0f_0f0f;
+        x = (x | (x << 2)) & 0x3333_3333_3333_3333;
+        (x | (x << 1)) & 0x5555_5555_5555_5555
+    };
+    let mut order: Vec<(u64, u32)> = points
+        .iter()
+        .enumerate()
+        .map(|(i, p)| (spread_bits(p[0], 0) | (spread_bits(p[1], 1) << 1), i as u32))
+        .collect();
+    order.sort_unstable();
+    let mut new_of = vec![0u32; points.len()];
+    for (new, &(_, old)) in order.iter().enumerate() {
+        new_of[old as usize] = new as u32;
+    }
+    let pts = order.iter().map(|&(_, old)| points[old as usize]).collect();
+    let mut tris: Vec<[u32; 3]> = triangles
+        .iter()
+        .map(|t| {
+            t.map(|v| {
+                if (v as usize) < new_of.len() {
+                    new_of[v as usize]
+                } else {
+                    v
+                }
+            })
+        })
+        .collect();
+    tris.sort_unstable_by_key(|t| t[0]);
+    (pts, tris)
+}
+
 /// Checks `mesh` for `points` (whose distinct sorted locations are `distinct`).
 pub fn judge(points: &[[f64; 2]], distinct: &[[u64; 2]], mesh: &Mesh) -> Verdict {
     let mut notes = Vec::new();
+    let check = |pts: &[[f64; 2]], tris: &[[u32; 3]]| {
+        let (pts, tris) = spatially_numbered(pts, tris);
+        tingrow::check(&pts, &tris)
+    };
     let report = match &mesh.vertices {
-        None => tingrow::check(points, &mesh.triangles),
+        None => check(points, &mesh.triangles),
         Some(verts) => {
             let mut own: Vec<[u64; 2]> = verts.iter().map(|p| key(*p)).collect();
             own.sort_unstable();
@@ -47,7 +105,7 @@ pub fn judge(points: &[[f64; 2]], distinct: &[[u64; 2]], mesh: &Mesh) -> Verdict
                     distinct.len()
                 ));
             }
-            tingrow::check(verts, &mesh.triangles)
+            check(verts, &mesh.triangles)
         }
     };
     if report.problem_count > 0 {
@@ -121,6 +179,26 @@ mod tests {
             "{}",
             v.summary
         );
+    }
+
+    #[test]
+    fn renumbering_keeps_the_verdict() {
+        let pts = tingrow_gen::uniform(3000, 9);
+        let distinct = distinct_sorted(&pts);
+        let tri = tingrow::triangulate(&pts).unwrap();
+        let mut mesh = Mesh {
+            vertices: None,
+            triangles: tri.triangle_iter().collect(),
+        };
+        assert!(judge(&pts, &distinct, &mesh).valid);
+        // Reversing one triangle makes it clockwise (and its edges unpaired).
+        mesh.triangles[1234].swap(1, 2);
+        let v = judge(&pts, &distinct, &mesh);
+        assert!(!v.valid && v.summary.contains("clockwise"), "{}", v.summary);
+        // Dropping a triangle leaves a hole.
+        mesh.triangles[1234].swap(1, 2);
+        mesh.triangles.remove(77);
+        assert!(!judge(&pts, &distinct, &mesh).valid);
     }
 
     #[test]
