@@ -54,20 +54,11 @@ fn las_error(path: &Path, err: las::Error) -> IoError {
         ),
         las::Error::LasZipError(e) => {
             let text = e.to_string();
-            if text.to_ascii_lowercase().contains("eof")
-                || text.to_ascii_lowercase().contains("end of file")
-            {
-                IoError::new(
-                    IoErrorKind::Truncated,
-                    path,
-                    format!("the compressed points end early ({text})"),
-                )
+            let lower = text.to_ascii_lowercase();
+            if lower.contains("fill whole buffer") || lower.contains("eof") || lower.contains("end of file") {
+                IoError::new(IoErrorKind::Truncated, path, "the file ends early: the compressed point data is cut off")
             } else {
-                IoError::new(
-                    IoErrorKind::Corrupt,
-                    path,
-                    format!("LAZ decoding failed: {text}"),
-                )
+                IoError::new(IoErrorKind::Corrupt, path, format!("LAZ decoding failed: {text}"))
             }
         }
         other => IoError::new(

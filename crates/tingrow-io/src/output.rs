@@ -115,9 +115,16 @@ impl PendingFile {
             .file_name()
             .map(|n| n.to_string_lossy().into_owned())
             .unwrap_or_default();
-        let temp = tempfile::Builder::new()
-            .prefix(&format!(".{name}."))
-            .suffix(".partial")
+        let prefix = format!(".{name}.");
+        let mut builder = tempfile::Builder::new();
+        builder.prefix(&prefix).suffix(".partial");
+        #[cfg(unix)]
+        {
+            // Temporary files are private (0600); the finished file gets the usual mode.
+            use std::os::unix::fs::PermissionsExt;
+            builder.permissions(std::fs::Permissions::from_mode(0o666 & !umask()));
+        }
+        let temp = builder
             .tempfile_in(folder_of(path))
             .map_err(|e| IoError::from_io(path, e))?;
         Ok(PendingFile {
@@ -153,6 +160,19 @@ impl PendingFile {
             .map_err(|e| IoError::from_io(&path, e.error))?;
         Ok(())
     }
+}
+
+/// The process's file-creation mask (Linux reports it in /proc; elsewhere the common 022).
+#[cfg(unix)]
+fn umask() -> u32 {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find_map(|l| l.strip_prefix("Umask:"))
+                .and_then(|v| u32::from_str_radix(v.trim(), 8).ok())
+        })
+        .unwrap_or(0o022)
 }
 
 /// Maps a write error to an [`IoError`] about `path`.

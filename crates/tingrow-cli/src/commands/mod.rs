@@ -9,6 +9,7 @@ pub mod check;
 pub mod demo;
 pub mod experiment;
 pub mod generate;
+pub mod info;
 pub mod render;
 pub mod triangulate;
 
@@ -25,6 +26,8 @@ pub enum Command {
     Experiment(experiment::Args),
     /// Triangulate, validate and render the bundled real LiDAR sample (what `make demo` runs).
     Demo(demo::Args),
+    /// Describe a point file (format, count, bounding box, classes, CRS) or, with --mesh, a mesh file.
+    Info(info::Args),
     /// Write a synthetic point cloud (LAS/LAZ/CSV/PLY) for trying things out and benchmarks.
     Generate(generate::Args),
 }
@@ -38,6 +41,7 @@ impl Command {
             Command::Experiment(a) => experiment::run(ctx, a),
             Command::Demo(a) => demo::run(ctx, a),
             Command::Generate(a) => generate::run(ctx, a),
+            Command::Info(a) => info::run(ctx, a),
         }
     }
 }

@@ -223,83 +223,80 @@ pub fn render(mesh: &MeshView<'_>, style: &Style) -> Rendered {
     let z_range = z_limits(&zs);
     drop(zs);
 
-    // Supersampled map.
+    // Supersampled map. Vertices are renumbered in order of first use by the triangles: the
+    // triangle list is spatially coherent but the input order often is not (interleaved scan
+    // lines), and random vertex reads would dominate the time on big meshes.
     let (sw, sh) = (map_w as usize * SS, map_h as usize * SS);
     let s = scale * SS as f64;
+    let mut first_use = vec![u32::MAX; mesh.xy.len()];
+    let mut verts: Vec<[f64; 3]> = Vec::with_capacity(mesh.xy.len());
+    let mut tris: Vec<u32> = Vec::with_capacity(mesh.triangles.len());
+    for &v in mesh.triangles {
+        let slot = &mut first_use[v as usize];
+        if *slot == u32::MAX {
+            *slot = verts.len() as u32;
+            let p = mesh.xy[v as usize];
+            verts.push([(p[0] - bb[0]) * s, (bb[3] - p[1]) * s, mesh.z[v as usize]]);
+        }
+        tris.push(*slot);
+    }
+    drop(first_use);
     let mut big = vec![[255u8; 3]; sw * sh];
     let az = AZIMUTH_DEG.to_radians();
     let alt = ALTITUDE_DEG.to_radians();
     let light = [alt.cos() * az.sin(), alt.cos() * az.cos(), alt.sin()];
-    let zf = style.z_factor;
+    // Pixel units to map units; the pixel y axis points south.
+    let zf = style.z_factor * s;
     let inv_range = 1.0 / (z_range[1] - z_range[0]);
-    for t in mesh.triangles.chunks_exact(3) {
-        let (a, b, c) = (t[0] as usize, t[1] as usize, t[2] as usize);
-        let (pa, pb, pc) = (mesh.xy[a], mesh.xy[b], mesh.xy[c]);
-        let (za, zb, zc) = (mesh.z[a], mesh.z[b], mesh.z[c]);
-        // Flat-shaded normal in (east, north, up).
-        let u = [pb[0] - pa[0], pb[1] - pa[1], (zb - za) * zf];
-        let v = [pc[0] - pa[0], pc[1] - pa[1], (zc - za) * zf];
-        let mut n = [
-            u[1] * v[2] - u[2] * v[1],
-            u[2] * v[0] - u[0] * v[2],
-            u[0] * v[1] - u[1] * v[0],
-        ];
+    let mut mask = if style.min_edge_px.is_finite() { vec![0u8; sw * sh] } else { Vec::new() };
+    let min_len2 = (style.min_edge_px * SS as f64).powi(2);
+    let mut seen: HashSet<(u32, u32)> = HashSet::new();
+    let mut edges_drawn = 0;
+    for t in tris.chunks_exact(3) {
+        let (a, b, c) = (verts[t[0] as usize], verts[t[1] as usize], verts[t[2] as usize]);
+        // Flat-shaded normal in (east, north, up), all in pixel units.
+        let u = [b[0] - a[0], a[1] - b[1], (b[2] - a[2]) * zf];
+        let v = [c[0] - a[0], a[1] - c[1], (c[2] - a[2]) * zf];
+        let mut n = [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]];
         if n[2] < 0.0 {
             n = [-n[0], -n[1], -n[2]];
         }
         let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
-        let shade = if len > 0.0 {
-            ((n[0] * light[0] + n[1] * light[1] + n[2] * light[2]) / len).max(0.0)
-        } else {
-            light[2]
-        };
+        let shade = if len > 0.0 { ((n[0] * light[0] + n[1] * light[1] + n[2] * light[2]) / len).max(0.0) } else { light[2] };
         // Flat ground keeps the ramp colour; slopes towards the light get brighter, away darker.
         let factor = (0.3 + 0.7 * shade / light[2]).clamp(0.0, 1.25);
-        let to_px = |p: [f64; 2]| [(p[0] - bb[0]) * s, (bb[3] - p[1]) * s];
-        fill_triangle(
-            &mut big,
-            sw,
-            sh,
-            [to_px(pa), to_px(pb), to_px(pc)],
-            [za, zb, zc],
-            |z| {
-                let col = ramp((z - z_range[0]) * inv_range);
-                [
-                    (col[0] * factor).min(255.0) as u8,
-                    (col[1] * factor).min(255.0) as u8,
-                    (col[2] * factor).min(255.0) as u8,
-                ]
-            },
-        );
-    }
-
-    // Edges long enough to be seen.
-    let mut edges_drawn = 0;
-    if style.min_edge_px.is_finite() {
-        let min_len = style.min_edge_px * SS as f64;
-        let mut mask = vec![0u8; sw * sh];
-        let mut seen: HashSet<(u32, u32)> = HashSet::new();
-        for t in mesh.triangles.chunks_exact(3) {
+        fill_triangle(&mut big, sw, sh, [[a[0], a[1]], [b[0], b[1]], [c[0], c[1]]], [a[2], b[2], c[2]], |z| {
+            let col = ramp((z - z_range[0]) * inv_range);
+            [
+                (col[0] * factor).min(255.0) as u8,
+                (col[1] * factor).min(255.0) as u8,
+                (col[2] * factor).min(255.0) as u8,
+            ]
+        });
+        // Edges long enough to be seen.
+        if !mask.is_empty() {
             for k in 0..3 {
-                let (a, b) = (t[k], t[(k + 1) % 3]);
-                let (p, q) = (mesh.xy[a as usize], mesh.xy[b as usize]);
-                let l = ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt() * s;
-                if l >= min_len && seen.insert((a.min(b), a.max(b))) {
-                    let to_px = |p: [f64; 2]| [(p[0] - bb[0]) * s, (bb[3] - p[1]) * s];
-                    draw_line(&mut mask, sw, sh, to_px(p), to_px(q));
+                let (i, j) = (t[k], t[(k + 1) % 3]);
+                let (p, q) = (verts[i as usize], verts[j as usize]);
+                let l2 = (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2);
+                if l2 >= min_len2 && seen.insert((i.min(j), i.max(j))) {
+                    draw_line(&mut mask, sw, sh, [p[0], p[1]], [q[0], q[1]]);
                     edges_drawn += 1;
                 }
             }
         }
-        for (px, &m) in big.iter_mut().zip(&mask) {
-            if m > 0 {
-                let a = 0.35 * m as f64 / 255.0;
-                for c in px.iter_mut() {
-                    *c = (*c as f64 * (1.0 - a) + 25.0 * a) as u8;
-                }
+    }
+    drop(tris);
+    drop(verts);
+    for (px, &m) in big.iter_mut().zip(&mask) {
+        if m > 0 {
+            let a = 0.35 * m as f64 / 255.0;
+            for c in px.iter_mut() {
+                *c = (*c as f64 * (1.0 - a) + 25.0 * a) as u8;
             }
         }
     }
+    drop(mask);
 
     // 2×2 box filter down to the final size.
     let mut map = Image::new(map_w, map_h, [255, 255, 255]);
