@@ -840,15 +840,16 @@ impl CellVisitor for ThirdPoint<'_> {
         }
     }
 
-    #[inline]
+    #[inline(always)]
     fn scan(&mut self, start: u32, end: u32) {
-        for i in start..end {
-            if self.state[i as usize] & CLOSED != 0 || i == self.a || i == self.b || i == self.best
-            {
+        let (s, e) = (start as usize, end as usize);
+        let (state, pts) = (&self.state[s..e], &self.pts[s..e]);
+        for (k, (&st, &p)) in state.iter().zip(pts).enumerate() {
+            let i = start + k as u32;
+            if st & CLOSED != 0 || i == self.a || i == self.b {
                 continue;
             }
             self.evaluated += 1;
-            let p = self.pts[i as usize];
             self.consider(i, p);
         }
     }
