@@ -22,8 +22,8 @@ pub struct Sample {
     pub peak_bytes: u64,
     /// Whether the peak counter could be reset after loading (else the peak includes loading).
     pub peak_reset: bool,
-    /// CPU seconds (user + system) of the child during the call, from `/proc/<pid>/stat`
-    /// (clock-tick resolution); much less than `seconds` means the machine was contended.
+    /// CPU seconds of the child during the call, read from `/proc` (see `cpu_seconds`); much
+    /// less than `seconds` means the child waited for a core.
     pub cpu_seconds: f64,
     /// The `key=value` extras of the `done` line.
     pub extras: Vec<(String, String)>,
@@ -104,9 +104,28 @@ impl Proc {
             .ok_or_else(|| format!("no {key} in /proc/{pid}/status"))
     }
 
-    /// User + system CPU time so far, in clock ticks.
-    fn cpu_ticks(&self) -> Result<u64, String> {
+    /// CPU time so far in seconds, all threads: the nanosecond on-CPU times of
+    /// `/proc/<pid>/task/*/schedstat`, or else user + system ticks of `/proc/<pid>/stat`.
+    fn cpu_seconds(&self) -> Result<f64, String> {
         let pid = self.child.id();
+        let mut ns = 0u64;
+        let mut seen = false;
+        if let Ok(tasks) = std::fs::read_dir(format!("/proc/{pid}/task")) {
+            for t in tasks.flatten() {
+                let text = std::fs::read_to_string(t.path().join("schedstat")).unwrap_or_default();
+                if let Some(v) = text
+                    .split_whitespace()
+                    .next()
+                    .and_then(|v| v.parse::<u64>().ok())
+                {
+                    ns += v;
+                    seen = true;
+                }
+            }
+        }
+        if seen {
+            return Ok(ns as f64 * 1e-9);
+        }
         let text = std::fs::read_to_string(format!("/proc/{pid}/stat"))
             .map_err(|e| format!("/proc/{pid}/stat: {e}"))?;
         // Fields after the command name (which is in parentheses and may hold spaces):
@@ -117,7 +136,7 @@ impl Proc {
             f.get(11).and_then(|v| v.parse::<u64>().ok()),
             f.get(12).and_then(|v| v.parse::<u64>().ok()),
         ) {
-            (Some(u), Some(s)) => Ok(u + s),
+            (Some(u), Some(s)) => Ok((u + s) as f64 / clock_ticks_per_second()),
             _ => Err(format!("cannot read CPU times from /proc/{pid}/stat")),
         }
     }
@@ -149,11 +168,11 @@ pub fn measure(cmd: Command, timeout: Duration, dump: Option<&Path>) -> Result<S
     p.expect("ready")?;
     let base_kb = p.status_kb("VmRSS")?;
     let peak_reset = p.reset_peak();
-    let ticks0 = p.cpu_ticks()?;
+    let cpu0 = p.cpu_seconds()?;
     p.send("go")?;
     let done = p.expect("done")?;
     let hwm_kb = p.status_kb("VmHWM")?;
-    let ticks1 = p.cpu_ticks()?;
+    let cpu1 = p.cpu_seconds()?;
     let mut words = done.split_whitespace();
     let seconds: f64 = words
         .next()
@@ -173,7 +192,7 @@ pub fn measure(cmd: Command, timeout: Duration, dump: Option<&Path>) -> Result<S
         seconds,
         peak_bytes: hwm_kb.saturating_sub(base_kb) * 1024,
         peak_reset,
-        cpu_seconds: ticks1.saturating_sub(ticks0) as f64 / clock_ticks_per_second(),
+        cpu_seconds: (cpu1 - cpu0).max(0.0),
         extras,
     })
 }

@@ -180,6 +180,14 @@ fn med_seconds(r: &InputResult, key: &str) -> Option<f64> {
         .map(|s| median(s.iter().map(|x| x.seconds).collect()))
 }
 
+fn med_cpu(r: &InputResult, key: &str) -> Option<f64> {
+    r.samples
+        .get(key)
+        .filter(|s| !s.is_empty())
+        .map(|s| median(s.iter().map(|x| x.cpu_seconds).collect()))
+        .filter(|&c| c > 0.0)
+}
+
 fn fastest_peer(run: &Run, r: &InputResult) -> Option<(f64, &'static str)> {
     run.engines
         .iter()
@@ -373,11 +381,26 @@ pub fn section(run: &Run) -> String {
     // CPU time.
     let _ = writeln!(
         s,
-        "### CPU time of the call: ns per point (user + system, median), and wall ÷ CPU of the same runs\n"
+        "### CPU time of the call: ns per point (median), and wall ÷ CPU of the same runs\n"
     );
-    header(&mut s, &["input"], run.engines, &[]);
+    header(
+        &mut s,
+        &["input"],
+        run.engines,
+        &["tingrow ÷ fastest peer, CPU"],
+    );
     for (input, r) in run.results {
         let mut row = vec![input.name.clone()];
+        let fastest_cpu = run
+            .engines
+            .iter()
+            .filter(|e| e.peer)
+            .filter_map(|e| med_cpu(r, e.key))
+            .min_by(f64::total_cmp);
+        let ratio = match (med_cpu(r, "tingrow"), fastest_cpu) {
+            (Some(t), Some(f)) => format!("{:.2}", t / f),
+            _ => "—".into(),
+        };
         for e in run.engines {
             row.push(match r.samples.get(e.key).filter(|v| !v.is_empty()) {
                 Some(v) => {
@@ -386,17 +409,19 @@ pub fn section(run: &Run) -> String {
                     if cpu > 0.0 {
                         format!("{:.0} ({:.2})", cpu * 1e9 / r.n as f64, wall / cpu)
                     } else {
-                        "< 1 tick".into()
+                        "—".into()
                     }
                 }
                 None => "failed".into(),
             });
         }
+        row.push(ratio);
         let _ = writeln!(s, "| {} |", row.join(" | "));
     }
     let _ = writeln!(
         s,
-        "\nRead by the parent from `/proc/<pid>/stat` (clock ticks of 10 ms) around the call. A wall ÷ CPU ratio well \
+        "\nRead by the parent around the call from `/proc/<pid>/task/*/schedstat` (nanoseconds on a CPU, all threads). \
+         A wall ÷ CPU ratio well \
          above 1 means the engine waited for a core taken by other work on the machine; the CPU time is then the \
          better guide, though cache and memory-bandwidth contention still inflate both.\n"
     );
@@ -463,23 +488,27 @@ pub fn section(run: &Run) -> String {
         ));
         let _ = writeln!(s, "| {} |", cols.join(" | "));
         let _ = writeln!(s, "|---|{}", "---:|".repeat(cols.len() - 1));
-        for e in run.engines {
-            let ns: Vec<Option<f64>> = uniform
-                .iter()
-                .map(|(_, r)| med_seconds(r, e.key).map(|t| t * 1e9 / r.n as f64))
-                .collect();
-            let mut row = vec![e.label.clone()];
-            row.extend(ns.iter().map(|v| {
-                v.map(|x| format!("{x:.0}"))
-                    .unwrap_or_else(|| "failed".into())
-            }));
-            row.push(
-                match (ns.first().copied().flatten(), ns.last().copied().flatten()) {
-                    (Some(a), Some(b)) => format!("{:.2}", b / a),
-                    _ => "—".into(),
-                },
-            );
-            let _ = writeln!(s, "| {} |", row.join(" | "));
+        type Pick = fn(&InputResult, &str) -> Option<f64>;
+        let kinds: [(&str, Pick); 2] = [("wall", med_seconds), ("CPU", med_cpu)];
+        for (kind, pick) in kinds {
+            for e in run.engines {
+                let ns: Vec<Option<f64>> = uniform
+                    .iter()
+                    .map(|(_, r)| pick(r, e.key).map(|t| t * 1e9 / r.n as f64))
+                    .collect();
+                let mut row = vec![format!("{} ({kind})", e.label)];
+                row.extend(ns.iter().map(|v| {
+                    v.map(|x| format!("{x:.0}"))
+                        .unwrap_or_else(|| "failed".into())
+                }));
+                row.push(
+                    match (ns.first().copied().flatten(), ns.last().copied().flatten()) {
+                        (Some(a), Some(b)) => format!("{:.2}", b / a),
+                        _ => "—".into(),
+                    },
+                );
+                let _ = writeln!(s, "| {} |", row.join(" | "));
+            }
         }
         s.push('\n');
     }
@@ -510,6 +539,7 @@ pub fn section(run: &Run) -> String {
                 .map(|(_, b)| b.clone())
                 .unwrap_or_else(|| "?".into())
         };
+        let secs = |v: String| v.parse::<f64>().map(|x| format!("{x:.3}")).unwrap_or(v);
         let share = get("exact_share")
             .parse::<f64>()
             .map(|x| format!("{:.3}%", 100.0 * x))
@@ -518,10 +548,10 @@ pub fn section(run: &Run) -> String {
             s,
             "| {} | {} | {} | {} | {} | {} | {} | {} | {} |",
             input.name,
-            get("index"),
-            get("hull"),
-            get("growth"),
-            get("output"),
+            secs(get("index")),
+            secs(get("hull")),
+            secs(get("growth")),
+            secs(get("output")),
             get("cells_per_tri"),
             get("evals_per_tri"),
             share,
