@@ -53,8 +53,13 @@ fn unknown_input_extension() {
 fn unknown_output_extension() {
     let (_dir, out) = setup();
     let target = out.join("tin.xyz2");
-    tingrow(&["triangulate", s(&sample("delaunator_fixtures/ukraine.csv")), "-o", s(&target)])
-        .fails_with("unknown output extension '.xyz2'");
+    tingrow(&[
+        "triangulate",
+        s(&sample("delaunator_fixtures/ukraine.csv")),
+        "-o",
+        s(&target),
+    ])
+    .fails_with("unknown output extension '.xyz2'");
     assert!(listing(&out).is_empty());
 }
 
@@ -120,31 +125,62 @@ fn corrupt_laz_chunks_never_panic_and_never_leave_output() {
         let bad = write_bytes(dir.path(), &format!("bad{k}.laz"), &b);
         let target = out.join(format!("tin{k}.ply"));
         let run = tingrow(&["triangulate", s(&bad), "-o", s(&target), "-q"]);
-        assert!(!run.stderr.contains("panicked") && !run.stderr.contains("internal error"), "{}", run.stderr);
+        assert!(
+            !run.stderr.contains("panicked") && !run.stderr.contains("internal error"),
+            "{}",
+            run.stderr
+        );
         if run.code != 0 {
             failures += 1;
             run.fails_with(&format!("bad{k}.laz"));
             assert!(!target.exists());
         }
     }
-    assert!(failures >= 6, "only {failures} of 8 corruptions were detected");
-    assert!(listing(&out).iter().all(|n| !n.starts_with('.')), "temporary files left: {:?}", listing(&out));
+    assert!(
+        failures >= 6,
+        "only {failures} of 8 corruptions were detected"
+    );
+    assert!(
+        listing(&out).iter().all(|n| !n.starts_with('.')),
+        "temporary files left: {:?}",
+        listing(&out)
+    );
 }
 
 #[test]
 fn truncated_binary_ply() {
     let (dir, out) = setup();
     let ply = dir.path().join("mesh.ply");
-    tingrow(&["triangulate", s(&sample("delaunator_fixtures/ukraine.csv")), "-o", s(&ply), "-q"]).ok();
+    tingrow(&[
+        "triangulate",
+        s(&sample("delaunator_fixtures/ukraine.csv")),
+        "-o",
+        s(&ply),
+        "-q",
+    ])
+    .ok();
     let bytes = std::fs::read(&ply).expect("read");
-    let header_len = bytes.windows(11).position(|w| w == b"end_header\n").expect("header") + 11;
+    let header_len = bytes
+        .windows(11)
+        .position(|w| w == b"end_header\n")
+        .expect("header")
+        + 11;
     // Cut in the vertices: the header promises more records than the bytes can hold.
     let cut = write_bytes(dir.path(), "cut.ply", &bytes[..header_len + 100]);
-    rejects(&cut, &out, "cut.ply: the header announces 867 'vertex' records, more than the file can hold");
+    rejects(
+        &cut,
+        &out,
+        "cut.ply: the header announces 867 'vertex' records, more than the file can hold",
+    );
     // Cut in the faces: reading it as a mesh runs into the end (as points it is complete).
     let vertex_bytes = 867 * 24;
-    let cut = write_bytes(dir.path(), "cut2.ply", &bytes[..header_len + vertex_bytes + 100]);
-    tingrow(&["render", s(&cut), "-o", s(&out.join("tin.png"))]).fails_with("cut2.ply: the file ends inside the 'face' element");
+    let cut = write_bytes(
+        dir.path(),
+        "cut2.ply",
+        &bytes[..header_len + vertex_bytes + 100],
+    );
+    tingrow(&["render", s(&cut), "-o", s(&out.join("tin.png"))])
+        .fails_with("cut2.ply: face 7: the file ends inside the 'face' element");
     assert!(listing(&out).is_empty());
 }
 
@@ -153,7 +189,11 @@ fn corrupt_ply_header() {
     let (dir, out) = setup();
     let p = write(dir.path(), "bad.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty wrongtype y\nend_header\n");
     rejects(&p, &out, "bad property line");
-    let p = write(dir.path(), "notply.ply", "solid ascii\nfacet normal 0 0 1\n");
+    let p = write(
+        dir.path(),
+        "notply.ply",
+        "solid ascii\nfacet normal 0 0 1\n",
+    );
     rejects(&p, &out, "not a PLY file");
 }
 
@@ -171,8 +211,16 @@ fn ascii_ply_with_non_numeric_value() {
 #[test]
 fn csv_with_non_numeric_value_names_the_line() {
     let (dir, out) = setup();
-    let p = write(dir.path(), "pts.csv", "x,y,z\n0,0,1\n1,0,2\n0,abc,3\n1,1,4\n");
-    rejects(&p, &out, "pts.csv: line 4: 'abc' in column 2 (y) is not a number");
+    let p = write(
+        dir.path(),
+        "pts.csv",
+        "x,y,z\n0,0,1\n1,0,2\n0,abc,3\n1,1,4\n",
+    );
+    rejects(
+        &p,
+        &out,
+        "pts.csv: line 4: 'abc' in column 2 (y) is not a number",
+    );
 }
 
 #[test]
@@ -181,23 +229,39 @@ fn csv_with_missing_value_names_the_line() {
     let p = write(dir.path(), "pts.csv", "x,y,z\n0,0,1\n1,0,2\n0,1\n1,1,4\n");
     rejects(&p, &out, "pts.csv: line 4: missing value for column 3 (z)");
     let p = write(dir.path(), "empty_field.csv", "x,y,z\n0,0,1\n1,,2\n0,1,3\n");
-    rejects(&p, &out, "empty_field.csv: line 3: missing value in column 2 (y)");
+    rejects(
+        &p,
+        &out,
+        "empty_field.csv: line 3: missing value in column 2 (y)",
+    );
 }
 
 #[test]
 fn nan_coordinate() {
     let (dir, out) = setup();
     let p = write(dir.path(), "nan.xyz", "0 0 0\n1 0 0\nnan 1 0\n1 1 1\n");
-    rejects(&p, &out, "nan.xyz: line 3: 'nan' in column 1 is not a finite number");
+    rejects(
+        &p,
+        &out,
+        "nan.xyz: line 3: 'nan' in column 1 is not a finite number",
+    );
     let p = write(dir.path(), "inf.csv", "x,y\n0,0\n1,0\n0,inf\n");
-    rejects(&p, &out, "inf.csv: line 4: 'inf' in column 2 (y) is not a finite number");
+    rejects(
+        &p,
+        &out,
+        "inf.csv: line 4: 'inf' in column 2 (y) is not a finite number",
+    );
 }
 
 #[test]
 fn fewer_than_three_distinct_points() {
     let (dir, out) = setup();
     let p = write(dir.path(), "two.csv", "x,y\n0,0\n1,1\n1,1\n0,0\n");
-    rejects(&p, &out, "two.csv: a triangulation needs at least 3 distinct points, got 2");
+    rejects(
+        &p,
+        &out,
+        "two.csv: a triangulation needs at least 3 distinct points, got 2",
+    );
 }
 
 #[test]
@@ -211,7 +275,13 @@ fn all_collinear() {
 fn output_in_a_missing_folder() {
     let (dir, _out) = setup();
     let target = dir.path().join("no/such/dir/tin.ply");
-    tingrow(&["triangulate", s(&sample("delaunator_fixtures/ukraine.csv")), "-o", s(&target)]).fails_with("does not exist");
+    tingrow(&[
+        "triangulate",
+        s(&sample("delaunator_fixtures/ukraine.csv")),
+        "-o",
+        s(&target),
+    ])
+    .fails_with("does not exist");
     assert!(!dir.path().join("no").exists());
 }
 
@@ -220,7 +290,13 @@ fn output_under_a_regular_file() {
     let (dir, _out) = setup();
     let file = write(dir.path(), "afile", "x");
     let target = file.join("tin.ply");
-    tingrow(&["triangulate", s(&sample("delaunator_fixtures/ukraine.csv")), "-o", s(&target)]).fails_with("is a file, not a folder");
+    tingrow(&[
+        "triangulate",
+        s(&sample("delaunator_fixtures/ukraine.csv")),
+        "-o",
+        s(&target),
+    ])
+    .fails_with("is a file, not a folder");
     assert_eq!(std::fs::read_to_string(&file).expect("read"), "x");
 }
 
@@ -228,8 +304,15 @@ fn output_under_a_regular_file() {
 fn class_filter_on_a_file_without_classes() {
     let (_dir, out) = setup();
     let target = out.join("tin.ply");
-    tingrow(&["triangulate", s(&sample("delaunator_fixtures/ukraine.csv")), "--class", "2", "-o", s(&target)])
-        .fails_with("a class filter was given but the file has no classification");
+    tingrow(&[
+        "triangulate",
+        s(&sample("delaunator_fixtures/ukraine.csv")),
+        "--class",
+        "2",
+        "-o",
+        s(&target),
+    ])
+    .fails_with("a class filter was given but the file has no classification");
 }
 
 #[test]
@@ -237,9 +320,19 @@ fn render_and_check_reject_bad_files_too() {
     let (dir, out) = setup();
     let p = write(dir.path(), "broken.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n");
     tingrow(&["render", s(&p), "-o", s(&out.join("x.png"))]).fails_with("broken.off");
-    tingrow(&["check", s(&sample("delaunator_fixtures/ukraine.csv")), s(&p)]).fails_with("broken.off");
-    tingrow(&["render", s(&sample("delaunator_fixtures/ukraine.csv")), "-o", s(&out.join("x.gif"))])
-        .fails_with("unknown picture extension '.gif'");
+    tingrow(&[
+        "check",
+        s(&sample("delaunator_fixtures/ukraine.csv")),
+        s(&p),
+    ])
+    .fails_with("broken.off");
+    tingrow(&[
+        "render",
+        s(&sample("delaunator_fixtures/ukraine.csv")),
+        "-o",
+        s(&out.join("x.gif")),
+    ])
+    .fails_with("unknown picture extension '.gif'");
     assert!(listing(&out).is_empty());
 }
 

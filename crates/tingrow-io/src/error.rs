@@ -71,6 +71,8 @@ pub enum Location {
     Point(u64),
     /// A byte offset.
     Byte(u64),
+    /// A 0-based face (triangle or polygon) number of a mesh file.
+    Face(u64),
 }
 
 impl fmt::Display for Location {
@@ -79,6 +81,7 @@ impl fmt::Display for Location {
             Location::Line(n) => write!(f, "line {n}"),
             Location::Point(n) => write!(f, "point {n}"),
             Location::Byte(n) => write!(f, "byte {n}"),
+            Location::Face(n) => write!(f, "face {n}"),
         }
     }
 }

@@ -55,10 +55,21 @@ fn las_error(path: &Path, err: las::Error) -> IoError {
         las::Error::LasZipError(e) => {
             let text = e.to_string();
             let lower = text.to_ascii_lowercase();
-            if lower.contains("fill whole buffer") || lower.contains("eof") || lower.contains("end of file") {
-                IoError::new(IoErrorKind::Truncated, path, "the file ends early: the compressed point data is cut off")
+            if lower.contains("fill whole buffer")
+                || lower.contains("eof")
+                || lower.contains("end of file")
+            {
+                IoError::new(
+                    IoErrorKind::Truncated,
+                    path,
+                    "the file ends early: the compressed point data is cut off",
+                )
             } else {
-                IoError::new(IoErrorKind::Corrupt, path, format!("LAZ decoding failed: {text}"))
+                IoError::new(
+                    IoErrorKind::Corrupt,
+                    path,
+                    format!("LAZ decoding failed: {text}"),
+                )
             }
         }
         other => IoError::new(
@@ -240,6 +251,15 @@ pub(crate) fn write(
             0.0
         }
     };
+    // x and y: a round offset near the data (as PDAL and LAStools do); z: 0 whenever the values
+    // fit, so that z = Z * scale exactly.
+    let [_, zmax] = cloud.z_range();
+    let fits = |v: f64| (v / scale).abs() < 2.0e9;
+    let z_offset = if fits(zmin) && fits(zmax) {
+        0.0
+    } else {
+        offset(zmin)
+    };
     let mut builder = Builder::from(Version::new(1, 4));
     builder.point_format = las::point::Format::new(6).map_err(|e| las_error(path, e))?;
     builder.point_format.is_compressed = compress;
@@ -255,7 +275,7 @@ pub(crate) fn write(
         },
         z: Transform {
             scale,
-            offset: offset(zmin),
+            offset: z_offset,
         },
     };
     if let Some(wkt) = cloud.crs.as_ref().and_then(|c| c.wkt.clone()) {

@@ -518,7 +518,7 @@ fn read_ply(path: &Path, want_faces: bool, control: &dyn Control) -> Result<PlyD
             for i in 0..el.count {
                 er.record(el, &mut scalars, &mut lists).map_err(|e| {
                     if e.location().is_none() {
-                        e.at(Location::Point(i))
+                        e.at(Location::Face(i))
                     } else {
                         e
                     }

@@ -40,7 +40,10 @@ pub struct Args {
 
 pub fn run(ctx: &Context, args: &Args) -> CliResult {
     let t = Instant::now();
-    if args.mesh || (MeshFormat::from_path(&args.file).is_some() && PointFormat::from_path(&args.file).is_none()) {
+    if args.mesh
+        || (MeshFormat::from_path(&args.file).is_some()
+            && PointFormat::from_path(&args.file).is_none())
+    {
         let mesh = tingrow_io::read_mesh(&args.file, None)?;
         let value = json!({
             "file": args.file.display().to_string(),
@@ -50,14 +53,27 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
             "crs": mesh.crs.as_ref().map(|c| c.to_string()),
         });
         if args.format == "json" {
-            println!("{}", serde_json::to_string_pretty(&value).expect("JSON of plain values"));
+            println!(
+                "{}",
+                serde_json::to_string_pretty(&value).expect("JSON of plain values")
+            );
         } else {
             println!("file        {}", args.file.display());
             println!("vertices    {}", thousands(mesh.xy.len() as u64));
             println!("triangles   {}", thousands(mesh.num_triangles() as u64));
-            println!("crs         {}", mesh.crs.as_ref().map(|c| c.to_string()).unwrap_or_else(|| "none".into()));
+            println!(
+                "crs         {}",
+                mesh.crs
+                    .as_ref()
+                    .map(|c| c.to_string())
+                    .unwrap_or_else(|| "none".into())
+            );
         }
-        ctx.summary(&format!("{}: read in {}", args.file.display(), seconds(t.elapsed().as_secs_f64())));
+        ctx.summary(&format!(
+            "{}: read in {}",
+            args.file.display(),
+            seconds(t.elapsed().as_secs_f64())
+        ));
         return Ok(0);
     }
     let (cloud, t_read) = load(ctx, &args.file, &args.points)?;
@@ -87,7 +103,10 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
             "has_intensity": cloud.intensity.is_some(),
             "crs": cloud.crs.as_ref().map(|c| json!({"epsg": c.epsg, "horizontal_epsg": c.horizontal_epsg, "name": c.name})),
         });
-        println!("{}", serde_json::to_string_pretty(&value).expect("JSON of plain values"));
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&value).expect("JSON of plain values")
+        );
     } else {
         println!("file        {}", args.file.display());
         let mut format = src.format.map(|f| f.name().to_string()).unwrap_or_default();
@@ -96,16 +115,36 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
         }
         println!("format      {format}");
         println!("points      {}", thousands(cloud.len() as u64));
-        println!("x           {} to {}  ({:.3} wide)", bb[0], bb[2], bb[2] - bb[0]);
-        println!("y           {} to {}  ({:.3} high)", bb[1], bb[3], bb[3] - bb[1]);
+        println!(
+            "x           {} to {}  ({:.3} wide)",
+            bb[0],
+            bb[2],
+            bb[2] - bb[0]
+        );
+        println!(
+            "y           {} to {}  ({:.3} high)",
+            bb[1],
+            bb[3],
+            bb[3] - bb[1]
+        );
         if cloud.has_z {
             println!("z           {} to {}", zr[0], zr[1]);
         }
         if !classes.is_empty() {
-            let list: Vec<String> = classes.iter().map(|(k, v)| format!("{k}: {}", thousands(*v))).collect();
+            let list: Vec<String> = classes
+                .iter()
+                .map(|(k, v)| format!("{k}: {}", thousands(*v)))
+                .collect();
             println!("classes     {}", list.join(", "));
         }
-        println!("crs         {}", cloud.crs.as_ref().map(|c| c.to_string()).unwrap_or_else(|| "none".into()));
+        println!(
+            "crs         {}",
+            cloud
+                .crs
+                .as_ref()
+                .map(|c| c.to_string())
+                .unwrap_or_else(|| "none".into())
+        );
     }
     ctx.summary(&format!(
         "{}: {} points read in {}",

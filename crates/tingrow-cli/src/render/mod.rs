@@ -248,31 +248,54 @@ pub fn render(mesh: &MeshView<'_>, style: &Style) -> Rendered {
     // Pixel units to map units; the pixel y axis points south.
     let zf = style.z_factor * s;
     let inv_range = 1.0 / (z_range[1] - z_range[0]);
-    let mut mask = if style.min_edge_px.is_finite() { vec![0u8; sw * sh] } else { Vec::new() };
+    let mut mask = if style.min_edge_px.is_finite() {
+        vec![0u8; sw * sh]
+    } else {
+        Vec::new()
+    };
     let min_len2 = (style.min_edge_px * SS as f64).powi(2);
     let mut seen: HashSet<(u32, u32)> = HashSet::new();
     let mut edges_drawn = 0;
     for t in tris.chunks_exact(3) {
-        let (a, b, c) = (verts[t[0] as usize], verts[t[1] as usize], verts[t[2] as usize]);
+        let (a, b, c) = (
+            verts[t[0] as usize],
+            verts[t[1] as usize],
+            verts[t[2] as usize],
+        );
         // Flat-shaded normal in (east, north, up), all in pixel units.
         let u = [b[0] - a[0], a[1] - b[1], (b[2] - a[2]) * zf];
         let v = [c[0] - a[0], a[1] - c[1], (c[2] - a[2]) * zf];
-        let mut n = [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]];
+        let mut n = [
+            u[1] * v[2] - u[2] * v[1],
+            u[2] * v[0] - u[0] * v[2],
+            u[0] * v[1] - u[1] * v[0],
+        ];
         if n[2] < 0.0 {
             n = [-n[0], -n[1], -n[2]];
         }
         let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
-        let shade = if len > 0.0 { ((n[0] * light[0] + n[1] * light[1] + n[2] * light[2]) / len).max(0.0) } else { light[2] };
+        let shade = if len > 0.0 {
+            ((n[0] * light[0] + n[1] * light[1] + n[2] * light[2]) / len).max(0.0)
+        } else {
+            light[2]
+        };
         // Flat ground keeps the ramp colour; slopes towards the light get brighter, away darker.
         let factor = (0.3 + 0.7 * shade / light[2]).clamp(0.0, 1.25);
-        fill_triangle(&mut big, sw, sh, [[a[0], a[1]], [b[0], b[1]], [c[0], c[1]]], [a[2], b[2], c[2]], |z| {
-            let col = ramp((z - z_range[0]) * inv_range);
-            [
-                (col[0] * factor).min(255.0) as u8,
-                (col[1] * factor).min(255.0) as u8,
-                (col[2] * factor).min(255.0) as u8,
-            ]
-        });
+        fill_triangle(
+            &mut big,
+            sw,
+            sh,
+            [[a[0], a[1]], [b[0], b[1]], [c[0], c[1]]],
+            [a[2], b[2], c[2]],
+            |z| {
+                let col = ramp((z - z_range[0]) * inv_range);
+                [
+                    (col[0] * factor).min(255.0) as u8,
+                    (col[1] * factor).min(255.0) as u8,
+                    (col[2] * factor).min(255.0) as u8,
+                ]
+            },
+        );
         // Edges long enough to be seen.
         if !mask.is_empty() {
             for k in 0..3 {
