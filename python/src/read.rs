@@ -223,7 +223,9 @@ pub fn read_points(
         cancel.as_ref().map(|c| c.get()),
         progress.map(Bound::unbind),
     )?;
-    let result = py.detach(|| tingrow_io::read_points_with(&path, &options, &control));
+    let result = control.run(py, || {
+        tingrow_io::read_points_with(&path, &options, &control)
+    });
     if let Some(e) = control.take_error() {
         return Err(e);
     }

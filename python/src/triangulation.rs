@@ -361,7 +361,7 @@ pub fn triangulate(
         Ok(engine_input) => engine_input.set,
         Err(e) => return Err(errors::triangulation_error(py, &e)),
     };
-    let result = py.detach(|| {
+    let result = control.run(py, || {
         tingrow::Triangulation::builder()
             .algorithm(options.algorithm)
             .duplicates(options.duplicates)
