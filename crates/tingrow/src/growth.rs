@@ -106,8 +106,8 @@ pub(crate) struct Engine<'a> {
     /// A pending half-edge leaving each point, or [`NONE`]. A point on the growth front
     /// usually has exactly one; further ones (where the front touches itself) go to `extra`.
     out: Vec<u32>,
-    /// Pending half-edges beyond the first of their start point, keyed by (from, to).
-    extra: FxHashMap<u64, u32>,
+    /// Pending half-edges beyond the first of their start point, by start point.
+    extra: FxHashMap<u32, Vec<u32>>,
     pending_count: u64,
     queue: VecDeque<u32>,
     priority: u32,
@@ -379,8 +379,10 @@ impl<'a> Engine<'a> {
             return e;
         }
         if self.state[from as usize] & MULTI != 0 {
-            if let Some(&e) = self.extra.get(&key(from, to)) {
-                return e;
+            if let Some(list) = self.extra.get(&from) {
+                if let Some(&e) = list.iter().find(|&&e| self.triangles[next_halfedge(e) as usize] == to) {
+                    return e;
+                }
             }
         }
         NONE
@@ -393,7 +395,8 @@ impl<'a> Engine<'a> {
         if *slot == NONE {
             *slot = e;
         } else {
-            self.extra.insert(key(from, to), e);
+            let _ = to;
+            self.extra.entry(from).or_default().push(e);
             self.state[from as usize] |= MULTI;
         }
     }
@@ -402,21 +405,26 @@ impl<'a> Engine<'a> {
     fn pending_remove(&mut self, from: u32, to: u32, e: u32) {
         self.pending_count -= 1;
         let slot = &mut self.out[from as usize];
+        let _ = to;
         if *slot == e {
             *slot = NONE;
-            if self.state[from as usize] & MULTI != 0 {
-                // Promote another pending edge of `from`, if any, so `out` stays the fast path.
-                if let Some(k) = self
-                    .extra
-                    .keys()
-                    .copied()
-                    .find(|k| (k >> 32) as u32 == from)
-                {
-                    *slot = self.extra.remove(&k).expect("key just found");
+        }
+        if self.state[from as usize] & MULTI != 0 {
+            if let Some(list) = self.extra.get_mut(&from) {
+                if let Some(pos) = list.iter().position(|&x| x == e) {
+                    list.swap_remove(pos);
+                }
+                // Promote another pending edge of `from`, so `out` stays the fast path.
+                if *slot == NONE {
+                    if let Some(next) = list.pop() {
+                        *slot = next;
+                    }
+                }
+                if list.is_empty() {
+                    self.extra.remove(&from);
+                    self.state[from as usize] &= !MULTI;
                 }
             }
-        } else {
-            self.extra.remove(&key(from, to));
         }
     }
 
@@ -596,7 +604,7 @@ impl<'a> Engine<'a> {
         self.index.heap_bytes()
             + self.state.capacity()
             + self.out.capacity() * 4
-            + self.extra.capacity() * 16
+            + self.extra.capacity() * 32
             + self.queue.capacity() * 4
             + self.hull_next.capacity() * 12
     }
