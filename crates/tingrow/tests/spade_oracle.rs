@@ -1,32 +1,47 @@
-mod common;
-use common::*;
-use tingrow::Algorithm;
+//! On general-position sets the Delaunay triangulation is unique, so the engine must give
+//! exactly spade's triangle set (spade is a dev-dependency only). Every case first asserts
+//! that the set *is* in general position for the test's purpose (no interior edge with an
+//! exactly cocircular quad), so a comparison is never silently vacuous.
 
-#[test]
-fn growth_matches_spade_on_uniform_points() {
-    for (n, seed) in [(10, 1), (100, 2), (1000, 3), (20000, 4)] {
-        let pts = uniform(n, seed);
-        let tri = valid(&pts, Algorithm::Growth);
-        assert_eq!(
-            coord_triangles(&pts, &tri.triangles),
-            spade_triangles(&pts),
-            "n = {n}"
-        );
+mod common;
+
+use common::{props, sets};
+use proptest::prelude::*;
+use tingrow::{Algorithm, Duplicates};
+
+fn same_as_spade(pts: &[[f64; 2]], ctx: &str) {
+    let tri = props::checked(pts, None, Duplicates::First, Algorithm::Growth)
+        .unwrap_or_else(|| panic!("{ctx}: no triangulation"));
+    assert!(
+        common::strictly_delaunay(pts, &tri),
+        "{ctx}: set has an exactly cocircular interior quad; not general position"
+    );
+    let ours = props::coord_triangles(pts, &tri.triangles);
+    let theirs = common::spade_triangles(pts);
+    assert_eq!(
+        ours.len(),
+        theirs.len(),
+        "{ctx}: triangle count differs from spade"
+    );
+    assert!(
+        ours == theirs,
+        "{ctx}: {} triangles differ from spade's",
+        ours.symmetric_difference(&theirs).count()
+    );
+}
+
+proptest! {
+    #![proptest_config(sets::config(256))]
+
+    #[test]
+    fn growth_equals_spade_on_general_position_sets((kind, n, seed) in sets::any_set(sets::GENERAL, 2000)) {
+        same_as_spade(&sets::make(kind, n, seed), &format!("{kind:?} n={n} seed={seed}"));
     }
 }
 
 #[test]
-fn paper_algorithms_match_spade() {
-    for (n, seed) in [(10, 5), (200, 6), (700, 7)] {
-        let pts = uniform(n, seed);
-        let expect = spade_triangles(&pts);
-        for algorithm in [Algorithm::PaperA, Algorithm::PaperB, Algorithm::PaperC] {
-            let tri = valid(&pts, algorithm);
-            assert_eq!(
-                coord_triangles(&pts, &tri.triangles),
-                expect,
-                "{algorithm} n = {n}"
-            );
-        }
-    }
+fn growth_equals_spade_on_large_sets() {
+    same_as_spade(&tingrow_gen::uniform(200_000, 11), "uniform 200k");
+    same_as_spade(&tingrow_gen::clustered(100_000, 12), "clustered 100k");
+    same_as_spade(&tingrow_gen::multiscale(100_000, 13), "multiscale 100k");
 }

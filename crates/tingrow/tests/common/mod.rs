@@ -2,6 +2,7 @@
 //! point-set families, the spade reference and the fixture loader.
 #![allow(dead_code)]
 
+pub mod fuzz_case;
 pub mod oracle;
 pub mod props;
 pub mod sets;

@@ -1,0 +1,61 @@
+//! The check the fuzz target runs on every input, shared with the test suite (the fuzz target
+//! includes this file, `oracle.rs` and `props.rs` by path): decode the bytes into a small
+//! point set with degenerate structure (`tingrow_gen::bytes`), then
+//!
+//! * the engine returns the predicted typed error, or a triangulation with every property of
+//!   `props::assert_triangulation` (validator, twins, hull, duplicates, 2V − H − 2,
+//!   perturbed Delaunay) — and never panics or hangs;
+//! * the reversed input gives the same triangles as coordinates;
+//! * on sets of at most 16 distinct points, the brute-force oracle gives the same triangles;
+//! * on sets of at most 64 points, the paper's algorithm C gives the same triangles as growth.
+#![allow(dead_code)]
+
+use super::{oracle, props};
+use tingrow::{Algorithm, Duplicates};
+use tingrow_gen::bytes::{decode, FuzzCase};
+
+/// Decodes and checks one fuzz input (panics on any violated property).
+pub fn check_bytes(data: &[u8]) {
+    check_case(&decode(data));
+}
+
+/// Checks one decoded case.
+pub fn check_case(case: &FuzzCase) {
+    let policy = Duplicates::ALL[case.policy];
+    let algorithm = Algorithm::ALL[case.algorithm];
+    let pts = &case.points;
+    let z = Some(&case.z[..]);
+    let Some(tri) = props::checked(pts, z, policy, algorithm) else {
+        return;
+    };
+    let coords = props::coord_triangles(pts, &tri.triangles);
+
+    let rev: Vec<[f64; 2]> = pts.iter().rev().copied().collect();
+    let rev_z: Vec<f64> = case.z.iter().rev().copied().collect();
+    let other = props::build(&rev, Some(&rev_z), policy, algorithm)
+        .expect("the reversed input must triangulate too");
+    assert!(
+        props::coord_triangles(&rev, &other.triangles) == coords,
+        "{algorithm}: reversed input gives other triangles"
+    );
+
+    if tri.stats.vertices <= 16 {
+        assert!(
+            oracle::brute_force_triangles(pts) == coords,
+            "{algorithm}: differs from the brute-force oracle"
+        );
+    }
+    if pts.len() <= 64 {
+        let other_algorithm = if algorithm == Algorithm::Growth {
+            Algorithm::PaperC
+        } else {
+            Algorithm::Growth
+        };
+        let t = props::build(pts, z, policy, other_algorithm)
+            .expect("both algorithms must triangulate");
+        assert!(
+            props::index_triangles(&t.triangles) == props::index_triangles(&tri.triangles),
+            "{algorithm} and {other_algorithm} differ"
+        );
+    }
+}
