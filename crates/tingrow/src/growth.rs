@@ -380,7 +380,10 @@ impl<'a> Engine<'a> {
         }
         if self.state[from as usize] & MULTI != 0 {
             if let Some(list) = self.extra.get(&from) {
-                if let Some(&e) = list.iter().find(|&&e| self.triangles[next_halfedge(e) as usize] == to) {
+                if let Some(&e) = list
+                    .iter()
+                    .find(|&&e| self.triangles[next_halfedge(e) as usize] == to)
+                {
                     return e;
                 }
             }

@@ -137,11 +137,12 @@ pub(crate) fn triangulate(
     expected: usize,
     threads: usize,
     tiles_per_thread: usize,
+    halo_spacings: f64,
     control: &dyn Control,
 ) -> Result<(Vec<u32>, Vec<u32>, GrowthCounters, ParallelStats), Error> {
     let n = pts.len();
     let domain = index.root_box();
-    let tile_count = (threads * tiles_per_thread).clamp(1, (n / 64).max(1));
+    let tile_count = (threads * tiles_per_thread).clamp(1, (n / 16).max(1));
     let tiles = Tiles::new(domain, n, tile_count);
     // Halo: a few mean point spacings of the tile's own density (at least of the domain's).
     let area = ((domain[2] - domain[0]) * (domain[3] - domain[1])).max(f64::MIN_POSITIVE);
@@ -160,7 +161,17 @@ pub(crate) fn triangulate(
     let outputs: Vec<Result<TileOutput, Error>> = pool.install(|| {
         (0..tiles.count())
             .into_par_iter()
-            .map(|t| tile_work(pts, &index, &tiles, t, domain, spacing, control))
+            .map(|t| {
+                tile_work(
+                    pts,
+                    &index,
+                    &tiles,
+                    t,
+                    domain,
+                    halo_spacings * spacing,
+                    control,
+                )
+            })
             .collect()
     });
     stats.tile_seconds = t0.elapsed().as_secs_f64();
@@ -212,11 +223,10 @@ fn tile_work(
     tiles: &Tiles,
     t: usize,
     domain: [f64; 4],
-    spacing: f64,
+    halo: f64,
     control: &dyn Control,
 ) -> Result<TileOutput, Error> {
     let own = tiles.bounds(t);
-    let halo = 6.0 * spacing;
     let loaded_box = [
         (own[0] - halo).max(domain[0]),
         (own[1] - halo).max(domain[1]),

@@ -297,6 +297,7 @@ pub struct TriangulationBuilder<'c> {
     duplicates: Duplicates,
     threads: usize,
     tiles_per_thread: usize,
+    halo: f64,
     control: &'c dyn Control,
 }
 
@@ -307,6 +308,7 @@ impl Default for TriangulationBuilder<'_> {
             duplicates: Duplicates::First,
             threads: 1,
             tiles_per_thread: 4,
+            halo: 6.0,
             control: &NoControl,
         }
     }
@@ -346,6 +348,18 @@ impl<'c> TriangulationBuilder<'c> {
     /// leave more triangles to the final serial pass). Mostly for tests and benchmarks.
     pub fn tiles_per_thread(mut self, tiles: usize) -> Self {
         self.tiles_per_thread = tiles.max(1);
+        self
+    }
+
+    /// Halo of the multi-core engine's tiles, in mean point spacings of the whole set
+    /// (default 6). Triangles whose circumcircle reaches past the halo are left to the final
+    /// serial pass; the result does not depend on it. Mostly for tests and benchmarks.
+    pub fn halo(mut self, spacings: f64) -> Self {
+        self.halo = if spacings.is_finite() {
+            spacings.max(0.0)
+        } else {
+            6.0
+        };
         self
     }
 
@@ -490,6 +504,7 @@ fn run_pipeline(
                 expected,
                 threads,
                 options.tiles_per_thread,
+                options.halo,
                 options.control,
             )?;
             stats.pending_peak = c.pending_peak;
