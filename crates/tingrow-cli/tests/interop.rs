@@ -127,3 +127,40 @@ fn node_ele_is_read_by_triangle() {
         &[s(dir.path()), "uk", s(&dir.path().join("uk.ply"))],
     );
 }
+
+#[test]
+fn las_versions_and_point_formats_0_to_10_written_by_laspy_are_read() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    interop("write_las_formats.py", &[s(dir.path())]);
+    let mut seen = 0;
+    for (version, formats) in [("1.2", 0..=3), ("1.3", 4..=5), ("1.4", 6..=10)] {
+        for pf in formats {
+            for ext in ["las", "laz"] {
+                let p = dir.path().join(format!("v{version}_pf{pf}.{ext}"));
+                let info = tingrow(&["info", s(&p), "--format", "json", "-q"]).ok();
+                let v: serde_json::Value = serde_json::from_str(&info.stdout).expect("json");
+                assert_eq!(v["points"], 100, "{}", p.display());
+                assert_eq!(v["las_version"], version);
+                assert_eq!(v["las_point_format"], pf);
+                assert_eq!(
+                    v["bbox"],
+                    serde_json::json!([1000.0, 2000.0, 1009.0, 2009.0])
+                );
+                assert_eq!(v["z_range"], serde_json::json!([0.0, 8.1]));
+                assert_eq!(v["classes"], serde_json::json!({"2": 50, "6": 50}));
+                // The class filter and a triangulation of the 10 x 10 grid (cocircular everywhere).
+                let out = dir.path().join(format!("v{version}_pf{pf}_{ext}.ply"));
+                tingrow(&["triangulate", s(&p), "--class", "2", "-o", s(&out), "-q"]).ok();
+                tingrow(&["check", s(&p), s(&out), "--class", "2", "-q"]).ok();
+                let mesh = tingrow_io::read_mesh(&out, None).expect("read");
+                assert_eq!(
+                    mesh.num_triangles(),
+                    2 * 4 * 9,
+                    "a 5 x 10 grid has 72 triangles"
+                );
+                seen += 1;
+            }
+        }
+    }
+    assert_eq!(seen, 22);
+}

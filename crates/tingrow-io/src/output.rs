@@ -82,6 +82,7 @@ fn folder_of(path: &Path) -> PathBuf {
 /// `path` only when `write` succeeded: a failed or interrupted write leaves no partial file.
 ///
 /// ```
+/// use std::io::Write;
 /// # fn main() -> Result<(), tingrow_io::IoError> {
 /// # let dir = tempfile::tempdir().unwrap();
 /// let path = dir.path().join("note.txt");

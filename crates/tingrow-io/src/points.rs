@@ -259,6 +259,37 @@ impl PointCloud {
             })
     }
 
+    /// The points where `keep[i]` is true, with all their attributes (`keep` has one entry per
+    /// point).
+    ///
+    /// ```
+    /// use tingrow_io::PointCloud;
+    /// let cloud = PointCloud::from_xyz(vec![[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]], Some(vec![1.0, 2.0, 3.0]));
+    /// let two = cloud.subset(&[true, false, true]);
+    /// assert_eq!(two.z, vec![1.0, 3.0]);
+    /// ```
+    pub fn subset(&self, keep: &[bool]) -> PointCloud {
+        assert_eq!(keep.len(), self.len(), "one flag per point");
+        fn pick<T: Copy>(v: &[T], keep: &[bool]) -> Vec<T> {
+            v.iter()
+                .zip(keep)
+                .filter(|(_, &k)| k)
+                .map(|(x, _)| *x)
+                .collect()
+        }
+        let mut out = PointCloud {
+            xy: pick(&self.xy, keep),
+            z: pick(&self.z, keep),
+            has_z: self.has_z,
+            classification: self.classification.as_deref().map(|c| pick(c, keep)),
+            intensity: self.intensity.as_deref().map(|c| pick(c, keep)),
+            crs: self.crs.clone(),
+            source: self.source.clone(),
+        };
+        out.source.filtered_out += (self.len() - out.len()) as u64;
+        out
+    }
+
     /// Keeps the points whose classification is in `classes`. Errors if there is no
     /// classification column.
     pub(crate) fn retain_classes(&mut self, path: &Path, classes: &[u8]) -> Result<(), IoError> {

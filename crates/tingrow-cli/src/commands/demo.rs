@@ -245,36 +245,7 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
     );
 
     // 2. The bare ground: class 2 only; a repeated xy keeps its lowest z.
-    let mut ground = cloud.clone();
-    {
-        let keep: Vec<bool> = classes.iter().map(|&c| c == 2).collect();
-        let mut i = 0;
-        ground.xy.retain(|_| {
-            i += 1;
-            keep[i - 1]
-        });
-        let mut i = 0;
-        ground.z.retain(|_| {
-            i += 1;
-            keep[i - 1]
-        });
-        for v in [ground.classification.as_mut()] {
-            let mut i = 0;
-            if let Some(v) = v {
-                v.retain(|_| {
-                    i += 1;
-                    keep[i - 1]
-                });
-            }
-        }
-        if let Some(v) = ground.intensity.as_mut() {
-            let mut i = 0;
-            v.retain(|_| {
-                i += 1;
-                keep[i - 1]
-            });
-        }
-    }
+    let ground = cloud.subset(&classes.iter().map(|&c| c == 2).collect::<Vec<_>>());
     let ground_tin = if ground.len() >= 3 {
         Some(make(ctx, &sample, &ground, Duplicates::Lowest)?)
     } else {

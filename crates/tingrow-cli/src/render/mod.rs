@@ -55,9 +55,9 @@ impl Image {
             return;
         }
         let i = (y as usize * self.width as usize + x as usize) * 3;
-        for k in 0..3 {
-            let old = self.rgb[i + k] as f64;
-            self.rgb[i + k] = (old + (c[k] as f64 - old) * alpha).round() as u8;
+        for (px, &ck) in self.rgb[i..i + 3].iter_mut().zip(&c) {
+            let old = *px as f64;
+            *px = (old + (ck as f64 - old) * alpha).round() as u8;
         }
     }
 
@@ -329,14 +329,14 @@ pub fn render(mesh: &MeshView<'_>, style: &Style) -> Rendered {
             for yy in 0..SS {
                 for xx in 0..SS {
                     let p = big[(y * SS + yy) * sw + x * SS + xx];
-                    for k in 0..3 {
-                        acc[k] += p[k] as u32;
+                    for (a, &v) in acc.iter_mut().zip(&p) {
+                        *a += v as u32;
                     }
                 }
             }
             let i = (y * map_w as usize + x) * 3;
-            for k in 0..3 {
-                map.rgb[i + k] = ((acc[k] + 2) / (SS * SS) as u32) as u8;
+            for (px, a) in map.rgb[i..i + 3].iter_mut().zip(acc) {
+                *px = ((a + 2) / (SS * SS) as u32) as u8;
             }
         }
     }
