@@ -556,23 +556,19 @@ impl<'a> Engine<'a> {
     /// left part of the pencil circle `s_k` (`s_0 = `[`S0`]). If the best candidate then
     /// surely has `s ≤ s_k`, every point that could beat it lies in that circle, so it was
     /// examined: done. Otherwise the next round uses `s_{k+1} = ` the candidate's upper bound
-    /// (or `4·s_k` while there is no candidate), skipping cells already scanned.
+    /// (or `4·s_k` while there is no candidate). A later round rescans the cells of earlier
+    /// ones; their points are rejected at once by the best candidate's disk, which is cheaper
+    /// than remembering what was scanned.
     pub fn find_third(&mut self, a: u32, b: u32) -> u32 {
         let pa = self.pts[a as usize];
         let pb = self.pts[b as usize];
         let mut search = ThirdPoint::new(self.pts, &self.state, a, b, pa, pb, &mut self.preds);
-        let mut skips = [[0.0f64; 4]; 8];
-        let mut nskip = 0usize;
         let mut s = S0;
         let mut rounds = 0u64;
         loop {
             rounds += 1;
             let query = search.pencil_box(s);
-            self.counters.cells_visited += self.index.visit(&query, &skips[..nskip], &mut search);
-            if nskip < skips.len() {
-                skips[nskip] = query;
-                nskip += 1;
-            }
+            self.counters.cells_visited += self.index.visit(&query, &mut search);
             if search.best != NONE {
                 if search.best_hi <= s {
                     break;
@@ -580,12 +576,11 @@ impl<'a> Engine<'a> {
                 if !search.best_hi.is_finite() {
                     // The best candidate's s is not bounded in floating point (it is almost on
                     // the edge's line): finish with its rigorous circumdisk instead.
+                    // A better point lies inside its circle, so that circle's box covers the
+                    // search of any later best as well.
                     let region = search.region_box();
-                    if !(contains(&query, &region)
-                        || skips[..nskip].iter().any(|q| contains(q, &region)))
-                    {
-                        self.counters.cells_visited +=
-                            self.index.visit(&region, &skips[..nskip], &mut search);
+                    if !contains(&query, &region) {
+                        self.counters.cells_visited += self.index.visit(&region, &mut search);
                     }
                     break;
                 }
@@ -857,7 +852,7 @@ impl CellVisitor for ThirdPoint<'_> {
         let (state, pts) = (&self.state[s..e], &self.pts[s..e]);
         for (k, (&st, &p)) in state.iter().zip(pts).enumerate() {
             let i = start + k as u32;
-            if st & CLOSED != 0 || i == self.a || i == self.b {
+            if st & CLOSED != 0 || i == self.a || i == self.b || i == self.best {
                 continue;
             }
             self.evaluated += 1;

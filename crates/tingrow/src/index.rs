@@ -396,33 +396,19 @@ impl GridIndex {
         self.bbox
     }
 
-    /// Visits every live cell whose index range meets `query` and that no earlier query of
-    /// the same search (`skip`, at most 8) enumerated, pruning with `visitor.may_meet`.
+    /// Visits every live cell whose index range meets `query`, pruning cells that hold a child
+    /// grid with `visitor.may_meet` (leaf cells hold a few points and are scanned directly).
     /// Returns the number of leaf cells scanned.
-    ///
-    /// A cell counts as enumerated by an earlier query only if that query reached its node,
-    /// i.e. the enclosing cell at every ancestor lay in the earlier query's range (clamped
-    /// ranges of a node the earlier query never reached would be wrong). A cell the earlier
-    /// query pruned stays irrelevant: later search regions only shrink on the candidate side.
-    pub fn visit<V: CellVisitor>(
-        &self,
-        query: &[f64; 4],
-        skip: &[[f64; 4]],
-        visitor: &mut V,
-    ) -> u64 {
+    pub fn visit<V: CellVisitor>(&self, query: &[f64; 4], visitor: &mut V) -> u64 {
         let mut scanned = 0;
-        let skip = &skip[..skip.len().min(8)];
-        let active = ((1u32 << skip.len()) - 1) as u8;
-        self.visit_node(0, query, skip, active, visitor, &mut scanned);
+        self.visit_plain(0, query, visitor, &mut scanned);
         scanned
     }
 
-    fn visit_node<V: CellVisitor>(
+    fn visit_plain<V: CellVisitor>(
         &self,
         node_id: u32,
         query: &[f64; 4],
-        skip: &[[f64; 4]],
-        active: u8,
         visitor: &mut V,
         scanned: &mut u64,
     ) {
@@ -431,16 +417,7 @@ impl GridIndex {
             return;
         }
         let (i0, i1, j0, j1) = node.range(query);
-        let mut skip_ranges = [(0u32, 0u32, 0u32, 0u32); 8];
-        if active != 0 {
-            for (k, s) in skip.iter().enumerate() {
-                if active & (1 << k) != 0 {
-                    skip_ranges[k] = node.range(s);
-                }
-            }
-        }
-        let sb = node.start_base as usize;
-        let cb = node.cell_base as usize;
+        let (sb, cb) = (node.start_base as usize, node.cell_base as usize);
         let mut j = j0;
         while j <= j1 {
             let row = j * node.nx;
@@ -451,32 +428,15 @@ impl GridIndex {
                 if self.live[cb + c as usize] == 0 {
                     continue;
                 }
-                let mut inside = 0u8;
-                if active != 0 {
-                    for (k, &(a0, a1, b0, b1)) in skip_ranges.iter().enumerate().take(skip.len()) {
-                        let ci = i - 1;
-                        if active & (1 << k) != 0 && ci >= a0 && ci <= a1 && j >= b0 && j <= b1 {
-                            inside |= 1 << k;
-                        }
-                    }
-                }
                 let child = self.child(node, c);
                 if child == NONE {
-                    // Leaf cells hold about two points: testing the points directly is cheaper
-                    // than testing the cell's box first.
-                    if inside != 0 {
-                        continue;
-                    }
                     *scanned += 1;
                     visitor.scan(
                         self.starts[sb + c as usize],
                         self.starts[sb + c as usize + 1],
                     );
-                } else {
-                    if !visitor.may_meet(&node.cell_box(i - 1, j)) {
-                        continue;
-                    }
-                    self.visit_node(child, query, skip, inside, visitor, scanned);
+                } else if visitor.may_meet(&node.cell_box(i - 1, j)) {
+                    self.visit_plain(child, query, visitor, scanned);
                 }
             }
             j += 1;
@@ -639,7 +599,7 @@ mod tests {
                 q,
                 found: Vec::new(),
             };
-            built.index.visit(&q, &[], &mut v);
+            built.index.visit(&q, &mut v);
             let mut expect: Vec<u32> = (0..pts.len() as u32)
                 .filter(|&i| {
                     let p = pts[i as usize];
@@ -680,7 +640,7 @@ mod tests {
             q,
             found: Vec::new(),
         };
-        built.index.visit(&q, &[], &mut v);
+        built.index.visit(&q, &mut v);
         assert!(v.found.is_empty());
     }
 }

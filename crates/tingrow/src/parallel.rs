@@ -238,7 +238,7 @@ fn tile_work(
         b: loaded_box,
         ids: Vec::new(),
     };
-    index.visit(&loaded_box, &[], &mut gather);
+    index.visit(&loaded_box, &mut gather);
     let mut ids = gather.ids;
     let loaded = ids.len();
     let empty = TileOutput {
