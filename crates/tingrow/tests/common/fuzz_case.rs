@@ -20,7 +20,29 @@ pub fn check_bytes(data: &[u8]) {
 }
 
 /// Checks one decoded case.
+///
+/// With `TINGROW_FUZZ_CANONICAL_ZEROS` set, every `-0.0` is first written as `0.0`: this lets
+/// a long run look past the known signed-zero bugs (regression tests
+/// `validator_treats_signed_zeros_as_one_location` and
+/// `duplicate_policy_orders_signed_zero_copies_by_index`) until they are fixed.
 pub fn check_case(case: &FuzzCase) {
+    if std::env::var_os("TINGROW_FUZZ_CANONICAL_ZEROS").is_some()
+        && case
+            .points
+            .iter()
+            .flatten()
+            .any(|v| *v == 0.0 && v.is_sign_negative())
+    {
+        let mut canonical = case.clone();
+        for p in canonical.points.iter_mut() {
+            *p = [p[0] + 0.0, p[1] + 0.0];
+        }
+        return check_decoded(&canonical);
+    }
+    check_decoded(case);
+}
+
+fn check_decoded(case: &FuzzCase) {
     let policy = Duplicates::ALL[case.policy];
     let algorithm = Algorithm::ALL[case.algorithm];
     let pts = &case.points;
