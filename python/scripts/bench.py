@@ -40,7 +40,7 @@ DATASETS = {
     "uniform-4M": 4_000_000,
     "lidar-delft-small": None,
 }
-LIBRARIES = ["tingrow", "tingrow-1-thread", "scipy", "triangle", "startinpy"]
+LIBRARIES = ["tingrow", "tingrow-all-cores", "scipy", "triangle", "startinpy"]
 STARTINPY_MAX = 1_000_000
 
 
@@ -56,10 +56,10 @@ def load(dataset):
 
 def runner(library):
     """A function(points (n, 3), fresh) -> triangles array, materialised."""
-    if library in ("tingrow", "tingrow-1-thread"):
+    if library in ("tingrow", "tingrow-all-cores"):
         import tingrow
 
-        threads = 1 if library == "tingrow-1-thread" else 0
+        threads = 0 if library == "tingrow-all-cores" else 1
         return lambda p: tingrow.triangulate(p[:, :2], threads=threads).triangles
     if library == "scipy":
         import scipy.spatial
@@ -219,16 +219,16 @@ def table(results, memory, blas, args):
         "",
         "Seconds per call, median; a fresh copy of the input for every call; the NumPy round "
         "trip is included (input conversion and the triangles as a NumPy array). "
-        "`tingrow` uses all cores (`threads=0`), `tingrow-1-thread` one; the peers are "
-        "single-threaded. Ratio = peer time / tingrow time (all cores). Memory = peak RSS during "
+        "`tingrow` is the default call (one thread, like every peer here); `tingrow-all-cores` "
+        "passes `threads=0`. Ratio = time / tingrow's time. Memory = peak RSS during "
         "one call minus RSS after the input was loaded, per input point, measured from outside "
-        "a separate process per cell. startinpy is run up to 1M points only. LiDAR: "
+        "a separate process per cell. startinpy is run up to 1M points only, with its default snap tolerance (0.001), which merges many of the unit-square uniform points (see its triangle counts). LiDAR: "
         "`data/lidar_delft_small/small_xyz.csv` (39,233 points).",
         "",
         "| input | library | seconds (median) | calls | ratio | triangles | bytes/point |",
         "|---|---|---|---|---|---|---|",
     ]
-    for dataset in DATASETS:
+    for dataset in results:
         ours = results[dataset].get("tingrow", {}).get("median")
         for library in LIBRARIES:
             r = results[dataset].get(library)

@@ -125,7 +125,10 @@ fn problem(py: Python<'_>, p: &tingrow::Problem) -> PyResult<Problem> {
     })
 }
 
-/// Validates `triangles` as the Delaunay triangulation of `points` (exact arithmetic).
+/// Validates `triangles` ((m, 3) integer indices) as the Delaunay triangulation of `points`
+/// ((n, 2) or (n, 3)), exactly: orientation, overlap, coverage of every distinct point, the
+/// convex hull and the empty-circle property of every interior edge. Returns a `CheckReport`;
+/// `report.is_valid()` says whether it passed, `report.problems` what is wrong.
 #[pyfunction]
 pub fn check(
     py: Python<'_>,

@@ -23,6 +23,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(triangulation::triangulate, m)?)?;
     m.add_function(wrap_pyfunction!(check::check, m)?)?;
     m.add_function(wrap_pyfunction!(points::points_array_py, m)?)?;
+    m.add_function(wrap_pyfunction!(triangulation::rebuild_triangulation, m)?)?;
+    m.add_function(wrap_pyfunction!(triangulation::rebuild_stats, m)?)?;
     m.add_class::<triangulation::Triangulation>()?;
     m.add_class::<triangulation::Stats>()?;
     m.add_class::<check::CheckReport>()?;

@@ -189,7 +189,11 @@ fn source_dict<'py>(py: Python<'py>, s: &tingrow_io::SourceInfo) -> PyResult<Bou
     Ok(d)
 }
 
-/// Reads a LAS/LAZ, CSV/TXT/XYZ or PLY point file; see `_core.pyi`.
+/// Reads a LAS/LAZ, CSV/TXT/XYZ or PLY point file with tingrow's Rust readers into a
+/// `PointCloud` (xy, z, classification, intensity, crs). `classes` keeps only those LAS
+/// classification codes; `format` overrides the extension; `delimiter`, `header` and
+/// `columns` (0-based indices or header names) are for text files. Raises `FileNotFoundError`
+/// or `ReadError` (with `kind`, `path`, `location`).
 #[pyfunction]
 #[pyo3(signature = (path, *, classes = None, format = None, delimiter = None, header = None, columns = None, check_header = true, progress = None, cancel = None))]
 #[allow(clippy::too_many_arguments)]

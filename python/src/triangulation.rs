@@ -95,6 +95,14 @@ impl Stats {
         Ok(d)
     }
 
+    fn __reduce__<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyDict>,))> {
+        let rebuild = py.import("tingrow._core")?.getattr("_rebuild_stats")?;
+        Ok((rebuild, (self.as_dict(py)?,)))
+    }
+
     fn __repr__(&self) -> String {
         format!(
             "Stats(algorithm='{}', input_points={}, vertices={}, duplicates={}, hull_vertices={}, triangles={})",
@@ -104,6 +112,33 @@ impl Stats {
 }
 
 impl Stats {
+    fn from_dict(d: &Bound<'_, PyDict>) -> PyResult<Stats> {
+        let get = |k: &str| -> PyResult<Bound<'_, PyAny>> {
+            d.get_item(k)?
+                .ok_or_else(|| pyo3::exceptions::PyKeyError::new_err(k.to_string()))
+        };
+        let dict =
+            |k: &str| -> PyResult<Py<PyDict>> { Ok(get(k)?.cast::<PyDict>()?.copy()?.unbind()) };
+        Ok(Stats {
+            algorithm: get("algorithm")?.extract()?,
+            input_points: get("input_points")?.extract()?,
+            vertices: get("vertices")?.extract()?,
+            duplicates: get("duplicates")?.extract()?,
+            hull_vertices: get("hull_vertices")?.extract()?,
+            triangles: get("triangles")?.extract()?,
+            pending_peak: get("pending_peak")?.extract()?,
+            points_evaluated: get("points_evaluated")?.extract()?,
+            cells_visited: get("cells_visited")?.extract()?,
+            searches: get("searches")?.extract()?,
+            search_rounds: get("search_rounds")?.extract()?,
+            closed_points: get("closed_points")?.extract()?,
+            scale_exponent: get("scale_exponent")?.extract()?,
+            engine_bytes: get("engine_bytes")?.extract()?,
+            predicates: dict("predicates")?,
+            seconds: dict("seconds")?,
+        })
+    }
+
     fn new(py: Python<'_>, s: &tingrow::Stats) -> PyResult<Stats> {
         let predicates = PyDict::new(py);
         predicates.set_item("orient", s.predicates.orient)?;
@@ -222,9 +257,40 @@ impl Triangulation {
         )
     }
 
-    fn __repr__(&self, py: Python<'_>) -> String {
+    /// Pickling (for multiprocessing and caches): the arrays and the counters.
+    #[allow(clippy::type_complexity)]
+    fn __reduce__<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<(
+        Bound<'py, PyAny>,
+        (
+            Py<PyAny>,
+            Py<PyAny>,
+            Py<PyAny>,
+            Py<PyAny>,
+            Py<PyAny>,
+            Bound<'py, PyDict>,
+        ),
+    )> {
+        let rebuild = py
+            .import("tingrow._core")?
+            .getattr("_rebuild_triangulation")?;
+        Ok((
+            rebuild,
+            (
+                self.points.clone_ref(py),
+                self.triangles.clone_ref(py),
+                self.halfedges.clone_ref(py),
+                self.hull.clone_ref(py),
+                self.vertex_of.clone_ref(py),
+                self.stats.get().as_dict(py)?,
+            ),
+        ))
+    }
+
+    fn __repr__(&self) -> String {
         let s = self.stats.get();
-        let _ = py;
         format!(
             "Triangulation({} points, {} vertices, {} triangles, algorithm='{}')",
             s.input_points, s.vertices, s.triangles, s.algorithm
@@ -305,6 +371,36 @@ pub fn wrap(
     })
 }
 
+/// Unpickling of a `Triangulation` (the arrays as pickled; see `__reduce__`).
+#[pyfunction]
+#[pyo3(name = "_rebuild_triangulation")]
+pub fn rebuild_triangulation(
+    py: Python<'_>,
+    points: Py<PyAny>,
+    triangles: Py<PyAny>,
+    halfedges: Py<PyAny>,
+    hull: Py<PyAny>,
+    vertex_of: Py<PyAny>,
+    stats: &Bound<'_, PyDict>,
+) -> PyResult<Triangulation> {
+    Ok(Triangulation {
+        points,
+        triangles,
+        halfedges,
+        hull,
+        vertex_of,
+        stats: Py::new(py, Stats::from_dict(stats)?)?,
+        neighbors: PyOnceLock::new(),
+    })
+}
+
+/// Unpickling of a `Stats`.
+#[pyfunction]
+#[pyo3(name = "_rebuild_stats")]
+pub fn rebuild_stats(stats: &Bound<'_, PyDict>) -> PyResult<Stats> {
+    Stats::from_dict(stats)
+}
+
 /// Parsed options of a call.
 pub struct Options {
     pub algorithm: tingrow::Algorithm,
@@ -332,9 +428,23 @@ pub fn parse_options(algorithm: &str, duplicates: &str, threads: i64) -> PyResul
     })
 }
 
-/// Triangulates the x, y columns of `points`; see `_core.pyi` for the full contract.
+/// The Delaunay triangulation of the x, y columns of `points`, computed exactly.
+///
+/// `points` is an (n, 2) or (n, 3) array-like of numbers (z is carried, and used only by the
+/// "highest"/"lowest" duplicate policies). `algorithm` is "growth", "paper-a", "paper-b" or
+/// "paper-c"; `duplicates` is "first", "last", "highest" or "lowest"; `threads` is 1 by
+/// default, 0 for all cores. `progress(done, total)` is called about every 65 536 triangles
+/// (returning False cancels); `cancel` is a `CancelToken`.
+///
+/// Returns a `Triangulation` whose `triangles` (int32, counter-clockwise) index `points`.
+/// Raises a `TriangulationError` subclass named after the core's error kind, `ValueError` or
+/// `TypeError` for a wrong shape or dtype, `KeyboardInterrupt` on Ctrl-C.
+///
+/// >>> import tingrow
+/// >>> tingrow.triangulate([[0, 0], [1, 0], [0, 1], [1, 1]]).triangles.shape
+/// (2, 3)
 #[pyfunction]
-#[pyo3(signature = (points, *, algorithm = "growth", duplicates = "first", threads = 0, progress = None, cancel = None))]
+#[pyo3(signature = (points, *, algorithm = "growth", duplicates = "first", threads = 1, progress = None, cancel = None))]
 pub fn triangulate(
     py: Python<'_>,
     points: &Bound<'_, PyAny>,

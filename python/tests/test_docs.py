@@ -143,3 +143,17 @@ def test_public_names():
         tingrow.CancelledError,
     ):
         assert issubclass(error, tingrow.TriangulationError) and issubclass(error, ValueError)
+
+
+def test_readme_examples(monkeypatch):
+    readme = pathlib.Path(__file__).resolve().parents[1] / "README.md"
+    assert readme.is_file()
+    monkeypatch.chdir(readme.parents[1])  # the examples use paths relative to the repository
+    result = doctest.testfile(
+        str(readme),
+        module_relative=False,
+        optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE,
+        verbose=False,
+    )
+    assert result.attempted > 20
+    assert result.failed == 0

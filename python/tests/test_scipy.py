@@ -311,3 +311,15 @@ def test_delaunay_plot_2d_draws_ours():
     assert_valid(points, tri.simplices)
     fig = scipy.spatial.delaunay_plot_2d(tri)
     plt.close(fig)
+
+
+def test_pickles_like_scipys_object():
+    import pickle
+
+    points = GENERAL["uniform-5000"]
+    tri = pickle.loads(pickle.dumps(tingrow.Delaunay(points)))
+    assert isinstance(tri, tingrow.Delaunay)
+    assert_valid(points, tri.simplices)
+    values = points[:, 0] - points[:, 1]
+    got = scipy.interpolate.LinearNDInterpolator(tri, values)(points[:50] * 0.9 + 0.05)
+    np.testing.assert_allclose(got, (points[:50] * 0.9 + 0.05) @ [1.0, -1.0], atol=1e-12)

@@ -491,3 +491,17 @@ def test_the_gil_is_released_during_the_run():
     assert len(seen) >= 2
     assert seen[-1] > seen[0], "the other thread ran while the engine worked"
     assert len(tri.triangles) == 2 * len(points) - len(tri.hull) - 2
+
+
+def test_triangulations_pickle_for_multiprocessing_and_caches():
+    import pickle
+
+    points = uniform(2000, seed=23)
+    tri = tingrow.triangulate(points)
+    again = pickle.loads(pickle.dumps(tri))
+    assert type(again) is tingrow.Triangulation
+    for name in ("points", "triangles", "halfedges", "hull", "vertex_of", "neighbors"):
+        np.testing.assert_array_equal(getattr(again, name), getattr(tri, name))
+    assert again.stats.as_dict() == tri.stats.as_dict()
+    assert pickle.loads(pickle.dumps(tri.stats)).as_dict() == tri.stats.as_dict()
+    assert_valid(again.points, again.triangles)

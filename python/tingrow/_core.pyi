@@ -231,7 +231,7 @@ def triangulate(
     *,
     algorithm: str = "growth",
     duplicates: str = "first",
-    threads: int = 0,
+    threads: int = 1,
     progress: Optional[Callable[[int, int], object]] = None,
     cancel: Optional[CancelToken] = None,
 ) -> Triangulation:
@@ -250,7 +250,9 @@ def triangulate(
         Which of several points with identical (x, y) represents them: ``"first"``,
         ``"last"``, ``"highest"`` or ``"lowest"`` z (the last two need an (n, 3) array).
     threads
-        Threads for the engine; 0 means all cores.
+        Threads for the production engine: 1 (the default) or more, 0 for all cores. The
+        triangles are the same for any count (their order may differ). With several threads
+        the progress callback is called from each worker with that worker's own counts.
     progress
         Called as ``progress(done, total)`` about every 65 536 triangles, holding the GIL;
         returning ``False`` cancels (:class:`CancelledError`); an exception it raises stops
@@ -475,3 +477,16 @@ def read_points(
 def _points_array(obj: npt.ArrayLike, argument: str = "points") -> npt.NDArray[np.generic]:
     """Validates an (n, 2) or (n, 3) array-like of numbers; returns it as an array (no copy
     when it already is one). For tingrow's own Python layer."""
+
+def _rebuild_triangulation(
+    points: npt.ArrayLike,
+    triangles: npt.ArrayLike,
+    halfedges: npt.ArrayLike,
+    hull: npt.ArrayLike,
+    vertex_of: npt.ArrayLike,
+    stats: dict[str, object],
+) -> Triangulation:
+    """Unpickles a :class:`Triangulation` (what its ``__reduce__`` returns)."""
+
+def _rebuild_stats(stats: dict[str, object]) -> Stats:
+    """Unpickles a :class:`Stats`."""

@@ -73,7 +73,7 @@ class Delaunay(scipy.spatial.Delaunay):
         *,
         algorithm="growth",
         duplicates="first",
-        threads=0,
+        threads=1,
     ):
         if furthest_site:
             raise ValueError(
