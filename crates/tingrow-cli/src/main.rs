@@ -32,7 +32,13 @@ Exit codes: 0 success, 1 error (bad input, unwritable output, ...), 2 usage erro
 
 /// Exact Delaunay TINs from point clouds (LAS/LAZ, CSV, PLY), by priority-point triangulation growth.
 #[derive(Parser)]
-#[command(name = "tingrow", version, about, after_help = AFTER_HELP, propagate_version = true)]
+#[command(
+    name = "tingrow",
+    version,
+    about = "Exact Delaunay TINs from point clouds (LAS/LAZ, CSV, PLY), by priority-point triangulation growth.",
+    after_help = AFTER_HELP,
+    propagate_version = true
+)]
 struct Cli {
     /// No summary on stderr (errors are still reported).
     #[arg(short, long, global = true)]

@@ -46,6 +46,9 @@ pub struct Args {
     pub format: String,
 }
 
+/// Problems printed in text mode.
+const TEXT_PROBLEMS: usize = 12;
+
 /// Exact-coordinate key (`-0.0` and `0.0` are one location).
 fn key(p: [f64; 2]) -> (u64, u64) {
     ((p[0] + 0.0).to_bits(), (p[1] + 0.0).to_bits())
@@ -133,22 +136,23 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
     } else if valid {
         println!("{report}");
     } else {
+        // The first few problems; `--format json` lists up to a hundred.
+        let total = report.problem_count + extra;
         println!(
-            "not a Delaunay triangulation of {}: {} problem(s)",
-            args.points.display(),
-            report.problem_count + extra
+            "not a Delaunay triangulation of {}: {total} problem(s)",
+            args.points.display()
         );
-        for p in &problems {
+        let listed: Vec<String> = problems
+            .iter()
+            .cloned()
+            .chain(report.problems.iter().map(|p| p.to_string()))
+            .take(TEXT_PROBLEMS)
+            .collect();
+        for p in &listed {
             println!("  - {p}");
         }
-        for p in &report.problems {
-            println!("  - {p}");
-        }
-        if report.problem_count > report.problems.len() {
-            println!(
-                "  - ... and {} more",
-                report.problem_count - report.problems.len()
-            );
+        if total > listed.len() {
+            println!("  - ... and {} more", total - listed.len());
         }
     }
     ctx.summary(&format!(

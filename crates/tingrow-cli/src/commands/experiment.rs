@@ -54,7 +54,7 @@ pub struct Args {
     pub format: String,
 
     /// Runs per algorithm and n; the median time is reported.
-    #[arg(long, value_name = "R", default_value_t = 3)]
+    #[arg(long, value_name = "R", default_value_t = 1)]
     pub repeat: usize,
 
     /// Seed of the generated points (or of the subset choice).

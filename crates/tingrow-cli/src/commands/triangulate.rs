@@ -23,7 +23,7 @@ Examples:
   tingrow triangulate tile.laz -o tin.ply --stats json > stats.json
 
 Output formats (from the extension or --format):
-  ply       binary PLY, x/y/z as double; classification and intensity for LAS input; CRS in a comment
+  ply       binary PLY, x/y/z as double; LAS classification and intensity; CRS comment
   obj       Wavefront OBJ (1-based faces); CRS as WKT in a .prj file beside it
   off       Object File Format
   geojson   FeatureCollection of counter-clockwise triangle Polygons, full precision; CRS member
@@ -247,8 +247,9 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
         thousands(cloud.len() as u64)
     );
     if cloud.source.filtered_out > 0 {
+        line.truncate(line.len() - 2);
         line.push_str(&format!(
-            "({} not in class {}), ",
+            " ({} not in class {}), ",
             thousands(cloud.source.filtered_out),
             join(&args.points.classes)
         ));
