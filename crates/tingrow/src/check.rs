@@ -389,8 +389,9 @@ fn rescaled(points: &[[f64; 2]]) -> Vec<[f64; 2]> {
             bottom = bottom.min(unit + significand.trailing_zeros() as i32);
         }
     }
+    // One zero (`-0.0 + 0.0 == +0.0`), so sorting by `total_cmp` groups equal locations.
     if top == i32::MIN || (top <= 100 && bottom >= -200) {
-        return points.to_vec();
+        return points.iter().map(|p| [p[0] + 0.0, p[1] + 0.0]).collect();
     }
     let e = if top > 100 { 100 - top } else { -200 - bottom };
     let mul = |v: f64| {
@@ -402,7 +403,10 @@ fn rescaled(points: &[[f64; 2]]) -> Vec<[f64; 2]> {
         }
         v
     };
-    points.iter().map(|p| [mul(p[0]), mul(p[1])]).collect()
+    points
+        .iter()
+        .map(|p| [mul(p[0]) + 0.0, mul(p[1]) + 0.0])
+        .collect()
 }
 
 /// CCW hull of the distinct locations (collinear boundary points kept), as location ids;

@@ -119,13 +119,18 @@ pub(crate) struct Engine<'a> {
 
 impl<'a> Engine<'a> {
     /// `hull`: CCW hull (working ids); `triangle_limit`: the exact triangle count expected.
+    /// `buffer` becomes the output triangle array (its contents are discarded; lending a
+    /// buffer with enough capacity avoids a second allocation of the largest array).
     pub fn new(
         pts: &'a [Point],
         index: GridIndex,
         hull: &[u32],
         triangle_limit: usize,
         discipline: Discipline,
+        mut buffer: Vec<u32>,
     ) -> Self {
+        buffer.clear();
+        buffer.reserve(3 * triangle_limit);
         let mut state = vec![0u8; pts.len()];
         let mut hull_next = FxHashMap::default();
         hull_next.reserve(hull.len());
@@ -142,7 +147,7 @@ impl<'a> Engine<'a> {
             state,
             overflow: FxHashMap::default(),
             hull_next,
-            triangles: Vec::with_capacity(3 * triangle_limit),
+            triangles: buffer,
             halfedges: Vec::with_capacity(3 * triangle_limit),
             out: vec![NONE; pts.len()],
             extra: FxHashMap::default(),
@@ -224,7 +229,7 @@ impl<'a> Engine<'a> {
         discipline: Discipline,
         mut seeds: Vec<u32>,
     ) -> Self {
-        let mut engine = Engine::new(pts, index, hull, 0, discipline);
+        let mut engine = Engine::new(pts, index, hull, 0, discipline, Vec::new());
         engine.limit = triangle_limit;
         seeds.reserve((3 * triangle_limit).saturating_sub(seeds.len()));
         let mut halfedges = Vec::with_capacity(3 * triangle_limit);

@@ -170,7 +170,7 @@ mod tests {
     fn hull_of(mut pts: Vec<Point>) -> (Vec<Point>, Vec<Point>) {
         let mut ids: Vec<u32> = (0..pts.len() as u32).collect();
         let bbox = crate::input::bounding_box(&pts);
-        let built = GridIndex::build(&mut pts, &mut ids, bbox);
+        let built = GridIndex::build(&mut pts, &mut ids, bbox, &mut Vec::new());
         let mut preds = Predicates::default();
         let h = convex_hull(&pts, &built.index, &mut preds).unwrap();
         (h.iter().map(|&i| pts[i as usize]).collect(), pts)
@@ -260,7 +260,7 @@ mod tests {
         let mut pts: Vec<Point> = vec![[0.0, 0.0], [1.0, 1.0], [3.0, 3.0], [2.0, 2.0]];
         let mut ids: Vec<u32> = (0..4).collect();
         let bbox = crate::input::bounding_box(&pts);
-        let built = GridIndex::build(&mut pts, &mut ids, bbox);
+        let built = GridIndex::build(&mut pts, &mut ids, bbox, &mut Vec::new());
         assert_eq!(
             convex_hull(&pts, &built.index, &mut preds),
             Err(Error::AllCollinear { distinct: 4 })

@@ -167,7 +167,12 @@ impl GridIndex {
     /// Builds the index over `coords` (and the parallel `ids`), reordering both into cell order
     /// and sorting each leaf cell lexicographically. Exact duplicates end up adjacent; their
     /// runs are reported so the caller can merge them (see [`GridIndex::remove_positions`]).
-    pub fn build(coords: &mut [Point], ids: &mut [u32], bbox: [f64; 4]) -> Built {
+    pub fn build(
+        coords: &mut [Point],
+        ids: &mut [u32],
+        bbox: [f64; 4],
+        scratch: &mut Vec<u32>,
+    ) -> Built {
         let n = coords.len();
         let mut index = GridIndex {
             bbox,
@@ -190,25 +195,28 @@ impl GridIndex {
         }
         // Work list of (node, start, end); node boxes are set at creation.
         let mut work: Vec<(u32, u32, u32)> = Vec::new();
+        // Leaf cells number about n / RHO; reserving that keeps the arrays from doubling past
+        // it (allocators keep the abandoned halves resident).
+        let estimate = (n as f64 / RHO * 1.25) as usize + 64;
+        index.starts.reserve(estimate);
+        index.live.reserve(estimate);
         let root = index.new_node(bbox, n);
         work.push((root, 0, n as u32));
-        let mut cell_of: Vec<u32> = Vec::new();
-        let mut tmp_c: Vec<Point> = Vec::new();
-        let mut tmp_i: Vec<u32> = Vec::new();
+        // The scatter copies a node's points into `scratch` (five u32 words a point: x and y
+        // bits, id) and writes them back in cell order. The caller lends a buffer it will use
+        // later anyway (the output triangles), so the build allocates nothing the size of the
+        // input: allocators keep freed temporaries resident, which would show in peak memory.
+        let mut fill: Vec<u32> = Vec::new();
         while let Some((node_id, s, e)) = work.pop() {
             let node = index.nodes[node_id as usize].clone();
             let ncells = (node.nx * node.ny) as usize;
             let (s, e) = (s as usize, e as usize);
-            let count = e - s;
-            // Counting sort of the node's points into its cells.
-            cell_of.clear();
-            cell_of.extend(coords[s..e].iter().map(|p| node.cell_of(*p)));
             let sb = node.start_base as usize;
             {
                 let starts = &mut index.starts[sb..sb + ncells + 1];
                 starts.fill(0);
-                for &c in &cell_of {
-                    starts[c as usize + 1] += 1;
+                for p in &coords[s..e] {
+                    starts[node.cell_of(*p) as usize + 1] += 1;
                 }
                 starts[0] = s as u32;
                 for c in 0..ncells {
@@ -216,17 +224,27 @@ impl GridIndex {
                 }
             }
             if ncells > 1 {
-                tmp_c.clear();
-                tmp_c.extend_from_slice(&coords[s..e]);
-                tmp_i.clear();
-                tmp_i.extend_from_slice(&ids[s..e]);
-                let mut fill: Vec<u32> = index.starts[sb..sb + ncells].to_vec();
-                for k in 0..count {
-                    let c = cell_of[k] as usize;
+                scratch.clear();
+                for k in s..e {
+                    let (x, y) = (coords[k][0].to_bits(), coords[k][1].to_bits());
+                    scratch.extend_from_slice(&[
+                        x as u32,
+                        (x >> 32) as u32,
+                        y as u32,
+                        (y >> 32) as u32,
+                        ids[k],
+                    ]);
+                }
+                fill.clear();
+                fill.extend_from_slice(&index.starts[sb..sb + ncells]);
+                for w in scratch.chunks_exact(5) {
+                    let x = f64::from_bits(w[0] as u64 | (w[1] as u64) << 32);
+                    let y = f64::from_bits(w[2] as u64 | (w[3] as u64) << 32);
+                    let c = node.cell_of([x, y]) as usize;
                     let dst = fill[c] as usize;
                     fill[c] += 1;
-                    coords[dst] = tmp_c[k];
-                    ids[dst] = tmp_i[k];
+                    coords[dst] = [x, y];
+                    ids[dst] = w[4];
                 }
             }
             // Classify cells.
@@ -265,6 +283,10 @@ impl GridIndex {
             }
         }
         index.recount();
+        index.nodes.shrink_to_fit();
+        index.starts.shrink_to_fit();
+        index.live.shrink_to_fit();
+        index.children.shrink_to_fit();
         Built {
             index,
             duplicate_runs,
@@ -585,7 +607,7 @@ mod tests {
         let mut pts = clustered(5000);
         let mut ids: Vec<u32> = (0..pts.len() as u32).collect();
         let bbox = crate::input::bounding_box(&pts);
-        let built = GridIndex::build(&mut pts, &mut ids, bbox);
+        let built = GridIndex::build(&mut pts, &mut ids, bbox, &mut Vec::new());
         assert!(built.index.nodes.len() > 1, "clusters must be refined");
         let queries = [
             [0.0, 0.0, 7.0, 1.0],
@@ -622,7 +644,7 @@ mod tests {
         pts.push([3.0, 4.0]);
         let mut ids: Vec<u32> = (0..pts.len() as u32).collect();
         let bbox = crate::input::bounding_box(&pts);
-        let mut built = GridIndex::build(&mut pts, &mut ids, bbox);
+        let mut built = GridIndex::build(&mut pts, &mut ids, bbox, &mut Vec::new());
         assert_eq!(built.duplicate_runs.len(), 1);
         let (s, e) = built.duplicate_runs[0];
         assert_eq!(e - s, 3);

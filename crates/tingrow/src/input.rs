@@ -57,6 +57,9 @@ impl PointSet {
             if !(p[0].is_finite() && p[1].is_finite()) {
                 return Err(Error::NonFinite { index: i });
             }
+            // `-0.0 + 0.0 == +0.0`: one zero, so that ordering by bit pattern (sorting) and by
+            // IEEE comparison (the predicates) agree.
+            let p = [p[0] + 0.0, p[1] + 0.0];
             bits.add(p[0]);
             bits.add(p[1]);
             coords.push(p);

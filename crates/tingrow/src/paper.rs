@@ -315,14 +315,22 @@ fn start_edge_a(run: &mut Run<'_>, all: &[u32], hull: &[u32]) -> (u32, u32) {
     let left = run.third_point(p, q, all);
     let right = run.third_point(q, p, all);
     let pts = run.pts;
-    let ok = left == NONE
-        || right == NONE
-        || !run.preds.in_circle(
+    // With one side empty the segment is an edge only between consecutive hull points (a point
+    // may lie on the open segment otherwise).
+    let hull_adjacent = (0..hull.len()).any(|k| {
+        let e = (hull[k], hull[(k + 1) % hull.len()]);
+        e == (p, q) || e == (q, p)
+    });
+    let ok = if left == NONE || right == NONE {
+        hull_adjacent
+    } else {
+        !run.preds.in_circle(
             pts[p as usize],
             pts[q as usize],
             pts[left as usize],
             pts[right as usize],
-        );
+        )
+    };
     if ok {
         (p, q)
     } else {

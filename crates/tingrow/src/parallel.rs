@@ -139,6 +139,7 @@ pub(crate) fn triangulate(
     tiles_per_thread: usize,
     halo_spacings: f64,
     control: &dyn Control,
+    mut seeds: Vec<u32>,
 ) -> Result<(Vec<u32>, Vec<u32>, GrowthCounters, ParallelStats), Error> {
     let n = pts.len();
     let domain = index.root_box();
@@ -177,7 +178,8 @@ pub(crate) fn triangulate(
     stats.tile_seconds = t0.elapsed().as_secs_f64();
 
     let t1 = Instant::now();
-    let mut seeds: Vec<u32> = Vec::with_capacity(3 * expected);
+    seeds.clear();
+    seeds.reserve(3 * expected);
     let mut counters = GrowthCounters::default();
     for out in outputs {
         let out = out?;
@@ -252,7 +254,8 @@ fn tile_work(
     }
     let mut coords: Vec<Point> = ids.iter().map(|&i| pts[i as usize]).collect();
     let bbox = crate::input::bounding_box(&coords);
-    let built = GridIndex::build(&mut coords, &mut ids, bbox);
+    let mut buffer = Vec::new();
+    let built = GridIndex::build(&mut coords, &mut ids, bbox, &mut buffer);
     let local_index = built.index;
     let mut preds = Predicates::default();
     let hull = match convex_hull(&coords, &local_index, &mut preds) {
@@ -262,7 +265,14 @@ fn tile_work(
         Err(e) => return Err(e),
     };
     let expected = 2 * coords.len() - hull.len() - 2;
-    let mut engine = Engine::new(&coords, local_index, &hull, expected, Discipline::Priority);
+    let mut engine = Engine::new(
+        &coords,
+        local_index,
+        &hull,
+        expected,
+        Discipline::Priority,
+        buffer,
+    );
     engine.run(&hull, control)?;
     let (triangles, _, counters) = engine.into_output();
     let made = triangles.len() / 3;

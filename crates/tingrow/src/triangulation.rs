@@ -428,7 +428,10 @@ fn run_pipeline(
     let mut ids: Vec<u32> = (0..n as u32).collect();
 
     let t0 = Instant::now();
-    let mut built = GridIndex::build(&mut coords, &mut ids, bbox);
+    // One buffer serves as the index build's scratch (5 words a point) and then as the output
+    // triangle array (at most 3·(2n − 5) words), so neither allocates the other's size again.
+    let mut buffer: Vec<u32> = Vec::with_capacity((3 * (2 * n).saturating_sub(5)).max(5 * n));
+    let mut built = GridIndex::build(&mut coords, &mut ids, bbox, &mut buffer);
     let mut removed: Vec<u32> = Vec::new();
     let mut merged: Vec<(u32, u32)> = Vec::new();
     for &(s, e) in &built.duplicate_runs {
@@ -506,6 +509,7 @@ fn run_pipeline(
                 options.tiles_per_thread,
                 options.halo,
                 options.control,
+                buffer,
             )?;
             stats.pending_peak = c.pending_peak;
             stats.points_evaluated = c.points_evaluated;
@@ -522,7 +526,14 @@ fn run_pipeline(
         }
         Algorithm::Growth => {
             let index_bytes = index.heap_bytes();
-            let mut engine = Engine::new(&coords, index, &hull, expected, Discipline::Priority);
+            let mut engine = Engine::new(
+                &coords,
+                index,
+                &hull,
+                expected,
+                Discipline::Priority,
+                buffer,
+            );
             match seed {
                 None => engine.run(&hull, options.control)?,
                 Some((a, b)) => {
@@ -555,6 +566,7 @@ fn run_pipeline(
         }
         paper_algorithm => {
             drop(index);
+            drop(buffer);
             let variant = match paper_algorithm {
                 Algorithm::PaperA => paper::Variant::A,
                 Algorithm::PaperB => paper::Variant::B,
