@@ -7,7 +7,7 @@ cd "$(dirname "$0")/../.."
 
 pairs=("$@")
 if [ ${#pairs[@]} -eq 0 ]; then
-  pairs=("1.13.1=1.26.4" "1.15.3=2.2.6" "1.17.1=2.4.6")
+  pairs=("1.15.3=2.2.6" "1.17.1=2.4.6")
 fi
 PY=${PYTHON:-python3}
 wheels=$(mktemp -d)

@@ -487,3 +487,22 @@ pub fn triangulate(
         Err(e) => Err(errors::triangulation_error(py, &e)),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ids_become_int32_with_the_sentinel_as_minus_one() {
+        assert_eq!(ids_to_i32(vec![0, 7, tingrow::NONE, 2]), vec![0, 7, -1, 2]);
+    }
+
+    #[test]
+    fn neighbours_are_across_the_edge_opposite_each_vertex() {
+        // Two triangles sharing the edge 1-2: t0 = (0, 1, 2), t1 = (2, 1, 3).
+        // Half-edge 1 (1 -> 2 in t0) is the twin of half-edge 3 (2 -> 1 in t1).
+        let halfedges = ndarray::arr1(&[-1i32, 3, -1, 1, -1, -1]);
+        let n = neighbors_of(halfedges.view());
+        assert_eq!(n, ndarray::arr2(&[[1, -1, -1], [-1, -1, 0]]));
+    }
+}

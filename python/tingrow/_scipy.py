@@ -7,7 +7,8 @@ calls Qhull: it runs ``tingrow.triangulate`` and fills the fields scipy's own me
 with scipy's conventions (``np.intc`` index arrays, C order, ``neighbors[i, k]`` opposite
 vertex ``k``, -1 on the hull). Everything lazy (``transform``, ``vertex_to_simplex``,
 ``vertex_neighbor_vertices``, ``convex_hull``, ``find_simplex``) is scipy's inherited code
-working on those fields. Tested with scipy 1.13 to 1.17 (python/scripts/test-scipy-versions.sh).
+working on those fields. Tested with scipy 1.15 and 1.17 (python/scripts/test-scipy-versions.sh);
+scipy before 1.15 is refused: its interpolators re-triangulate a precomputed Delaunay with Qhull.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 try:
+    import scipy
     import scipy.spatial
 except ImportError as error:  # pragma: no cover - exercised only without scipy
     raise ImportError(
@@ -23,6 +25,15 @@ except ImportError as error:  # pragma: no cover - exercised only without scipy
     ) from error
 
 from tingrow import _core
+
+_MIN_SCIPY = (1, 15)
+_scipy_version = tuple(int(part) for part in scipy.__version__.split(".")[:2])
+if _scipy_version < _MIN_SCIPY:
+    raise ImportError(
+        f"tingrow.Delaunay needs scipy >= 1.15 (found {scipy.__version__}): older scipy's "
+        "LinearNDInterpolator and CloughTocher2DInterpolator ignore a precomputed Delaunay and "
+        "triangulate again with Qhull"
+    )
 
 __all__ = ["Delaunay"]
 
