@@ -67,11 +67,6 @@ pub(crate) fn prev_halfedge(e: u32) -> u32 {
     }
 }
 
-#[inline(always)]
-fn key(from: u32, to: u32) -> u64 {
-    ((from as u64) << 32) | to as u64
-}
-
 /// Queue discipline (the priority-point rule is the default; FIFO is the paper's B order).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) enum Discipline {
@@ -219,69 +214,58 @@ impl<'a> Engine<'a> {
         Ok(())
     }
 
-    /// Like [`Engine::new`], with `seeds` (working ids, 3 per triangle, CCW, all triangles of
-    /// the final triangulation) as the first triangles; call [`Engine::seed_own_triangles`].
-    pub fn with_triangles(
+    /// Starts from an existing partial mesh: `triangles` (working ids, 3 per triangle, CCW, all
+    /// of them triangles of the final triangulation) with their twin relation `halfedges`
+    /// (`NONE` where the neighbour is not in the mesh). Every twin-less non-hull half-edge
+    /// becomes pending, and points whose fan is complete are closed (in bulk: the index's live
+    /// counts are rebuilt once). Call [`Engine::grow`] next.
+    pub fn with_mesh(
         pts: &'a [Point],
         index: GridIndex,
         hull: &[u32],
         triangle_limit: usize,
         discipline: Discipline,
-        mut seeds: Vec<u32>,
-    ) -> Self {
+        mut triangles: Vec<u32>,
+        mut halfedges: Vec<u32>,
+    ) -> Result<Self, Error> {
+        if triangles.len() / 3 > triangle_limit {
+            return Err(Error::TriangleLimit { limit: triangle_limit });
+        }
         let mut engine = Engine::new(pts, index, hull, 0, discipline, Vec::new());
         engine.limit = triangle_limit;
-        seeds.reserve((3 * triangle_limit).saturating_sub(seeds.len()));
-        let mut halfedges = Vec::with_capacity(3 * triangle_limit);
-        halfedges.resize(seeds.len(), NONE);
-        engine.triangles = seeds;
+        triangles.reserve((3 * triangle_limit).saturating_sub(triangles.len()));
+        halfedges.reserve((3 * triangle_limit).saturating_sub(halfedges.len()));
+        engine.triangles = triangles;
         engine.halfedges = halfedges;
-        engine
-    }
-
-    /// Starts from the triangles the engine already holds (see [`Engine::with_triangles`]):
-    /// links their twins, makes every other non-hull edge pending and closes points whose fan
-    /// is complete. Call [`Engine::grow`] next.
-    pub fn seed_own_triangles(&mut self) -> Result<(), Error> {
-        if self.triangles.len() / 3 > self.limit {
-            return Err(Error::TriangleLimit { limit: self.limit });
+        for &v in &engine.triangles {
+            engine.state[v as usize] |= HAS_TRIANGLE;
         }
-        let base = 0u32;
-        let mut open: FxHashMap<u64, u32> = FxHashMap::default();
-        open.reserve(self.triangles.len() / 2);
-        for e in base..self.triangles.len() as u32 {
-            let u = self.triangles[e as usize];
-            let v = self.triangles[next_halfedge(e) as usize];
-            self.state[u as usize] |= HAS_TRIANGLE;
-            match open.remove(&key(v, u)) {
-                Some(f) => self.link(e, f),
-                None => {
-                    open.insert(key(u, v), e);
-                }
-            }
-        }
-        let mut open: Vec<(u64, u32)> = open.into_iter().collect();
-        open.sort_unstable();
-        for (k, e) in open {
-            let (u, v) = ((k >> 32) as u32, k as u32);
-            if self.state[u as usize] & self.state[v as usize] & HULL != 0
-                && self.hull_next.get(&u) == Some(&v)
-            {
+        for e in 0..engine.triangles.len() as u32 {
+            if engine.halfedges[e as usize] != NONE {
                 continue;
             }
-            self.pending_insert(u, v, e);
-            self.inc(u);
-            self.inc(v);
-            self.queue.push_back(e);
+            let u = engine.triangles[e as usize];
+            let v = engine.triangles[next_halfedge(e) as usize];
+            if engine.state[u as usize] & engine.state[v as usize] & HULL != 0 && engine.hull_next.get(&u) == Some(&v) {
+                continue;
+            }
+            engine.pending_insert(u, v, e);
+            engine.inc(u);
+            engine.inc(v);
+            engine.queue.push_back(e);
         }
-        if self.pending_count > self.counters.pending_peak {
-            self.counters.pending_peak = self.pending_count;
+        engine.counters.pending_peak = engine.pending_count;
+        let mut closed = 0;
+        for s in engine.state.iter_mut() {
+            if *s & (COUNT_MASK | CLOSED) == 0 && *s & HAS_TRIANGLE != 0 {
+                *s |= CLOSED;
+                closed += 1;
+            }
         }
-        for e in base..self.triangles.len() as u32 {
-            let v = self.triangles[e as usize];
-            self.close_if_done(v);
-        }
-        Ok(())
+        engine.counters.closed_points = closed;
+        let state = &engine.state;
+        engine.index.recount_live(|i| state[i as usize] & CLOSED == 0);
+        Ok(engine)
     }
 
     /// Expands pending edges until none is left.

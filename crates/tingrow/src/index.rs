@@ -315,6 +315,11 @@ impl GridIndex {
 
     /// Recomputes every live count from the cell starts (all points live).
     fn recount(&mut self) {
+        self.recount_live(|_| true);
+    }
+
+    /// Recomputes every live count, with `live(position)` telling which points are live.
+    pub fn recount_live(&mut self, live: impl Fn(u32) -> bool) {
         // Children are created after their parents, so a reverse pass sees children first.
         for id in (0..self.nodes.len()).rev() {
             let node = self.nodes[id].clone();
@@ -322,12 +327,15 @@ impl GridIndex {
             let sb = node.start_base as usize;
             let mut total = 0u32;
             for c in 0..ncells {
-                let cnt = self.starts[sb + c as usize + 1] - self.starts[sb + c as usize];
-                total += cnt;
+                let (cs, ce) = (self.starts[sb + c as usize], self.starts[sb + c as usize + 1]);
                 let child = self.child(&node, c);
                 let v = if child != NONE {
-                    u32::from(self.nodes[child as usize].live > 0)
+                    let sub = self.nodes[child as usize].live;
+                    total += sub;
+                    u32::from(sub > 0)
                 } else {
+                    let cnt = (cs..ce).filter(|&i| live(i)).count() as u32;
+                    total += cnt;
                     cnt.min(255)
                 };
                 self.live[(node.cell_base + c) as usize] = v as u8;

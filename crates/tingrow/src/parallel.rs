@@ -20,7 +20,7 @@ use std::time::Instant;
 use crate::error::Error;
 use crate::growth::{Discipline, Engine, GrowthCounters};
 use crate::hull::convex_hull;
-use crate::index::{CellVisitor, GridIndex};
+use crate::index::{CellVisitor, GridIndex, NONE};
 use crate::predicates::{lex_less, CircumDisk, Point, Predicates};
 use crate::region::final_box;
 use crate::Control;
@@ -121,7 +121,10 @@ impl CellVisitor for Gather<'_> {
 
 /// What one tile produced.
 struct TileOutput {
+    /// Kept triangles (global working ids, 3 per triangle).
     kept: Vec<u32>,
+    /// Twin of each kept half-edge among this tile's kept half-edges, or `NONE`.
+    twins: Vec<u32>,
     loaded: usize,
     made: usize,
     counters: GrowthCounters,
@@ -180,10 +183,32 @@ pub(crate) fn triangulate(
     let t1 = Instant::now();
     seeds.clear();
     seeds.reserve(3 * expected);
+    let mut halfedges: Vec<u32> = Vec::with_capacity(3 * expected);
     let mut counters = GrowthCounters::default();
+    // Open half-edges (no twin inside their tile) by directed edge, to meet across tiles.
+    let mut open: rustc_hash::FxHashMap<u64, u32> = rustc_hash::FxHashMap::default();
     for out in outputs {
         let out = out?;
+        let base = seeds.len() as u32;
         seeds.extend_from_slice(&out.kept);
+        halfedges.extend(out.twins.iter().map(|&f| if f == NONE { NONE } else { base + f }));
+        for (k, &f) in out.twins.iter().enumerate() {
+            if f != NONE {
+                continue;
+            }
+            let e = base + k as u32;
+            let u = seeds[e as usize];
+            let v = seeds[crate::growth::next_halfedge(e) as usize];
+            match open.remove(&(((v as u64) << 32) | u as u64)) {
+                Some(g) => {
+                    halfedges[e as usize] = g;
+                    halfedges[g as usize] = e;
+                }
+                None => {
+                    open.insert(((u as u64) << 32) | v as u64, e);
+                }
+            }
+        }
         stats.loaded_points += out.loaded;
         stats.tile_triangles_made += out.made;
         counters.points_evaluated += out.counters.points_evaluated;
@@ -193,10 +218,9 @@ pub(crate) fn triangulate(
         counters.predicates.add(&out.counters.predicates);
         counters.pending_peak = counters.pending_peak.max(out.counters.pending_peak);
     }
+    drop(open);
     stats.tile_triangles = seeds.len() / 3;
-    let mut engine =
-        Engine::with_triangles(pts, index, hull, expected, Discipline::Priority, seeds);
-    engine.seed_own_triangles()?;
+    let mut engine = Engine::with_mesh(pts, index, hull, expected, Discipline::Priority, seeds, halfedges)?;
     stats.stitch_seconds = t1.elapsed().as_secs_f64();
 
     let t2 = Instant::now();
@@ -245,6 +269,7 @@ fn tile_work(
     let loaded = ids.len();
     let empty = TileOutput {
         kept: Vec::new(),
+        twins: Vec::new(),
         loaded,
         made: 0,
         counters: GrowthCounters::default(),
@@ -274,15 +299,13 @@ fn tile_work(
         buffer,
     );
     engine.run(&hull, control)?;
-    let (triangles, _, counters) = engine.into_output();
+    let (triangles, halfedges, counters) = engine.into_output();
     let made = triangles.len() / 3;
+    // Kept triangles, renumbered densely; `slot[t]` is the new number of local triangle t.
+    let mut slot = vec![NONE; made];
     let mut kept = Vec::new();
-    for tri in triangles.chunks_exact(3) {
-        let (a, b, c) = (
-            coords[tri[0] as usize],
-            coords[tri[1] as usize],
-            coords[tri[2] as usize],
-        );
+    for (t_local, tri) in triangles.chunks_exact(3).enumerate() {
+        let (a, b, c) = (coords[tri[0] as usize], coords[tri[1] as usize], coords[tri[2] as usize]);
         let mut low = a;
         for q in [b, c] {
             if lex_less(q, low) {
@@ -293,11 +316,25 @@ fn tile_work(
             continue;
         }
         if CircumDisk::enclosing(a, b, c).is_some_and(|d| final_box(&d, &loaded_box, &domain)) {
+            slot[t_local] = (kept.len() / 3) as u32;
             kept.extend(tri.iter().map(|&v| ids[v as usize]));
+        }
+    }
+    let mut twins = vec![NONE; kept.len()];
+    for (t_local, &new) in slot.iter().enumerate() {
+        if new == NONE {
+            continue;
+        }
+        for k in 0..3 {
+            let f = halfedges[3 * t_local + k];
+            if f != NONE && slot[(f / 3) as usize] != NONE {
+                twins[(3 * new) as usize + k] = 3 * slot[(f / 3) as usize] + f % 3;
+            }
         }
     }
     Ok(TileOutput {
         kept,
+        twins,
         loaded,
         made,
         counters,
