@@ -527,33 +527,30 @@ impl GridIndex {
 }
 
 /// Sorts a leaf cell lexicographically by (x, y) and records runs of identical points.
-fn sort_and_find_duplicates(
-    coords: &mut [Point],
-    ids: &mut [u32],
-    base: u32,
-    runs: &mut Vec<(u32, u32)>,
-) {
+fn sort_and_find_duplicates(coords: &mut [Point], ids: &mut [u32], base: u32, runs: &mut Vec<(u32, u32)>) {
     let n = coords.len();
-    if n == 2 {
-        let (p, q) = (coords[0], coords[1]);
-        if crate::predicates::lex_less(q, p) {
-            coords.swap(0, 1);
-            ids.swap(0, 1);
-        } else if p == q {
-            runs.push((base, base + 2));
+    let key_less = |p: &Point, q: &Point| p[0].total_cmp(&q[0]).then(p[1].total_cmp(&q[1])).is_lt();
+    if n <= 16 {
+        // Stable insertion sort: ids arrive ascending (the scatter is stable), and stay so
+        // among equal points.
+        for i in 1..n {
+            let (p, id) = (coords[i], ids[i]);
+            let mut j = i;
+            while j > 0 && key_less(&p, &coords[j - 1]) {
+                coords[j] = coords[j - 1];
+                ids[j] = ids[j - 1];
+                j -= 1;
+            }
+            coords[j] = p;
+            ids[j] = id;
         }
-        return;
-    }
-    let mut order: Vec<(Point, u32)> = coords.iter().copied().zip(ids.iter().copied()).collect();
-    order.sort_unstable_by(|a, b| {
-        a.0[0]
-            .total_cmp(&b.0[0])
-            .then(a.0[1].total_cmp(&b.0[1]))
-            .then(a.1.cmp(&b.1))
-    });
-    for (k, (p, id)) in order.iter().enumerate() {
-        coords[k] = *p;
-        ids[k] = *id;
+    } else {
+        let mut order: Vec<(Point, u32)> = coords.iter().copied().zip(ids.iter().copied()).collect();
+        order.sort_unstable_by(|a, b| a.0[0].total_cmp(&b.0[0]).then(a.0[1].total_cmp(&b.0[1])).then(a.1.cmp(&b.1)));
+        for (k, (p, id)) in order.iter().enumerate() {
+            coords[k] = *p;
+            ids[k] = *id;
+        }
     }
     let mut k = 0;
     while k < n {
