@@ -14,7 +14,10 @@
 //! The perturbed Delaunay triangulation is unique, so the result is the same triangle set as
 //! the single-threaded run for every thread count and tile size.
 
-use rayon::prelude::*;
+use rustc_hash::FxHashMap;
+use std::collections::BTreeMap;
+use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
+use std::sync::Mutex;
 use std::time::Instant;
 
 use crate::error::Error;
@@ -119,6 +122,86 @@ impl CellVisitor for Gather<'_> {
     }
 }
 
+/// Progress over all tiles, reported to the caller's control.
+struct SharedProgress<'c> {
+    inner: &'c dyn Control,
+    done: AtomicU64,
+    total: u64,
+}
+
+/// The control a tile's engine sees: adds its progress to the shared count.
+struct TileControl<'s, 'c> {
+    shared: &'s SharedProgress<'c>,
+    last: AtomicU64,
+}
+
+impl Control for TileControl<'_, '_> {
+    fn keep_going(&self, done: u64, _total: u64) -> bool {
+        let step = done.saturating_sub(self.last.swap(done, Ordering::Relaxed));
+        let all = self.shared.done.fetch_add(step, Ordering::Relaxed) + step;
+        self.shared.inner.keep_going(all.min(self.shared.total), self.shared.total)
+    }
+}
+
+/// Tile outputs committed in tile order into the final arrays.
+struct Merge {
+    next: usize,
+    waiting: BTreeMap<usize, Result<TileOutput, Error>>,
+    seeds: Vec<u32>,
+    halfedges: Vec<u32>,
+    /// Open half-edges (no twin inside their tile) by directed edge, to meet across tiles.
+    open: FxHashMap<u64, u32>,
+    counters: GrowthCounters,
+    loaded: usize,
+    made: usize,
+    error: Option<Error>,
+}
+
+impl Merge {
+    fn commit_ready(&mut self) {
+        while let Some(out) = self.waiting.remove(&self.next) {
+            self.next += 1;
+            let out = match out {
+                Ok(out) => out,
+                Err(e) => {
+                    self.error.get_or_insert(e);
+                    self.waiting.clear();
+                    return;
+                }
+            };
+            let base = self.seeds.len() as u32;
+            self.seeds.extend_from_slice(&out.kept);
+            self.halfedges.extend(out.twins.iter().map(|&f| if f == NONE { NONE } else { base + f }));
+            for (k, &f) in out.twins.iter().enumerate() {
+                if f != NONE {
+                    continue;
+                }
+                let e = base + k as u32;
+                let u = self.seeds[e as usize];
+                let v = self.seeds[crate::growth::next_halfedge(e) as usize];
+                match self.open.remove(&(((v as u64) << 32) | u as u64)) {
+                    Some(g) => {
+                        self.halfedges[e as usize] = g;
+                        self.halfedges[g as usize] = e;
+                    }
+                    None => {
+                        self.open.insert(((u as u64) << 32) | v as u64, e);
+                    }
+                }
+            }
+            self.loaded += out.loaded;
+            self.made += out.made;
+            let c = &out.counters;
+            self.counters.points_evaluated += c.points_evaluated;
+            self.counters.cells_visited += c.cells_visited;
+            self.counters.searches += c.searches;
+            self.counters.search_rounds += c.search_rounds;
+            self.counters.predicates.add(&c.predicates);
+            self.counters.pending_peak = self.counters.pending_peak.max(c.pending_peak);
+        }
+    }
+}
+
 /// What one tile produced.
 struct TileOutput {
     /// Kept triangles (global working ids, 3 per triangle).
@@ -158,67 +241,56 @@ pub(crate) fn triangulate(
     };
 
     let t0 = Instant::now();
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map_err(|_| Error::Cancelled)?;
-    let outputs: Vec<Result<TileOutput, Error>> = pool.install(|| {
-        (0..tiles.count())
-            .into_par_iter()
-            .map(|t| {
-                tile_work(
-                    pts,
-                    &index,
-                    &tiles,
-                    t,
-                    domain,
-                    halo_spacings * spacing,
-                    control,
-                )
-            })
-            .collect()
-    });
-    stats.tile_seconds = t0.elapsed().as_secs_f64();
-
-    let t1 = Instant::now();
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|_| Error::Cancelled)?;
     seeds.clear();
     seeds.reserve(3 * expected);
-    let mut halfedges: Vec<u32> = Vec::with_capacity(3 * expected);
-    let mut counters = GrowthCounters::default();
-    // Open half-edges (no twin inside their tile) by directed edge, to meet across tiles.
-    let mut open: rustc_hash::FxHashMap<u64, u32> = rustc_hash::FxHashMap::default();
-    for out in outputs {
-        let out = out?;
-        let base = seeds.len() as u32;
-        seeds.extend_from_slice(&out.kept);
-        halfedges.extend(out.twins.iter().map(|&f| if f == NONE { NONE } else { base + f }));
-        for (k, &f) in out.twins.iter().enumerate() {
-            if f != NONE {
-                continue;
-            }
-            let e = base + k as u32;
-            let u = seeds[e as usize];
-            let v = seeds[crate::growth::next_halfedge(e) as usize];
-            match open.remove(&(((v as u64) << 32) | u as u64)) {
-                Some(g) => {
-                    halfedges[e as usize] = g;
-                    halfedges[g as usize] = e;
+    let halfedges: Vec<u32> = Vec::with_capacity(3 * expected);
+    let progress = SharedProgress { inner: control, done: AtomicU64::new(0), total: expected as u64 };
+    // Workers take tiles in order and hand finished ones to `Merge`, which commits them
+    // strictly in tile order (so the output order does not depend on timing) as soon as all
+    // earlier tiles are in: finished tiles wait only for earlier ones, so at most about one
+    // tile per thread is held at a time, and merging overlaps the other workers' growth.
+    let merge = Mutex::new(Merge {
+        next: 0,
+        waiting: BTreeMap::new(),
+        seeds,
+        halfedges,
+        open: FxHashMap::default(),
+        counters: GrowthCounters::default(),
+        loaded: 0,
+        made: 0,
+        error: None,
+    });
+    let next_tile = AtomicUsize::new(0);
+    let halo = halo_spacings * spacing;
+    pool.scope(|scope| {
+        for _ in 0..threads {
+            scope.spawn(|_| loop {
+                let t = next_tile.fetch_add(1, Ordering::Relaxed);
+                if t >= tiles.count() {
+                    break;
                 }
-                None => {
-                    open.insert(((u as u64) << 32) | v as u64, e);
+                let tile_control = TileControl { shared: &progress, last: AtomicU64::new(0) };
+                let out = tile_work(pts, &index, &tiles, t, domain, halo, &tile_control);
+                let mut m = merge.lock().unwrap_or_else(|e| e.into_inner());
+                if m.error.is_some() {
+                    break;
                 }
-            }
+                m.waiting.insert(t, out);
+                m.commit_ready();
+            });
         }
-        stats.loaded_points += out.loaded;
-        stats.tile_triangles_made += out.made;
-        counters.points_evaluated += out.counters.points_evaluated;
-        counters.cells_visited += out.counters.cells_visited;
-        counters.searches += out.counters.searches;
-        counters.search_rounds += out.counters.search_rounds;
-        counters.predicates.add(&out.counters.predicates);
-        counters.pending_peak = counters.pending_peak.max(out.counters.pending_peak);
+    });
+    let mut m = merge.into_inner().unwrap_or_else(|e| e.into_inner());
+    if let Some(e) = m.error.take() {
+        return Err(e);
     }
+    stats.tile_seconds = t0.elapsed().as_secs_f64();
+    let t1 = Instant::now();
+    let Merge { seeds, halfedges, open, mut counters, loaded, made, .. } = m;
     drop(open);
+    stats.loaded_points = loaded;
+    stats.tile_triangles_made = made;
     stats.tile_triangles = seeds.len() / 3;
     let mut engine = Engine::with_mesh(pts, index, hull, expected, Discipline::Priority, seeds, halfedges)?;
     stats.stitch_seconds = t1.elapsed().as_secs_f64();
