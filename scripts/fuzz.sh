@@ -7,6 +7,8 @@
 #   FUZZ_SECONDS  total time in seconds (default 600)
 #   FUZZ_FORK     libFuzzer fork jobs; with it set, crashes are recorded and the run goes on
 #                 (default: stop at the first crash)
+#   FUZZ_SANITIZER  cargo-fuzz sanitizer (default none: the core is safe Rust, and without
+#                 AddressSanitizer a run tries several times as many inputs; "address" to use it)
 #   TINGROW_FUZZ_CANONICAL_ZEROS=1  write -0.0 as 0.0 first (to look past the known
 #                 signed-zero bugs, see crates/tingrow/tests/regressions.rs)
 #
@@ -29,7 +31,7 @@ if cargo +nightly --version >/dev/null 2>&1; then
         extra=(-fork="$FUZZ_FORK" -ignore_crashes=1)
     fi
     echo "fuzz: cargo-fuzz for ${secs}s" >&2
-    exec cargo +nightly fuzz run triangulate fuzz/corpus/triangulate fuzz/seeds fuzz/regressions -- \
+    exec cargo +nightly fuzz run -s "${FUZZ_SANITIZER:-none}" triangulate fuzz/corpus/triangulate fuzz/seeds fuzz/regressions -- \
         -max_total_time="$secs" -max_len=2048 -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 "${extra[@]}"
 else
     echo "fuzz: no nightly toolchain, so no cargo-fuzz; running the proptest fallback for ${secs}s" >&2

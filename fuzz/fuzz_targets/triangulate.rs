@@ -6,12 +6,12 @@
 
 use libfuzzer_sys::fuzz_target;
 
+#[path = "../../crates/tingrow/tests/common/fuzz_case.rs"]
+mod fuzz_case;
 #[path = "../../crates/tingrow/tests/common/oracle.rs"]
 mod oracle;
 #[path = "../../crates/tingrow/tests/common/props.rs"]
 mod props;
-#[path = "../../crates/tingrow/tests/common/fuzz_case.rs"]
-mod fuzz_case;
 
 fuzz_target!(|data: &[u8]| {
     fuzz_case::check_bytes(data);
