@@ -229,7 +229,9 @@ impl<'a> Engine<'a> {
         mut halfedges: Vec<u32>,
     ) -> Result<Self, Error> {
         if triangles.len() / 3 > triangle_limit {
-            return Err(Error::TriangleLimit { limit: triangle_limit });
+            return Err(Error::TriangleLimit {
+                limit: triangle_limit,
+            });
         }
         let mut engine = Engine::new(pts, index, hull, 0, discipline, Vec::new());
         engine.limit = triangle_limit;
@@ -246,7 +248,9 @@ impl<'a> Engine<'a> {
             }
             let u = engine.triangles[e as usize];
             let v = engine.triangles[next_halfedge(e) as usize];
-            if engine.state[u as usize] & engine.state[v as usize] & HULL != 0 && engine.hull_next.get(&u) == Some(&v) {
+            if engine.state[u as usize] & engine.state[v as usize] & HULL != 0
+                && engine.hull_next.get(&u) == Some(&v)
+            {
                 continue;
             }
             engine.pending_insert(u, v, e);
@@ -264,7 +268,9 @@ impl<'a> Engine<'a> {
         }
         engine.counters.closed_points = closed;
         let state = &engine.state;
-        engine.index.recount_live(|i| state[i as usize] & CLOSED == 0);
+        engine
+            .index
+            .recount_live(|i| state[i as usize] & CLOSED == 0);
         Ok(engine)
     }
 

@@ -327,7 +327,10 @@ impl GridIndex {
             let sb = node.start_base as usize;
             let mut total = 0u32;
             for c in 0..ncells {
-                let (cs, ce) = (self.starts[sb + c as usize], self.starts[sb + c as usize + 1]);
+                let (cs, ce) = (
+                    self.starts[sb + c as usize],
+                    self.starts[sb + c as usize + 1],
+                );
                 let child = self.child(&node, c);
                 let v = if child != NONE {
                     let sub = self.nodes[child as usize].live;
@@ -527,7 +530,12 @@ impl GridIndex {
 }
 
 /// Sorts a leaf cell lexicographically by (x, y) and records runs of identical points.
-fn sort_and_find_duplicates(coords: &mut [Point], ids: &mut [u32], base: u32, runs: &mut Vec<(u32, u32)>) {
+fn sort_and_find_duplicates(
+    coords: &mut [Point],
+    ids: &mut [u32],
+    base: u32,
+    runs: &mut Vec<(u32, u32)>,
+) {
     let n = coords.len();
     let key_less = |p: &Point, q: &Point| p[0].total_cmp(&q[0]).then(p[1].total_cmp(&q[1])).is_lt();
     if n <= 16 {
@@ -545,8 +553,14 @@ fn sort_and_find_duplicates(coords: &mut [Point], ids: &mut [u32], base: u32, ru
             ids[j] = id;
         }
     } else {
-        let mut order: Vec<(Point, u32)> = coords.iter().copied().zip(ids.iter().copied()).collect();
-        order.sort_unstable_by(|a, b| a.0[0].total_cmp(&b.0[0]).then(a.0[1].total_cmp(&b.0[1])).then(a.1.cmp(&b.1)));
+        let mut order: Vec<(Point, u32)> =
+            coords.iter().copied().zip(ids.iter().copied()).collect();
+        order.sort_unstable_by(|a, b| {
+            a.0[0]
+                .total_cmp(&b.0[0])
+                .then(a.0[1].total_cmp(&b.0[1]))
+                .then(a.1.cmp(&b.1))
+        });
         for (k, (p, id)) in order.iter().enumerate() {
             coords[k] = *p;
             ids[k] = *id;

@@ -188,7 +188,7 @@ impl BitRange {
         }
         if spread > MAX_SPREAD_BITS {
             return Err(Error::CoordinateSpread {
-                bits: spread + 1,
+                bits: spread,
                 max: MAX_SPREAD_BITS,
             });
         }
@@ -215,8 +215,8 @@ mod tests {
     fn huge_and_tiny_sets_are_rescaled_exactly() {
         for factor in [1e300, 1e-300, 1e-310] {
             let pts = [
-                [1.0 * factor, 2.0 * factor],
-                [3.5 * factor, -1.0 * factor],
+                [factor, 2.0 * factor],
+                [3.5 * factor, -factor],
                 [0.0, 7.0 * factor],
             ];
             let s = PointSet::new(&pts).unwrap();

@@ -56,12 +56,28 @@ struct Run<'a> {
     preds: Predicates,
     evaluated: u64,
     searches: u64,
+    /// The brute-force searches are long: the control is asked every so many evaluations.
+    control: &'a dyn Control,
+    next_check: u64,
+    cancelled: bool,
 }
+
+/// Point evaluations between two calls of the control (a few milliseconds of work).
+const EVALUATIONS_PER_CHECK: u64 = 1 << 20;
 
 impl Run<'_> {
     /// Brute-force third point left of `a → b` among `candidates` (eq. 3 via exact incircle).
     fn third_point(&mut self, a: u32, b: u32, candidates: &[u32]) -> u32 {
         self.searches += 1;
+        if self.evaluated >= self.next_check {
+            self.next_check = self.evaluated + EVALUATIONS_PER_CHECK;
+            if !self.control.keep_going(self.evaluated, 0) {
+                self.cancelled = true;
+            }
+        }
+        if self.cancelled {
+            return NONE;
+        }
         let (pa, pb) = (self.pts[a as usize], self.pts[b as usize]);
         let mut best = NONE;
         for &p in candidates {
@@ -129,6 +145,9 @@ pub(crate) fn run(
         preds: Predicates::default(),
         evaluated: 0,
         searches: 0,
+        control,
+        next_check: EVALUATIONS_PER_CHECK,
+        cancelled: false,
     };
     let all: Vec<u32> = (0..n as u32).collect();
     let mut triangles: Vec<u32> = Vec::new();
@@ -148,10 +167,16 @@ pub(crate) fn run(
 
     if variant == Variant::A {
         let (p, q) = start_edge_a(&mut run, &all, hull);
+        if run.cancelled {
+            return Err(Error::Cancelled);
+        }
         let mut queue: VecDeque<(u32, u32)> = VecDeque::from([(p, q), (q, p)]);
         let mut peak = 2u64;
         while let Some((i, j)) = queue.pop_front() {
             let k = run.third_point(i, j, &all);
+            if run.cancelled {
+                return Err(Error::Cancelled);
+            }
             if k == NONE {
                 continue;
             }
@@ -200,6 +225,9 @@ pub(crate) fn run(
     loop {
         let candidates: &[u32] = if variant == Variant::C { &alive } else { &all };
         let k = run.third_point(i, j, candidates);
+        if run.cancelled {
+            return Err(Error::Cancelled);
+        }
         if k == NONE {
             // Only a hull edge has no point on its left, and hull edges are never queued.
             return Err(Error::TriangleLimit { limit });

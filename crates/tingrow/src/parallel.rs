@@ -51,6 +51,17 @@ pub struct ParallelStats {
     pub final_pass_seconds: f64,
 }
 
+/// How to split the work.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Split {
+    /// Worker threads.
+    pub threads: usize,
+    /// Tiles per thread.
+    pub tiles_per_thread: usize,
+    /// Halo width in mean point spacings.
+    pub halo_spacings: f64,
+}
+
 /// Tile layout: `nx × ny` tiles over the domain, half-open except at the far edges.
 struct Tiles {
     x: Vec<f64>,
@@ -139,7 +150,9 @@ impl Control for TileControl<'_, '_> {
     fn keep_going(&self, done: u64, _total: u64) -> bool {
         let step = done.saturating_sub(self.last.swap(done, Ordering::Relaxed));
         let all = self.shared.done.fetch_add(step, Ordering::Relaxed) + step;
-        self.shared.inner.keep_going(all.min(self.shared.total), self.shared.total)
+        self.shared
+            .inner
+            .keep_going(all.min(self.shared.total), self.shared.total)
     }
 }
 
@@ -171,7 +184,11 @@ impl Merge {
             };
             let base = self.seeds.len() as u32;
             self.seeds.extend_from_slice(&out.kept);
-            self.halfedges.extend(out.twins.iter().map(|&f| if f == NONE { NONE } else { base + f }));
+            self.halfedges.extend(
+                out.twins
+                    .iter()
+                    .map(|&f| if f == NONE { NONE } else { base + f }),
+            );
             for (k, &f) in out.twins.iter().enumerate() {
                 if f != NONE {
                     continue;
@@ -221,12 +238,15 @@ pub(crate) fn triangulate(
     index: GridIndex,
     hull: &[u32],
     expected: usize,
-    threads: usize,
-    tiles_per_thread: usize,
-    halo_spacings: f64,
+    split: Split,
     control: &dyn Control,
     mut seeds: Vec<u32>,
 ) -> Result<(Vec<u32>, Vec<u32>, GrowthCounters, ParallelStats), Error> {
+    let Split {
+        threads,
+        tiles_per_thread,
+        halo_spacings,
+    } = split;
     let n = pts.len();
     let domain = index.root_box();
     let tile_count = (threads * tiles_per_thread).clamp(1, (n / 16).max(1));
@@ -241,11 +261,18 @@ pub(crate) fn triangulate(
     };
 
     let t0 = Instant::now();
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|_| Error::Cancelled)?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|_| Error::Cancelled)?;
     seeds.clear();
     seeds.reserve(3 * expected);
     let halfedges: Vec<u32> = Vec::with_capacity(3 * expected);
-    let progress = SharedProgress { inner: control, done: AtomicU64::new(0), total: expected as u64 };
+    let progress = SharedProgress {
+        inner: control,
+        done: AtomicU64::new(0),
+        total: expected as u64,
+    };
     // Workers take tiles in order and hand finished ones to `Merge`, which commits them
     // strictly in tile order (so the output order does not depend on timing) as soon as all
     // earlier tiles are in: finished tiles wait only for earlier ones, so at most about one
@@ -270,7 +297,10 @@ pub(crate) fn triangulate(
                 if t >= tiles.count() {
                     break;
                 }
-                let tile_control = TileControl { shared: &progress, last: AtomicU64::new(0) };
+                let tile_control = TileControl {
+                    shared: &progress,
+                    last: AtomicU64::new(0),
+                };
                 let out = tile_work(pts, &index, &tiles, t, domain, halo, &tile_control);
                 let mut m = merge.lock().unwrap_or_else(|e| e.into_inner());
                 if m.error.is_some() {
@@ -287,12 +317,28 @@ pub(crate) fn triangulate(
     }
     stats.tile_seconds = t0.elapsed().as_secs_f64();
     let t1 = Instant::now();
-    let Merge { seeds, halfedges, open, mut counters, loaded, made, .. } = m;
+    let Merge {
+        seeds,
+        halfedges,
+        open,
+        mut counters,
+        loaded,
+        made,
+        ..
+    } = m;
     drop(open);
     stats.loaded_points = loaded;
     stats.tile_triangles_made = made;
     stats.tile_triangles = seeds.len() / 3;
-    let mut engine = Engine::with_mesh(pts, index, hull, expected, Discipline::Priority, seeds, halfedges)?;
+    let mut engine = Engine::with_mesh(
+        pts,
+        index,
+        hull,
+        expected,
+        Discipline::Priority,
+        seeds,
+        halfedges,
+    )?;
     stats.stitch_seconds = t1.elapsed().as_secs_f64();
 
     let t2 = Instant::now();
@@ -377,7 +423,11 @@ fn tile_work(
     let mut slot = vec![NONE; made];
     let mut kept = Vec::new();
     for (t_local, tri) in triangles.chunks_exact(3).enumerate() {
-        let (a, b, c) = (coords[tri[0] as usize], coords[tri[1] as usize], coords[tri[2] as usize]);
+        let (a, b, c) = (
+            coords[tri[0] as usize],
+            coords[tri[1] as usize],
+            coords[tri[2] as usize],
+        );
         let mut low = a;
         for q in [b, c] {
             if lex_less(q, low) {

@@ -249,7 +249,8 @@ impl CircumDisk {
         let y2 = c[1] - a[1];
         let d = x1 * y2 - y1 * x2;
         let ed = 8.0 * U * ((x1 * y2).abs() + (y1 * x2).abs());
-        if !(d.abs() > 4.0 * ed) {
+        // (Written so that a NaN also returns: no bound without a certain sign.)
+        if d.abs().partial_cmp(&(4.0 * ed)) != Some(std::cmp::Ordering::Greater) {
             return None;
         }
         let l1 = x1 * x1 + y1 * y1;

@@ -505,9 +505,11 @@ fn run_pipeline(
                 index,
                 &hull,
                 expected,
-                threads,
-                options.tiles_per_thread,
-                options.halo,
+                crate::parallel::Split {
+                    threads,
+                    tiles_per_thread: options.tiles_per_thread,
+                    halo_spacings: options.halo,
+                },
                 options.control,
                 buffer,
             )?;
