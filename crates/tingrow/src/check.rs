@@ -253,29 +253,48 @@ pub fn check(points: &[[f64; 2]], triangles: &[[u32; 3]]) -> CheckReport {
         }
     }
 
-    // Directed edges, sorted.
+    // Every half-edge under its undirected key (smaller vertex first), with its direction and
+    // triangle; one sort, then each undirected edge is a run of equal keys: one entry is a
+    // boundary edge, two of opposite directions are an interior edge, anything else repeats.
     let mut edges: Vec<(u64, u32)> = Vec::with_capacity(3 * triangles.len());
     for (t, tri) in triangles.iter().enumerate() {
         for k in 0..3 {
             let (u, v) = (tri[k], tri[(k + 1) % 3]);
-            edges.push((((u as u64) << 32) | v as u64, t as u32));
+            let (lo, hi, forward) = if u < v { (u, v, 0) } else { (v, u, 1) };
+            edges.push((((lo as u64) << 32) | hi as u64, ((t as u32) << 1) | forward));
         }
     }
     edges.sort_unstable();
-    for w in edges.windows(2) {
-        if w[0].0 == w[1].0 {
-            report.add(Problem::RepeatedEdge {
-                from: (w[0].0 >> 32) as u32,
-                to: w[0].0 as u32,
-            });
+    let mut boundary: Vec<(u32, u32)> = Vec::new();
+    let mut interior: Vec<(u32, u32, u32, u32)> = Vec::new(); // (u, v, triangle with u→v, triangle with v→u)
+    let mut i = 0;
+    while i < edges.len() {
+        let mut j = i + 1;
+        while j < edges.len() && edges[j].0 == edges[i].0 {
+            j += 1;
         }
+        let (lo, hi) = ((edges[i].0 >> 32) as u32, edges[i].0 as u32);
+        let directed = |e: (u64, u32)| if e.1 & 1 == 0 { (lo, hi) } else { (hi, lo) };
+        let run = &edges[i..j];
+        let forward = run.iter().filter(|e| e.1 & 1 == 0).count();
+        let backward = run.len() - forward;
+        for _ in 1..forward.max(1) {
+            report.add(Problem::RepeatedEdge { from: lo, to: hi });
+        }
+        for _ in 1..backward.max(1) {
+            report.add(Problem::RepeatedEdge { from: hi, to: lo });
+        }
+        if forward == 0 || backward == 0 {
+            let (u, v) = directed(run[0]);
+            boundary.push((location[u as usize], location[v as usize]));
+        } else {
+            let f = run.iter().find(|e| e.1 & 1 == 0).map_or(0, |e| e.1 >> 1);
+            let g = run.iter().find(|e| e.1 & 1 == 1).map_or(0, |e| e.1 >> 1);
+            interior.push((lo, hi, f, g));
+        }
+        i = j;
     }
-    let find = |k: u64| {
-        edges
-            .binary_search_by(|e| e.0.cmp(&k))
-            .ok()
-            .map(|i| edges[i].1 as usize)
-    };
+    drop(edges);
 
     // Boundary against the hull (as location pairs).
     let hull = hull_locations(&pts, &reps);
@@ -288,13 +307,6 @@ pub fn check(points: &[[f64; 2]], triangles: &[[u32; 3]]) -> CheckReport {
         }
     }
     expected_boundary.sort_unstable();
-    let mut boundary: Vec<(u32, u32)> = Vec::new();
-    for &(k, _) in &edges {
-        let (u, v) = ((k >> 32) as u32, k as u32);
-        if find(((v as u64) << 32) | u as u64).is_none() {
-            boundary.push((location[u as usize], location[v as usize]));
-        }
-    }
     boundary.sort_unstable();
     boundary.dedup();
     let loc_rep = |l: u32| {
@@ -340,19 +352,13 @@ pub fn check(points: &[[f64; 2]], triangles: &[[u32; 3]]) -> CheckReport {
         });
     }
 
-    // Local Delaunay on interior edges.
-    for &(k, t) in &edges {
-        let (u, v) = ((k >> 32) as u32, k as u32);
-        if u > v {
-            continue;
-        }
-        let Some(t2) = find(((v as u64) << 32) | u as u64) else {
-            continue;
-        };
-        let third =
-            |tri: &[u32; 3], a: u32, b: u32| *tri.iter().find(|&&x| x != a && x != b).unwrap_or(&a);
+    // Local Delaunay on interior edges: the apex of the other triangle is not strictly inside
+    // the circle of the triangle holding u → v.
+    let third =
+        |tri: &[u32; 3], a: u32, b: u32| *tri.iter().find(|&&x| x != a && x != b).unwrap_or(&a);
+    for &(u, v, t, t2) in &interior {
         let w = third(&triangles[t as usize], u, v);
-        let w2 = third(&triangles[t2], u, v);
+        let w2 = third(&triangles[t2 as usize], u, v);
         report.interior_edges += 1;
         let (pu, pv, pw, pw2) = (
             pts[u as usize],
@@ -363,7 +369,7 @@ pub fn check(points: &[[f64; 2]], triangles: &[[u32; 3]]) -> CheckReport {
         if robust::incircle(c(pu), c(pv), c(pw), c(pw2)) > 0.0 {
             report.add(Problem::NotDelaunay {
                 triangle: t as usize,
-                neighbour: t2,
+                neighbour: t2 as usize,
             });
         }
     }
