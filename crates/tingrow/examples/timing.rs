@@ -29,7 +29,17 @@ fn main() {
     for _ in 0..reps {
         let c0 = cpu_seconds();
         let t = Instant::now();
-        let tri = tingrow::triangulate(&pts).unwrap();
+        let threads: usize = std::env::args()
+            .nth(4)
+            .and_then(|s| s.parse().ok())
+            .unwrap_or(1);
+        let tri = tingrow::Triangulation::builder()
+            .threads(threads)
+            .build(&pts)
+            .unwrap();
+        if let Some(p) = &tri.stats.parallel {
+            println!("  parallel: {p:?}");
+        }
         let el = t.elapsed().as_secs_f64();
         let cpu = cpu_seconds() - c0;
         let st = &tri.stats;
