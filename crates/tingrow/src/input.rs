@@ -51,7 +51,10 @@ impl PointSet {
             });
         }
         let mut coords = Vec::with_capacity(n);
-        let mut bits = BitRange::default();
+        // Fast pass: the largest magnitude and the smallest nonzero one. Inside
+        // [2^-147, 2^100] every lowest set bit is at least 2^(-147-52) ≥ 2^-200 and every
+        // highest at most 2^100, so no rescaling is needed and the exact bit range is skipped.
+        let (mut largest, mut smallest) = (0.0f64, f64::INFINITY);
         for i in 0..n {
             let p = point(i);
             if !(p[0].is_finite() && p[1].is_finite()) {
@@ -60,11 +63,26 @@ impl PointSet {
             // `-0.0 + 0.0 == +0.0`: one zero, so that ordering by bit pattern (sorting) and by
             // IEEE comparison (the predicates) agree.
             let p = [p[0] + 0.0, p[1] + 0.0];
-            bits.add(p[0]);
-            bits.add(p[1]);
+            for v in p {
+                let a = v.abs();
+                largest = largest.max(a);
+                if a != 0.0 {
+                    smallest = smallest.min(a);
+                }
+            }
             coords.push(p);
         }
-        let scale_exponent = bits.scale_exponent()?;
+        let in_range = largest <= 2f64.powi(100) && (smallest == f64::INFINITY || smallest >= 2f64.powi(-147));
+        let scale_exponent = if in_range {
+            0
+        } else {
+            let mut bits = BitRange::default();
+            for p in &coords {
+                bits.add(p[0]);
+                bits.add(p[1]);
+            }
+            bits.scale_exponent()?
+        };
         if scale_exponent != 0 {
             for p in coords.iter_mut() {
                 *p = [scale(p[0], scale_exponent), scale(p[1], scale_exponent)];
