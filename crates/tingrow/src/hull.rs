@@ -79,36 +79,26 @@ pub(crate) fn convex_hull(
 /// Andrew's monotone chain over lexicographically sorted distinct points; keeps collinear
 /// boundary points. The input is not all collinear.
 fn monotone_chain(pts: &[Point], sorted: &[u32], preds: &mut Predicates) -> Vec<u32> {
-    let mut lower: Vec<u32> = Vec::new();
-    for &i in sorted {
-        while lower.len() >= 2
-            && preds.orient(
-                pts[lower[lower.len() - 2] as usize],
-                pts[lower[lower.len() - 1] as usize],
-                pts[i as usize],
-            ) < 0
-        {
-            lower.pop();
+    let mut hull = half_chain(pts, sorted.iter().copied(), preds);
+    hull.extend(half_chain(pts, sorted.iter().rev().copied(), preds));
+    hull
+}
+
+/// One half of the monotone chain (lower for increasing order, upper for decreasing), without
+/// its last point (the first point of the other half).
+fn half_chain(pts: &[Point], order: impl Iterator<Item = u32>, preds: &mut Predicates) -> Vec<u32> {
+    let mut chain: Vec<u32> = Vec::new();
+    for i in order {
+        while chain.len() >= 2 && {
+            let (a, b) = (chain[chain.len() - 2], chain[chain.len() - 1]);
+            preds.orient(pts[a as usize], pts[b as usize], pts[i as usize]) < 0
+        } {
+            chain.pop();
         }
-        lower.push(i);
+        chain.push(i);
     }
-    let mut upper: Vec<u32> = Vec::new();
-    for &i in sorted.iter().rev() {
-        while upper.len() >= 2
-            && preds.orient(
-                pts[upper[upper.len() - 2] as usize],
-                pts[upper[upper.len() - 1] as usize],
-                pts[i as usize],
-            ) < 0
-        {
-            upper.pop();
-        }
-        upper.push(i);
-    }
-    lower.pop();
-    upper.pop();
-    lower.extend(upper);
-    lower
+    chain.pop();
+    chain
 }
 
 /// The extreme points in the eight compass directions, as a strictly convex CCW polygon (empty

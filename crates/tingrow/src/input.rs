@@ -72,7 +72,8 @@ impl PointSet {
             }
             coords.push(p);
         }
-        let in_range = largest <= 2f64.powi(100) && (smallest == f64::INFINITY || smallest >= 2f64.powi(-147));
+        let in_range =
+            largest <= 2f64.powi(100) && (smallest == f64::INFINITY || smallest >= 2f64.powi(-147));
         let scale_exponent = if in_range {
             0
         } else {
