@@ -51,6 +51,10 @@ pub struct Stats {
     predicates: Py<PyDict>,
     /// Wall-clock seconds per phase: {"index", "hull", "growth", "output"}.
     seconds: Py<PyDict>,
+    /// How the multi-core engine split the work (None for one thread): {"threads", "tiles",
+    /// "tile_triangles", "final_pass_triangles", "loaded_points", "tile_triangles_made",
+    /// "tile_seconds", "stitch_seconds", "final_pass_seconds"}.
+    parallel: Option<Py<PyDict>>,
 }
 
 #[pymethods]
@@ -92,6 +96,10 @@ impl Stats {
         d.set_item("engine_bytes", self.engine_bytes)?;
         d.set_item("predicates", self.predicates.bind(py).copy()?)?;
         d.set_item("seconds", self.seconds.bind(py).copy()?)?;
+        match &self.parallel {
+            Some(p) => d.set_item("parallel", p.bind(py).copy()?)?,
+            None => d.set_item("parallel", py.None())?,
+        }
         Ok(d)
     }
 
@@ -136,6 +144,10 @@ impl Stats {
             engine_bytes: get("engine_bytes")?.extract()?,
             predicates: dict("predicates")?,
             seconds: dict("seconds")?,
+            parallel: match d.get_item("parallel")? {
+                Some(v) if !v.is_none() => Some(v.cast::<PyDict>()?.copy()?.unbind()),
+                _ => None,
+            },
         })
     }
 
@@ -150,6 +162,22 @@ impl Stats {
         seconds.set_item("hull", s.seconds.hull)?;
         seconds.set_item("growth", s.seconds.growth)?;
         seconds.set_item("output", s.seconds.output)?;
+        let parallel = match &s.parallel {
+            None => None,
+            Some(p) => {
+                let d = PyDict::new(py);
+                d.set_item("threads", p.threads)?;
+                d.set_item("tiles", p.tiles)?;
+                d.set_item("tile_triangles", p.tile_triangles)?;
+                d.set_item("final_pass_triangles", p.final_pass_triangles)?;
+                d.set_item("loaded_points", p.loaded_points)?;
+                d.set_item("tile_triangles_made", p.tile_triangles_made)?;
+                d.set_item("tile_seconds", p.tile_seconds)?;
+                d.set_item("stitch_seconds", p.stitch_seconds)?;
+                d.set_item("final_pass_seconds", p.final_pass_seconds)?;
+                Some(d.unbind())
+            }
+        };
         Ok(Stats {
             algorithm: s.algorithm.name().to_string(),
             input_points: s.input_points,
@@ -167,6 +195,7 @@ impl Stats {
             engine_bytes: s.engine_bytes,
             predicates: predicates.unbind(),
             seconds: seconds.unbind(),
+            parallel,
         })
     }
 }

@@ -152,6 +152,11 @@ class Stats:
     """Predicate calls: ``orient``, ``orient_exact``, ``incircle``, ``incircle_exact``."""
     seconds: dict[str, float]
     """Wall-clock seconds per phase: ``index``, ``hull``, ``growth``, ``output``."""
+    parallel: dict[str, float] | None
+    """How the multi-core engine split the work (``None`` with one thread): ``threads``,
+    ``tiles``, ``tile_triangles`` and ``final_pass_triangles`` (the triangles each path made),
+    ``loaded_points`` (over all tiles, halos included), ``tile_triangles_made``,
+    ``tile_seconds``, ``stitch_seconds``, ``final_pass_seconds``."""
     def exact_share(self) -> float:
         """Share of predicate calls that needed the exact stage."""
     def as_dict(self) -> dict[str, object]:

@@ -50,7 +50,7 @@ pub use input::{PointSet, MAX_POINTS, MAX_SPREAD_BITS};
 pub use parallel::ParallelStats;
 pub use triangulation::{
     triangulate, Algorithm, Duplicates, PhaseTimes, Stats, Triangulation, TriangulationBuilder,
-    UnknownName,
+    UnknownName, PARALLEL_MIN_POINTS,
 };
 
 /// Sentinel in [`Triangulation::halfedges`] for a hull half-edge (no twin): `u32::MAX`.

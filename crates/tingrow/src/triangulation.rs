@@ -337,8 +337,9 @@ impl<'c> TriangulationBuilder<'c> {
         self
     }
 
-    /// Number of threads for the production engine (`0` = all cores; default 1). The result
-    /// is the same triangle set for every thread count.
+    /// Number of threads for the production engine (default 1). `0` means all cores for
+    /// inputs of at least [`PARALLEL_MIN_POINTS`] distinct points (one thread below). The
+    /// result is the same triangle set for every thread count.
     pub fn threads(mut self, threads: usize) -> Self {
         self.threads = threads;
         self
@@ -493,12 +494,8 @@ fn run_pipeline(
         ..Stats::default()
     };
     let (mut triangles, mut halfedges) = match options.algorithm {
-        Algorithm::Growth if seed.is_none() && options.threads != 1 => {
-            let threads = if options.threads == 0 {
-                std::thread::available_parallelism().map_or(1, |n| n.get())
-            } else {
-                options.threads
-            };
+        Algorithm::Growth if seed.is_none() && threads_for(options.threads, vertices) > 1 => {
+            let threads = threads_for(options.threads, vertices);
             stats.engine_bytes = index.heap_bytes();
             let (triangles, halfedges, c, split) = crate::parallel::triangulate(
                 &coords,
@@ -613,6 +610,22 @@ fn run_pipeline(
         vertex_of,
         stats,
     })
+}
+
+/// Smallest input for which `threads(0)` (all cores) splits the work: below it the tiles'
+/// halos and the stitching cost more than a second core saves.
+pub const PARALLEL_MIN_POINTS: usize = 100_000;
+
+/// Threads to use: an explicit count as given; `0` means all cores, for inputs of at least
+/// [`PARALLEL_MIN_POINTS`] distinct points, else one.
+fn threads_for(requested: usize, points: usize) -> usize {
+    match requested {
+        0 if points >= PARALLEL_MIN_POINTS => {
+            std::thread::available_parallelism().map_or(1, |n| n.get())
+        }
+        0 => 1,
+        t => t,
+    }
 }
 
 /// Twin half-edges of a triangle list (for the paper's algorithms, which do not track them).

@@ -301,7 +301,13 @@ fn clustered_data_with_empty_tiles() {
 
 #[test]
 fn all_cores_is_the_default_for_threads_zero() {
-    let points = gen::uniform(5000, 2);
+    let small = gen::uniform(5000, 2);
+    let one = Triangulation::builder().threads(0).build(&small).unwrap();
+    assert!(
+        one.stats.parallel.is_none(),
+        "small inputs stay on one thread"
+    );
+    let points = gen::uniform(tingrow::PARALLEL_MIN_POINTS, 2);
     let par = Triangulation::builder().threads(0).build(&points).unwrap();
     let split = par.stats.parallel.unwrap();
     assert_eq!(

@@ -66,8 +66,8 @@ pub struct Args {
     #[arg(long, value_name = "FORMAT", value_parser = PossibleValuesParser::new(["json"]))]
     pub stats: Option<String>,
 
-    /// Threads for the production engine (0 = all cores).
-    #[arg(long, value_name = "N", default_value_t = 1)]
+    /// Threads for the production engine (0 = all cores, the default).
+    #[arg(long, value_name = "N", default_value_t = 0)]
     pub threads: usize,
 }
 
@@ -220,6 +220,17 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
                 "incircle_exact": s.predicates.incircle_exact,
             },
             "engine_bytes": s.engine_bytes,
+            "parallel": s.parallel.as_ref().map(|p| json!({
+                "threads": p.threads,
+                "tiles": p.tiles,
+                "tile_triangles": p.tile_triangles,
+                "final_pass_triangles": p.final_pass_triangles,
+                "loaded_points": p.loaded_points,
+                "tile_triangles_made": p.tile_triangles_made,
+                "tile_seconds": p.tile_seconds,
+                "stitch_seconds": p.stitch_seconds,
+                "final_pass_seconds": p.final_pass_seconds,
+            })),
             "seconds": {
                 "read": t_read,
                 "triangulate": t_tri,
