@@ -16,6 +16,9 @@ mod child;
 mod measure;
 mod points;
 mod report;
+mod scale;
+mod scale_child;
+mod scale_report;
 mod validate;
 
 use std::collections::BTreeMap;
@@ -40,6 +43,17 @@ struct Cli {
 enum Cmd {
     /// Runs the whole benchmark and writes the report.
     Run(RunArgs),
+    /// Multi-core speed-up and 100M-point runs (issue 5); use bench/scale.sh.
+    Scale(scale::ScaleArgs),
+    /// Engine process of the scale benchmark (internal).
+    ScaleChild {
+        /// Point set: uniform:N:SEED or lidar:N:SEED.
+        set: String,
+        /// Threads.
+        threads: usize,
+        /// Tiles per thread.
+        tiles_per_thread: usize,
+    },
     /// Engine process for one Rust engine (internal).
     Child {
         /// tingrow, spade or delaunator.
@@ -115,6 +129,23 @@ fn main() {
     let cli = Cli::parse();
     match cli.cmd {
         Cmd::Child { engine, points } => std::process::exit(child::run(&engine, &points)),
+        Cmd::ScaleChild {
+            set,
+            threads,
+            tiles_per_thread,
+        } => std::process::exit(scale_child::child(
+            &set,
+            scale_child::Mode {
+                threads,
+                tiles_per_thread,
+            },
+        )),
+        Cmd::Scale(args) => {
+            if let Err(e) = scale::run(args, &repo_root()) {
+                eprintln!("tingrow-bench scale: {e}");
+                std::process::exit(1);
+            }
+        }
         Cmd::Run(args) => {
             if let Err(e) = run(args) {
                 eprintln!("tingrow-bench: {e}");

@@ -164,6 +164,20 @@ impl Drop for Proc {
 /// Runs one measurement. With `dump`, the child then writes its mesh there (after the
 /// measurement, outside the timed region and after the peak was read).
 pub fn measure(cmd: Command, timeout: Duration, dump: Option<&Path>) -> Result<Sample, String> {
+    let after: Vec<(String, &str)> = dump
+        .map(|path| (format!("dump {}", path.display()), "dumped"))
+        .into_iter()
+        .collect();
+    measure_then(cmd, timeout, &after).map(|(s, _)| s)
+}
+
+/// Runs one measurement, then (after the peak was read) sends each `(message, reply word)` of
+/// `after` in turn and collects the rest of each reply line.
+pub fn measure_then(
+    cmd: Command,
+    timeout: Duration,
+    after: &[(String, &str)],
+) -> Result<(Sample, Vec<String>), String> {
     let mut p = Proc::spawn(cmd, timeout)?;
     p.expect("ready")?;
     let base_kb = p.status_kb("VmRSS")?;
@@ -182,23 +196,25 @@ pub fn measure(cmd: Command, timeout: Duration, dump: Option<&Path>) -> Result<S
         .filter_map(|w| w.split_once('='))
         .map(|(k, v)| (k.to_string(), v.to_string()))
         .collect();
-    if let Some(path) = dump {
-        p.send(&format!("dump {}", path.display()))?;
-        p.expect("dumped")?;
+    let mut replies = Vec::new();
+    for (msg, word) in after {
+        p.send(msg)?;
+        replies.push(p.expect(word)?);
     }
     p.send("exit")?;
     let _ = p.child.wait();
-    Ok(Sample {
+    let sample = Sample {
         seconds,
         peak_bytes: hwm_kb.saturating_sub(base_kb) * 1024,
         peak_reset,
         cpu_seconds: (cpu1 - cpu0).max(0.0),
         extras,
-    })
+    };
+    Ok((sample, replies))
 }
 
 /// `getconf CLK_TCK` (100 on Linux unless told otherwise).
-fn clock_ticks_per_second() -> f64 {
+pub fn clock_ticks_per_second() -> f64 {
     static TCK: std::sync::OnceLock<f64> = std::sync::OnceLock::new();
     *TCK.get_or_init(|| {
         Command::new("getconf")

@@ -564,17 +564,24 @@ pub fn section(run: &Run) -> String {
 
 /// Replaces (or appends) this section in `path`, leaving the rest of the file as it was.
 pub fn write_section(path: &Path, section: &str) -> std::io::Result<()> {
+    write_marked(path, section, START, END)
+}
+
+/// Replaces the part of `path` from `start` to `end` (markers included) by `section`, or
+/// appends `section` if the markers are missing; the rest of the file is left as it was. The
+/// new file is written to a temporary name in the same folder and renamed into place.
+pub fn write_marked(path: &Path, section: &str, start: &str, end: &str) -> std::io::Result<()> {
     let old = match std::fs::read_to_string(path) {
         Ok(s) => s,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => "# Benchmarks\n".to_string(),
         Err(e) => return Err(e),
     };
     let section = section.trim_end();
-    let new = match (old.find(START), old.find(END)) {
-        (Some(a), Some(b)) if b > a => format!("{}{}{}", &old[..a], section, &old[b + END.len()..]),
+    let new = match (old.find(start), old.find(end)) {
+        (Some(a), Some(b)) if b > a => format!("{}{}{}", &old[..a], section, &old[b + end.len()..]),
         _ => format!("{}\n\n{}\n", old.trim_end(), section),
     };
-    let tmp = path.with_extension("md.tmp-bench-rust");
+    let tmp = path.with_extension(format!("md.tmp-{}", std::process::id()));
     std::fs::write(&tmp, new)?;
     std::fs::rename(&tmp, path)
 }

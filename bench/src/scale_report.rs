@@ -1,0 +1,897 @@
+//! The `bench-scale` section of `BENCHMARKS.md`: tables, the multi-core model and the verdict
+//! on each target of issue 5, all from one [`Record`].
+//!
+//! The section lies between `<!-- bench-scale:start -->` and `<!-- bench-scale:end -->`.
+//! This module only formats and derives (medians, ratios, the model); it never measures.
+
+use std::fmt::Write as _;
+use std::time::Duration;
+
+use crate::points::size_label;
+use crate::report::Environment;
+use crate::scale::{median, ChildRun, Record, SpeedupConfig, DEFAULT_TILES_PER_THREAD};
+use crate::scale_child::{Kind, Mode, Run};
+
+/// Start marker of this section.
+pub const START: &str = "<!-- bench-scale:start -->";
+/// End marker of this section.
+pub const END: &str = "<!-- bench-scale:end -->";
+
+/// Targets of issue 5.
+const SPEEDUP_TARGET: f64 = 1.7;
+const SERIAL_TARGET: f64 = 0.15;
+const BYTES_TARGET: f64 = 80.0;
+const GROWTH_TARGET: f64 = 1.25;
+
+/// Cores the model is asked about.
+const MODEL_CORES: [usize; 3] = [2, 16, 64];
+
+fn yes_no(ok: bool) -> &'static str {
+    if ok {
+        "**met**"
+    } else {
+        "**not met**"
+    }
+}
+
+fn med(runs: &[Run], f: impl Fn(&Run) -> f64) -> f64 {
+    median(runs.iter().map(f).collect())
+}
+
+fn range(runs: &[Run], f: impl Fn(&Run) -> f64) -> (f64, f64) {
+    runs.iter()
+        .map(f)
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+            (a.min(x), b.max(x))
+        })
+}
+
+fn tile_s(r: &Run) -> f64 {
+    r.stats.parallel.map_or(f64::NAN, |p| p.tile_seconds)
+}
+fn stitch_s(r: &Run) -> f64 {
+    r.stats.parallel.map_or(0.0, |p| p.stitch_seconds)
+}
+fn final_s(r: &Run) -> f64 {
+    r.stats.parallel.map_or(0.0, |p| p.final_pass_seconds)
+}
+/// Serial parts that do not depend on the split: working copy, index, hull, output.
+fn fixed_serial(r: &Run) -> f64 {
+    r.copy + r.stats.seconds.index + r.stats.seconds.hull + r.stats.seconds.output
+}
+
+/// Derived numbers of one two-thread setting.
+struct Split {
+    tiles: usize,
+    final_share: f64,
+    halo: f64,
+}
+
+fn split_of(c: &SpeedupConfig) -> Option<Split> {
+    let r = c.runs.first()?;
+    let p = r.stats.parallel?;
+    Some(Split {
+        tiles: p.tiles,
+        final_share: p.final_pass_triangles as f64 / r.stats.triangles.max(1) as f64,
+        halo: p.loaded_points as f64 / r.stats.vertices.max(1) as f64 - 1.0,
+    })
+}
+
+fn pct(x: f64) -> String {
+    if x.is_nan() {
+        "—".into()
+    } else if x != 0.0 && x.abs() < 0.001 {
+        format!("{:.4}%", 100.0 * x)
+    } else {
+        format!("{:.2}%", 100.0 * x)
+    }
+}
+
+fn secs(x: f64) -> String {
+    if x.is_nan() {
+        "—".into()
+    } else {
+        format!("{x:.3}")
+    }
+}
+
+/// Model of `p` cores from the two-thread measurement at the tile count `p` cores would use.
+struct ModelRow {
+    cores: usize,
+    tiles: usize,
+    fixed: f64,
+    stitch: f64,
+    final_pass: f64,
+    /// Tile work from CPU time.
+    work: f64,
+    halo: f64,
+    final_share: f64,
+    time: f64,
+    time_wall: f64,
+    amdahl: f64,
+}
+
+/// CPU seconds of the tile phase: the process's CPU time over the call minus the wall time of
+/// the parts that run on one thread.
+fn tile_cpu(r: &Run) -> f64 {
+    r.cpu - r.serial()
+}
+
+/// The whole section, markers included.
+pub fn section(env: &Environment, rec: &Record, elapsed: Duration) -> String {
+    let mut s = String::new();
+    let a = &rec.args;
+    let _ = writeln!(s, "{START}");
+    if a.quick {
+        let _ = writeln!(
+            s,
+            "## Scale — SMOKE RUN (`--quick`: small sizes, few repetitions; not a measurement)\n"
+        );
+    } else {
+        let _ = writeln!(
+            s,
+            "## Scale: two cores, and {} points in memory (`make bench-scale`)\n",
+            size_label(a.big_n)
+        );
+    }
+    let parts: Vec<String> = rec
+        .part_seconds
+        .iter()
+        .map(|(name, t)| format!("{name} {:.1} min", t / 60.0))
+        .collect();
+    let _ = writeln!(
+        s,
+        "Written by `{}` on {}; the measuring run, builds excluded, took {:.1} min ({}). Every number in this \
+         section comes from that one run.\n",
+        env.command,
+        env.date,
+        elapsed.as_secs_f64() / 60.0,
+        parts.join(", ")
+    );
+    let _ = writeln!(
+        s,
+        "- **Machine**: {}, {}, {} memory; {}. Shared with other work: load average {} at the start, {} at the end \
+         (1, 5, 15 min).",
+        env.cpu, env.cpus, env.memory, env.os, rec.load.0, rec.load.1
+    );
+    if !rec.waits.is_empty() {
+        let w: Vec<String> = rec
+            .waits
+            .iter()
+            .map(|(part, secs, load)| format!("{part} after waiting {secs:.0} s, at load {load}"))
+            .collect();
+        let _ = writeln!(
+            s,
+            "  Each part waits (at most {} s) for the 1-minute load average to fall to {}: {}.",
+            a.quiet_wait,
+            a.quiet_load,
+            w.join("; ")
+        );
+    }
+    let _ = writeln!(
+        s,
+        "- **tingrow** commit `{}`{}, {}, release profile of the workspace.",
+        env.tingrow_commit, env.tingrow_dirty, env.rustc
+    );
+    let _ = writeln!(
+        s,
+        "- **The call**: `PointSet::new(&points)` (validation and the engine's working copy, timed on its own) then \
+         `Triangulation::builder().algorithm(Algorithm::Growth).threads(t).tiles_per_thread(k).build_point_set(set)` \
+         (default halo, 6 mean spacings; duplicates merged, first kept). *Time* is both together, timed in the \
+         process that makes the call; *CPU* is the process's user + system time over it, all threads \
+         (`/proc/self/stat`). Growth with one thread is the fastest single-thread mode of the engine (the paper's \
+         algorithms A, B and C search brute force, quadratic in n)."
+    );
+    s.push('\n');
+
+    verdicts(&mut s, rec);
+    if let Some(sp) = &rec.speedup {
+        speedup_section(&mut s, rec, sp);
+    }
+    if !rec.memory.is_empty() {
+        memory_section(&mut s, rec);
+    }
+    if !rec.small.is_empty() || !rec.big.is_empty() || !rec.skipped.is_empty() {
+        size_section(&mut s, rec);
+    }
+    if !rec.failures.is_empty() {
+        let _ = writeln!(s, "### Failures\n");
+        for f in &rec.failures {
+            let _ = writeln!(s, "- {}", f.replace('|', "/"));
+        }
+        s.push('\n');
+    }
+    let _ = writeln!(s, "{END}");
+    s
+}
+
+fn one_thread(sp: &crate::scale::Speedup) -> Option<&SpeedupConfig> {
+    sp.configs.iter().find(|c| c.mode.threads == 1)
+}
+
+fn config(sp: &crate::scale::Speedup, threads: usize, tpt: usize) -> Option<&SpeedupConfig> {
+    sp.configs
+        .iter()
+        .find(|c| c.mode.threads == threads && c.mode.tiles_per_thread == tpt && !c.runs.is_empty())
+}
+
+fn default_two(sp: &crate::scale::Speedup) -> Option<&SpeedupConfig> {
+    config(sp, 2, DEFAULT_TILES_PER_THREAD)
+}
+
+fn model(sp: &crate::scale::Speedup) -> Vec<ModelRow> {
+    let (Some(one), Some(two)) = (one_thread(sp), default_two(sp)) else {
+        return Vec::new();
+    };
+    let t1 = med(&one.runs, Run::total);
+    let fixed = med(&two.runs, fixed_serial);
+    let s2 = med(&two.runs, Run::serial) / t1;
+    let mut rows = Vec::new();
+    for p in MODEL_CORES {
+        // p cores with the default 4 tiles per thread use 4p tiles: measured as 2 threads with 2p
+        // tiles per thread.
+        let Some(c) = config(sp, 2, DEFAULT_TILES_PER_THREAD * p / 2) else {
+            continue;
+        };
+        let Some(split) = split_of(c) else { continue };
+        let stitch = med(&c.runs, stitch_s);
+        let final_pass = med(&c.runs, final_s);
+        let work = med(&c.runs, tile_cpu);
+        let work_wall = 2.0 * med(&c.runs, tile_s);
+        let time = fixed + stitch + final_pass + work / p as f64;
+        let time_wall = fixed + stitch + final_pass + work_wall / p as f64;
+        rows.push(ModelRow {
+            cores: p,
+            tiles: split.tiles,
+            fixed,
+            stitch,
+            final_pass,
+            work,
+            halo: split.halo,
+            final_share: split.final_share,
+            time,
+            time_wall,
+            amdahl: 1.0 / (s2 + (1.0 - s2) / p as f64),
+        });
+    }
+    rows
+}
+
+fn verdicts(s: &mut String, rec: &Record) {
+    let _ = writeln!(s, "### Targets of issue 5\n");
+    let _ = writeln!(s, "| target | measured | |");
+    let _ = writeln!(s, "|---|---|---|");
+    if let Some(sp) = &rec.speedup {
+        if let (Some(one), Some(two)) = (one_thread(sp), default_two(sp)) {
+            let t1 = med(&one.runs, Run::total);
+            let t2 = med(&two.runs, Run::total);
+            let c1 = med(&one.runs, |r| r.cpu);
+            let c2 = med(&two.runs, |r| r.cpu);
+            let _ = writeln!(
+                s,
+                "| two threads ≥ {SPEEDUP_TARGET}× one thread, {} uniform, medians of {} interleaved runs | {:.2}× \
+                 ({:.3} s → {:.3} s; CPU {:.3} s → {:.3} s) | {} |",
+                size_label(sp.set.n),
+                one.runs.len().min(two.runs.len()),
+                t1 / t2,
+                t1,
+                t2,
+                c1,
+                c2,
+                yes_no(t1 / t2 >= SPEEDUP_TARGET)
+            );
+            let serial = med(&two.runs, Run::serial) / t1;
+            let no_copy = med(&two.runs, |r| r.serial() - r.copy) / t1;
+            let _ = writeln!(
+                s,
+                "| serial part under about {:.0}% (working copy, index with duplicate merging, hull, stitching, final \
+                 pass, output ÷ one-thread time) | {} ({} without the working copy) | {} |",
+                100.0 * SERIAL_TARGET,
+                pct(serial),
+                pct(no_copy),
+                yes_no(serial <= SERIAL_TARGET)
+            );
+            let differing: usize = sp.configs.iter().map(|c| c.differing).sum();
+            let runs: usize = sp.configs.iter().map(|c| c.runs.len()).sum();
+            let _ = writeln!(
+                s,
+                "| same triangle set for every thread and tile count ({} runs of {} settings, fingerprint against the \
+                 validated one-thread result) | {} | {} |",
+                runs,
+                sp.configs.len(),
+                if differing == 0 {
+                    "all identical".to_string()
+                } else {
+                    format!("**{differing} differ**")
+                },
+                yes_no(differing == 0 && sp.reference_check.0)
+            );
+        }
+    }
+    if let Some(row) = rec
+        .memory
+        .iter()
+        .filter(|r| r.mode.threads == 2)
+        .map(|r| r.sample.peak_bytes as f64 / r.set.n as f64)
+        .reduce(f64::max)
+    {
+        let _ = writeln!(
+            s,
+            "| (budget of the core) two threads: peak ≤ {BYTES_TARGET:.0} B/pt, {} uniform | {:.1} B/pt (largest of {} runs) | {} |",
+            size_label(rec.args.speedup_n),
+            row,
+            rec.memory.iter().filter(|r| r.mode.threads == 2).count(),
+            yes_no(row <= BYTES_TARGET)
+        );
+    }
+    for kind in [Kind::Uniform, Kind::Lidar] {
+        for big in rec
+            .big
+            .iter()
+            .filter(|r| r.set.kind == kind && r.mode.threads == 1)
+        {
+            let name = big.set.name();
+            let bpp = big.sample.peak_bytes as f64 / big.set.n as f64;
+            let _ = writeln!(
+                s,
+                "| {name}: peak memory ≤ {BYTES_TARGET:.0} B/pt (peak RSS − RSS after load), one thread | {bpp:.1} B/pt | {} |",
+                yes_no(bpp <= BYTES_TARGET)
+            );
+            if let Some(r) = small_ratio(rec, big) {
+                let _ = writeln!(
+                    s,
+                    "| {name}: ns/pt ≤ {GROWTH_TARGET}× that at {}, one thread | {:.0} vs {:.0} ns/pt: {:.2}× (CPU: {:.2}×) | {} |",
+                    size_label(r.small_n),
+                    r.big_ns,
+                    r.small_ns,
+                    r.big_ns / r.small_ns,
+                    r.big_cpu_ns / r.small_cpu_ns,
+                    yes_no(r.big_ns / r.small_ns <= GROWTH_TARGET)
+                );
+            }
+            let (ok, text) = validation_text(big);
+            let _ = writeln!(
+                s,
+                "| {name}: validated (`tingrow::check`) | {text} | {} |",
+                yes_no(ok)
+            );
+            if let Some(two) = rec
+                .big
+                .iter()
+                .find(|r| r.set == big.set && r.mode.threads == 2)
+            {
+                let same = two.hash().is_some() && two.hash() == big.hash();
+                let _ = writeln!(
+                    s,
+                    "| {name}: two threads give the same triangle set | {} | {} |",
+                    if same {
+                        "identical (fingerprint)"
+                    } else {
+                        "**different**"
+                    },
+                    yes_no(same)
+                );
+            }
+        }
+    }
+    for sk in &rec.skipped {
+        let _ = writeln!(
+            s,
+            "| {} | not run: {} | **not measured** |",
+            sk.what, sk.why
+        );
+    }
+    s.push('\n');
+}
+
+fn validation_text(r: &ChildRun) -> (bool, String) {
+    match &r.validation {
+        None => (false, "not validated".into()),
+        Some(v) if v.get("skipped").map(String::as_str) == Some("1") => (
+            false,
+            format!(
+                "skipped: the validator needs {:.1} GiB, {:.1} GiB were available",
+                gib(v, "need_bytes"),
+                gib(v, "available_bytes")
+            ),
+        ),
+        Some(v) => {
+            let valid = v.get("valid").map(String::as_str) == Some("true");
+            let text = if valid {
+                format!(
+                    "valid: {} triangles, {} distinct points, {} interior edges Delaunay ({:.1} s; peak RSS of the \
+                     process while validating {:.2} GiB = {:.0} B/pt)",
+                    v.get("triangles").map_or("?", String::as_str),
+                    v.get("distinct").map_or("?", String::as_str),
+                    v.get("interior_edges").map_or("?", String::as_str),
+                    v.get("seconds").and_then(|x| x.parse::<f64>().ok()).unwrap_or(f64::NAN),
+                    gib(v, "peak_bytes"),
+                    gib(v, "peak_bytes") * (1u64 << 30) as f64 / r.set.n as f64
+                )
+            } else {
+                format!(
+                    "**invalid**: {} problems, first {}",
+                    v.get("problems").map_or("?", String::as_str),
+                    v.get("first").map_or("?", String::as_str)
+                )
+            };
+            (valid, text)
+        }
+    }
+}
+
+fn gib(v: &std::collections::BTreeMap<String, String>, k: &str) -> f64 {
+    v.get(k)
+        .and_then(|x| x.parse::<f64>().ok())
+        .map_or(f64::NAN, |b| b / (1u64 << 30) as f64)
+}
+
+struct SmallRatio {
+    small_n: usize,
+    small_ns: f64,
+    small_cpu_ns: f64,
+    big_ns: f64,
+    big_cpu_ns: f64,
+}
+
+/// The big run against the median of the reference-size runs of the same kind and mode.
+fn small_ratio(rec: &Record, big: &ChildRun) -> Option<SmallRatio> {
+    let small: Vec<&ChildRun> = rec
+        .small
+        .iter()
+        .filter(|r| r.set.kind == big.set.kind && r.mode == big.mode)
+        .collect();
+    if small.is_empty() {
+        return None;
+    }
+    let n = small[0].set.n as f64;
+    Some(SmallRatio {
+        small_n: small[0].set.n,
+        small_ns: median(small.iter().map(|r| r.sample.seconds * 1e9 / n).collect()),
+        small_cpu_ns: median(small.iter().map(|r| r.get("cpu") * 1e9 / n).collect()),
+        big_ns: big.sample.seconds * 1e9 / big.set.n as f64,
+        big_cpu_ns: big.get("cpu") * 1e9 / big.set.n as f64,
+    })
+}
+
+fn speedup_section(s: &mut String, rec: &Record, sp: &crate::scale::Speedup) {
+    let a = &rec.args;
+    let n = sp.set.n as f64;
+    let _ = writeln!(
+        s,
+        "### 1. Multi-core speed-up on {} uniform points, one process\n",
+        size_label(sp.set.n)
+    );
+    let _ = writeln!(
+        s,
+        "{} made once in the benchmark process (`tingrow-bench scale`); first one untimed single-threaded run, \
+         checked with `tingrow::check_flat`: {}. Then rounds: each round runs every setting once, the order rotated \
+         every round; one thread and the main two-thread settings {} times, the other tile counts {} times. Every \
+         run's triangle set is compared with the checked one (order-independent fingerprint). Tiles: the engine \
+         splits the box into `round(√(threads × k))` columns and as many rows as needed.\n",
+        sp.set.recipe(),
+        sp.reference_check.1,
+        a.reps,
+        a.sweep_reps
+    );
+    let Some(one) = one_thread(sp) else { return };
+    let t1 = med(&one.runs, Run::total);
+    let _ = writeln!(
+        s,
+        "| setting | tiles | runs | time s, median (min–max) | ns/pt | CPU s | CPU ÷ time | speed-up vs 1 thread (medians) | speed-up, fastest runs | final-pass share of triangles | halo redundancy | same triangles |"
+    );
+    let _ = writeln!(
+        s,
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|"
+    );
+    let t1_best = range(&one.runs, Run::total).0;
+    for c in &sp.configs {
+        if c.runs.is_empty() {
+            continue;
+        }
+        let t = med(&c.runs, Run::total);
+        let (lo, hi) = range(&c.runs, Run::total);
+        let cpu = med(&c.runs, |r| r.cpu);
+        let split = split_of(c);
+        let _ = writeln!(
+            s,
+            "| {}{} | {} | {} | {:.3} ({:.3}–{:.3}) | {:.0} | {:.3} | {:.2} | {:.2}× | {:.2}× | {} | {} | {} |",
+            c.mode.label(),
+            if c.main || c.mode.threads == 1 { "" } else { " (sweep)" },
+            split.as_ref().map_or("—".into(), |p| p.tiles.to_string()),
+            c.runs.len(),
+            t,
+            lo,
+            hi,
+            t * 1e9 / n,
+            cpu,
+            cpu / t,
+            t1 / t,
+            t1_best / lo,
+            split.as_ref().map_or("—".into(), |p| pct(p.final_share)),
+            split.as_ref().map_or("—".into(), |p| pct(p.halo)),
+            if c.differing == 0 { "yes" } else { "**no**" }
+        );
+    }
+    let _ = writeln!(
+        s,
+        "\n*Final-pass share*: triangles made by the serial final pass ÷ all triangles. *Halo redundancy*: points \
+         loaded by all tiles ÷ distinct points − 1 (each tile also triangulates its halo). CPU ÷ time near the \
+         thread count means both threads were busy; below it, a thread waited (load imbalance, serial phases, or a \
+         core taken by other work on the machine).\n"
+    );
+
+    // Phases.
+    let _ = writeln!(
+        s,
+        "#### Where the time goes (medians, seconds; serial parts run on one thread)\n"
+    );
+    let _ = writeln!(
+        s,
+        "| setting | working copy | index + duplicate merging | hull | growth (1 thread) / tile phase (parallel) | stitching | final pass | output | serial sum | serial ÷ 1-thread time |"
+    );
+    let _ = writeln!(s, "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+    for c in &sp.configs {
+        if c.runs.is_empty() || !(c.main || c.mode.threads == 1) {
+            continue;
+        }
+        let growth_or_tiles = if c.mode.threads == 1 {
+            med(&c.runs, |r| r.stats.seconds.growth)
+        } else {
+            med(&c.runs, tile_s)
+        };
+        let serial = med(&c.runs, Run::serial);
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            c.mode.label(),
+            secs(med(&c.runs, |r| r.copy)),
+            secs(med(&c.runs, |r| r.stats.seconds.index)),
+            secs(med(&c.runs, |r| r.stats.seconds.hull)),
+            secs(growth_or_tiles),
+            if c.mode.threads == 1 {
+                "—".into()
+            } else {
+                secs(med(&c.runs, stitch_s))
+            },
+            if c.mode.threads == 1 {
+                "—".into()
+            } else {
+                secs(med(&c.runs, final_s))
+            },
+            secs(med(&c.runs, |r| r.stats.seconds.output)),
+            secs(serial),
+            pct(serial / t1)
+        );
+    }
+    let _ = writeln!(
+        s,
+        "\nThe single-threaded row's serial sum leaves out its growth (which is the part the tiles share). \
+         Stitching = merging the tiles' triangles into one mesh and seeding the final pass; the tiles' own \
+         hand-over of triangles (in tile order, under a lock) happens inside the tile phase.\n"
+    );
+
+    // Sweep.
+    let _ = writeln!(
+        s,
+        "#### Tile count: what the split costs (two threads, medians)\n"
+    );
+    let _ = writeln!(
+        s,
+        "| tiles per thread | tiles | final-pass triangles | final-pass share | halo redundancy | tile phase s | tile work, CPU s | 2 × tile phase s | tile work, CPU ns per loaded point | stitching s | final pass s | runs |"
+    );
+    let _ = writeln!(
+        s,
+        "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
+    );
+    let mut twos: Vec<&SpeedupConfig> = sp
+        .configs
+        .iter()
+        .filter(|c| c.mode.threads == 2 && !c.runs.is_empty())
+        .collect();
+    twos.sort_by_key(|c| c.mode.tiles_per_thread);
+    for c in twos {
+        let Some(split) = split_of(c) else { continue };
+        let loaded = c.runs[0].stats.parallel.map_or(0, |p| p.loaded_points) as f64;
+        let work = med(&c.runs, tile_cpu);
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {} | {:.3} | {:.3} | {:.3} | {:.0} | {:.3} | {:.4} | {} |",
+            c.mode.tiles_per_thread,
+            split.tiles,
+            c.runs[0]
+                .stats
+                .parallel
+                .map_or(0, |p| p.final_pass_triangles),
+            pct(split.final_share),
+            pct(split.halo),
+            med(&c.runs, tile_s),
+            work,
+            2.0 * med(&c.runs, tile_s),
+            work * 1e9 / loaded,
+            med(&c.runs, stitch_s),
+            med(&c.runs, final_s),
+            c.runs.len()
+        );
+    }
+    let _ = writeln!(
+        s,
+        "\n*Tile work, CPU*: the process's CPU time over the call minus the wall time of its serial parts, i.e. \
+         the core-seconds the tile phase used. *2 × tile phase* is what two cores could have given it: the gap is \
+         load imbalance between the threads, waiting for a core taken by other work, and the in-order hand-over of \
+         finished tiles.\n"
+    );
+
+    // Model.
+    let rows = model(sp);
+    if let (Some(two), false) = (default_two(sp), rows.is_empty()) {
+        let s2 = med(&two.runs, Run::serial) / t1;
+        let _ = writeln!(s, "#### Model for more cores\n");
+        let _ = writeln!(
+            s,
+            "With `p` cores and the default {DEFAULT_TILES_PER_THREAD} tiles per thread the engine makes `4p` tiles. \
+             Each tile count was measured above on two threads, so the split's costs at that count — halo \
+             redundancy `h(4p)`, final-pass share `φ(4p)` and the serial seconds of stitching `St(4p)` and of the \
+             final pass `F(4p)` — are measured, not guessed; only the division of the tile work by `p` is modelled:\n"
+        );
+        let _ = writeln!(
+            s,
+            "    T(p) = S0 + St(4p) + F(4p) + W(4p) / p,    speed-up(p) = T1 / T(p)\n"
+        );
+        let _ = writeln!(
+            s,
+            "`T1` = {:.3} s, the single-threaded median. `S0` = working copy + index + hull + output of the two-thread \
+             runs = {:.3} s (independent of the split). `W(T)` = tile work in core-seconds at `T` tiles, measured on \
+             two threads as CPU time (table above); it holds the halo redundancy (`W ≈ w·n·(1 + h)`, `w` the tile \
+             engine's cost per loaded point, which falls as tiles shrink and fit in cache) and the two-core memory \
+             contention. Dividing it by `p` assumes balanced tiles and no further loss of per-core throughput (memory \
+             bandwidth, the in-order hand-over of tiles under one lock): an upper bound. The column *W = 2 × tile \
+             phase* repeats the model with the tile work as two cores' wall time instead (imbalance and waiting \
+             included): a lower estimate on this shared machine. For comparison, plain Amdahl with the two-core \
+             serial fraction `s` = {} (serial parts ÷ `T1`): `1 / (s + (1 − s) / p)`.\n",
+            t1,
+            rows[0].fixed,
+            pct(s2)
+        );
+        let _ = writeln!(
+            s,
+            "| cores p | tiles | measured at | h | φ | S0 s | St s | F s | W core-s | T(p) s | speed-up | serial share of T(p) | speed-up, W = 2 × tile phase | Amdahl with s | limit p → ∞ |"
+        );
+        let _ = writeln!(
+            s,
+            "|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
+        );
+        for r in &rows {
+            let serial = r.fixed + r.stitch + r.final_pass;
+            let _ = writeln!(
+                s,
+                "| {} | {} | 2 threads × {} tiles/thread | {} | {} | {:.3} | {:.3} | {:.4} | {:.3} | {:.3} | {:.2}× | {} | {:.2}× | {:.2}× | {:.1}× |",
+                r.cores,
+                r.tiles,
+                DEFAULT_TILES_PER_THREAD * r.cores / 2,
+                pct(r.halo),
+                pct(r.final_share),
+                r.fixed,
+                r.stitch,
+                r.final_pass,
+                r.work,
+                r.time,
+                t1 / r.time,
+                pct(serial / r.time),
+                t1 / r.time_wall,
+                r.amdahl,
+                t1 / serial
+            );
+        }
+        let _ = writeln!(
+            s,
+            "\nThe p = 2 row applies the model to the two-core measurement (with `W = 2 × tile phase` it gives back \
+             the measured time, up to medians of sums against sums of medians). The serial parts bound the speed-up: the limit column is \
+             `T1 / (S0 + St + F)`.\n"
+        );
+    }
+}
+
+fn memory_section(s: &mut String, rec: &Record) {
+    let n = rec.args.speedup_n;
+    let _ = writeln!(
+        s,
+        "### Peak memory of the multi-core engine, from outside ({} uniform)\n",
+        size_label(n)
+    );
+    let _ = writeln!(
+        s,
+        "Each run in a fresh child process (`tingrow-bench scale-child`) that makes the points, then says ready; the \
+         parent reads its `VmRSS`, resets the peak (`clear_refs`), lets it run the call, and reads `VmHWM` with the \
+         result alive: *peak RSS − RSS after load*, the working copy and the output included. Runs interleaved.\n"
+    );
+    let _ = writeln!(
+        s,
+        "| setting | runs | peak B/pt, median (min–max) | time s, median | CPU s, median |"
+    );
+    let _ = writeln!(s, "|---|---:|---:|---:|---:|");
+    for threads in [1, 2] {
+        let runs: Vec<&ChildRun> = rec
+            .memory
+            .iter()
+            .filter(|r| r.mode.threads == threads)
+            .collect();
+        if runs.is_empty() {
+            continue;
+        }
+        let b: Vec<f64> = runs
+            .iter()
+            .map(|r| r.sample.peak_bytes as f64 / n as f64)
+            .collect();
+        let (lo, hi) = b
+            .iter()
+            .fold((f64::INFINITY, 0f64), |(a, c), &x| (a.min(x), c.max(x)));
+        let _ = writeln!(
+            s,
+            "| {} | {} | {:.1} ({:.1}–{:.1}) | {:.3} | {:.3} |",
+            runs[0].mode.label(),
+            runs.len(),
+            median(b),
+            lo,
+            hi,
+            median(runs.iter().map(|r| r.sample.seconds).collect()),
+            median(runs.iter().map(|r| r.get("cpu")).collect())
+        );
+    }
+    s.push('\n');
+}
+
+fn size_section(s: &mut String, rec: &Record) {
+    let a = &rec.args;
+    let _ = writeln!(
+        s,
+        "### 2. {} points in memory, against {} in the same run\n",
+        size_label(a.big_n),
+        size_label(a.small_n)
+    );
+    let _ = writeln!(
+        s,
+        "Every run in a fresh child process that makes its points itself (no file), measured from outside as above. \
+         The {} sets ran {} times each (interleaved), the {} sets once each, after them; one thread, then two. Each \
+         one-thread {} result is validated in its child after the parent has read the peak: the child frees \
+         everything but the points and the triangles, turns the flat index list into triples and frees the flat \
+         list, then runs `tingrow::check` (what `check_flat` does, without keeping both lists), if `MemAvailable` \
+         covers the validator's arrays. Two-thread results are compared with the one-thread result of the same set \
+         by an order-independent fingerprint of the triangle set.\n",
+        size_label(a.small_n),
+        a.small_reps,
+        size_label(a.big_n),
+        size_label(a.big_n)
+    );
+    // Inputs.
+    let _ = writeln!(
+        s,
+        "| set | points | distinct | duplicates merged | made by |"
+    );
+    let _ = writeln!(s, "|---|---:|---:|---:|---|");
+    let mut seen = Vec::new();
+    for r in rec.small.iter().chain(rec.big.iter()) {
+        if seen.contains(&r.set) {
+            continue;
+        }
+        seen.push(r.set);
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {} |",
+            r.set.name(),
+            r.set.n,
+            r.extras.get("vertices").map_or("?", String::as_str),
+            r.extras.get("duplicates").map_or("?", String::as_str),
+            r.set.recipe()
+        );
+    }
+    s.push('\n');
+
+    let _ = writeln!(
+        s,
+        "| set | setting | runs | working copy s | index s | hull s | growth s | output s | time s | ns/pt | CPU ns/pt | ns/pt ÷ {} | CPU ÷ {} | peak B/pt |",
+        size_label(a.small_n),
+        size_label(a.small_n)
+    );
+    let _ = writeln!(
+        s,
+        "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
+    );
+    let mut groups: Vec<(crate::scale_child::SetSpec, Mode)> = Vec::new();
+    for r in rec.small.iter().chain(rec.big.iter()) {
+        if !groups.contains(&(r.set, r.mode)) {
+            groups.push((r.set, r.mode));
+        }
+    }
+    for (set, mode) in groups {
+        let runs: Vec<&ChildRun> = rec
+            .small
+            .iter()
+            .chain(rec.big.iter())
+            .filter(|r| r.set == set && r.mode == mode)
+            .collect();
+        let m = |f: &dyn Fn(&ChildRun) -> f64| median(runs.iter().map(|r| f(r)).collect());
+        let n = set.n as f64;
+        let ns = m(&|r| r.sample.seconds) * 1e9 / n;
+        let cpu_ns = m(&|r| r.get("cpu")) * 1e9 / n;
+        let (ratio, cpu_ratio) = if set.n == a.big_n && a.big_n != a.small_n {
+            match small_ratio(rec, runs[0]) {
+                Some(r) => (
+                    format!("{:.2}×", ns / r.small_ns),
+                    format!("{:.2}×", cpu_ns / r.small_cpu_ns),
+                ),
+                None => ("—".into(), "—".into()),
+            }
+        } else {
+            ("1 (reference)".into(), "1 (reference)".into())
+        };
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.0} | {:.0} | {} | {} | {:.1} |",
+            set.name(),
+            mode.label(),
+            runs.len(),
+            m(&|r| r.get("copy")),
+            m(&|r| r.get("index")),
+            m(&|r| r.get("hull")),
+            m(&|r| r.get("growth")),
+            m(&|r| r.get("output")),
+            m(&|r| r.sample.seconds),
+            ns,
+            cpu_ns,
+            ratio,
+            cpu_ratio,
+            m(&|r| r.sample.peak_bytes as f64 / n)
+        );
+    }
+    let _ = writeln!(
+        s,
+        "\nMedians over the runs. The core's budget is {BYTES_TARGET:.0} B/pt and {GROWTH_TARGET}× the {}-point \
+         ns/pt; the loaded input (16 B/pt) is not counted, the engine's working copy is. For two threads, growth is \
+         the tile phase plus stitching plus the final pass.\n",
+        size_label(a.small_n)
+    );
+
+    // Validity and identity.
+    let _ = writeln!(
+        s,
+        "| set | setting | checked | same triangles as one thread |"
+    );
+    let _ = writeln!(s, "|---|---|---|---|");
+    for r in rec.small.iter().chain(rec.big.iter()) {
+        if r.validation.is_none() && r.fingerprint.is_none() {
+            continue;
+        }
+        let reference = rec
+            .small
+            .iter()
+            .chain(rec.big.iter())
+            .find(|o| o.set == r.set && o.mode.threads == 1 && o.fingerprint.is_some());
+        let same = match (r.mode.threads, reference) {
+            (1, _) => "(reference)".to_string(),
+            (_, Some(o)) if o.hash().is_some() && o.hash() == r.hash() => "identical".into(),
+            (_, Some(_)) => "**different**".into(),
+            (_, None) => "—".into(),
+        };
+        let checked = if r.validation.is_some() {
+            validation_text(r).1
+        } else {
+            "fingerprint only".into()
+        };
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} |",
+            r.set.name(),
+            r.mode.label(),
+            checked,
+            same
+        );
+    }
+    s.push('\n');
+    for sk in &rec.skipped {
+        let _ = writeln!(s, "- Not run: {} ({}).", sk.what, sk.why);
+    }
+    if !rec.skipped.is_empty() {
+        s.push('\n');
+    }
+}
