@@ -895,3 +895,120 @@ fn size_section(s: &mut String, rec: &Record) {
         s.push('\n');
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scale::{ScaleArgs, Speedup};
+    use crate::scale_child::SetSpec;
+    use clap::Parser;
+
+    #[derive(Parser)]
+    struct Wrap {
+        #[command(flatten)]
+        args: ScaleArgs,
+    }
+
+    /// A run with the given phase seconds (two threads when `tiles` is given).
+    fn run(copy: f64, index: f64, growth: f64, cpu: f64, tiles: Option<(usize, f64)>) -> Run {
+        let mut stats = tingrow::Stats {
+            vertices: 1000,
+            triangles: 2000,
+            ..Default::default()
+        };
+        stats.seconds.index = index;
+        stats.seconds.hull = 0.1;
+        stats.seconds.output = 0.1;
+        stats.seconds.growth = growth;
+        stats.parallel = tiles.map(|(t, tile_seconds)| tingrow::ParallelStats {
+            threads: 2,
+            tiles: t,
+            tile_triangles: 1990,
+            final_pass_triangles: 10,
+            loaded_points: 1100,
+            tile_triangles_made: 2100,
+            tile_seconds,
+            stitch_seconds: 0.2,
+            final_pass_seconds: 0.05,
+        });
+        Run {
+            copy,
+            build: index + 0.2 + growth,
+            cpu,
+            stats,
+        }
+    }
+
+    fn config(threads: usize, tpt: usize, runs: Vec<Run>) -> SpeedupConfig {
+        SpeedupConfig {
+            mode: Mode {
+                threads,
+                tiles_per_thread: tpt,
+            },
+            reps: runs.len(),
+            main: true,
+            runs,
+            differing: 0,
+        }
+    }
+
+    #[test]
+    fn model_follows_its_formula_and_verdicts_follow_the_targets() {
+        // One thread: 0.1 copy + 0.5 index + 0.2 hull/output + 9.2 growth = 10 s.
+        let one = config(1, 4, vec![run(0.1, 0.5, 9.2, 10.0, None); 3]);
+        // Two threads: serial S0 = 0.1 + 0.5 + 0.1 + 0.1 = 0.8, stitch 0.2, final 0.05;
+        // tile phase 4.5 s (growth 4.75 s with stitch and final pass), total 5.55 s.
+        let two = config(2, 4, vec![run(0.1, 0.5, 4.75, 9.0, Some((9, 4.5))); 3]);
+        let sixteen = config(2, 32, vec![run(0.1, 0.5, 6.25, 10.0, Some((64, 6.0))); 3]);
+        let sp = Speedup {
+            set: SetSpec::uniform(1000, 3),
+            reference_check: (true, "valid".into()),
+            configs: vec![one, two, sixteen],
+        };
+        let rows = model(&sp);
+        assert_eq!(rows.iter().map(|r| r.cores).collect::<Vec<_>>(), [2, 16]);
+        let r16 = &rows[1];
+        assert!((r16.fixed - 0.8).abs() < 1e-12);
+        assert!((r16.work - (10.0 - 1.05)).abs() < 1e-12);
+        let expected = 0.8 + 0.2 + 0.05 + (10.0 - 1.05) / 16.0;
+        assert!((r16.time - expected).abs() < 1e-12);
+        assert!((r16.time_wall - (0.8 + 0.25 + 12.0 / 16.0)).abs() < 1e-12);
+        assert_eq!(r16.tiles, 64);
+        assert!((r16.halo - 0.1).abs() < 1e-12 && (r16.final_share - 0.005).abs() < 1e-12);
+
+        let mut args = Wrap::parse_from(["x"]).args;
+        args.speedup_n = 1000;
+        let rec = Record {
+            args,
+            speedup: Some(sp),
+            memory: Vec::new(),
+            small: Vec::new(),
+            big: Vec::new(),
+            skipped: Vec::new(),
+            failures: Vec::new(),
+            load: ("1 1 1".into(), "2 2 2".into()),
+            part_seconds: Vec::new(),
+            waits: Vec::new(),
+        };
+        let text = section(&Environment::default(), &rec, Duration::from_secs(60));
+        assert!(text.starts_with(START) && text.trim_end().ends_with(END));
+        // 10 s against 5.55 s is 1.80×: the speed-up target is met; the serial part
+        // (0.8 + 0.25 of 10 s = 10.5%) too.
+        let line = |key: &str| {
+            text.lines()
+                .find(|l| l.contains(key))
+                .unwrap_or_else(|| panic!("no line with {key:?} in\n{text}"))
+                .to_string()
+        };
+        let speedup = line("two threads ≥ 1.7×");
+        assert!(
+            speedup.contains("1.80×") && speedup.ends_with("**met** |"),
+            "{speedup}"
+        );
+        let serial = line("serial part under about 15%");
+        assert!(
+            serial.contains("10.50%") && serial.ends_with("**met** |"),
+            "{serial}"
+        );
+    }
+}
