@@ -65,7 +65,8 @@ pub struct ScaleArgs {
     /// the machine takes cores the two-thread runs need)...
     #[arg(long, default_value_t = 1.0)]
     pub quiet_load: f64,
-    /// ...but at most this many seconds (0: do not wait).
+    /// ...but at most this many seconds before the speed-up part, a fifth of it before the
+    /// others (0: do not wait).
     #[arg(long, default_value_t = 600)]
     pub quiet_wait: u64,
     /// Per-message time limit for child processes, in seconds.
@@ -208,7 +209,7 @@ pub struct Record {
 
 /// Waits (up to `args.quiet_wait` seconds) until the 1-minute load average is at most
 /// `args.quiet_load`; records the wait and the load the part starts with.
-fn wait_quiet(args: &ScaleArgs, part: &'static str, rec: &mut Record) {
+fn wait_quiet(args: &ScaleArgs, part: &'static str, limit: u64, rec: &mut Record) {
     let t = Instant::now();
     let load1 = || {
         load_average()
@@ -217,14 +218,13 @@ fn wait_quiet(args: &ScaleArgs, part: &'static str, rec: &mut Record) {
             .and_then(|v| v.parse::<f64>().ok())
             .unwrap_or(0.0)
     };
-    if args.quiet_wait > 0 && load1() > args.quiet_load {
+    if limit > 0 && load1() > args.quiet_load {
         log(&format!(
-            "{part}: load average {}; waiting up to {} s for it to fall to {}",
+            "{part}: load average {}; waiting up to {limit} s for it to fall to {}",
             load_average(),
-            args.quiet_wait,
             args.quiet_load
         ));
-        while load1() > args.quiet_load && t.elapsed().as_secs() < args.quiet_wait {
+        while load1() > args.quiet_load && t.elapsed().as_secs() < limit {
             std::thread::sleep(Duration::from_secs(5));
         }
     }
@@ -286,19 +286,19 @@ pub fn run(args: ScaleArgs, root: &Path) -> Result<(), String> {
     let timeout = Duration::from_secs(args.timeout);
 
     if !args.skip_speedup {
-        wait_quiet(&args, "speed-up", &mut rec);
+        wait_quiet(&args, "speed-up", args.quiet_wait, &mut rec);
         let t = Instant::now();
         rec.speedup = Some(speedup(&args)?);
         rec.part_seconds
             .push(("speed-up (in process)", t.elapsed().as_secs_f64()));
-        wait_quiet(&args, "memory", &mut rec);
+        wait_quiet(&args, "memory", args.quiet_wait / 5, &mut rec);
         let t = Instant::now();
         memory_part(&args, &me, timeout, &mut rec);
         rec.part_seconds
             .push(("memory (child processes)", t.elapsed().as_secs_f64()));
     }
     if !args.skip_size {
-        wait_quiet(&args, "size", &mut rec);
+        wait_quiet(&args, "size", args.quiet_wait / 5, &mut rec);
         let t = Instant::now();
         size_part(&args, &me, timeout, &mut rec);
         rec.part_seconds

@@ -317,11 +317,11 @@ fn verdicts(s: &mut String, rec: &Record) {
     {
         let _ = writeln!(
             s,
-            "| (budget of the core) two threads: peak ≤ {BYTES_TARGET:.0} B/pt, {} uniform | {:.1} B/pt (largest of {} runs) | {} |",
+            "| (no target) two threads' peak memory, {} uniform, against the core's {BYTES_TARGET:.0} B/pt | {:.1} B/pt (largest of {} runs) | {} |",
             size_label(rec.args.speedup_n),
             row,
             rec.memory.iter().filter(|r| r.mode.threads == 2).count(),
-            yes_no(row <= BYTES_TARGET)
+            if row <= BYTES_TARGET { "within" } else { "above" }
         );
     }
     for kind in [Kind::Uniform, Kind::Lidar] {
