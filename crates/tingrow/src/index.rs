@@ -173,6 +173,18 @@ impl GridIndex {
         bbox: [f64; 4],
         scratch: &mut Vec<u32>,
     ) -> Built {
+        Self::build_split(coords, ids, bbox, scratch, false)
+    }
+
+    /// [`GridIndex::build`]; with `parallel`, the subtrees below the root's cells are built on
+    /// the current rayon pool (the same tree: each subtree depends only on its own points).
+    pub fn build_split(
+        coords: &mut [Point],
+        ids: &mut [u32],
+        bbox: [f64; 4],
+        scratch: &mut Vec<u32>,
+        parallel: bool,
+    ) -> Built {
         let n = coords.len();
         let mut index = GridIndex {
             bbox,
@@ -193,93 +205,74 @@ impl GridIndex {
                 duplicate_runs,
             };
         }
-        // Work list of (node, start, end); node boxes are set at creation.
-        let mut work: Vec<(u32, u32, u32)> = Vec::new();
         // Leaf cells number about n / RHO; reserving that keeps the arrays from doubling past
         // it (allocators keep the abandoned halves resident).
         let estimate = (n as f64 / RHO * 1.25) as usize + 64;
         index.starts.reserve(estimate);
         index.live.reserve(estimate);
         let root = index.new_node(bbox, n);
-        work.push((root, 0, n as u32));
-        // The scatter copies a node's points into `scratch` (five u32 words a point: x and y
-        // bits, id) and writes them back in cell order. The caller lends a buffer it will use
-        // later anyway (the output triangles), so the build allocates nothing the size of the
-        // input: allocators keep freed temporaries resident, which would show in peak memory.
         let mut fill: Vec<u32> = Vec::new();
-        while let Some((node_id, s, e)) = work.pop() {
-            let node = index.nodes[node_id as usize].clone();
-            let ncells = (node.nx * node.ny) as usize;
-            let (s, e) = (s as usize, e as usize);
-            let sb = node.start_base as usize;
-            {
-                let starts = &mut index.starts[sb..sb + ncells + 1];
-                starts.fill(0);
-                for p in &coords[s..e] {
-                    starts[node.cell_of(*p) as usize + 1] += 1;
-                }
-                starts[0] = s as u32;
-                for c in 0..ncells {
-                    starts[c + 1] += starts[c];
-                }
+        if !parallel {
+            // Work list of (node, start, end); node boxes are set at creation.
+            let mut work: Vec<(u32, u32, u32)> = vec![(root, 0, n as u32)];
+            while let Some((node_id, s, e)) = work.pop() {
+                let dense = index.split_node(
+                    node_id,
+                    s as usize,
+                    e as usize,
+                    coords,
+                    ids,
+                    scratch,
+                    &mut fill,
+                    &mut duplicate_runs,
+                );
+                work.extend(index.add_children(node_id, dense));
             }
-            if ncells > 1 {
-                scratch.clear();
-                for k in s..e {
-                    let (x, y) = (coords[k][0].to_bits(), coords[k][1].to_bits());
-                    scratch.extend_from_slice(&[
-                        x as u32,
-                        (x >> 32) as u32,
-                        y as u32,
-                        (y >> 32) as u32,
-                        ids[k],
-                    ]);
-                }
-                fill.clear();
-                fill.extend_from_slice(&index.starts[sb..sb + ncells]);
-                for w in scratch.chunks_exact(5) {
-                    let x = f64::from_bits(w[0] as u64 | (w[1] as u64) << 32);
-                    let y = f64::from_bits(w[2] as u64 | (w[3] as u64) << 32);
-                    let c = node.cell_of([x, y]) as usize;
-                    let dst = fill[c] as usize;
-                    fill[c] += 1;
-                    coords[dst] = [x, y];
-                    ids[dst] = w[4];
-                }
+        } else {
+            let dense = index.split_node(
+                root,
+                0,
+                n,
+                coords,
+                ids,
+                scratch,
+                &mut fill,
+                &mut duplicate_runs,
+            );
+            // Carve the points into the dense cells' disjoint slices, build their subtrees in
+            // parallel, then append them in cell order.
+            let mut jobs: Vec<(u32, [f64; 4], u32, &mut [Point], &mut [u32])> =
+                Vec::with_capacity(dense.len());
+            let (mut rest_c, mut rest_i, mut at) = (&mut coords[..], &mut ids[..], 0u32);
+            let sb = index.nodes[root as usize].start_base as usize;
+            for &(c, b) in &dense {
+                let (cs, ce) = (
+                    index.starts[sb + c as usize],
+                    index.starts[sb + c as usize + 1],
+                );
+                let (_, tail_c) = std::mem::take(&mut rest_c).split_at_mut((cs - at) as usize);
+                let (_, tail_i) = std::mem::take(&mut rest_i).split_at_mut((cs - at) as usize);
+                let (mine_c, next_c) = tail_c.split_at_mut((ce - cs) as usize);
+                let (mine_i, next_i) = tail_i.split_at_mut((ce - cs) as usize);
+                jobs.push((c, b, cs, mine_c, mine_i));
+                (rest_c, rest_i, at) = (next_c, next_i, ce);
             }
-            // Classify cells.
-            let mut dense: Vec<(u32, [f64; 4])> = Vec::new();
-            for c in 0..ncells {
-                let cs = index.starts[sb + c] as usize;
-                let ce = index.starts[sb + c + 1] as usize;
-                let cnt = ce - cs;
-                if cnt as u32 > LEAF_MAX {
-                    let b = crate::input::bounding_box(&coords[cs..ce]);
-                    if b[0] < b[2] || b[1] < b[3] {
-                        dense.push((c as u32, b));
-                        continue;
-                    }
-                }
-                if cnt >= 2 {
-                    sort_and_find_duplicates(
-                        &mut coords[cs..ce],
-                        &mut ids[cs..ce],
-                        cs as u32,
-                        &mut duplicate_runs,
-                    );
-                }
-            }
-            if !dense.is_empty() {
-                let child_base = index.children.len() as u32;
-                index.children.resize(index.children.len() + ncells, NONE);
-                index.nodes[node_id as usize].child_base = child_base;
-                for (c, b) in dense {
-                    let cs = index.starts[sb + c as usize];
-                    let ce = index.starts[sb + c as usize + 1];
-                    let child = index.new_node(b, (ce - cs) as usize);
-                    index.children[(child_base + c) as usize] = child;
-                    work.push((child, cs, ce));
-                }
+            use rayon::prelude::*;
+            let subtrees: Vec<(u32, u32, Built)> = jobs
+                .into_par_iter()
+                .map(|(c, b, cs, pc, pi)| (c, cs, GridIndex::build(pc, pi, b, &mut Vec::new())))
+                .collect();
+            let child_base = index.children.len() as u32;
+            index.children.resize(
+                index.children.len()
+                    + (index.nodes[root as usize].nx * index.nodes[root as usize].ny) as usize,
+                NONE,
+            );
+            index.nodes[root as usize].child_base = child_base;
+            for (c, cs, sub) in subtrees {
+                index.children[(child_base + c) as usize] = index.nodes.len() as u32;
+                index.append_subtree(sub.index, cs);
+                duplicate_runs.extend(sub.duplicate_runs.iter().map(|&(s, e)| (s + cs, e + cs)));
             }
         }
         index.recount();
@@ -291,6 +284,137 @@ impl GridIndex {
             index,
             duplicate_runs,
         }
+    }
+
+    /// Counting-sorts the points `s..e` of a node into its cells, sorts and dedupes its leaf
+    /// cells, and returns the cells crowded enough to become child grids (with their tight
+    /// boxes).
+    ///
+    /// The scatter copies the points into `scratch` (five u32 words a point: x and y bits, id)
+    /// and writes them back in cell order. The caller lends a buffer it will use later anyway
+    /// (the output triangles), so the build allocates nothing the size of the input:
+    /// allocators keep freed temporaries resident, which would show in peak memory.
+    #[allow(clippy::too_many_arguments)]
+    fn split_node(
+        &mut self,
+        node_id: u32,
+        s: usize,
+        e: usize,
+        coords: &mut [Point],
+        ids: &mut [u32],
+        scratch: &mut Vec<u32>,
+        fill: &mut Vec<u32>,
+        duplicate_runs: &mut Vec<(u32, u32)>,
+    ) -> Vec<(u32, [f64; 4])> {
+        let node = self.nodes[node_id as usize].clone();
+        let ncells = (node.nx * node.ny) as usize;
+        let sb = node.start_base as usize;
+        {
+            let starts = &mut self.starts[sb..sb + ncells + 1];
+            starts.fill(0);
+            for p in &coords[s..e] {
+                starts[node.cell_of(*p) as usize + 1] += 1;
+            }
+            starts[0] = s as u32;
+            for c in 0..ncells {
+                starts[c + 1] += starts[c];
+            }
+        }
+        if ncells > 1 {
+            scratch.clear();
+            for k in s..e {
+                let (x, y) = (coords[k][0].to_bits(), coords[k][1].to_bits());
+                scratch.extend_from_slice(&[
+                    x as u32,
+                    (x >> 32) as u32,
+                    y as u32,
+                    (y >> 32) as u32,
+                    ids[k],
+                ]);
+            }
+            fill.clear();
+            fill.extend_from_slice(&self.starts[sb..sb + ncells]);
+            for w in scratch.chunks_exact(5) {
+                let x = f64::from_bits(w[0] as u64 | (w[1] as u64) << 32);
+                let y = f64::from_bits(w[2] as u64 | (w[3] as u64) << 32);
+                let c = node.cell_of([x, y]) as usize;
+                let dst = fill[c] as usize;
+                fill[c] += 1;
+                coords[dst] = [x, y];
+                ids[dst] = w[4];
+            }
+        }
+        let mut dense: Vec<(u32, [f64; 4])> = Vec::new();
+        for c in 0..ncells {
+            let cs = self.starts[sb + c] as usize;
+            let ce = self.starts[sb + c + 1] as usize;
+            let cnt = ce - cs;
+            if cnt as u32 > LEAF_MAX {
+                let b = crate::input::bounding_box(&coords[cs..ce]);
+                if b[0] < b[2] || b[1] < b[3] {
+                    dense.push((c as u32, b));
+                    continue;
+                }
+            }
+            if cnt >= 2 {
+                sort_and_find_duplicates(
+                    &mut coords[cs..ce],
+                    &mut ids[cs..ce],
+                    cs as u32,
+                    duplicate_runs,
+                );
+            }
+        }
+        dense
+    }
+
+    /// Makes child grids for the dense cells of a node; returns their work items.
+    fn add_children(&mut self, node_id: u32, dense: Vec<(u32, [f64; 4])>) -> Vec<(u32, u32, u32)> {
+        if dense.is_empty() {
+            return Vec::new();
+        }
+        let node = self.nodes[node_id as usize].clone();
+        let (ncells, sb) = ((node.nx * node.ny) as usize, node.start_base as usize);
+        let child_base = self.children.len() as u32;
+        self.children.resize(self.children.len() + ncells, NONE);
+        self.nodes[node_id as usize].child_base = child_base;
+        let mut work = Vec::with_capacity(dense.len());
+        for (c, b) in dense {
+            let (cs, ce) = (
+                self.starts[sb + c as usize],
+                self.starts[sb + c as usize + 1],
+            );
+            let child = self.new_node(b, (ce - cs) as usize);
+            self.children[(child_base + c) as usize] = child;
+            work.push((child, cs, ce));
+        }
+        work
+    }
+
+    /// Appends a subtree built over the points at positions `offset..` (its positions start
+    /// at 0); its root becomes node `self.nodes.len()` before the call.
+    fn append_subtree(&mut self, sub: GridIndex, offset: u32) {
+        let (node_off, starts_off, cells_off, children_off) = (
+            self.nodes.len() as u32,
+            self.starts.len() as u32,
+            self.live.len() as u32,
+            self.children.len() as u32,
+        );
+        self.nodes.extend(sub.nodes.into_iter().map(|mut node| {
+            node.start_base += starts_off;
+            node.cell_base += cells_off;
+            if node.child_base != NONE {
+                node.child_base += children_off;
+            }
+            node
+        }));
+        self.starts.extend(sub.starts.iter().map(|&s| s + offset));
+        self.live.extend_from_slice(&sub.live);
+        self.children.extend(
+            sub.children
+                .iter()
+                .map(|&c| if c == NONE { NONE } else { c + node_off }),
+        );
     }
 
     fn new_node(&mut self, bbox: [f64; 4], count: usize) -> u32 {

@@ -261,10 +261,7 @@ pub(crate) fn triangulate(
     };
 
     let t0 = Instant::now();
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map_err(|_| Error::Cancelled)?;
+    // Runs on the caller's rayon pool (the pipeline installs one with `threads` threads).
     seeds.clear();
     seeds.reserve(3 * expected);
     let halfedges: Vec<u32> = Vec::with_capacity(3 * expected);
@@ -290,7 +287,7 @@ pub(crate) fn triangulate(
     });
     let next_tile = AtomicUsize::new(0);
     let halo = halo_spacings * spacing;
-    pool.scope(|scope| {
+    rayon::scope(|scope| {
         for _ in 0..threads {
             scope.spawn(|_| loop {
                 let t = next_tile.fetch_add(1, Ordering::Relaxed);

@@ -338,7 +338,7 @@ impl<'c> TriangulationBuilder<'c> {
     }
 
     /// Number of threads for the production engine (default 1). `0` means all cores for
-    /// inputs of at least [`PARALLEL_MIN_POINTS`] distinct points (one thread below). The
+    /// inputs of at least [`PARALLEL_MIN_POINTS`] points (one thread below). The
     /// result is the same triangle set for every thread count.
     pub fn threads(mut self, threads: usize) -> Self {
         self.threads = threads;
@@ -418,6 +418,29 @@ fn run_pipeline(
     options: &TriangulationBuilder<'_>,
     seed: Option<(u32, u32)>,
 ) -> Result<Triangulation, Error> {
+    let threads = if options.algorithm == Algorithm::Growth && seed.is_none() {
+        threads_for(options.threads, set.len())
+    } else {
+        1
+    };
+    if threads > 1 {
+        // The whole pipeline runs in one pool: the index build and the tiles use it.
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .map_err(|_| Error::Cancelled)?;
+        pool.install(|| run_stages(set, options, seed, threads))
+    } else {
+        run_stages(set, options, seed, 1)
+    }
+}
+
+fn run_stages(
+    set: PointSet,
+    options: &TriangulationBuilder<'_>,
+    seed: Option<(u32, u32)>,
+    threads: usize,
+) -> Result<Triangulation, Error> {
     let n = set.len();
     let PointSet {
         coords,
@@ -432,7 +455,7 @@ fn run_pipeline(
     // One buffer serves as the index build's scratch (5 words a point) and then as the output
     // triangle array (at most 3·(2n − 5) words), so neither allocates the other's size again.
     let mut buffer: Vec<u32> = Vec::with_capacity((3 * (2 * n).saturating_sub(5)).max(5 * n));
-    let mut built = GridIndex::build(&mut coords, &mut ids, bbox, &mut buffer);
+    let mut built = GridIndex::build_split(&mut coords, &mut ids, bbox, &mut buffer, threads > 1);
     let mut removed: Vec<u32> = Vec::new();
     let mut merged: Vec<(u32, u32)> = Vec::new();
     for &(s, e) in &built.duplicate_runs {
@@ -494,8 +517,7 @@ fn run_pipeline(
         ..Stats::default()
     };
     let (mut triangles, mut halfedges) = match options.algorithm {
-        Algorithm::Growth if seed.is_none() && threads_for(options.threads, vertices) > 1 => {
-            let threads = threads_for(options.threads, vertices);
+        Algorithm::Growth if threads > 1 => {
             stats.engine_bytes = index.heap_bytes();
             let (triangles, halfedges, c, split) = crate::parallel::triangulate(
                 &coords,
@@ -617,7 +639,7 @@ fn run_pipeline(
 pub const PARALLEL_MIN_POINTS: usize = 100_000;
 
 /// Threads to use: an explicit count as given; `0` means all cores, for inputs of at least
-/// [`PARALLEL_MIN_POINTS`] distinct points, else one.
+/// [`PARALLEL_MIN_POINTS`] points, else one.
 fn threads_for(requested: usize, points: usize) -> usize {
     match requested {
         0 if points >= PARALLEL_MIN_POINTS => {
