@@ -103,6 +103,15 @@ impl Predicates {
         } else if bound == 0.0 {
             // Both products are exactly zero, so det is exactly zero.
             0
+        } else if left.abs() < 2f64.powi(52)
+            && right.abs() < 2f64.powi(52)
+            && [a, b, c]
+                .iter()
+                .all(|p| p[0] == p[0].trunc() && p[1] == p[1].trunc())
+        {
+            // Integer coordinates: the differences are exact integers, the products are below
+            // 2^52 (so exact), and so is their difference.
+            sign(det)
         } else {
             self.counts.orient_exact += 1;
             sign(orient2d(a, b, c))
@@ -143,6 +152,11 @@ impl Predicates {
             1
         } else if -det > bound {
             -1
+        } else if integers(&[a, b, c, d]) && small(&[adx, ady, bdx, bdy, cdx, cdy]) {
+            // All coordinates are integers, so the differences are exact; they are below 2^12,
+            // so every product and sum above stays an integer below 2^53: `det` is exact.
+            // Integer grids and lattices tie often; this spares them the adaptive stages.
+            sign(det)
         } else {
             self.counts.incircle_exact += 1;
             sign(incircle(a, b, c, d))
@@ -197,6 +211,20 @@ impl Predicates {
         // Unreachable for a strictly CCW (a, b, c): the d coefficient is nonzero.
         false
     }
+}
+
+/// True if every coordinate is an integer.
+#[inline]
+fn integers(points: &[Point; 4]) -> bool {
+    points
+        .iter()
+        .all(|p| p[0] == p[0].trunc() && p[1] == p[1].trunc())
+}
+
+/// True if every value has magnitude below 2^12.
+#[inline]
+fn small(values: &[f64; 6]) -> bool {
+    values.iter().all(|&v| v.abs() < 4096.0)
 }
 
 #[inline(always)]
@@ -488,6 +516,35 @@ mod tests {
                     let disk = CircumDisk::enclosing(a, b, c).expect("well-shaped triangle");
                     for q in on {
                         assert!(disk.may_contain(sh(q)));
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn integer_shortcut_agrees_with_the_exact_predicate() {
+        // Cocircular integer quads (ties) and near misses, against robust's incircle.
+        let mut p = Predicates::default();
+        let pts = [
+            [0.0, 0.0],
+            [5.0, 0.0],
+            [5.0, 5.0],
+            [0.0, 5.0],
+            [1.0, 7.0],
+            [3.0, 4.0],
+            [4.0, 3.0],
+            [-3.0, 4.0],
+            [0.3, 0.0],
+            [1000.3, 1.0],
+        ];
+        for &a in &pts {
+            for &b in &pts {
+                for &c in &pts {
+                    for &d in &pts {
+                        let want = sign(incircle(a, b, c, d));
+                        assert_eq!(p.incircle_sign(a, b, c, d), want, "{a:?} {b:?} {c:?} {d:?}");
+                        assert_eq!(p.orient(a, b, c), sign(orient2d(a, b, c)));
                     }
                 }
             }
