@@ -558,6 +558,20 @@ impl GridIndex {
     /// Returns the number of leaf cells scanned.
     pub fn visit<V: CellVisitor>(&self, query: &[f64; 4], visitor: &mut V) -> u64 {
         let mut scanned = 0;
+        // Most queries fall in one root cell: go straight to its grid.
+        let root = &self.nodes[0];
+        let (i0, i1, j0, j1) = root.range(query);
+        if i0 == i1 && j0 == j1 {
+            let c = j0 * root.nx + i0;
+            if self.live[(root.cell_base + c) as usize] == 0 {
+                return 0;
+            }
+            let child = self.child(root, c);
+            if child != NONE {
+                self.visit_plain(child, query, visitor, &mut scanned);
+                return scanned;
+            }
+        }
         self.visit_plain(0, query, visitor, &mut scanned);
         scanned
     }
