@@ -589,6 +589,9 @@ impl GridIndex {
         }
         let (i0, i1, j0, j1) = node.range(query);
         let (sb, cb) = (node.start_base as usize, node.cell_base as usize);
+        // A small query's few leaf cells are cheaper to scan than to test; a large one (a
+        // sliver's huge circle) prunes its leaf cells with the visitor's box test too.
+        let large = (i1 - i0 + 1) * (j1 - j0 + 1) > 16;
         let mut j = j0;
         while j <= j1 {
             let row = j * node.nx;
@@ -601,6 +604,9 @@ impl GridIndex {
                 }
                 let child = self.child(node, c);
                 if child == NONE {
+                    if large && !visitor.may_meet(&node.cell_box(i - 1, j)) {
+                        continue;
+                    }
                     *scanned += 1;
                     visitor.scan(
                         self.starts[sb + c as usize],
