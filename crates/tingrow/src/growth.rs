@@ -198,7 +198,7 @@ impl<'a> Engine<'a> {
         let is_hull = self.state[a as usize] & self.state[b as usize] & HULL != 0
             && self.hull_next.get(&a) == Some(&b);
         if !is_hull {
-            self.pending_insert(a, b, t);
+            self.pending_insert(a, t);
             self.inc(a);
             self.inc(b);
             self.queue.push_back(t);
@@ -253,7 +253,7 @@ impl<'a> Engine<'a> {
             {
                 continue;
             }
-            engine.pending_insert(u, v, e);
+            engine.pending_insert(u, e);
             engine.inc(u);
             engine.inc(v);
             engine.queue.push_back(e);
@@ -316,7 +316,7 @@ impl<'a> Engine<'a> {
         }
         if base != NONE {
             self.link(t, base);
-            self.pending_remove(b, a, base);
+            self.pending_remove(b, base);
             self.dec(a);
             self.dec(b);
         }
@@ -348,7 +348,7 @@ impl<'a> Engine<'a> {
         if !fresh {
             let twin = self.pending_find(v, u);
             if twin != NONE {
-                self.pending_remove(v, u, twin);
+                self.pending_remove(v, twin);
                 self.link(e, twin);
                 self.dec(u);
                 self.dec(v);
@@ -360,7 +360,7 @@ impl<'a> Engine<'a> {
         {
             return false;
         }
-        self.pending_insert(u, v, e);
+        self.pending_insert(u, e);
         self.inc(u);
         self.inc(v);
         true
@@ -387,23 +387,21 @@ impl<'a> Engine<'a> {
     }
 
     #[inline(always)]
-    fn pending_insert(&mut self, from: u32, to: u32, e: u32) {
+    fn pending_insert(&mut self, from: u32, e: u32) {
         self.pending_count += 1;
         let slot = &mut self.out[from as usize];
         if *slot == NONE {
             *slot = e;
         } else {
-            let _ = to;
             self.extra.entry(from).or_default().push(e);
             self.state[from as usize] |= MULTI;
         }
     }
 
     #[inline(always)]
-    fn pending_remove(&mut self, from: u32, to: u32, e: u32) {
+    fn pending_remove(&mut self, from: u32, e: u32) {
         self.pending_count -= 1;
         let slot = &mut self.out[from as usize];
-        let _ = to;
         if *slot == e {
             *slot = NONE;
         }
