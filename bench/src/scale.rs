@@ -137,6 +137,53 @@ pub struct Speedup {
     pub reference_check: (bool, String),
     /// The settings, one thread first.
     pub configs: Vec<SpeedupConfig>,
+    /// The machine's own ceiling: two single-threaded triangulations of the same points run at
+    /// once, one per thread, interleaved with the settings (`reps` times).
+    pub pairs: Vec<PairRun>,
+}
+
+/// Two single-threaded calls run at the same time on two threads of this process.
+#[derive(Debug, Clone, Copy)]
+pub struct PairRun {
+    /// Wall seconds until both had finished.
+    pub wall: f64,
+    /// Each call's own wall seconds (working copy and build).
+    pub each: [f64; 2],
+    /// CPU seconds of the process over the pair.
+    pub cpu: f64,
+}
+
+/// Runs two single-threaded calls at once (each on its own OS thread, no rayon pool).
+fn pair_once(points: &[[f64; 2]], one: Mode) -> Result<PairRun, String> {
+    let cpu0 = scale_child::process_cpu_seconds();
+    let t0 = Instant::now();
+    let results: Vec<Result<f64, String>> = std::thread::scope(|scope| {
+        let handles: Vec<_> = (0..2)
+            .map(|_| {
+                scope.spawn(move || {
+                    let t = Instant::now();
+                    scale_child::run_once(points, one).map(|(_, tri)| {
+                        let secs = t.elapsed().as_secs_f64();
+                        drop(tri);
+                        secs
+                    })
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| h.join().unwrap_or_else(|_| Err("pair run panicked".into())))
+            .collect()
+    });
+    let wall = t0.elapsed().as_secs_f64();
+    let cpu = (scale_child::process_cpu_seconds() - cpu0).max(0.0);
+    let a = results[0].clone()?;
+    let b = results[1].clone()?;
+    Ok(PairRun {
+        wall,
+        each: [a, b],
+        cpu,
+    })
 }
 
 /// One child-process measurement.
@@ -381,12 +428,32 @@ fn speedup(args: &ScaleArgs) -> Result<Speedup, String> {
         });
     }
     let rounds = configs.iter().map(|c| c.reps).max().unwrap_or(0);
+    let mut pairs = Vec::new();
+    // Slot `configs.len()` of a round is the pair run (the machine's ceiling).
+    let pair_slot = configs.len();
     for round in 0..rounds {
-        let active: Vec<usize> = (0..configs.len())
+        let mut active: Vec<usize> = (0..configs.len())
             .filter(|&k| configs[k].reps > round)
             .collect();
+        if round < args.reps {
+            active.push(pair_slot);
+        }
         for j in 0..active.len() {
             let k = active[(j + round) % active.len()];
+            if k == pair_slot {
+                let pr = pair_once(&points, one)?;
+                log(&format!(
+                    "speed-up round {}/{rounds}: {:<28} {:>7.3} s (cpu {:>7.3} s) each {:.3} s, {:.3} s",
+                    round + 1,
+                    "2 × 1 thread at once",
+                    pr.wall,
+                    pr.cpu,
+                    pr.each[0],
+                    pr.each[1]
+                ));
+                pairs.push(pr);
+                continue;
+            }
             let mode = configs[k].mode;
             let (run, tri) = scale_child::run_once(&points, mode)?;
             let same = fingerprint(&tri.triangles) == reference_hash;
@@ -411,6 +478,7 @@ fn speedup(args: &ScaleArgs) -> Result<Speedup, String> {
         set,
         reference_check,
         configs,
+        pairs,
     })
 }
 

@@ -280,6 +280,19 @@ fn verdicts(s: &mut String, rec: &Record) {
                 c2,
                 yes_no(t1 / t2 >= SPEEDUP_TARGET)
             );
+            if !sp.pairs.is_empty() {
+                let (ceiling, slowdown) = pair_ceiling(sp, t1);
+                let _ = writeln!(
+                    s,
+                    "| (no target) this machine's ceiling: two single-threaded calls at once, one per core, \
+                     {} runs | {:.2}× the work of one call per unit of time (each call {:.2}× slower than alone); the \
+                     engine reaches {:.0}% of it | |",
+                    sp.pairs.len(),
+                    ceiling,
+                    slowdown,
+                    100.0 * (t1 / t2) / ceiling
+                );
+            }
             let serial = med(&two.runs, Run::serial) / t1;
             let no_copy = med(&two.runs, |r| r.serial() - r.copy) / t1;
             let _ = writeln!(
@@ -454,6 +467,14 @@ fn small_ratio(rec: &Record, big: &ChildRun) -> Option<SmallRatio> {
     })
 }
 
+/// The machine's ceiling from the pair runs: `2 · T1 / T_pair` (medians), and how much slower
+/// each call of a pair was than a call alone.
+fn pair_ceiling(sp: &crate::scale::Speedup, t1: f64) -> (f64, f64) {
+    let wall = median(sp.pairs.iter().map(|p| p.wall).collect());
+    let each = median(sp.pairs.iter().flat_map(|p| p.each).collect());
+    (2.0 * t1 / wall, each / t1)
+}
+
 fn speedup_section(s: &mut String, rec: &Record, sp: &crate::scale::Speedup) {
     let a = &rec.args;
     let n = sp.set.n as f64;
@@ -511,6 +532,30 @@ fn speedup_section(s: &mut String, rec: &Record, sp: &crate::scale::Speedup) {
             split.as_ref().map_or("—".into(), |p| pct(p.final_share)),
             split.as_ref().map_or("—".into(), |p| pct(p.halo)),
             if c.differing == 0 { "yes" } else { "**no**" }
+        );
+    }
+    if !sp.pairs.is_empty() {
+        let (ceiling, slowdown) = pair_ceiling(sp, t1);
+        let wall = median(sp.pairs.iter().map(|p| p.wall).collect());
+        let cpu = median(sp.pairs.iter().map(|p| p.cpu).collect());
+        let _ = writeln!(
+            s,
+            "| 2 × 1 thread at once (machine ceiling) | — | {} | {:.3} for both | {:.0} per call | {:.3} | {:.2} | \
+             {:.2}× (throughput) | — | — | — | — |",
+            sp.pairs.len(),
+            wall,
+            wall * 1e9 / n / 2.0,
+            cpu,
+            cpu / wall,
+            ceiling
+        );
+        let _ = writeln!(
+            s,
+            "\n*Machine ceiling*: in the same rounds, two complete single-threaded calls on the same points run at \
+             the same time, each on its own thread — work that needs no splitting, no halo and no serial part. \
+             Two cores did {ceiling:.2}× the work of one per unit of time; each call took {slowdown:.2}× as long as \
+             alone (the cores share caches, memory bandwidth and possibly a physical core: the 2 vCPUs of this \
+             virtual machine). No split of one triangulation can beat this ratio here."
         );
     }
     let _ = writeln!(
@@ -620,6 +665,55 @@ fn speedup_section(s: &mut String, rec: &Record, sp: &crate::scale::Speedup) {
          the core-seconds the tile phase used. *2 × tile phase* is what two cores could have given it: the gap is \
          load imbalance between the threads, waiting for a core taken by other work, and the in-order hand-over of \
          finished tiles.\n"
+    );
+
+    // What the tiles' threads did.
+    let one_growth = med(&one.runs, |r| r.stats.seconds.growth);
+    let _ = writeln!(
+        s,
+        "#### What the tile threads did (thread-seconds summed over tiles, medians)\n"
+    );
+    let _ = writeln!(
+        s,
+        "| setting | loading + own index + hull | growth | choosing final triangles | hand-over | sum | sum ÷ one thread's growth ({:.3} s) | sum ÷ 2 against the tile phase |",
+        one_growth
+    );
+    let _ = writeln!(s, "|---|---:|---:|---:|---:|---:|---:|---:|");
+    let mut twos: Vec<&SpeedupConfig> = sp
+        .configs
+        .iter()
+        .filter(|c| c.mode.threads == 2 && !c.runs.is_empty())
+        .collect();
+    twos.sort_by_key(|c| c.mode.tiles_per_thread);
+    for c in twos {
+        let part = |f: fn(&tingrow::ParallelStats) -> f64| {
+            med(&c.runs, |r| r.stats.parallel.as_ref().map_or(f64::NAN, f))
+        };
+        let prep = part(|p| p.tile_prep_seconds);
+        let growth = part(|p| p.tile_growth_seconds);
+        let keep = part(|p| p.tile_keep_seconds);
+        let merge = part(|p| p.tile_merge_seconds);
+        let sum = prep + growth + keep + merge;
+        let _ = writeln!(
+            s,
+            "| {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.2} | {:.3} / {:.3} |",
+            c.mode.label(),
+            prep,
+            growth,
+            keep,
+            merge,
+            sum,
+            sum / one_growth,
+            sum / 2.0,
+            med(&c.runs, tile_s)
+        );
+    }
+    let _ = writeln!(
+        s,
+        "\nEach tile loads its points with their halo from the global index, builds its own index and hull \
+         over them (work the single-threaded run does once, as its serial index and hull phases), grows, keeps \
+         its final owned triangles, and hands them over under a lock. *sum ÷ one thread's growth* above 1 is \
+         work the split adds; *sum ÷ 2* below the tile phase is time a thread waited.\n"
     );
 
     // Model.
@@ -930,6 +1024,10 @@ mod tests {
             tile_seconds,
             stitch_seconds: 0.2,
             final_pass_seconds: 0.05,
+            tile_prep_seconds: 0.5,
+            tile_growth_seconds: 8.0,
+            tile_keep_seconds: 0.3,
+            tile_merge_seconds: 0.1,
         });
         Run {
             copy,
@@ -964,6 +1062,14 @@ mod tests {
             set: SetSpec::uniform(1000, 3),
             reference_check: (true, "valid".into()),
             configs: vec![one, two, sixteen],
+            pairs: vec![
+                crate::scale::PairRun {
+                    wall: 10.5,
+                    each: [10.4, 10.5],
+                    cpu: 20.8,
+                };
+                3
+            ],
         };
         let rows = model(&sp);
         assert_eq!(rows.iter().map(|r| r.cores).collect::<Vec<_>>(), [2, 16]);
@@ -1004,6 +1110,15 @@ mod tests {
         assert!(
             speedup.contains("1.80×") && speedup.ends_with("**met** |"),
             "{speedup}"
+        );
+        // Ceiling: 2 × 10 s / 10.5 s = 1.90×; each call 10.45 / 10 = 1.045× slower (shown 1.05×); the engine
+        // reaches 1.80 / 1.90 = 95% of it.
+        let ceiling = line("this machine's ceiling");
+        assert!(
+            ceiling.contains("1.90×")
+                && ceiling.contains("1.05× slower")
+                && ceiling.contains("95%"),
+            "{ceiling}"
         );
         let serial = line("serial part under about 15%");
         assert!(

@@ -53,7 +53,8 @@ pub struct Stats {
     seconds: Py<PyDict>,
     /// How the multi-core engine split the work (None for one thread): {"threads", "tiles",
     /// "tile_triangles", "final_pass_triangles", "loaded_points", "tile_triangles_made",
-    /// "tile_seconds", "stitch_seconds", "final_pass_seconds"}.
+    /// "tile_seconds", "stitch_seconds", "final_pass_seconds", "tile_prep_seconds",
+    /// "tile_growth_seconds", "tile_keep_seconds", "tile_merge_seconds"}.
     parallel: Option<Py<PyDict>>,
 }
 
@@ -175,6 +176,10 @@ impl Stats {
                 d.set_item("tile_seconds", p.tile_seconds)?;
                 d.set_item("stitch_seconds", p.stitch_seconds)?;
                 d.set_item("final_pass_seconds", p.final_pass_seconds)?;
+                d.set_item("tile_prep_seconds", p.tile_prep_seconds)?;
+                d.set_item("tile_growth_seconds", p.tile_growth_seconds)?;
+                d.set_item("tile_keep_seconds", p.tile_keep_seconds)?;
+                d.set_item("tile_merge_seconds", p.tile_merge_seconds)?;
                 Some(d.unbind())
             }
         };

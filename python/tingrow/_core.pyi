@@ -156,7 +156,10 @@ class Stats:
     """How the multi-core engine split the work (``None`` with one thread): ``threads``,
     ``tiles``, ``tile_triangles`` and ``final_pass_triangles`` (the triangles each path made),
     ``loaded_points`` (over all tiles, halos included), ``tile_triangles_made``,
-    ``tile_seconds``, ``stitch_seconds``, ``final_pass_seconds``."""
+    ``tile_seconds``, ``stitch_seconds``, ``final_pass_seconds``, and the tiles' thread-seconds
+    summed over tiles: ``tile_prep_seconds`` (loading points, own index and hull),
+    ``tile_growth_seconds``, ``tile_keep_seconds`` (choosing final triangles),
+    ``tile_merge_seconds`` (handing finished tiles over)."""
     def exact_share(self) -> float:
         """Share of predicate calls that needed the exact stage."""
     def as_dict(self) -> dict[str, object]:

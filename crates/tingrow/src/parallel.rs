@@ -25,7 +25,7 @@ use crate::growth::{Discipline, Engine, GrowthCounters};
 use crate::hull::convex_hull;
 use crate::index::{CellVisitor, GridIndex, NONE};
 use crate::predicates::{lex_less, CircumDisk, Point, Predicates};
-use crate::region::final_box;
+use crate::region::{final_box, surely_inside};
 use crate::Control;
 
 /// How the work was split and what each part did.
@@ -49,6 +49,16 @@ pub struct ParallelStats {
     pub stitch_seconds: f64,
     /// Seconds in the final pass (serial).
     pub final_pass_seconds: f64,
+    /// Thread-seconds the tiles spent loading their points and building their own index and
+    /// hull, summed over tiles.
+    pub tile_prep_seconds: f64,
+    /// Thread-seconds of the tiles' growth, summed over tiles.
+    pub tile_growth_seconds: f64,
+    /// Thread-seconds choosing the kept triangles and linking their twins, summed over tiles.
+    pub tile_keep_seconds: f64,
+    /// Thread-seconds handing finished tiles over (waiting for the lock and committing),
+    /// summed over tiles.
+    pub tile_merge_seconds: f64,
 }
 
 /// How to split the work.
@@ -168,6 +178,8 @@ struct Merge {
     loaded: usize,
     made: usize,
     error: Option<Error>,
+    /// Tile seconds: preparation, growth, keeping, hand-over.
+    seconds: [f64; 4],
 }
 
 impl Merge {
@@ -208,6 +220,9 @@ impl Merge {
             }
             self.loaded += out.loaded;
             self.made += out.made;
+            for k in 0..3 {
+                self.seconds[k] += out.seconds[k];
+            }
             let c = &out.counters;
             self.counters.points_evaluated += c.points_evaluated;
             self.counters.cells_visited += c.cells_visited;
@@ -228,6 +243,8 @@ struct TileOutput {
     loaded: usize,
     made: usize,
     counters: GrowthCounters,
+    /// Seconds of preparation, growth and keeping.
+    seconds: [f64; 3],
 }
 
 /// Triangulates the working points (distinct, in index order) on `threads` threads.
@@ -284,6 +301,7 @@ pub(crate) fn triangulate(
         loaded: 0,
         made: 0,
         error: None,
+        seconds: [0.0; 4],
     });
     let next_tile = AtomicUsize::new(0);
     let halo = halo_spacings * spacing;
@@ -299,12 +317,14 @@ pub(crate) fn triangulate(
                     last: AtomicU64::new(0),
                 };
                 let out = tile_work(pts, &index, &tiles, t, domain, halo, &tile_control);
+                let handover = Instant::now();
                 let mut m = merge.lock().unwrap_or_else(|e| e.into_inner());
                 if m.error.is_some() {
                     break;
                 }
                 m.waiting.insert(t, out);
                 m.commit_ready();
+                m.seconds[3] += handover.elapsed().as_secs_f64();
             });
         }
     });
@@ -321,8 +341,15 @@ pub(crate) fn triangulate(
         mut counters,
         loaded,
         made,
+        seconds,
         ..
     } = m;
+    [
+        stats.tile_prep_seconds,
+        stats.tile_growth_seconds,
+        stats.tile_keep_seconds,
+        stats.tile_merge_seconds,
+    ] = seconds;
     drop(open);
     stats.loaded_points = loaded;
     stats.tile_triangles_made = made;
@@ -367,6 +394,7 @@ fn tile_work(
     halo: f64,
     control: &dyn Control,
 ) -> Result<TileOutput, Error> {
+    let started = Instant::now();
     let own = tiles.bounds(t);
     let loaded_box = [
         (own[0] - halo).max(domain[0]),
@@ -388,6 +416,7 @@ fn tile_work(
         loaded,
         made: 0,
         counters: GrowthCounters::default(),
+        seconds: [started.elapsed().as_secs_f64(), 0.0, 0.0],
     };
     if loaded < 3 {
         return Ok(empty);
@@ -413,8 +442,12 @@ fn tile_work(
         Discipline::Priority,
         buffer,
     );
+    let grown = Instant::now();
+    let prep = (grown - started).as_secs_f64();
     engine.run(&hull, control)?;
     let (triangles, halfedges, counters) = engine.into_output();
+    let keeping = Instant::now();
+    let growth = (keeping - grown).as_secs_f64();
     let made = triangles.len() / 3;
     // Kept triangles, renumbered densely; `slot[t]` is the new number of local triangle t.
     let mut slot = vec![NONE; made];
@@ -434,7 +467,9 @@ fn tile_work(
         if tiles.of(low) != t {
             continue;
         }
-        if CircumDisk::enclosing(a, b, c).is_some_and(|d| final_box(&d, &loaded_box, &domain)) {
+        if surely_inside(a, b, c, &loaded_box)
+            || CircumDisk::enclosing(a, b, c).is_some_and(|d| final_box(&d, &loaded_box, &domain))
+        {
             slot[t_local] = (kept.len() / 3) as u32;
             kept.extend(tri.iter().map(|&v| ids[v as usize]));
         }
@@ -457,5 +492,6 @@ fn tile_work(
         loaded,
         made,
         counters,
+        seconds: [prep, growth, keeping.elapsed().as_secs_f64()],
     })
 }

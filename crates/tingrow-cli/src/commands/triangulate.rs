@@ -230,6 +230,10 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
                 "tile_seconds": p.tile_seconds,
                 "stitch_seconds": p.stitch_seconds,
                 "final_pass_seconds": p.final_pass_seconds,
+                "tile_prep_seconds": p.tile_prep_seconds,
+                "tile_growth_seconds": p.tile_growth_seconds,
+                "tile_keep_seconds": p.tile_keep_seconds,
+                "tile_merge_seconds": p.tile_merge_seconds,
             })),
             "seconds": {
                 "read": t_read,
