@@ -289,10 +289,10 @@ fn meminfo_kb(key: &str) -> u64 {
 
 /// Extra bytes `tingrow::check` allocates for `n` points and `t` triangles (beyond the points
 /// and triangles it is given): its rescaled copy of the points (16 B/pt), four `u32` tables
-/// over the points, 16 bytes per half-edge for the edge sort and 16 per interior edge, which
-/// live together.
+/// over the points, and 12 bytes per half-edge for the edge sort (interior edges are tested
+/// as the sorted runs are read, so nothing per edge outlives the sort).
 pub fn validator_bytes(n: usize, t: usize) -> u64 {
-    (32 * n + 72 * t) as u64
+    (32 * n + 36 * t) as u64
 }
 
 /// This process's `VmHWM` (peak resident set) in bytes.
@@ -503,8 +503,12 @@ mod tests {
 
     #[test]
     fn validator_estimate_covers_its_arrays() {
-        // 100M points, 200M triangles: about 17.6 GB beyond points and triangles.
-        let b = validator_bytes(100_000_000, 200_000_000);
-        assert!(b > 17_000_000_000 && b < 18_000_000_000);
+        // The validator's own arrays: a rescaled copy of the points, four u32 tables over them
+        // and one `[u32; 3]` per half-edge for the edge sort.
+        let (n, t) = (100_000_000usize, 200_000_000usize);
+        let arrays = n * (std::mem::size_of::<[f64; 2]>() + 4 * std::mem::size_of::<u32>())
+            + 3 * t * std::mem::size_of::<[u32; 3]>();
+        let b = validator_bytes(n, t) as usize;
+        assert!(b >= arrays && b < arrays + arrays / 10, "{b} vs {arrays}");
     }
 }

@@ -213,6 +213,7 @@ pub fn check(points: &[[f64; 2]], triangles: &[[u32; 3]]) -> CheckReport {
         }
         location[i as usize] = (reps.len() - 1) as u32;
     }
+    drop(order);
     let distinct = reps.len();
     report.distinct_points = distinct;
 
@@ -254,29 +255,35 @@ pub fn check(points: &[[f64; 2]], triangles: &[[u32; 3]]) -> CheckReport {
     }
 
     // Every half-edge under its undirected key (smaller vertex first), with its direction and
-    // triangle; one sort, then each undirected edge is a run of equal keys: one entry is a
-    // boundary edge, two of opposite directions are an interior edge, anything else repeats.
-    let mut edges: Vec<(u64, u32)> = Vec::with_capacity(3 * triangles.len());
+    // triangle, as `[lo, hi, triangle << 1 | backward]` (12 bytes); one sort, then each
+    // undirected edge is a run of equal keys: one entry is a boundary edge, two of opposite
+    // directions are an interior edge (tested for local Delaunay on the spot), anything else
+    // repeats.
+    let key = |e: &[u32; 3]| ((e[0] as u64) << 32) | e[1] as u64;
+    let mut edges: Vec<[u32; 3]> = Vec::with_capacity(3 * triangles.len());
     for (t, tri) in triangles.iter().enumerate() {
         for k in 0..3 {
             let (u, v) = (tri[k], tri[(k + 1) % 3]);
-            let (lo, hi, forward) = if u < v { (u, v, 0) } else { (v, u, 1) };
-            edges.push((((lo as u64) << 32) | hi as u64, ((t as u32) << 1) | forward));
+            let (lo, hi, backward) = if u < v { (u, v, 0) } else { (v, u, 1) };
+            edges.push([lo, hi, ((t as u32) << 1) | backward]);
         }
     }
-    edges.sort_unstable();
+    edges.sort_unstable_by_key(key);
+    // Local Delaunay on an interior edge: the apex of the other triangle is not strictly
+    // inside the circle of the triangle holding u → v.
+    let third =
+        |tri: &[u32; 3], a: u32, b: u32| *tri.iter().find(|&&x| x != a && x != b).unwrap_or(&a);
     let mut boundary: Vec<(u32, u32)> = Vec::new();
-    let mut interior: Vec<(u32, u32, u32, u32)> = Vec::new(); // (u, v, triangle with u→v, triangle with v→u)
     let mut i = 0;
     while i < edges.len() {
         let mut j = i + 1;
-        while j < edges.len() && edges[j].0 == edges[i].0 {
+        while j < edges.len() && key(&edges[j]) == key(&edges[i]) {
             j += 1;
         }
-        let (lo, hi) = ((edges[i].0 >> 32) as u32, edges[i].0 as u32);
-        let directed = |e: (u64, u32)| if e.1 & 1 == 0 { (lo, hi) } else { (hi, lo) };
+        let (lo, hi) = (edges[i][0], edges[i][1]);
+        let directed = |e: [u32; 3]| if e[2] & 1 == 0 { (lo, hi) } else { (hi, lo) };
         let run = &edges[i..j];
-        let forward = run.iter().filter(|e| e.1 & 1 == 0).count();
+        let forward = run.iter().filter(|e| e[2] & 1 == 0).count();
         let backward = run.len() - forward;
         for _ in 1..forward.max(1) {
             report.add(Problem::RepeatedEdge { from: lo, to: hi });
@@ -288,9 +295,24 @@ pub fn check(points: &[[f64; 2]], triangles: &[[u32; 3]]) -> CheckReport {
             let (u, v) = directed(run[0]);
             boundary.push((location[u as usize], location[v as usize]));
         } else {
-            let f = run.iter().find(|e| e.1 & 1 == 0).map_or(0, |e| e.1 >> 1);
-            let g = run.iter().find(|e| e.1 & 1 == 1).map_or(0, |e| e.1 >> 1);
-            interior.push((lo, hi, f, g));
+            let t = run.iter().find(|e| e[2] & 1 == 0).map_or(0, |e| e[2] >> 1);
+            let t2 = run.iter().find(|e| e[2] & 1 == 1).map_or(0, |e| e[2] >> 1);
+            let (u, v) = (lo, hi);
+            let w = third(&triangles[t as usize], u, v);
+            let w2 = third(&triangles[t2 as usize], u, v);
+            report.interior_edges += 1;
+            let (pu, pv, pw, pw2) = (
+                pts[u as usize],
+                pts[v as usize],
+                pts[w as usize],
+                pts[w2 as usize],
+            );
+            if robust::incircle(c(pu), c(pv), c(pw), c(pw2)) > 0.0 {
+                report.add(Problem::NotDelaunay {
+                    triangle: t as usize,
+                    neighbour: t2 as usize,
+                });
+            }
         }
         i = j;
     }
@@ -350,28 +372,6 @@ pub fn check(points: &[[f64; 2]], triangles: &[[u32; 3]]) -> CheckReport {
             expected,
             found: triangles.len(),
         });
-    }
-
-    // Local Delaunay on interior edges: the apex of the other triangle is not strictly inside
-    // the circle of the triangle holding u → v.
-    let third =
-        |tri: &[u32; 3], a: u32, b: u32| *tri.iter().find(|&&x| x != a && x != b).unwrap_or(&a);
-    for &(u, v, t, t2) in &interior {
-        let w = third(&triangles[t as usize], u, v);
-        let w2 = third(&triangles[t2 as usize], u, v);
-        report.interior_edges += 1;
-        let (pu, pv, pw, pw2) = (
-            pts[u as usize],
-            pts[v as usize],
-            pts[w as usize],
-            pts[w2 as usize],
-        );
-        if robust::incircle(c(pu), c(pv), c(pw), c(pw2)) > 0.0 {
-            report.add(Problem::NotDelaunay {
-                triangle: t as usize,
-                neighbour: t2 as usize,
-            });
-        }
     }
     report
 }

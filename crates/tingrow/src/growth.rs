@@ -122,10 +122,34 @@ impl<'a> Engine<'a> {
         hull: &[u32],
         triangle_limit: usize,
         discipline: Discipline,
+        buffer: Vec<u32>,
+    ) -> Self {
+        Self::new_reusing(
+            pts,
+            index,
+            hull,
+            triangle_limit,
+            discipline,
+            buffer,
+            Vec::new(),
+        )
+    }
+
+    /// [`Engine::new`], also lending the array that becomes the output half-edges (its
+    /// contents are discarded).
+    pub fn new_reusing(
+        pts: &'a [Point],
+        index: GridIndex,
+        hull: &[u32],
+        triangle_limit: usize,
+        discipline: Discipline,
         mut buffer: Vec<u32>,
+        mut halfedges: Vec<u32>,
     ) -> Self {
         buffer.clear();
         buffer.reserve(3 * triangle_limit);
+        halfedges.clear();
+        halfedges.reserve(3 * triangle_limit);
         let mut state = vec![0u8; pts.len()];
         let mut hull_next = FxHashMap::default();
         hull_next.reserve(hull.len());
@@ -143,7 +167,7 @@ impl<'a> Engine<'a> {
             overflow: FxHashMap::default(),
             hull_next,
             triangles: buffer,
-            halfedges: Vec::with_capacity(3 * triangle_limit),
+            halfedges,
             out: vec![NONE; pts.len()],
             extra: FxHashMap::default(),
             pending_count: 0,

@@ -28,6 +28,16 @@ pub(crate) const NONE: u32 = u32::MAX;
 pub(crate) const RHO: f64 = 2.0;
 /// A cell with more points than this becomes a child grid.
 pub(crate) const LEAF_MAX: u32 = 6;
+/// A node's grid has at most `max(4√count, NODE_CELLS_MIN)` cells (so that empty space costs
+/// little at the coarse levels)...
+const NODE_CELLS_MIN: f64 = 256.0;
+/// ...but at least `count / NODE_POINTS_PER_CELL_MAX`: a cell then holds about 512 points at
+/// most, which its child grid (capped at `NODE_CELLS_MIN` = 256 cells) still spreads at
+/// [`RHO`]. Without it, past about 4M points the root's cells hold more points than their
+/// child grids can spread at `RHO`, the leaves fill up and the tree deepens, and the search
+/// examines about 20% more points per triangle at 10M points. Binding only for nodes of more
+/// than about 4.2M points.
+const NODE_POINTS_PER_CELL_MAX: f64 = 512.0;
 
 #[derive(Clone, Debug)]
 pub(crate) struct Node {
@@ -58,7 +68,9 @@ impl Node {
     fn new(bbox: [f64; 4], count: usize) -> Node {
         let w = bbox[2] - bbox[0];
         let h = bbox[3] - bbox[1];
-        let cap = (4.0 * (count as f64).sqrt()).max(256.0);
+        let cap = (4.0 * (count as f64).sqrt())
+            .max(NODE_CELLS_MIN)
+            .max(count as f64 / NODE_POINTS_PER_CELL_MAX);
         let target = (count as f64 / RHO).clamp(1.0, cap);
         let (nx, ny) = if w <= 0.0 && h <= 0.0 {
             (1.0, 1.0)
@@ -241,8 +253,9 @@ impl GridIndex {
             );
             // Carve the points into the dense cells' disjoint slices, build their subtrees in
             // parallel, then append them in cell order.
-            let mut jobs: Vec<(u32, [f64; 4], u32, &mut [Point], &mut [u32])> =
-                Vec::with_capacity(dense.len());
+            // (cell, child box, first position, its points, their ids)
+            type Job<'p> = (u32, [f64; 4], u32, &'p mut [Point], &'p mut [u32]);
+            let mut jobs: Vec<Job<'_>> = Vec::with_capacity(dense.len());
             let (mut rest_c, mut rest_i, mut at) = (&mut coords[..], &mut ids[..], 0u32);
             let sb = index.nodes[root as usize].start_base as usize;
             for &(c, b) in &dense {

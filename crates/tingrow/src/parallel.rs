@@ -180,6 +180,10 @@ struct Merge {
     error: Option<Error>,
     /// Tile seconds: preparation, growth, keeping, hand-over.
     seconds: [f64; 4],
+    /// Emptied output arrays of committed tiles, for the workers to reuse (at most
+    /// `spare_max`, one per worker: more would only hold memory).
+    spare: Vec<(Vec<u32>, Vec<u32>)>,
+    spare_max: usize,
 }
 
 impl Merge {
@@ -218,6 +222,12 @@ impl Merge {
                     }
                 }
             }
+            let (mut kept, mut twins) = (out.kept, out.twins);
+            if self.spare.len() < self.spare_max {
+                kept.clear();
+                twins.clear();
+                self.spare.push((kept, twins));
+            }
             self.loaded += out.loaded;
             self.made += out.made;
             for k in 0..3 {
@@ -232,6 +242,21 @@ impl Merge {
             self.counters.pending_peak = self.counters.pending_peak.max(c.pending_peak);
         }
     }
+}
+
+/// Arrays a worker reuses from one tile to the next. Fresh arrays of this size come straight
+/// from the system and are page-faulted in again for every tile; reused ones are not.
+#[derive(Default)]
+struct TileBuffers {
+    ids: Vec<u32>,
+    coords: Vec<Point>,
+    /// Scratch of the tile's index build, then the tile engine's output triangles.
+    triangles: Vec<u32>,
+    halfedges: Vec<u32>,
+    slot: Vec<u32>,
+    /// Output arrays of a committed tile, for the next tile's kept triangles and twins.
+    kept: Vec<u32>,
+    twins: Vec<u32>,
 }
 
 /// What one tile produced.
@@ -302,29 +327,46 @@ pub(crate) fn triangulate(
         made: 0,
         error: None,
         seconds: [0.0; 4],
+        spare: Vec::new(),
+        spare_max: threads,
     });
     let next_tile = AtomicUsize::new(0);
     let halo = halo_spacings * spacing;
     rayon::scope(|scope| {
         for _ in 0..threads {
-            scope.spawn(|_| loop {
-                let t = next_tile.fetch_add(1, Ordering::Relaxed);
-                if t >= tiles.count() {
-                    break;
+            scope.spawn(|_| {
+                let mut buffers = TileBuffers::default();
+                loop {
+                    let t = next_tile.fetch_add(1, Ordering::Relaxed);
+                    if t >= tiles.count() {
+                        break;
+                    }
+                    let tile_control = TileControl {
+                        shared: &progress,
+                        last: AtomicU64::new(0),
+                    };
+                    let out = tile_work(
+                        pts,
+                        &index,
+                        &tiles,
+                        t,
+                        domain,
+                        halo,
+                        &tile_control,
+                        &mut buffers,
+                    );
+                    let handover = Instant::now();
+                    let mut m = merge.lock().unwrap_or_else(|e| e.into_inner());
+                    if m.error.is_some() {
+                        break;
+                    }
+                    m.waiting.insert(t, out);
+                    m.commit_ready();
+                    if let Some((kept, twins)) = m.spare.pop() {
+                        (buffers.kept, buffers.twins) = (kept, twins);
+                    }
+                    m.seconds[3] += handover.elapsed().as_secs_f64();
                 }
-                let tile_control = TileControl {
-                    shared: &progress,
-                    last: AtomicU64::new(0),
-                };
-                let out = tile_work(pts, &index, &tiles, t, domain, halo, &tile_control);
-                let handover = Instant::now();
-                let mut m = merge.lock().unwrap_or_else(|e| e.into_inner());
-                if m.error.is_some() {
-                    break;
-                }
-                m.waiting.insert(t, out);
-                m.commit_ready();
-                m.seconds[3] += handover.elapsed().as_secs_f64();
             });
         }
     });
@@ -385,6 +427,7 @@ pub(crate) fn triangulate(
     Ok((triangles, halfedges, counters, stats))
 }
 
+#[allow(clippy::too_many_arguments)]
 fn tile_work(
     pts: &[Point],
     index: &GridIndex,
@@ -393,6 +436,7 @@ fn tile_work(
     domain: [f64; 4],
     halo: f64,
     control: &dyn Control,
+    buffers: &mut TileBuffers,
 ) -> Result<TileOutput, Error> {
     let started = Instant::now();
     let own = tiles.bounds(t);
@@ -405,8 +449,9 @@ fn tile_work(
     let mut gather = Gather {
         pts,
         b: loaded_box,
-        ids: Vec::new(),
+        ids: std::mem::take(&mut buffers.ids),
     };
+    gather.ids.clear();
     index.visit(&loaded_box, &mut gather);
     let mut ids = gather.ids;
     let loaded = ids.len();
@@ -419,28 +464,35 @@ fn tile_work(
         seconds: [started.elapsed().as_secs_f64(), 0.0, 0.0],
     };
     if loaded < 3 {
+        buffers.ids = ids;
         return Ok(empty);
     }
-    let mut coords: Vec<Point> = ids.iter().map(|&i| pts[i as usize]).collect();
+    let mut coords = std::mem::take(&mut buffers.coords);
+    coords.clear();
+    coords.extend(ids.iter().map(|&i| pts[i as usize]));
     let bbox = crate::input::bounding_box(&coords);
-    let mut buffer = Vec::new();
+    let mut buffer = std::mem::take(&mut buffers.triangles);
     let built = GridIndex::build(&mut coords, &mut ids, bbox, &mut buffer);
     let local_index = built.index;
     let mut preds = Predicates::default();
     let hull = match convex_hull(&coords, &local_index, &mut preds) {
         Ok(h) => h,
         // A tile whose points are collinear contributes nothing; the final pass covers it.
-        Err(Error::AllCollinear { .. }) | Err(Error::TooFewPoints { .. }) => return Ok(empty),
+        Err(Error::AllCollinear { .. }) | Err(Error::TooFewPoints { .. }) => {
+            (buffers.ids, buffers.coords, buffers.triangles) = (ids, coords, buffer);
+            return Ok(empty);
+        }
         Err(e) => return Err(e),
     };
     let expected = 2 * coords.len() - hull.len() - 2;
-    let mut engine = Engine::new(
+    let mut engine = Engine::new_reusing(
         &coords,
         local_index,
         &hull,
         expected,
         Discipline::Priority,
         buffer,
+        std::mem::take(&mut buffers.halfedges),
     );
     let grown = Instant::now();
     let prep = (grown - started).as_secs_f64();
@@ -450,8 +502,12 @@ fn tile_work(
     let growth = (keeping - grown).as_secs_f64();
     let made = triangles.len() / 3;
     // Kept triangles, renumbered densely; `slot[t]` is the new number of local triangle t.
-    let mut slot = vec![NONE; made];
-    let mut kept = Vec::new();
+    let mut slot = std::mem::take(&mut buffers.slot);
+    slot.clear();
+    slot.resize(made, NONE);
+    let mut kept = std::mem::take(&mut buffers.kept);
+    kept.clear();
+    kept.reserve(3 * made);
     for (t_local, tri) in triangles.chunks_exact(3).enumerate() {
         let (a, b, c) = (
             coords[tri[0] as usize],
@@ -474,7 +530,9 @@ fn tile_work(
             kept.extend(tri.iter().map(|&v| ids[v as usize]));
         }
     }
-    let mut twins = vec![NONE; kept.len()];
+    let mut twins = std::mem::take(&mut buffers.twins);
+    twins.clear();
+    twins.resize(kept.len(), NONE);
     for (t_local, &new) in slot.iter().enumerate() {
         if new == NONE {
             continue;
@@ -486,6 +544,13 @@ fn tile_work(
             }
         }
     }
+    (
+        buffers.ids,
+        buffers.coords,
+        buffers.triangles,
+        buffers.halfedges,
+        buffers.slot,
+    ) = (ids, coords, triangles, halfedges, slot);
     Ok(TileOutput {
         kept,
         twins,

@@ -90,7 +90,8 @@ pub(crate) fn surely_inside(a: Point, b: Point, c: Point, loaded: &[f64; 4]) -> 
         .min(a[1] - loaded[1])
         .min(loaded[2] - a[0])
         .min(loaded[3] - a[1]);
-    if !(m > 0.0) {
+    // (`m > 0` fails for NaN too.)
+    if m.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
         return false;
     }
     let (x1, y1) = (b[0] - a[0], b[1] - a[1]);
@@ -99,7 +100,7 @@ pub(crate) fn surely_inside(a: Point, b: Point, c: Point, loaded: &[f64; 4]) -> 
     let d = x1 * y2 - y1 * x2;
     let ed = 8.0 * U * ((x1 * y2).abs() + (y1 * x2).abs());
     let dl = d.abs() - ed;
-    if !(dl > 0.0) {
+    if dl.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
         return false;
     }
     let lengths = (x1 * x1 + y1 * y1) * (x2 * x2 + y2 * y2) * (x3 * x3 + y3 * y3);
