@@ -2,7 +2,7 @@
 //!
 //! Each node is a uniform grid over a box. A cell holding more than [`LEAF_MAX`] points (that
 //! are not all identical) becomes a child node: a grid over the tight bounding box of its
-//! points. The root grid has at most `≈ 4√n` cells, so empty space is skipped at the coarse
+//! points. The root grid has about `max(4√n, n / 512)` cells, so empty space is skipped at the coarse
 //! levels and dense clusters are refined at fine ones; no "input shape" is detected, the tree
 //! simply follows the points. Points are stored contiguously per cell, in cell order, so a
 //! point's position in the working arrays is its id during growth.
