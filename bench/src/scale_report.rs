@@ -475,6 +475,17 @@ fn pair_ceiling(sp: &crate::scale::Speedup, t1: f64) -> (f64, f64) {
     (2.0 * t1 / wall, each / t1)
 }
 
+/// The two-thread settings that ran, by tiles per thread.
+fn two_thread_configs(sp: &crate::scale::Speedup) -> Vec<&SpeedupConfig> {
+    let mut twos: Vec<&SpeedupConfig> = sp
+        .configs
+        .iter()
+        .filter(|c| c.mode.threads == 2 && !c.runs.is_empty())
+        .collect();
+    twos.sort_by_key(|c| c.mode.tiles_per_thread);
+    twos
+}
+
 fn speedup_section(s: &mut String, rec: &Record, sp: &crate::scale::Speedup) {
     let a = &rec.args;
     let n = sp.set.n as f64;
@@ -629,13 +640,7 @@ fn speedup_section(s: &mut String, rec: &Record, sp: &crate::scale::Speedup) {
         s,
         "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
     );
-    let mut twos: Vec<&SpeedupConfig> = sp
-        .configs
-        .iter()
-        .filter(|c| c.mode.threads == 2 && !c.runs.is_empty())
-        .collect();
-    twos.sort_by_key(|c| c.mode.tiles_per_thread);
-    for c in twos {
+    for c in two_thread_configs(sp) {
         let Some(split) = split_of(c) else { continue };
         let loaded = c.runs[0].stats.parallel.map_or(0, |p| p.loaded_points) as f64;
         let work = med(&c.runs, tile_cpu);
@@ -679,13 +684,7 @@ fn speedup_section(s: &mut String, rec: &Record, sp: &crate::scale::Speedup) {
         one_growth
     );
     let _ = writeln!(s, "|---|---:|---:|---:|---:|---:|---:|---:|");
-    let mut twos: Vec<&SpeedupConfig> = sp
-        .configs
-        .iter()
-        .filter(|c| c.mode.threads == 2 && !c.runs.is_empty())
-        .collect();
-    twos.sort_by_key(|c| c.mode.tiles_per_thread);
-    for c in twos {
+    for c in two_thread_configs(sp) {
         let part = |f: fn(&tingrow::ParallelStats) -> f64| {
             med(&c.runs, |r| r.stats.parallel.as_ref().map_or(f64::NAN, f))
         };
