@@ -144,9 +144,15 @@ def test_a_sigint_during_the_run_is_seen_by_the_engine(points):
 
 @pytest.mark.parametrize("threads", THREADS)
 def test_ctrl_c_during_the_run_raises_keyboard_interrupt(points, threads):
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
-    with pytest.raises(KeyboardInterrupt):
-        tingrow.triangulate(points, threads=threads, progress=interrupt_function())
+    # Python's own Ctrl-C handler, as in an interactive session. (A process started in the
+    # background by a non-interactive shell inherits SIGINT ignored, and Python then leaves
+    # it ignored; install the default handler for this test either way.)
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            tingrow.triangulate(points, threads=threads, progress=interrupt_function())
+    finally:
+        signal.signal(signal.SIGINT, previous)
     tri = tingrow.triangulate(points, threads=threads)  # nothing is left pending
     assert_valid(points, tri.triangles)
 
