@@ -24,8 +24,8 @@ use crate::error::Error;
 use crate::growth::{Discipline, Engine, GrowthCounters};
 use crate::hull::convex_hull;
 use crate::index::{CellVisitor, GridIndex, NONE};
-use crate::predicates::{lex_less, CircumDisk, Point, Predicates};
-use crate::region::{final_box, surely_inside};
+use crate::predicates::{lex_less, Point, Predicates};
+use crate::region::final_triangle;
 use crate::Control;
 
 /// How the work was split and what each part did.
@@ -523,9 +523,7 @@ fn tile_work(
         if tiles.of(low) != t {
             continue;
         }
-        if surely_inside(a, b, c, &loaded_box)
-            || CircumDisk::enclosing(a, b, c).is_some_and(|d| final_box(&d, &loaded_box, &domain))
-        {
+        if final_triangle(a, b, c, &loaded_box, &domain) {
             slot[t_local] = (kept.len() / 3) as u32;
             kept.extend(tri.iter().map(|&v| ids[v as usize]));
         }

@@ -16,7 +16,7 @@
 
 use crate::error::Error;
 use crate::input::{scale, PointSet};
-use crate::predicates::{CircumDisk, Point};
+use crate::predicates::{CircumDisk, Point, U};
 use crate::triangulation::{Triangulation, TriangulationBuilder};
 
 /// A closed axis-aligned rectangle `[min[0], max[0]] × [min[1], max[1]]`.
@@ -55,14 +55,26 @@ impl Rect {
 /// `domain`, lies inside `loaded`. Conservative: `false` when the float enclosure cannot show
 /// it. All inputs must be in the same units as the predicates use (see [`PointSet`]).
 pub fn is_final(a: Point, b: Point, c: Point, loaded: &Rect, domain: &Rect) -> bool {
-    let Some(disk) = CircumDisk::enclosing(a, b, c) else {
-        return false;
-    };
-    final_box(&disk, &loaded.as_box(), &domain.as_box())
+    final_triangle(a, b, c, &loaded.as_box(), &domain.as_box())
+}
+
+/// The one finality decision, on boxes `[x0, y0, x1, y1]` (used by [`is_final`], by
+/// [`triangulate_region`] and by the multi-core tiles): the cheap sufficient test
+/// [`surely_inside`] first, then the circumdisk enclosure against the clipped box.
+#[inline]
+pub(crate) fn final_triangle(
+    a: Point,
+    b: Point,
+    c: Point,
+    loaded: &[f64; 4],
+    domain: &[f64; 4],
+) -> bool {
+    surely_inside(a, b, c, loaded)
+        || CircumDisk::enclosing(a, b, c).is_some_and(|d| final_box(&d, loaded, domain))
 }
 
 /// `bbox(disk) ∩ domain ⊂ loaded`, which implies `disk ∩ domain ⊂ loaded`.
-pub(crate) fn final_box(disk: &CircumDisk, loaded: &[f64; 4], domain: &[f64; 4]) -> bool {
+fn final_box(disk: &CircumDisk, loaded: &[f64; 4], domain: &[f64; 4]) -> bool {
     let r = disk.radius;
     let x0 = (disk.cx - r).max(domain[0]);
     let y0 = (disk.cy - r).max(domain[1]);
@@ -71,7 +83,7 @@ pub(crate) fn final_box(disk: &CircumDisk, loaded: &[f64; 4], domain: &[f64; 4])
     x0 >= loaded[0] && y0 >= loaded[1] && x1 <= loaded[2] && y1 <= loaded[3]
 }
 
-/// A cheaper sufficient condition for [`final_box`], tried first on every tile triangle: the
+/// A cheaper sufficient condition for [`final_box`], tried first on every triangle: the
 /// closed circumdisk lies within `2R` of the vertex `a` (the centre is at distance `R` from
 /// it), so it is inside `loaded` when `2R ≤ m`, `m` the distance from `a` to the nearest side
 /// of `loaded`. With `D` twice the signed area, `4R² = |ab|²·|bc|²·|ca|² / D²`, so the test is
@@ -84,8 +96,7 @@ pub(crate) fn final_box(disk: &CircumDisk, loaded: &[f64; 4], domain: &[f64; 4])
 /// which covers all of these and the roundings of the products themselves. `false` (then the
 /// caller uses [`final_box`]) whenever a value is not finite or the triangle is too flat.
 #[inline]
-pub(crate) fn surely_inside(a: Point, b: Point, c: Point, loaded: &[f64; 4]) -> bool {
-    const U: f64 = f64::EPSILON * 0.5;
+fn surely_inside(a: Point, b: Point, c: Point, loaded: &[f64; 4]) -> bool {
     let m = (a[0] - loaded[0])
         .min(a[1] - loaded[1])
         .min(loaded[2] - a[0])
@@ -194,12 +205,13 @@ pub fn triangulate_region(
     let is_final = triangulation
         .triangle_iter()
         .map(|[a, b, c]| {
-            CircumDisk::enclosing(
+            final_triangle(
                 working[a as usize],
                 working[b as usize],
                 working[c as usize],
+                &region_box,
+                &domain_box,
             )
-            .is_some_and(|d| final_box(&d, &region_box, &domain_box))
         })
         .collect();
     Ok(RegionTriangulation {
