@@ -6,6 +6,7 @@ fn main() {
             ("rotated 2xN", tingrow_gen::rotated_grid(2, n / 2, 0.3)),
             ("near_collinear", tingrow_gen::near_collinear(n, 1)),
             ("circle", tingrow_gen::circle(n, 1)),
+            ("noisy line", noisy_line(n)),
         ] {
             let t = Instant::now();
             let tri = tingrow::triangulate(&pts).unwrap();
@@ -20,4 +21,19 @@ fn main() {
             );
         }
     }
+}
+
+/// Points along the x axis, one apart with up to 0.3 of jitter in x and 1e-6 in y: a hull made of
+/// one nearly collinear run.
+fn noisy_line(n: usize) -> Vec<[f64; 2]> {
+    let mut s = 1u64;
+    let mut rnd = || {
+        s = s
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (s >> 11) as f64 / (1u64 << 53) as f64
+    };
+    (0..n)
+        .map(|i| [i as f64 + 0.3 * rnd(), 1e-6 * rnd()])
+        .collect()
 }

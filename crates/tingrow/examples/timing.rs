@@ -1,4 +1,5 @@
-//! Quick timing of the production engine on uniform points: `cargo run --release --example timing -- 1000000`.
+//! Quick timing and counters of the production engine:
+//! `cargo run --release --example timing -- N [uniform|grid|lidar] [reps] [threads]`.
 use std::time::Instant;
 fn main() {
     let n: usize = std::env::args()
@@ -20,6 +21,7 @@ fn main() {
                 .map(|i| [(i % side) as f64, (i / side) as f64])
                 .collect()
         }
+        "lidar" => tingrow_gen::lidar_tile(n, 6),
         _ => (0..n).map(|_| [next(), next()]).collect(),
     };
     let reps: usize = std::env::args()
