@@ -157,17 +157,11 @@ pub struct PairRun {
 fn pair_once(points: &[[f64; 2]], one: Mode) -> Result<PairRun, String> {
     let cpu0 = scale_child::process_cpu_seconds();
     let t0 = Instant::now();
-    let results: Vec<Result<f64, String>> = std::thread::scope(|scope| {
+    // Each call's own time is the `Run` that `run_once` measures (working copy + build).
+    let each: Result<Vec<f64>, String> = std::thread::scope(|scope| {
         let handles: Vec<_> = (0..2)
             .map(|_| {
-                scope.spawn(move || {
-                    let t = Instant::now();
-                    scale_child::run_once(points, one).map(|(_, tri)| {
-                        let secs = t.elapsed().as_secs_f64();
-                        drop(tri);
-                        secs
-                    })
-                })
+                scope.spawn(move || scale_child::run_once(points, one).map(|(run, _)| run.total()))
             })
             .collect();
         handles
@@ -177,11 +171,10 @@ fn pair_once(points: &[[f64; 2]], one: Mode) -> Result<PairRun, String> {
     });
     let wall = t0.elapsed().as_secs_f64();
     let cpu = (scale_child::process_cpu_seconds() - cpu0).max(0.0);
-    let a = results[0].clone()?;
-    let b = results[1].clone()?;
+    let each = each?;
     Ok(PairRun {
         wall,
-        each: [a, b],
+        each: [each[0], each[1]],
         cpu,
     })
 }
