@@ -359,6 +359,10 @@ pub fn z_levels(n: usize, levels: u32, seed: u64) -> Vec<f64> {
 /// cargo-fuzz target in `fuzz/` and by the regression tests of the core crate).
 pub mod bytes;
 
+/// Structured and degenerate families by name (contours, scan lines, corridors, clipped tiles,
+/// circles, nearly collinear rows, ...).
+pub mod shapes;
+
 #[cfg(test)]
 mod tests {
     use super::*;

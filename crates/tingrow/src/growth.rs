@@ -27,7 +27,7 @@ use rustc_hash::FxHashMap;
 use std::collections::VecDeque;
 
 use crate::error::Error;
-use crate::index::{CellVisitor, GridIndex, NONE};
+use crate::index::{BestFirstVisitor, CellVisitor, Frontier, GridIndex, NONE};
 use crate::predicates::{
     box_may_reach_left, surely_obtuse_at, CircumDisk, Point, PredicateCounts, Predicates, U,
 };
@@ -45,6 +45,11 @@ const COUNT_OVERFLOW: u8 = 0x0f;
 /// through the base edge whose centre lies `S0·|ab|` left of the edge's midpoint, i.e. every
 /// third point whose angle exceeds `arccot(2·S0)` ≈ 40°.
 const S0: f64 = 0.6;
+
+/// The second round of the third-point search scans its box directly when its pencil
+/// parameter is at most this; otherwise it and all later rounds go best first (see
+/// [`Engine::find_third`]).
+const DIRECT_SECOND_S: f64 = 8.0 * S0;
 
 /// How often (in triangles) the engine calls its [`Control`].
 pub(crate) const CONTROL_EVERY: usize = 1 << 16;
@@ -109,6 +114,8 @@ pub(crate) struct Engine<'a> {
     discipline: Discipline,
     limit: usize,
     preds: Predicates,
+    /// The best-first search's queue, reused from search to search.
+    frontier: Frontier,
     pub counters: GrowthCounters,
 }
 
@@ -176,6 +183,7 @@ impl<'a> Engine<'a> {
             discipline,
             limit: triangle_limit,
             preds: Predicates::default(),
+            frontier: Frontier::default(),
             counters: GrowthCounters::default(),
         }
     }
@@ -569,45 +577,81 @@ impl<'a> Engine<'a> {
     /// with a proven error bound and falls back to the exact perturbed incircle whenever the
     /// bound cannot separate them (see [`ThirdPoint::consider`]).
     ///
-    /// It scans index cells in rounds: round `k` scans every live cell meeting the box of the
-    /// left part of the pencil circle `s_k` (`s_0 = `[`S0`]). If the best candidate then
-    /// surely has `s ≤ s_k`, every point that could beat it lies in that circle, so it was
-    /// examined: done. Otherwise the next round uses `s_{k+1} = ` the candidate's upper bound
-    /// (or `4·s_k` while there is no candidate). A later round rescans the cells of earlier
-    /// ones; their points are rejected at once by the best candidate's disk, which is cheaper
-    /// than remembering what was scanned.
+    /// **Best first.** Index cells are examined in increasing order of a proven lower bound of
+    /// `s` over their boxes ([`ThirdPoint::lower_bound`]; the incremental nearest-neighbour
+    /// pattern of Hjaltason & Samet, 1999, with `s` as the distance), and the search stops
+    /// when the smallest bound left exceeds the best candidate's proven upper bound: every
+    /// point that could beat it lies in a cell that was examined. So the points examined are
+    /// those of the cells that meet the answer's circle, whatever the shape of the data.
+    /// Cells are taken from the query box of the left part of the pencil circle `s_k`
+    /// (`s_0 = `[`S0`]); when the best candidate is not surely inside that circle (or there is
+    /// none yet), the box grows to the candidate's upper bound (or to `4·s_k`) and only the
+    /// cells it adds are queued: nothing is scanned twice.
     pub fn find_third(&mut self, a: u32, b: u32) -> u32 {
         let pa = self.pts[a as usize];
         let pb = self.pts[b as usize];
         let mut search = ThirdPoint::new(self.pts, &self.state, a, b, pa, pb, &mut self.preds);
+        let (index, frontier) = (&self.index, &mut self.frontier);
         let mut s = S0;
-        let mut rounds = 0u64;
+        let mut rounds = 1u64;
+        // Round 1 scans its small box directly: on even data it holds the answer three times
+        // in four, and a direct scan of a few cells costs less than ordering them. So does a
+        // near second round ([`DIRECT_SECOND_S`]; it rescans the round-1 cells, whose points
+        // the best candidate's disk rejects at once). Every other round goes best first and
+        // skips what the direct rounds scanned.
+        let mut query = search.pencil_box(s);
+        let mut cells = index.visit(&query, &mut search);
+        let mut visited = query;
+        let mut begun = false;
         loop {
-            rounds += 1;
-            let query = search.pencil_box(s);
-            self.counters.cells_visited += self.index.visit(&query, &mut search);
-            if search.best != NONE {
+            let last = if search.best != NONE {
                 if search.best_hi <= s {
                     break;
                 }
-                if !search.best_hi.is_finite() {
-                    // The best candidate's s is not bounded in floating point (it is almost on
-                    // the edge's line): finish with its rigorous circumdisk instead.
-                    // A better point lies inside its circle, so that circle's box covers the
-                    // search of any later best as well.
-                    let region = search.region_box();
-                    if !contains(&query, &region) {
-                        self.counters.cells_visited += self.index.visit(&region, &mut search);
-                    }
-                    break;
-                }
-                s = search.best_hi;
+                !search.best_hi.is_finite()
             } else if contains(&query, &self.root_box) {
                 break;
             } else {
-                s *= 4.0;
+                false
+            };
+            if last {
+                // The best candidate's s is not bounded in floating point (it is almost on the
+                // edge's line): finish with its rigorous circumdisk instead. A better point lies
+                // inside its circle, so that circle's box covers the search of any later best
+                // as well.
+                let region = search.region_box();
+                if contains(&query, &region) {
+                    break;
+                }
+                query = if begun { union(query, region) } else { region };
+            } else {
+                s = if search.best != NONE {
+                    search.best_hi
+                } else {
+                    4.0 * s
+                };
+                query = union(query, search.pencil_box(s));
+            }
+            rounds += 1;
+            // A second round whose circle is not much larger than the first is scanned
+            // directly too; a far or missing candidate means a search that ordering pays for.
+            if rounds == 2 && !last && s <= DIRECT_SECOND_S {
+                cells += index.visit(&query, &mut search);
+                visited = query;
+            } else {
+                if begun {
+                    index.best_first_widen(frontier, &query, &search);
+                } else {
+                    index.best_first_begin(frontier, &query, Some(&visited), &search);
+                    begun = true;
+                }
+                cells += index.best_first_run(frontier, &query, &mut search);
+            }
+            if last {
+                break;
             }
         }
+        self.counters.cells_visited += cells;
         self.counters.points_evaluated += search.evaluated;
         self.counters.search_rounds += rounds;
         self.counters.searches += 1;
@@ -617,6 +661,7 @@ impl<'a> Engine<'a> {
     /// Bytes held by the engine's structures (excluding the points and the output).
     pub fn heap_bytes(&self) -> usize {
         self.index.heap_bytes()
+            + self.frontier.heap_bytes()
             + self.state.capacity()
             + self.out.capacity() * 4
             + self.extra.capacity() * 32
@@ -634,6 +679,16 @@ impl<'a> Engine<'a> {
 #[inline(always)]
 fn contains(outer: &[f64; 4], inner: &[f64; 4]) -> bool {
     outer[0] <= inner[0] && outer[1] <= inner[1] && outer[2] >= inner[2] && outer[3] >= inner[3]
+}
+
+#[inline(always)]
+fn union(p: [f64; 4], q: [f64; 4]) -> [f64; 4] {
+    [
+        p[0].min(q[0]),
+        p[1].min(q[1]),
+        p[2].max(q[2]),
+        p[3].max(q[3]),
+    ]
 }
 
 #[inline(always)]
@@ -848,6 +903,55 @@ impl<'s> ThirdPoint<'s> {
 }
 
 impl CellVisitor for ThirdPoint<'_> {
+    #[inline(always)]
+    fn may_meet(&self, bx: &[f64; 4]) -> bool {
+        BestFirstVisitor::may_meet(self, bx)
+    }
+
+    #[inline(always)]
+    fn scan(&mut self, start: u32, end: u32) {
+        BestFirstVisitor::scan(self, start, end)
+    }
+}
+
+impl BestFirstVisitor for ThirdPoint<'_> {
+    /// A proven lower bound of the exact `s(p)` over the points `p` of the box strictly left
+    /// of the edge (`+∞` if the box is surely right of it, `−∞` if it may meet the diametral
+    /// disk of the edge, where `s` can be negative).
+    ///
+    /// With `d = p − m̃`, `s(p) = A/(2D)` where `A = |p−m|² − L/4` and `D = (p−m)·n`. Over the
+    /// box, `D̃ = d·ñ` is linear, so its maximum is at a corner; `|d|² − L̃/4` is smallest at
+    /// the point of the box nearest `m̃`. The point bounds of [`ThirdPoint`] hold for every
+    /// point of the box with `|d|₁ ≤ d1` (its farthest corner): `D ≤ D̃ + e_dn` and
+    /// `A ≥ Ã − e_num`; doubling both covers the rounding of the corner and distance sums. So
+    /// with `A_lo = min Ã − 2e_num > 0` and `D_hi = max D̃ + 2e_dn`, every point left of the
+    /// edge (`D > 0`) has `s = A/(2D) ≥ A_lo/(2 D_hi)`, and the quotient is rounded down.
+    #[inline(always)]
+    fn lower_bound(&self, bx: &[f64; 4]) -> f64 {
+        let (x0, x1) = (bx[0] - self.mx, bx[2] - self.mx);
+        let (y0, y1) = (bx[1] - self.my, bx[3] - self.my);
+        let d1 = x0.abs().max(x1.abs()) + y0.abs().max(y1.abs());
+        let e_dn = 4.0 * U * self.n1 * (self.big_m + 2.0 * d1);
+        let d_hi = (x0 * self.nx).max(x1 * self.nx) + (y0 * self.ny).max(y1 * self.ny) + 2.0 * e_dn;
+        if d_hi <= 0.0 {
+            return f64::INFINITY;
+        }
+        let ex = x0.max(-x1).max(0.0);
+        let ey = y0.max(-y1).max(0.0);
+        let e_num = U * (2.0 * d1 * self.big_m + 6.0 * d1 * d1 + 8.0 * self.l4);
+        let a_lo = ex * ex + ey * ey - self.l4 - 2.0 * e_num;
+        if a_lo <= 0.0 {
+            return f64::NEG_INFINITY;
+        }
+        0.5 * a_lo / d_hi * (1.0 - 4.0 * U)
+    }
+
+    #[inline(always)]
+    fn limit(&self) -> f64 {
+        self.best_hi
+    }
+
+    /// The box may hold a point left of the edge inside the best candidate's pruning disk.
     #[inline(always)]
     fn may_meet(&self, bx: &[f64; 4]) -> bool {
         if !box_may_reach_left(self.pa, self.pb, bx) {

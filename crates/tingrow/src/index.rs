@@ -156,6 +156,79 @@ pub(crate) trait CellVisitor {
     fn scan(&mut self, start: u32, end: u32);
 }
 
+/// What a best-first search does with the index: bound boxes and examine points.
+///
+/// The search pops cells in increasing order of [`BestFirstVisitor::lower_bound`] and stops
+/// when the smallest bound left exceeds [`BestFirstVisitor::limit`]. It is exact as long as
+/// `lower_bound(box)` is at most the key of every point of interest in `box` (a proven lower
+/// bound, not an estimate) and the limit never grows while a search keeps its entries.
+pub(crate) trait BestFirstVisitor {
+    /// A lower bound of the key over the points of interest in the box; `+∞` if none can be
+    /// in it.
+    fn lower_bound(&self, bx: &[f64; 4]) -> f64;
+    /// Cells whose lower bound exceeds this cannot matter (the best key found so far, `+∞`
+    /// while there is none).
+    fn limit(&self) -> f64;
+    /// False only if no point of interest can lie in the box (a test that may be sharper
+    /// than the lower bound against the limit; asked when a cell is popped, because the best
+    /// candidate may have improved since the cell was queued).
+    fn may_meet(&self, bx: &[f64; 4]) -> bool;
+    /// Examine the points at working positions `start..end`.
+    fn scan(&mut self, start: u32, end: u32);
+}
+
+/// A cell of a node's grid waiting in a best-first search, with its lower bound.
+#[derive(Clone, Copy, Debug)]
+struct Entry {
+    lb: f64,
+    /// Node id, with the [`ENTERED`] flag.
+    node: u32,
+    cell: u32,
+}
+
+impl PartialEq for Entry {
+    fn eq(&self, other: &Self) -> bool {
+        self.lb.total_cmp(&other.lb).is_eq()
+    }
+}
+impl Eq for Entry {}
+impl PartialOrd for Entry {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+impl Ord for Entry {
+    /// Reversed, so that [`std::collections::BinaryHeap`] pops the smallest bound first.
+    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+        other.lb.total_cmp(&self.lb)
+    }
+}
+
+/// Inclusive cell ranges `(i0, i1, j0, j1)` of a node's grid.
+type Range = (u32, u32, u32, u32);
+
+/// The state of one best-first search over the index: the cells waiting (a min-heap by lower
+/// bound) and the nodes already opened with the cell range of the query box they were opened
+/// with. Owned by the engine and reused from search to search (no allocation per search).
+#[derive(Default, Debug)]
+pub(crate) struct Frontier {
+    heap: std::collections::BinaryHeap<Entry>,
+    opened: Vec<(u32, Range)>,
+    /// The query box of the visit that preceded the search, if any.
+    scanned: Option<[f64; 4]>,
+}
+
+/// Flag on [`Entry::node`]: the preceding visit entered the cell's child grid.
+const ENTERED: u32 = 1 << 31;
+
+impl Frontier {
+    /// Bytes held.
+    pub fn heap_bytes(&self) -> usize {
+        self.heap.capacity() * std::mem::size_of::<Entry>()
+            + self.opened.capacity() * std::mem::size_of::<(u32, Range)>()
+    }
+}
+
 /// The adaptive grid tree over the working points.
 #[derive(Clone, Debug)]
 pub(crate) struct GridIndex {
@@ -630,6 +703,168 @@ impl GridIndex {
                 }
             }
             j += 1;
+        }
+    }
+
+    /// Starts a best-first search whose points of interest all lie in the box `query`: opens
+    /// the root (its live cells in the query's range are queued with their lower bounds).
+    ///
+    /// `scanned` is the query box of a [`GridIndex::visit`] made with the same visitor just
+    /// before: the leaf cells that visit scanned are not queued again. (A cell in the range of
+    /// `scanned` of a node the visit entered was either scanned or pruned by `may_meet`; the
+    /// visitor's tests only get stricter, so a pruned cell stays irrelevant.)
+    pub fn best_first_begin<V: BestFirstVisitor>(
+        &self,
+        frontier: &mut Frontier,
+        query: &[f64; 4],
+        scanned: Option<&[f64; 4]>,
+        visitor: &V,
+    ) {
+        frontier.heap.clear();
+        frontier.opened.clear();
+        frontier.scanned = scanned.copied();
+        // Most queries fall in one root cell: open its grid straight away (as `visit` does).
+        let root = &self.nodes[0];
+        let (i0, i1, j0, j1) = root.range(query);
+        if i0 == i1 && j0 == j1 {
+            let c = j0 * root.nx + i0;
+            let child = self.child(root, c);
+            if child != NONE {
+                // The root cell is fully in range of any query it holds; the child's own
+                // ranges are recorded when it is opened, so a later widening also covers it
+                // (widening re-enumerates the root range below as well).
+                frontier.opened.push((0, (i0, i1, j0, j1)));
+                if self.live[(root.cell_base + c) as usize] != 0 {
+                    self.open(frontier, child, scanned.is_some(), query, visitor);
+                }
+                return;
+            }
+        }
+        self.open(frontier, 0, scanned.is_some(), query, visitor);
+    }
+
+    /// Widens the query box of a running search to `query` (which must contain the earlier
+    /// one): queues the cells of every opened node that the new box adds.
+    pub fn best_first_widen<V: BestFirstVisitor>(
+        &self,
+        frontier: &mut Frontier,
+        query: &[f64; 4],
+        visitor: &V,
+    ) {
+        for k in 0..frontier.opened.len() {
+            let (node_id, old) = frontier.opened[k];
+            let node = &self.nodes[node_id as usize];
+            let range = node.range(query);
+            self.queue_cells(frontier, node_id, range, Some(old), None, visitor);
+            frontier.opened[k].1 = range;
+        }
+    }
+
+    /// Pops cells in increasing order of their lower bounds while the bound is at most the
+    /// visitor's limit: leaf cells are scanned, cells holding a child grid are opened with
+    /// `query`. Returns the number of leaf cells scanned.
+    pub fn best_first_run<V: BestFirstVisitor>(
+        &self,
+        frontier: &mut Frontier,
+        query: &[f64; 4],
+        visitor: &mut V,
+    ) -> u64 {
+        let mut scanned = 0;
+        while let Some(&top) = frontier.heap.peek() {
+            if top.lb > visitor.limit() {
+                break;
+            }
+            frontier.heap.pop();
+            let node_id = top.node & !ENTERED;
+            let node = &self.nodes[node_id as usize];
+            if !visitor.may_meet(&node.cell_box(top.cell % node.nx, top.cell / node.nx)) {
+                continue;
+            }
+            let child = self.child(node, top.cell);
+            if child == NONE {
+                scanned += 1;
+                let sb = node.start_base as usize;
+                visitor.scan(
+                    self.starts[sb + top.cell as usize],
+                    self.starts[sb + top.cell as usize + 1],
+                );
+            } else {
+                self.open(frontier, child, top.node & ENTERED != 0, query, visitor);
+            }
+        }
+        scanned
+    }
+
+    /// Opens a node: queues its cells in the query's range. `entered`: the earlier visit
+    /// entered this node, so its leaf cells in the range of the visit's box are done.
+    fn open<V: BestFirstVisitor>(
+        &self,
+        frontier: &mut Frontier,
+        node_id: u32,
+        entered: bool,
+        query: &[f64; 4],
+        visitor: &V,
+    ) {
+        let node = &self.nodes[node_id as usize];
+        if node.live == 0 {
+            return;
+        }
+        let range = node.range(query);
+        let done = match (entered, frontier.scanned) {
+            (true, Some(q)) => Some(node.range(&q)),
+            _ => None,
+        };
+        self.queue_cells(frontier, node_id, range, None, done, visitor);
+        frontier.opened.push((node_id, range));
+    }
+
+    /// Queues the live cells of `range` that may hold a point of interest and whose lower
+    /// bound is within the visitor's limit (the limit never grows and `may_meet` only gets
+    /// stricter, so a cell rejected now never matters). Cells of `queued` are skipped (queued
+    /// before); leaf cells of `done` are skipped (scanned before) and node cells of `done` are
+    /// queued as entered.
+    fn queue_cells<V: BestFirstVisitor>(
+        &self,
+        frontier: &mut Frontier,
+        node_id: u32,
+        (i0, i1, j0, j1): Range,
+        queued: Option<Range>,
+        done: Option<Range>,
+        visitor: &V,
+    ) {
+        let inside = |r: Option<Range>, i: u32, j: u32| {
+            r.is_some_and(|(a0, a1, b0, b1)| (a0..=a1).contains(&i) && (b0..=b1).contains(&j))
+        };
+        let node = &self.nodes[node_id as usize];
+        let cb = node.cell_base as usize;
+        let limit = visitor.limit();
+        for j in j0..=j1 {
+            let row = j * node.nx;
+            for i in i0..=i1 {
+                let c = row + i;
+                if self.live[cb + c as usize] == 0 || inside(queued, i, j) {
+                    continue;
+                }
+                let mut tag = node_id;
+                if inside(done, i, j) {
+                    if self.child(node, c) == NONE {
+                        continue;
+                    }
+                    tag |= ENTERED;
+                }
+                let bx = node.cell_box(i, j);
+                if !visitor.may_meet(&bx) {
+                    continue;
+                }
+                let lb = visitor.lower_bound(&bx);
+                if lb <= limit && lb < f64::INFINITY {
+                    frontier.heap.push(Entry {
+                        lb,
+                        node: tag,
+                        cell: c,
+                    });
+                }
+            }
         }
     }
 

@@ -19,7 +19,33 @@ Examples:
   tingrow generate -o tile.las --n 200000 --seed 7
 
 Distributions: lidar (a 1 km tile at RD New coordinates, denser along scan lines, EPSG:28992),
-uniform (a 1 km square at the same place). Coordinates and z are whole millimetres.";
+uniform (a 1 km square at the same place); coordinates and z are whole millimetres. The shape
+families of the benchmarks too: contours, scan-lines, corridor, clipped-tile, two-rows-mm (mm at
+RD New coordinates, EPSG:28992), and clustered, multiscale, grid, circle, cocircular-rings,
+collinear-runs, two-rows-float (local coordinates, no CRS; their floats need .csv or .ply, as
+.las/.laz store millimetres).";
+
+/// The `--distribution` names: the two map tiles, then the shape families of
+/// `tingrow_gen::shapes` (their `uniform` and `lidar-like` are the two tiles here).
+fn distributions() -> impl Iterator<Item = &'static str> {
+    ["lidar", "uniform"].into_iter().chain(
+        tingrow_gen::shapes::FAMILIES
+            .iter()
+            .map(|f| f.0)
+            .filter(|name| !matches!(*name, "uniform" | "lidar-like")),
+    )
+}
+
+/// Families generated at RD New coordinates (the others are in local coordinates).
+const RD_FAMILIES: &[&str] = &[
+    "lidar",
+    "uniform",
+    "contours",
+    "scan-lines",
+    "corridor",
+    "clipped-tile",
+    "two-rows-mm",
+];
 
 /// Options of `generate`.
 #[derive(clap::Args)]
@@ -33,8 +59,8 @@ pub struct Args {
     #[arg(long, value_name = "N", default_value_t = 100_000)]
     pub n: usize,
 
-    /// Point distribution: lidar or uniform.
-    #[arg(long, value_name = "KIND", default_value = "lidar", value_parser = PossibleValuesParser::new(["lidar", "uniform"]))]
+    /// Point distribution (see below).
+    #[arg(long, value_name = "KIND", default_value = "lidar", value_parser = PossibleValuesParser::new(distributions()))]
     pub distribution: String,
 
     /// Random seed (the same seed gives the same points).
@@ -68,7 +94,11 @@ pub fn synthetic(n: usize, distribution: &str, seed: u64) -> PointCloud {
                 [85_000.0 + q(p[0]), 447_000.0 + q(p[1])]
             })
             .collect(),
-        _ => tingrow_gen::lidar_tile(n, seed),
+        "lidar" => tingrow_gen::lidar_tile(n, seed),
+        family => match tingrow_gen::shapes::family(family) {
+            Some(generate) => generate(n, seed),
+            None => tingrow_gen::lidar_tile(n, seed),
+        },
     };
     let mut rng = rand::rngs::StdRng::seed_from_u64(seed.wrapping_add(0x9e37_79b9));
     let mut z = Vec::with_capacity(n);
@@ -87,7 +117,9 @@ pub fn synthetic(n: usize, distribution: &str, seed: u64) -> PointCloud {
     let mut cloud = PointCloud::from_xyz(xy, Some(z));
     cloud.classification = Some(class);
     cloud.intensity = Some(intensity);
-    cloud.crs = Some(Crs::from_wkt(RD_NEW_WKT));
+    if RD_FAMILIES.contains(&distribution) {
+        cloud.crs = Some(Crs::from_wkt(RD_NEW_WKT));
+    }
     cloud
 }
 
@@ -115,7 +147,7 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
     ctx.summary(&format!(
         "{}: {} {} points written ({})",
         args.output.display(),
-        thousands(args.n as u64),
+        thousands(cloud.len() as u64),
         args.distribution,
         seconds(t.elapsed().as_secs_f64())
     ));

@@ -1,0 +1,77 @@
+//! Every named shape family (`tingrow_gen::shapes::FAMILIES`) is triangulated exactly, and the
+//! third-point search stays within its documented cost: points evaluated per triangle (a
+//! machine-independent, deterministic counter on one thread) at most the bound below.
+//!
+//! The bounds are the measured counts with about 20% of room (BENCHMARKS.md, "Shapes"). The
+//! families whose cost still grows with `n` (points on one circle; two rows whose hull runs are
+//! nearly collinear) are measured at a small size: their bounds guard against regressions, not
+//! a constant (README, "Known limits").
+
+use tingrow::Triangulation;
+
+/// (family, n, most points evaluated per triangle).
+const BOUNDS: &[(&str, usize, f64)] = &[
+    ("uniform", 20_000, 10.0),
+    ("clustered", 20_000, 12.0),
+    ("multiscale", 20_000, 12.0),
+    ("grid", 20_000, 6.0),
+    ("lidar-like", 20_000, 10.0),
+    ("contours", 20_000, 21.0),
+    ("scan-lines", 20_000, 27.0),
+    ("corridor", 20_000, 12.0),
+    ("clipped-tile", 20_000, 12.0),
+    ("cocircular-rings", 20_000, 13.5),
+    ("collinear-runs", 20_000, 10.0),
+    ("circle", 2_000, 25.0),
+    ("two-rows-float", 2_000, 185.0),
+    ("two-rows-mm", 2_000, 125.0),
+];
+
+#[test]
+fn every_family_has_a_bound() {
+    for &(name, _, _) in tingrow_gen::shapes::FAMILIES {
+        assert!(BOUNDS.iter().any(|b| b.0 == name), "no bound for {name}");
+    }
+}
+
+#[test]
+fn families_are_exact_and_within_their_search_bounds() {
+    for &(name, n, bound) in BOUNDS {
+        let generate = tingrow_gen::shapes::family(name).expect("known family");
+        let pts = generate(n, 1);
+        let tri = Triangulation::builder()
+            .threads(1)
+            .build(&pts)
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
+        let report = tingrow::check_flat(&pts, &tri.triangles);
+        assert!(report.is_valid(), "{name}: {report:?}");
+        let s = &tri.stats;
+        let per_triangle = s.points_evaluated as f64 / s.triangles as f64;
+        assert!(
+            per_triangle <= bound,
+            "{name} (n = {n}): {per_triangle:.2} points evaluated per triangle, bound {bound}"
+        );
+    }
+}
+
+#[test]
+fn families_give_the_same_triangles_on_two_threads() {
+    for name in ["contours", "scan-lines", "clipped-tile"] {
+        let pts = tingrow_gen::shapes::family(name).expect("known family")(20_000, 2);
+        let one = Triangulation::builder().threads(1).build(&pts).unwrap();
+        let two = Triangulation::builder().threads(2).build(&pts).unwrap();
+        let set = |t: &Triangulation| {
+            let mut v: Vec<[u32; 3]> = t
+                .triangle_iter()
+                .map(|mut x| {
+                    let k = (0..3).min_by_key(|&i| x[i]).unwrap();
+                    x.rotate_left(k);
+                    x
+                })
+                .collect();
+            v.sort_unstable();
+            v
+        };
+        assert_eq!(set(&one), set(&two), "{name}");
+    }
+}
