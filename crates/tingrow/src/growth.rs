@@ -116,6 +116,11 @@ pub(crate) struct Engine<'a> {
     preds: Predicates,
     /// The best-first search's queue, reused from search to search.
     frontier: Frontier,
+    /// Work allowed to [`Engine::grow`] (points evaluated plus weighted exact incircle
+    /// tests; see [`crate::fallback::budget`]); `u64::MAX`: unlimited.
+    budget: u64,
+    /// The run stopped because it exceeded its budget (the mesh is incomplete).
+    over_budget: bool,
     pub counters: GrowthCounters,
 }
 
@@ -184,6 +189,8 @@ impl<'a> Engine<'a> {
             limit: triangle_limit,
             preds: Predicates::default(),
             frontier: Frontier::default(),
+            budget: u64::MAX,
+            over_budget: false,
             counters: GrowthCounters::default(),
         }
     }
@@ -306,7 +313,18 @@ impl<'a> Engine<'a> {
         Ok(engine)
     }
 
-    /// Expands pending edges until none is left.
+    /// Limits the work of [`Engine::grow`]: past `budget` it stops early and
+    /// [`Engine::over_budget`] says so (the caller then uses another engine).
+    pub fn set_budget(&mut self, budget: u64) {
+        self.budget = budget;
+    }
+
+    /// True if the last run stopped at its work budget, leaving the mesh incomplete.
+    pub fn over_budget(&self) -> bool {
+        self.over_budget
+    }
+
+    /// Expands pending edges until none is left (or the work budget is spent).
     pub fn grow(&mut self, control: &dyn Control) -> Result<(), Error> {
         let mut next_check = CONTROL_EVERY;
         while let Some(h) = self.queue.pop_front() {
@@ -322,6 +340,13 @@ impl<'a> Engine<'a> {
                 return Err(Error::TriangleLimit { limit: self.limit });
             }
             self.make_triangle(y, x, k, h)?;
+            if self.counters.points_evaluated
+                + crate::fallback::EXACT_WEIGHT * self.preds.counts.incircle_exact
+                > self.budget
+            {
+                self.over_budget = true;
+                return Ok(());
+            }
             let made = self.triangles.len() / 3;
             if made >= next_check {
                 next_check += CONTROL_EVERY;

@@ -34,6 +34,7 @@
 
 mod check;
 mod error;
+mod fallback;
 mod growth;
 mod hull;
 mod index;

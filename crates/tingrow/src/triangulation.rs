@@ -555,6 +555,9 @@ fn run_stages(
                 Discipline::Priority,
                 buffer,
             );
+            if seed.is_none() && crate::fallback::accepts(&coords) {
+                engine.set_budget(crate::fallback::budget(coords.len()));
+            }
             match seed {
                 None => engine.run(&hull, options.control)?,
                 Some((a, b)) => {
@@ -572,7 +575,13 @@ fn run_stages(
                 }
             }
             stats.engine_bytes = engine.heap_bytes().max(index_bytes);
-            let (triangles, halfedges, c) = engine.into_output();
+            let over_budget = engine.over_budget();
+            let (mut triangles, mut halfedges, c) = engine.into_output();
+            if over_budget {
+                // A shape where exact growth is quadratic (crate::fallback): the second engine.
+                (triangles, halfedges) = crate::fallback::triangulate(&coords, &mut preds)
+                    .map_err(|_| Error::TriangleLimit { limit: expected })?;
+            }
             stats.pending_peak = c.pending_peak;
             stats.points_evaluated = c.points_evaluated;
             stats.cells_visited = c.cells_visited;

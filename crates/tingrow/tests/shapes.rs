@@ -2,10 +2,11 @@
 //! third-point search stays within its documented cost: points evaluated per triangle (a
 //! machine-independent, deterministic counter on one thread) at most the bound below.
 //!
-//! The bounds are the measured counts with about 20% of room (BENCHMARKS.md, "Shapes"). The
-//! families whose cost still grows with `n` (points on one circle; two rows whose hull runs are
-//! nearly collinear) are measured at a small size: their bounds guard against regressions, not
-//! a constant (README, "Known limits").
+//! The bounds are the measured counts with about 20% of room (BENCHMARKS.md, "Shapes"). On the
+//! families where an exact growth search is quadratic (points on one circle; two rows whose
+//! hull runs are nearly collinear) growth gives way to the second engine once its work budget
+//! is spent (`crate::fallback`), so their bound is the budget's: at most `64 n + 2^20` points
+//! evaluated, about 43 a triangle at 50k points.
 
 use tingrow::Triangulation;
 
@@ -22,9 +23,9 @@ const BOUNDS: &[(&str, usize, f64)] = &[
     ("clipped-tile", 20_000, 12.0),
     ("cocircular-rings", 20_000, 13.5),
     ("collinear-runs", 20_000, 10.0),
-    ("circle", 2_000, 25.0),
-    ("two-rows-float", 2_000, 185.0),
-    ("two-rows-mm", 2_000, 125.0),
+    ("circle", 50_000, 43.0),
+    ("two-rows-float", 50_000, 43.0),
+    ("two-rows-mm", 50_000, 43.0),
 ];
 
 #[test]

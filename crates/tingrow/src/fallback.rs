@@ -1,0 +1,250 @@
+//! The second engine, for the shapes where an exact growth search is inherently expensive.
+//!
+//! On points all on one circle, or along a nearly (not exactly) collinear hull run, every
+//! point lies within rounding of the answer's circle for many base edges, so an exact growth
+//! search must examine all of them: growth is quadratic there (README, "Known limits"). The
+//! production engine therefore runs with a work budget ([`budget`]); when a single-thread run
+//! exceeds it, the pipeline triangulates the working points here instead:
+//!
+//! 1. incremental insertion into `spade`'s triangulation (exact predicates) in a biased
+//!    randomised order ([`insertion_order`]): expected `O(n log n)` work for every input, as
+//!    the randomised analysis does not depend on how nearly cocircular the points are.
+//!    (spade's own bulk load is a sweep that near-collinear hull runs slow down too: 33× on
+//!    two rotated rows of 50k points here.) Then
+//! 2. Lawson flips with tingrow's own perturbed incircle ([`Predicates::in_circle`]) until
+//!    every interior edge is locally Delaunay under the one tie-break. spade breaks exact
+//!    cocircular ties its own way; flipping with a consistent symbolic lifting converges to the
+//!    unique perturbed-Delaunay triangulation (each flip lowers the lifted surface), so the
+//!    result is the same triangle set growth would give. Only exactly cocircular quadruples
+//!    can need a flip.
+//! 3. The exact validator ([`crate::check`]) proves the result before it is returned; a
+//!    failure is an error, never a wrong mesh.
+//!
+//! Memory: spade's structure holds about 130 bytes a point while it exists (the production
+//! engine's peak is about 77); it is freed before the output is finished.
+
+use spade::{DelaunayTriangulation, HasPosition, Point2, Triangulation as _};
+
+use crate::growth::{next_halfedge, prev_halfedge};
+use crate::predicates::{Point, Predicates};
+use crate::NONE;
+
+/// The work budget of a single-thread growth run over `n` points: points evaluated plus
+/// [`EXACT_WEIGHT`] per incircle test that needed the exact stage. Uniform data use about 16
+/// a point, contours about 34 and scan lines about 46 (BENCHMARKS.md, "Shapes"); the quadratic
+/// shapes pass any constant per point as `n` grows (two rows of 50k mm-rounded points: 180 a
+/// point and rising). The constant term keeps small inputs on growth. Growth stops after at
+/// most this much work, so the wasted part of a fallback run is linear in `n`.
+pub(crate) fn budget(n: usize) -> u64 {
+    WORK_PER_POINT * n as u64 + (1 << 20)
+}
+
+/// Work allowed per point before growth gives way (see [`budget`]).
+const WORK_PER_POINT: u64 = 64;
+
+/// Weight of an exact-stage incircle test in the work count (it costs tens of float
+/// evaluations).
+pub(crate) const EXACT_WEIGHT: u64 = 32;
+
+/// A working point with its id, as spade stores it.
+struct Site {
+    position: Point2<f64>,
+    id: u32,
+}
+
+impl HasPosition for Site {
+    type Scalar = f64;
+    fn position(&self) -> Point2<f64> {
+        self.position
+    }
+}
+
+/// True if spade takes every coordinate exactly (magnitudes in its exact range, or zero):
+/// only then may growth be given a budget.
+pub(crate) fn accepts(pts: &[Point]) -> bool {
+    let fits = |v: f64| {
+        v == 0.0 || (spade::MIN_ALLOWED_VALUE..=spade::MAX_ALLOWED_VALUE).contains(&v.abs())
+    };
+    pts.iter().all(|p| fits(p[0]) && fits(p[1]))
+}
+
+/// Why the second engine gave no triangulation (a bug if it ever happens: the caller turns it
+/// into an error, never a mesh).
+#[derive(Debug)]
+pub(crate) enum Failure {
+    /// spade refused the points or merged some (they are distinct and in range).
+    Refused,
+    /// The exact validator found a problem in the result.
+    Invalid,
+}
+
+/// Triangulates the working points `pts` (distinct, not all collinear, [`accepts`]): the CCW
+/// triangles (working ids) and their twins ([`NONE`] on the hull), proven by the exact
+/// validator.
+pub(crate) fn triangulate(
+    pts: &[Point],
+    preds: &mut Predicates,
+) -> Result<(Vec<u32>, Vec<u32>), Failure> {
+    let mut dt = DelaunayTriangulation::<Site>::new();
+    for i in insertion_order(pts) {
+        let p = pts[i as usize];
+        dt.insert(Site {
+            position: Point2::new(p[0], p[1]),
+            id: i,
+        })
+        .map_err(|_| Failure::Refused)?;
+    }
+    if dt.num_vertices() != pts.len() {
+        return Err(Failure::Refused);
+    }
+    let mut triangles = Vec::with_capacity(3 * dt.num_inner_faces());
+    for face in dt.inner_faces() {
+        let [a, b, c] = face.vertices().map(|v| v.data().id);
+        let (pa, pb, pc) = (pts[a as usize], pts[b as usize], pts[c as usize]);
+        if preds.orient(pa, pb, pc) > 0 {
+            triangles.extend_from_slice(&[a, b, c]);
+        } else {
+            triangles.extend_from_slice(&[a, c, b]);
+        }
+    }
+    drop(dt);
+    let mut halfedges = crate::triangulation::halfedges_of(&triangles);
+    flip_to_perturbed_delaunay(pts, &mut triangles, &mut halfedges, preds);
+    let report = crate::check::check_flat(pts, &triangles);
+    if !report.is_valid() {
+        return Err(Failure::Invalid);
+    }
+    Ok((triangles, halfedges))
+}
+
+/// A biased randomised insertion order (BRIO, Amenta, Choi & Rote 2003): rounds of doubling
+/// size in a fixed pseudo-random assignment, each round in Morton order, so that every
+/// insertion's conflict region is small in expectation whatever the shape of the points, and
+/// the walk from the previous insertion (spade's hint) is short.
+fn insertion_order(pts: &[Point]) -> Vec<u32> {
+    let n = pts.len();
+    let bbox = crate::input::bounding_box(pts);
+    let (w, h) = (
+        (bbox[2] - bbox[0]).max(f64::MIN_POSITIVE),
+        (bbox[3] - bbox[1]).max(f64::MIN_POSITIVE),
+    );
+    let morton = |p: Point| {
+        let q =
+            |v: f64, lo: f64, span: f64| (((v - lo) / span) * 65535.0).clamp(0.0, 65535.0) as u32;
+        let spread = |mut x: u32| {
+            x = (x | (x << 8)) & 0x00FF_00FF;
+            x = (x | (x << 4)) & 0x0F0F_0F0F;
+            x = (x | (x << 2)) & 0x3333_3333;
+            (x | (x << 1)) & 0x5555_5555
+        };
+        spread(q(p[0], bbox[0], w)) | (spread(q(p[1], bbox[1], h)) << 1)
+    };
+    // Round of point i: the number of trailing zeros of a hash of i (round r holds about
+    // n / 2^(r+1) points); round 0, the largest, is inserted last.
+    let round = |i: u32| {
+        let mut x = (i as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+        x ^= x >> 29;
+        (x.trailing_zeros() as u8).min(40)
+    };
+    let mut order: Vec<(u8, u32, u32)> = (0..n as u32)
+        .map(|i| (40 - round(i), morton(pts[i as usize]), i))
+        .collect();
+    order.sort_unstable();
+    order.into_iter().map(|(_, _, i)| i).collect()
+}
+
+/// Lawson flips until every interior edge is locally Delaunay under the perturbed incircle.
+fn flip_to_perturbed_delaunay(
+    pts: &[Point],
+    triangles: &mut [u32],
+    halfedges: &mut [u32],
+    preds: &mut Predicates,
+) {
+    let mut stack: Vec<u32> = (0..triangles.len() as u32)
+        .filter(|&e| halfedges[e as usize] != NONE && halfedges[e as usize] > e)
+        .collect();
+    while let Some(e) = stack.pop() {
+        let f = halfedges[e as usize];
+        if f == NONE {
+            continue;
+        }
+        // e = a→b in (a, b, c); f = b→a in (b, a, d).
+        let (e1, e2) = (next_halfedge(e), prev_halfedge(e));
+        let (f1, f2) = (next_halfedge(f), prev_halfedge(f));
+        let (a, b, c) = (
+            triangles[e as usize],
+            triangles[e1 as usize],
+            triangles[e2 as usize],
+        );
+        let d = triangles[f2 as usize];
+        let p = |v: u32| pts[v as usize];
+        if !preds.in_circle(p(a), p(b), p(c), p(d)) {
+            continue;
+        }
+        // d strictly inside (perturbed) the circle of (a, b, c): the quad a, d, b, c is convex
+        // and the diagonal c–d replaces a–b. New triangles (a, d, c) in e's slots and
+        // (d, b, c) in f's slots.
+        let (t, u) = (e - e % 3, f - f % 3);
+        let (out_ad, out_db, out_bc, out_ca) = (
+            halfedges[f1 as usize],
+            halfedges[f2 as usize],
+            halfedges[e1 as usize],
+            halfedges[e2 as usize],
+        );
+        triangles[t as usize..t as usize + 3].copy_from_slice(&[a, d, c]);
+        triangles[u as usize..u as usize + 3].copy_from_slice(&[d, b, c]);
+        let mut set = |h: u32, twin: u32| {
+            halfedges[h as usize] = twin;
+            if twin != NONE {
+                halfedges[twin as usize] = h;
+            }
+        };
+        set(t, out_ad);
+        set(t + 1, u + 2);
+        set(t + 2, out_ca);
+        set(u, out_db);
+        set(u + 1, out_bc);
+        stack.extend_from_slice(&[t, t + 2, u, u + 1]);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// An exact grid: spade breaks the cocircular ties its way; the flips must reach the
+    /// perturbed triangulation growth gives.
+    #[test]
+    fn grid_reaches_the_perturbed_triangulation() {
+        let pts: Vec<Point> = (0..100)
+            .map(|i| [(i % 10) as f64, (i / 10) as f64])
+            .collect();
+        let mut preds = Predicates::default();
+        assert!(accepts(&pts));
+        let (tri, he) = triangulate(&pts, &mut preds).unwrap();
+        let growth = crate::triangulate(&pts).unwrap();
+        let set = |t: &[u32]| {
+            let mut v: Vec<[u32; 3]> = t
+                .chunks_exact(3)
+                .map(|c| {
+                    let k = (0..3).min_by_key(|&i| c[i]).unwrap();
+                    [c[k], c[(k + 1) % 3], c[(k + 2) % 3]]
+                })
+                .collect();
+            v.sort_unstable();
+            v
+        };
+        assert_eq!(set(&tri), set(&growth.triangles));
+        for (e, &f) in he.iter().enumerate() {
+            if f != NONE {
+                assert_eq!(he[f as usize], e as u32);
+            }
+        }
+    }
+
+    #[test]
+    fn out_of_range_coordinates_are_declined() {
+        assert!(!accepts(&[[0.0, 0.0], [1e-300, 0.0], [0.0, 1.0]]));
+        assert!(accepts(&[[0.0, 0.0], [1e-30, 0.0], [0.0, 1e30]]));
+    }
+}
