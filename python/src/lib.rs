@@ -15,6 +15,7 @@ mod control;
 mod errors;
 mod points;
 mod read;
+mod spatial;
 mod triangulation;
 
 #[pymodule]
@@ -32,6 +33,10 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(read::read_points, m)?)?;
     m.add_class::<read::PointCloud>()?;
     m.add_class::<control::CancelToken>()?;
+    m.add_function(wrap_pyfunction!(spatial::voronoi, m)?)?;
+    m.add_function(wrap_pyfunction!(spatial::convex_hull, m)?)?;
+    m.add_function(wrap_pyfunction!(spatial::orient, m)?)?;
+    m.add_function(wrap_pyfunction!(spatial::furthest_site, m)?)?;
     errors::register(m)?;
     Ok(())
 }

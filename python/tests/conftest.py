@@ -4,7 +4,8 @@
   explicitly: scipy's Qhull classes (Delaunay, ConvexHull, Voronoi, HalfspaceIntersection),
   matplotlib's own Qhull and the ``triangle`` and ``startinpy`` packages all raise. So any
   result tingrow gives in a test was computed by tingrow.
-* ``reference_delaunay(points)`` runs the real ``scipy.spatial.Delaunay`` for comparisons.
+* ``reference_delaunay(points)`` runs the real ``scipy.spatial.Delaunay`` for comparisons,
+  ``reference("Voronoi", points, ...)`` any of scipy's Qhull classes.
 * ``assert_valid`` runs the exact validator on every triangulation a test makes.
 """
 
@@ -36,7 +37,7 @@ _reference_depth = 0
 
 def _forbidden(name):
     def init(self, *args, **kwargs):
-        if _reference_depth > 0 and name == "Delaunay":
+        if _reference_depth > 0:
             return _ORIGINAL_INIT[name](self, *args, **kwargs)
         raise ForbiddenLibraryCall(f"scipy.spatial.{name} (Qhull) was called during the suite")
 
@@ -84,6 +85,12 @@ def reference_delaunay(points):
     """The real scipy.spatial.Delaunay of `points` (Qhull), for comparisons only."""
     with _scipy_allowed():
         return scipy.spatial.Delaunay(points)
+
+
+def reference(name, *args, **kwargs):
+    """The real scipy.spatial class `name` (Qhull) on these arguments, for comparisons only."""
+    with _scipy_allowed():
+        return getattr(scipy.spatial._qhull, name)(*args, **kwargs)
 
 
 def triangle_set(simplices):

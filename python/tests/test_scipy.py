@@ -274,15 +274,19 @@ def test_three_columns_point_to_triangulate():
 
 def test_unsupported_scipy_options_are_clear_errors():
     points = GENERAL["uniform-100"]
-    with pytest.raises(ValueError, match="furthest_site"):
-        tingrow.Delaunay(points, furthest_site=True)
-    with pytest.raises(ValueError, match="incremental"):
-        tingrow.Delaunay(points, incremental=True)
-    tri = tingrow.Delaunay(points, qhull_options="QJ")  # accepted, ignored: there is no Qhull
+    with pytest.raises(ValueError, match=r"'QJ' \(joggle\).*exact.*remove the option"):
+        tingrow.Delaunay(points, qhull_options="QJ")
+    with pytest.raises(ValueError, match=r"'Qi' is not an option tingrow.ConvexHull can honour.*accepts"):
+        tingrow.ConvexHull(points, qhull_options="Qi")
+    with pytest.raises(ValueError, match=r"'Qz' is incompatible with incremental mode"):
+        tingrow.Voronoi(points, incremental=True, qhull_options="Qbb Qz")
+    with pytest.raises(ValueError, match="2-dimensional"):
+        tingrow.Voronoi(np.zeros((2, 5, 2)))
+    tri = tingrow.Delaunay(points, qhull_options=b"Qbb Qc Qz Q12 Qt Pp")  # met by construction
     assert_valid(points, tri.simplices)
-    with pytest.raises(ValueError, match="incremental"):
-        tri.add_points([[0.5, 0.5]])
-    tri.close()  # scipy's close() is harmless
+    with pytest.raises(RuntimeError, match="incremental mode not enabled"):
+        tri.add_points([[0.5, 0.5]])  # as scipy: only in incremental mode
+    tri.close()  # harmless, as in scipy
 
 
 def test_degenerate_sets_raise_the_triangulation_errors():

@@ -10,8 +10,9 @@ NumPy in, NumPy out::
     >>> tingrow.check(tri.points, tri.triangles).is_valid()
     True
 
-``tingrow.Delaunay`` is a drop-in for ``scipy.spatial.Delaunay`` in 2-D (it needs scipy,
-and is imported on first use). Everything else needs only NumPy.
+``tingrow.Delaunay``, ``tingrow.Voronoi`` and ``tingrow.ConvexHull`` are drop-ins for
+``scipy.spatial``'s classes in 2-D (they need scipy, and are imported on first use).
+Everything else needs only NumPy.
 """
 
 from tingrow._core import (
@@ -43,6 +44,7 @@ __all__ = [
     "CancelToken",
     "CancelledError",
     "CheckReport",
+    "ConvexHull",
     "CoordinateSpreadError",
     "Delaunay",
     "LengthMismatchError",
@@ -57,6 +59,7 @@ __all__ = [
     "TriangleLimitError",
     "Triangulation",
     "TriangulationError",
+    "Voronoi",
     "__version__",
     "check",
     "read_points",
@@ -64,15 +67,19 @@ __all__ = [
 ]
 
 
-def __getattr__(name: str):
-    # scipy is optional and slow to import: load the drop-in only when it is asked for.
-    if name == "Delaunay":
-        from tingrow._scipy import Delaunay
+_SCIPY_NAMES = ("ConvexHull", "Delaunay", "Voronoi")
 
-        globals()["Delaunay"] = Delaunay
-        return Delaunay
+
+def __getattr__(name: str):
+    # scipy is optional and slow to import: load the drop-ins only when one is asked for.
+    if name in _SCIPY_NAMES:
+        from tingrow import _scipy
+
+        value = getattr(_scipy, name)
+        globals()[name] = value
+        return value
     raise AttributeError(f"module 'tingrow' has no attribute {name!r}")
 
 
 def __dir__():
-    return sorted(set(globals()) | {"Delaunay"})
+    return sorted(set(globals()) | set(_SCIPY_NAMES))

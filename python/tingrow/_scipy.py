@@ -1,4 +1,10 @@
-"""The drop-in for ``scipy.spatial.Delaunay`` (2-D), computed by tingrow, never by Qhull.
+"""The drop-ins for ``scipy.spatial.Delaunay``, ``Voronoi`` and ``ConvexHull`` (2-D), computed
+by tingrow, never by Qhull.
+
+Every decision (which triangles, which Voronoi vertices coincide, which hull points are
+corners, which facets a point sees) is an exact predicate of the Rust core; the only
+constructed numbers are coordinates of Voronoi vertices (circumcentres, each with a proven
+error bound in ``vertex_error``), hull lengths, areas and plane equations.
 
 scipy's interpolators (``LinearNDInterpolator``, ``CloughTocher2DInterpolator``) and
 ``find_simplex`` accept a precomputed triangulation only if it is an instance of
@@ -12,6 +18,9 @@ scipy before 1.15 is refused: its interpolators re-triangulate a precomputed Del
 """
 
 from __future__ import annotations
+
+import math
+import re
 
 import numpy as np
 
@@ -35,10 +44,137 @@ if _scipy_version < _MIN_SCIPY:
         "triangulate again with Qhull"
     )
 
-__all__ = ["Delaunay"]
+__all__ = ["ConvexHull", "Delaunay", "Voronoi"]
+
+# --- scipy's qhull_options ------------------------------------------------------------------
+
+# Options tingrow meets by construction (there is no Qhull to pass them to): accepted, ignored.
+_MET = {
+    "Qbb": "scale the last coordinate (tingrow's predicates are exact at every scale)",
+    "QbB": "scale to the unit cube (exact at every scale)",
+    "Qt": "triangulated output (tingrow's output is always simplicial)",
+    "Qx": "exact pre-merges (tingrow is exact)",
+    "Q12": "allow wide facets (tingrow has none)",
+    "Pp": "do not report precision problems (tingrow has none)",
+}
+_JOGGLE = re.compile(r"QJ[0-9.eE+-]*$")
+_GOOD = re.compile(r"QG(-?)([0-9]+)$")
+_INCREMENTAL_ERROR = "incremental mode not enabled or already closed"
 
 
-class Delaunay(scipy.spatial.Delaunay):
+def _options(qhull_options, default, owner, extra, *, incremental=False):
+    """The set of scipy/Qhull options in force, after refusing the ones tingrow cannot honour.
+
+    `extra` are the options this class gives meaning to (e.g. ``Qc``, ``Qz``); ``QGn`` is
+    parsed by ConvexHull itself. A refused option raises ValueError saying what tingrow does
+    instead: never a silent difference."""
+    if qhull_options is None:
+        tokens = list(default)
+    else:
+        if isinstance(qhull_options, bytes):
+            qhull_options = qhull_options.decode("latin1")
+        tokens = str(qhull_options).split()
+    accepted = sorted(set(_MET) | set(extra))
+    for token in tokens:
+        if _JOGGLE.match(token):
+            raise ValueError(
+                f"qhull_options {token!r} (joggle) is a Qhull-only option that tingrow.{owner} "
+                "cannot honour and does not need: tingrow is exact, so every distinct input "
+                "point is used as it is (exact duplicates are merged and listed in coplanar); "
+                "remove the option"
+            )
+        if token in _MET or token in extra or (owner == "ConvexHull" and _GOOD.match(token)):
+            continue
+        raise ValueError(
+            f"qhull_options {token!r} is not an option tingrow.{owner} can honour: there is no "
+            "Qhull, tingrow computes the exact result; the options it accepts are "
+            + ", ".join(accepted)
+            + (", QGn and QG-n" if owner == "ConvexHull" else "")
+        )
+    if incremental and "Qz" in tokens and qhull_options is not None:
+        raise ValueError(
+            "qhull_options 'Qz' is incompatible with incremental mode (as in scipy): the point "
+            "at infinity would stay in the set"
+        )
+    if incremental:
+        tokens = [t for t in tokens if t != "Qz"]
+    return set(tokens)
+
+
+def _points64(points, owner):
+    """The points as C-contiguous doubles (no copy when they already are), shape (n, 2)."""
+    if not np.ma.isMaskedArray(points):
+        try:
+            ndim = np.ndim(points)
+        except ValueError:  # ragged: the core says so below
+            ndim = 2
+        if ndim != 2:
+            raise ValueError(
+                f"points must be a 2-dimensional array of shape (n, 2), got {ndim} dimensions "
+                f"(tingrow.{owner} is the 2-D drop-in)"
+            )
+    array = _core._points_array(points, "points")
+    if array.shape[1] == 3:
+        raise ValueError(
+            f"tingrow.{owner} is the 2-D drop-in for scipy.spatial.{owner}, but points has "
+            f"shape {array.shape}; for x, y, z data use tingrow.triangulate(points), which "
+            "triangulates x, y and carries z"
+        )
+    # Like scipy: the points as contiguous doubles (no copy if they already are); the
+    # results are made of exactly these coordinates.
+    return np.ascontiguousarray(array, dtype=np.double)
+
+
+class _Incremental:
+    """scipy's incremental mode: ``add_points(points, restart=False)`` and ``close()``.
+
+    tingrow has no incremental engine: each ``add_points`` call computes the result for all
+    the points so far again, exactly (the cost of one call is that of a fresh object over all
+    of them: O(n) for n points in all, about 1 µs a point for Delaunay and Voronoi). So
+    ``restart`` changes nothing, and the result never depends on how the points were split
+    into calls."""
+
+    _incremental = False
+
+    def add_points(self, points, restart=False):
+        """Adds points (an (m, 2) array-like) and recomputes the result exactly.
+
+        Raises RuntimeError, as scipy does, unless the object was made with
+        ``incremental=True`` and not closed."""
+        if not self._incremental:
+            raise RuntimeError(_INCREMENTAL_ERROR)
+        del restart  # the result is recomputed from all points either way
+        new = _points64(points, type(self).__name__)
+        self._build(np.concatenate([self._points, new]))
+
+    def close(self):
+        """Ends incremental mode (later ``add_points`` calls raise RuntimeError)."""
+        self._incremental = False
+
+
+def _neighbors_of(halfedges):
+    """scipy's neighbours from Delaunator-style twins: entry k is across the edge opposite k."""
+    he = np.asarray(halfedges).reshape(-1, 3)
+    twin = he[:, [1, 2, 0]]
+    return np.ascontiguousarray(np.where(twin >= 0, twin // 3, -1), dtype=np.intc)
+
+
+def _hull(points64, exclude=-1):
+    """The exact hull: (boundary CCW with collinear points, corner mask, duplicate pairs)."""
+    h = _core._convex_hull(points64, exclude)
+    return h["boundary"], h["corner"], h["duplicates"]
+
+
+def _furthest_triangulation(points64):
+    """The furthest-site triangles of the hull's corners (CCW), their twins, and the hull's
+    [duplicate, kept] pairs."""
+    boundary, corner, pairs = _hull(points64)
+    corners = np.ascontiguousarray(boundary[corner], dtype=np.int32)
+    triangles, halfedges = _core._furthest_site(points64, corners)
+    return triangles, halfedges, pairs
+
+
+class Delaunay(_Incremental, scipy.spatial.Delaunay):
     """Delaunay triangulation of 2-D points, computed exactly by tingrow.
 
     A subclass of ``scipy.spatial.Delaunay`` with the same attributes and methods, so
@@ -49,15 +185,20 @@ class Delaunay(scipy.spatial.Delaunay):
       ``coplanar`` as ``[point, simplex, representative vertex]`` (Qhull drops points near
       others too, and fails on flat input with QH6154/QH6013);
     * the triangles are the Delaunay triangulation exactly (cocircular ties broken
-      consistently), ``simplices`` counter-clockwise;
-    * ``furthest_site=True`` and ``incremental=True`` are not supported (ValueError);
-      ``qhull_options`` is accepted and ignored, as there is no Qhull;
+      consistently), ``simplices`` counter-clockwise (clockwise for ``furthest_site=True``,
+      as Qhull's upper-hull facets);
+    * ``incremental=True``: each ``add_points`` call triangulates all points again, exactly
+      (O(n), about 1 µs a point); ``restart`` changes nothing;
+    * ``qhull_options``: the options tingrow meets by construction (``Qbb``, ``Qc``, ``Qz``,
+      ``Qt``, ``Qx``, ``Q12``, ``Pp``) are accepted; any other (``QJ`` joggle, ...) raises
+      ValueError saying what tingrow does instead;
     * only 2-D: (n, 3) input raises ValueError pointing to ``tingrow.triangulate``;
     * degenerate input raises ``tingrow.TriangulationError`` subclasses (``ValueError``)
       instead of ``scipy.spatial.QhullError``.
 
     The keyword-only ``algorithm``, ``duplicates`` and ``threads`` are those of
-    ``tingrow.triangulate``; ``triangulation`` holds its result (``stats``, ``hull``, ...).
+    ``tingrow.triangulate``; ``triangulation`` holds its result (``stats``, ``hull``, ...;
+    None for ``furthest_site=True``, which is computed from the exact hull).
 
     Examples
     --------
@@ -86,38 +227,43 @@ class Delaunay(scipy.spatial.Delaunay):
         duplicates="first",
         threads=1,
     ):
-        if furthest_site:
-            raise ValueError(
-                "tingrow.Delaunay computes the nearest-site Delaunay triangulation only; "
-                "furthest_site=True is not supported"
-            )
-        if incremental:
-            raise ValueError(
-                "tingrow.Delaunay has no incremental mode: triangulate all the points again "
-                "(tingrow.Delaunay(np.vstack([tri.points, new_points])))"
-            )
-        del qhull_options  # accepted for compatibility: there is no Qhull to pass it to
-        array = _core._points_array(points, "points")
-        if array.shape[1] == 3:
-            raise ValueError(
-                "tingrow.Delaunay is the 2-D drop-in for scipy.spatial.Delaunay, but points has "
-                f"shape {array.shape}; for x, y, z data use tingrow.triangulate(points), which "
-                "triangulates x, y and carries z"
-            )
-        # Like scipy: the points as contiguous doubles (no copy if they already are); the
-        # triangulation is made of exactly these coordinates.
-        points64 = np.ascontiguousarray(array, dtype=np.double)
-        tri = _core.triangulate(
-            points64, algorithm=algorithm, duplicates=duplicates, threads=threads
+        options = _options(
+            qhull_options,
+            ("Qbb", "Qc", "Qz", "Q12"),
+            "Delaunay",
+            ("Qc", "Qz"),
+            incremental=incremental,
         )
-        self.triangulation = tri
-        self._fill(points64, tri)
+        self._list_coplanar = "Qc" in options
+        self._engine = {"algorithm": algorithm, "duplicates": duplicates, "threads": threads}
+        self.furthest_site = bool(furthest_site)
+        self._incremental = bool(incremental)
+        self._build(_points64(points, "Delaunay"))
 
-    def _fill(self, points64, tri):
+    def _build(self, points64):
+        if self.furthest_site:
+            triangles, halfedges, _ = _furthest_triangulation(points64)
+            # Clockwise, as Qhull gives the upper-hull facets: columns 1 and 2 swap, and so do
+            # the neighbours opposite them.
+            simplices = np.ascontiguousarray(triangles[:, [0, 2, 1]], dtype=np.intc)
+            neighbors = np.ascontiguousarray(_neighbors_of(halfedges)[:, [0, 2, 1]])
+            self.triangulation = None
+            coplanar = np.empty((0, 3), dtype=np.intc)
+        else:
+            tri = _core.triangulate(points64, **self._engine)
+            self.triangulation = tri
+            simplices = np.ascontiguousarray(tri.triangles, dtype=np.intc)
+            neighbors = np.ascontiguousarray(tri.neighbors, dtype=np.intc)
+            coplanar = (
+                _coplanar(tri.vertex_of, simplices)
+                if self._list_coplanar
+                else np.empty((0, 3), dtype=np.intc)
+            )
+        self._fill(points64, simplices, neighbors, coplanar)
+
+    def _fill(self, points64, simplices, neighbors, coplanar):
         """Sets every field scipy's Delaunay methods read (see FINDINGS: scipy interop)."""
         n = points64.shape[0]
-        simplices = np.ascontiguousarray(tri.triangles, dtype=np.intc)
-        neighbors = np.ascontiguousarray(tri.neighbors, dtype=np.intc)
         self._points = points64
         self.ndim = 2
         self.npoints = n
@@ -126,9 +272,8 @@ class Delaunay(scipy.spatial.Delaunay):
         self.simplices = simplices
         self.neighbors = neighbors
         self.nsimplex = simplices.shape[0]
-        self.furthest_site = False
         self.good = np.ones(self.nsimplex, dtype=np.intc)
-        self.coplanar = _coplanar(tri.vertex_of, simplices)
+        self.coplanar = coplanar
         self.paraboloid_scale, self.paraboloid_shift = _paraboloid(points64)
         self.equations = _equations(
             points64, simplices, self.paraboloid_scale, self.paraboloid_shift
@@ -138,12 +283,245 @@ class Delaunay(scipy.spatial.Delaunay):
         self._vertex_neighbor_vertices = None
         self._qhull = None
 
-    def add_points(self, points, restart=False):
-        """Not supported: tingrow.Delaunay has no incremental mode (raises ValueError)."""
-        raise ValueError(
-            "tingrow.Delaunay has no incremental mode: triangulate all the points again "
-            "(tingrow.Delaunay(np.vstack([tri.points, new_points])))"
+
+class Voronoi(_Incremental, scipy.spatial.Voronoi):
+    """Voronoi diagram of 2-D points, the exact dual of tingrow's Delaunay triangulation.
+
+    A subclass of ``scipy.spatial.Voronoi`` with scipy's fields and conventions: ``vertices``
+    (k, 2), ``ridge_points`` (r, 2) ``np.intc``, ``ridge_vertices`` (list of ``[i, j]``, -1 for
+    the infinite end of a ridge), ``regions`` (lists of vertex indices, -1 where the region is
+    unbounded), ``point_region`` (the region of each input point), ``furthest_site``, and the
+    inherited ``ridge_dict``; ``scipy.spatial.voronoi_plot_2d`` draws it.
+
+    The diagram is unique even where the Delaunay triangulation is not: triangles whose
+    circumcircles coincide exactly (exact incircle zero across their common edge: grids,
+    points on a circle) are one Voronoi vertex, and the edges inside such a group are not
+    ridges. Every such decision is exact. The vertex coordinates are the only constructed
+    numbers: each is the circumcentre of one triangle of its group (the best-conditioned one),
+    computed in floating point relative to one of its corners, and ``vertex_error[i]`` bounds
+    the distance from ``vertices[i]`` to the true centre (a proven bound, a few units in the
+    last place of the triangle's size times its conditioning; +inf only for triangles so flat
+    that floating point cannot bound the centre).
+
+    As in scipy, exact duplicates share their representative's region; ``regions`` starts with
+    the empty region of Qhull's point at infinity (option ``Qz``, in scipy's default options
+    and not in incremental mode); ``furthest_site=True`` gives the furthest-site diagram, where
+    only the hull's corners have (unbounded) regions and every other point an empty one.
+    ``incremental``, ``add_points`` and ``close`` work as in Delaunay; ``qhull_options`` as
+    there (``QJ`` and other options tingrow cannot honour raise ValueError).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import tingrow
+    >>> grid = np.array([(x, y) for x in range(3) for y in range(3)], dtype=float)
+    >>> vor = tingrow.Voronoi(grid)
+    >>> vor.vertices  # four, not eight: each unit square is one circle
+    array([[0.5, 0.5],
+           [1.5, 0.5],
+           [0.5, 1.5],
+           [1.5, 1.5]])
+    >>> vor.regions[vor.point_region[4]]  # the centre point's region, counter-clockwise
+    [0, 1, 3, 2]
+    >>> len(vor.ridge_points)  # no ridge across a square's diagonal
+    12
+    >>> bool(vor.vertex_error.max() < 1e-13)
+    True
+    """
+
+    def __init__(
+        self,
+        points,
+        furthest_site=False,
+        incremental=False,
+        qhull_options=None,
+        *,
+        duplicates="first",
+        threads=1,
+    ):
+        options = _options(
+            qhull_options,
+            ("Qbb", "Qc", "Qz"),
+            "Voronoi",
+            ("Qc", "Qz"),
+            incremental=incremental,
         )
+        self.furthest_site = bool(furthest_site)
+        self._empty_region = "Qz" in options and not self.furthest_site
+        self._engine = {"duplicates": duplicates, "threads": threads}
+        self._incremental = bool(incremental)
+        self._build(_points64(points, "Voronoi"))
+
+    def _build(self, points64):
+        n = points64.shape[0]
+        if self.furthest_site:
+            triangles, halfedges, pairs = _furthest_triangulation(points64)
+            representative = np.arange(n, dtype=np.int64)
+            representative[pairs[:, 0]] = pairs[:, 1]
+            self.triangulation = None
+        else:
+            tri = _core.triangulate(points64, **self._engine)
+            triangles, halfedges = tri.triangles, tri.halfedges
+            representative = tri.vertex_of.astype(np.int64)
+            self.triangulation = tri
+        dual = _core._voronoi(points64, triangles, halfedges)
+        self._points = points64
+        self.ndim = 2
+        self.npoints = n
+        self.min_bound = points64.min(axis=0)
+        self.max_bound = points64.max(axis=0)
+        self.vertices = dual["vertices"]
+        self.vertex_error = dual["vertex_error"]
+        self.ridge_points = np.ascontiguousarray(dual["ridge_points"], dtype=np.intc)
+        self.ridge_vertices = dual["ridge_vertices"].tolist()
+        distinct = np.flatnonzero(representative == np.arange(n))
+        ptr = dual["region_ptr"].tolist()
+        flat = dual["region"].tolist()
+        offset = 1 if self._empty_region else 0
+        regions = [[]] if self._empty_region else []
+        regions.extend([flat[ptr[i] : ptr[i + 1]] for i in distinct.tolist()])
+        self.regions = regions
+        region_of = np.full(n, -1, dtype=np.intp)
+        region_of[distinct] = np.arange(offset, offset + distinct.size, dtype=np.intp)
+        self.point_region = region_of[representative]
+        self._ridge_dict = None
+        self._qhull = None
+
+
+class ConvexHull(_Incremental, scipy.spatial.ConvexHull):
+    """Convex hull of 2-D points, computed exactly by tingrow.
+
+    A subclass of ``scipy.spatial.ConvexHull`` with scipy's 2-D fields: ``vertices`` (the
+    corners, counter-clockwise), ``simplices`` (the edges ``[a, b]``, counter-clockwise, so the
+    inside is on the left), ``neighbors`` (entry k: the edge opposite vertex k), ``equations``
+    (``[nx, ny, offset]`` with the outward unit normal, negative inside), ``area`` (the
+    perimeter, as scipy's 2-D "area"), ``volume`` (the enclosed area), ``coplanar`` and
+    ``good``.
+
+    Which points are corners is decided by exact orientations (Akl–Toussaint filter and
+    Andrew's monotone chain): a point on the boundary between two corners is not a vertex (as
+    in Qhull); with option ``Qc`` it is listed in ``coplanar`` as ``[point, edge, nearest
+    vertex]``, and so are exact duplicates of boundary points. Option ``QGn`` (``QG-n``) marks
+    in ``good`` the edges that point ``n`` sees (does not see) strictly, point ``n`` left out
+    of the hull, as Qhull does. ``incremental``, ``add_points`` and ``close`` work as in
+    Delaunay (the hull is recomputed, O(n) plus a sort of the points outside the filter;
+    edges that survive keep their place, new edges follow them, as Qhull appends); other
+    options raise ValueError as there.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import tingrow
+    >>> square = np.array([[0, 0], [1, 0], [2, 0], [2, 2], [0, 2], [1, 1]], dtype=float)
+    >>> hull = tingrow.ConvexHull(square)
+    >>> hull.vertices  # (1, 0) lies on an edge: not a corner
+    array([0, 2, 3, 4], dtype=int32)
+    >>> hull.area, hull.volume  # perimeter and area in 2-D, as in scipy
+    (8.0, 4.0)
+    >>> tingrow.ConvexHull(square, qhull_options="Qc").coplanar
+    array([[1, 0, 0]], dtype=int32)
+    """
+
+    def __init__(self, points, incremental=False, qhull_options=None):
+        options = _options(qhull_options, (), "ConvexHull", ("Qc",), incremental=incremental)
+        self._list_coplanar = "Qc" in options
+        good = [_GOOD.match(t) for t in options if _GOOD.match(t)]
+        if len(good) > 1:
+            raise ValueError("qhull_options: give QGn (or QG-n) at most once")
+        self._good_point = int(good[0].group(2)) if good else None
+        self._good_visible = not (good and good[0].group(1) == "-")
+        self._incremental = bool(incremental)
+        self.simplices = None
+        self._build(_points64(points, "ConvexHull"))
+
+    def _build(self, points64):
+        n = points64.shape[0]
+        g = self._good_point
+        if g is not None and not 0 <= g < n:
+            raise ValueError(f"qhull_options QG{g}: there is no point {g} ({n} points)")
+        boundary, corner, pairs = _hull(points64, -1 if g is None else g)
+        vertices = np.ascontiguousarray(boundary[corner], dtype=np.intc)
+        h = vertices.size
+        edges = np.column_stack([vertices, np.roll(vertices, -1)])
+        order = np.arange(h)
+        if self.simplices is not None:
+            # Incremental: edges that survive keep their order, new ones are appended.
+            old = {(int(a), int(b)): i for i, (a, b) in enumerate(self.simplices.tolist())}
+            rank = np.array([old.get((int(a), int(b)), len(old) + i) for i, (a, b) in enumerate(edges.tolist())])
+            order = np.argsort(rank, kind="stable")
+        position = np.empty(h, dtype=np.intp)
+        position[order] = np.arange(h)
+        simplices = np.ascontiguousarray(edges[order], dtype=np.intc)
+        # Edge i of the cycle is [v_i, v_i+1]: opposite v_i is the next edge, opposite v_i+1
+        # the previous one.
+        cyc = np.arange(h)
+        neighbors = np.column_stack([position[(cyc + 1) % h], position[(cyc - 1) % h]])[order]
+        a = points64[simplices[:, 0]]
+        b = points64[simplices[:, 1]]
+        d = b - a
+        length = np.hypot(d[:, 0], d[:, 1])
+        normal = np.column_stack([d[:, 1], -d[:, 0]]) / length[:, None]
+        offset = -np.einsum("ij,ij->i", normal, a)
+        origin = points64[vertices[0]]
+        pa, pb = a - origin, b - origin
+        self._points = points64
+        self.ndim = 2
+        self.npoints = n
+        self.min_bound = points64.min(axis=0)
+        self.max_bound = points64.max(axis=0)
+        self._vertices = vertices
+        self.simplices = simplices
+        self.neighbors = np.ascontiguousarray(neighbors, dtype=np.intc)
+        self.equations = np.ascontiguousarray(np.column_stack([normal, offset]), dtype=np.double)
+        self.nsimplex = h
+        self.area = math.fsum(length.tolist())
+        self.volume = 0.5 * math.fsum((pa[:, 0] * pb[:, 1] - pa[:, 1] * pb[:, 0]).tolist())
+        self.coplanar = (
+            self._coplanar_points(points64, boundary, corner, pairs, position)
+            if self._list_coplanar
+            else np.empty((0, 3), dtype=np.intc)
+        )
+        if g is None:
+            self.good = None
+        else:
+            sign = _core._orient(
+                points64,
+                np.ascontiguousarray(simplices[:, 0], dtype=np.int32),
+                np.ascontiguousarray(simplices[:, 1], dtype=np.int32),
+                np.full(h, g, dtype=np.int32),
+            )
+            visible = sign < 0
+            self.good = visible if self._good_visible else ~visible
+        self._qhull = None
+
+    @staticmethod
+    def _coplanar_points(points64, boundary, corner, pairs, position):
+        """Qc: [point, edge, nearest vertex of the edge] for the boundary points that are not
+        corners and for exact duplicates of boundary points."""
+        h = boundary.size
+        # The cycle edge each boundary point lies on: the one starting at the last corner.
+        last_corner = np.maximum.accumulate(np.where(corner, np.arange(h), 0))
+        edge_of_corner = np.cumsum(corner) - 1  # cycle index of the edge starting at a corner
+        cycle_edge = edge_of_corner[last_corner]
+        corners = boundary[corner]
+        rows = []
+        on_edge = {}
+        for k in np.flatnonzero(~corner).tolist():
+            e = int(cycle_edge[k])
+            a, b = corners[e], corners[(e + 1) % corners.size]
+            p = points64[boundary[k]]
+            nearer_b = np.hypot(*(p - points64[b])) < np.hypot(*(p - points64[a]))
+            rows.append([int(boundary[k]), int(position[e]), int(b if nearer_b else a)])
+            on_edge[int(boundary[k])] = rows[-1]
+        where = {int(v): int(position[e]) for e, v in enumerate(corners.tolist())}
+        for dup, kept in pairs.tolist():
+            if kept in where:
+                rows.append([dup, where[kept], kept])
+            elif kept in on_edge:
+                rows.append([dup, on_edge[kept][1], on_edge[kept][2]])
+        if not rows:
+            return np.empty((0, 3), dtype=np.intc)
+        return np.ascontiguousarray(np.array(rows), dtype=np.intc)
 
 
 def _coplanar(vertex_of, simplices):

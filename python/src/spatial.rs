@@ -1,0 +1,724 @@
+//! The exact parts of `tingrow.Voronoi`, `tingrow.ConvexHull` and
+//! `tingrow.Delaunay(furthest_site=True)`: every decision here is an exact predicate of the
+//! core (`tingrow::predicates::{orient2d, incircle}`) on the engine's rescaled working
+//! coordinates; the only constructed numbers are the Voronoi vertices (circumcentres), each
+//! returned with a proven bound on its error.
+//!
+//! * [`voronoi`]: the dual of a triangulation. Two triangles sharing an edge whose four points
+//!   are exactly cocircular have the same circumcircle, so they are one Voronoi vertex; the
+//!   groups of such triangles (union-find over the exactly cocircular edges) are the vertices
+//!   of the true Voronoi diagram, which is unique even where the triangulation is not. Ridges
+//!   are the edges between different groups (and the boundary edges, as infinite ridges);
+//!   regions are the groups around each point, counter-clockwise.
+//! * [`exact_hull`]: the convex hull, every boundary point counter-clockwise with the corners
+//!   (strictly convex points) marked, by exact orientations (Akl–Toussaint filter, Andrew's
+//!   monotone chain).
+//! * [`furthest_site`]: the furthest-site Delaunay triangulation of the hull corners (Chew's
+//!   randomised algorithm for convex polygons with the incircle test reversed; expected linear
+//!   time).
+
+use ndarray::{Array1, Array2};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use tingrow::predicates::{incircle, orient2d, Point};
+
+use crate::errors;
+use crate::points;
+
+const NONE: u32 = u32::MAX;
+/// Unit roundoff of `f64` (2⁻⁵³).
+const U: f64 = f64::EPSILON * 0.5;
+
+/// The points in the engine's working units (one exact power of two times the input) and that
+/// exponent.
+fn working_points(obj: &Bound<'_, PyAny>) -> PyResult<(Vec<Point>, i32)> {
+    let py = obj.py();
+    let input = points::points_array(obj, "points")?;
+    match points::engine_input(&input, false)? {
+        Ok(e) => Ok((e.set.working_coords().to_vec(), e.set.scale_exponent())),
+        Err(e) => Err(errors::triangulation_error(py, &e)),
+    }
+}
+
+/// `v · 2^e` exactly (barring overflow and underflow of the result itself).
+fn scale(v: f64, e: i32) -> f64 {
+    let mut v = v;
+    let mut e = e;
+    while e != 0 {
+        let step = e.clamp(-1000, 1000);
+        v *= 2f64.powi(step);
+        e -= step;
+    }
+    v
+}
+
+fn read_ids(array: &Bound<'_, PyAny>, what: &str, n: usize) -> PyResult<Vec<u32>> {
+    let a = array.cast::<PyArray1<i32>>()?.try_readonly()?;
+    let view = a.as_array();
+    let mut out = Vec::with_capacity(view.len());
+    for &v in view.iter() {
+        if v < -1 || (v >= 0 && v as usize >= n) {
+            return Err(errors::bad_argument(format!("{what}: id {v} out of range")));
+        }
+        out.push(if v < 0 { NONE } else { v as u32 });
+    }
+    Ok(out)
+}
+
+fn read_triangles(array: &Bound<'_, PyAny>, n: usize) -> PyResult<Vec<u32>> {
+    let a = array.cast::<PyArray2<i32>>()?.try_readonly()?;
+    let view = a.as_array();
+    let mut out = Vec::with_capacity(view.len());
+    for &v in view.iter() {
+        if v < 0 || v as usize >= n {
+            return Err(errors::bad_argument(format!(
+                "triangles: index {v} out of range"
+            )));
+        }
+        out.push(v as u32);
+    }
+    Ok(out)
+}
+
+/// The circumcentre of the CCW triangle `(a, b, c)` and a bound on its error.
+///
+/// Computed relative to `a`: with `x1 = bx − ax`, `y1 = by − ay`, `x2 = cx − ax`,
+/// `y2 = cy − ay`, `d = x1·y2 − y1·x2`, `l1 = x1² + y1²`, `l2 = x2² + y2²`, the centre is
+/// `a + (y2·l1 − y1·l2, x1·l2 − x2·l1) / 2d`. Error analysis (standard model, `u = 2⁻⁵³`, the
+/// same as the core's `CircumDisk::enclosing`): the differences carry relative error `u`, the
+/// lengths `4u`, the numerators absolute error below `16u·(|y2·l1| + |y1·l2|)` (resp.) and `d`
+/// below `ed = 8u·(|x1·y2| + |y1·x2|)`. When `|d| > 4·ed`, each offset coordinate is off by at
+/// most `(eN + (|N| + eN)·ed/(|d| − ed)) / (2(|d| − ed)) + 4u·|o|`; adding `a` rounds once more
+/// (`2u·(|cx| + |cy|)` covers both axes). The returned bound is the Euclidean distance bound
+/// `2·(eox + eoy) + ecentre`, inflated by `1 + 16u` for the rounding of the bound itself.
+/// Flatter triangles get the bound +∞ (the centre is still computed, from the same formula).
+fn circumcentre(a: Point, b: Point, c: Point) -> (Point, f64) {
+    let x1 = b[0] - a[0];
+    let y1 = b[1] - a[1];
+    let x2 = c[0] - a[0];
+    let y2 = c[1] - a[1];
+    let d = x1 * y2 - y1 * x2;
+    let ed = 8.0 * U * ((x1 * y2).abs() + (y1 * x2).abs());
+    let l1 = x1 * x1 + y1 * y1;
+    let l2 = x2 * x2 + y2 * y2;
+    let nx = y2 * l1 - y1 * l2;
+    let ny = x1 * l2 - x2 * l1;
+    let inv = 0.5 / d;
+    let ox = nx * inv;
+    let oy = ny * inv;
+    let cx = a[0] + ox;
+    let cy = a[1] + oy;
+    let certain = d.abs().partial_cmp(&(4.0 * ed)) == Some(std::cmp::Ordering::Greater);
+    if !certain {
+        return ([cx, cy], f64::INFINITY);
+    }
+    let enx = 16.0 * U * ((y2 * l1).abs() + (y1 * l2).abs());
+    let eny = 16.0 * U * ((x1 * l2).abs() + (x2 * l1).abs());
+    let dd = d.abs() - ed;
+    let eox = (enx + (nx.abs() + enx) * ed / dd) / (2.0 * dd) + 4.0 * U * ox.abs();
+    let eoy = (eny + (ny.abs() + eny) * ed / dd) / (2.0 * dd) + 4.0 * U * oy.abs();
+    let e_centre = 2.0 * U * (cx.abs() + cy.abs());
+    let bound = (2.0 * (eox + eoy) + e_centre) * (1.0 + 16.0 * U);
+    ([cx, cy], if bound.is_finite() { bound } else { f64::INFINITY })
+}
+
+fn find(parent: &mut [u32], mut x: u32) -> u32 {
+    while parent[x as usize] != x {
+        let p = parent[x as usize];
+        parent[x as usize] = parent[p as usize];
+        x = p;
+    }
+    x
+}
+
+#[inline]
+fn next(e: usize) -> usize {
+    if e % 3 == 2 {
+        e - 2
+    } else {
+        e + 1
+    }
+}
+
+#[inline]
+fn prev(e: usize) -> usize {
+    if e % 3 == 0 {
+        e + 2
+    } else {
+        e - 1
+    }
+}
+
+/// Everything of the dual that is decided exactly, in plain vectors.
+struct Dual {
+    /// Voronoi vertex (group) of each triangle.
+    group: Vec<u32>,
+    /// The vertices, in the working units.
+    vertices: Vec<Point>,
+    /// Error bound of each vertex, working units.
+    error: Vec<f64>,
+    /// Ridges: the two points and the two vertices (NONE for the infinite end, first).
+    ridge_points: Vec<[u32; 2]>,
+    ridge_vertices: Vec<[u32; 2]>,
+    /// Regions per point (CSR); NONE marks the infinite part.
+    region_ptr: Vec<u32>,
+    region: Vec<u32>,
+}
+
+fn dual(coords: &[Point], tris: &[u32], halfedges: &[u32]) -> Dual {
+    let m = tris.len() / 3;
+    let n = coords.len();
+    let p = |v: u32| coords[v as usize];
+    // 1. Groups of exactly cocircular neighbours.
+    let mut parent: Vec<u32> = (0..m as u32).collect();
+    for e in 0..tris.len() {
+        let twin = halfedges[e];
+        if twin == NONE || (twin as usize) < e {
+            continue;
+        }
+        let t = e / 3;
+        let (a, b, c) = (tris[3 * t], tris[3 * t + 1], tris[3 * t + 2]);
+        let opposite = tris[prev(twin as usize)];
+        if incircle(p(a), p(b), p(c), p(opposite)) == 0.0 {
+            let (ra, rb) = (find(&mut parent, t as u32), find(&mut parent, twin / 3));
+            if ra != rb {
+                // The smaller triangle id is the root: group ids follow the first triangle.
+                let (lo, hi) = if ra < rb { (ra, rb) } else { (rb, ra) };
+                parent[hi as usize] = lo;
+            }
+        }
+    }
+    // 2. Group ids in the order of their first triangle; the best-conditioned centre of each.
+    let mut group = vec![NONE; m];
+    let mut vertices: Vec<Point> = Vec::new();
+    let mut error: Vec<f64> = Vec::new();
+    for t in 0..m {
+        let root = find(&mut parent, t as u32) as usize;
+        let (centre, bound) = circumcentre(
+            p(tris[3 * t]),
+            p(tris[3 * t + 1]),
+            p(tris[3 * t + 2]),
+        );
+        if root == t {
+            group[t] = vertices.len() as u32;
+            vertices.push(centre);
+            error.push(bound);
+        } else {
+            let g = group[root];
+            group[t] = g;
+            if bound < error[g as usize] {
+                vertices[g as usize] = centre;
+                error[g as usize] = bound;
+            }
+        }
+    }
+    // 3. Ridges: edges between different groups; boundary edges are infinite ridges.
+    let mut ridge_points = Vec::new();
+    let mut ridge_vertices = Vec::new();
+    for e in 0..tris.len() {
+        let twin = halfedges[e];
+        let ends = [tris[e], tris[next(e)]];
+        let g = group[e / 3];
+        if twin == NONE {
+            ridge_points.push(ends);
+            ridge_vertices.push([NONE, g]);
+        } else if (twin as usize) > e {
+            let h = group[twin as usize / 3];
+            if g != h {
+                ridge_points.push(ends);
+                ridge_vertices.push([g, h]);
+            }
+        }
+    }
+    // 4. Regions: around each point, counter-clockwise; a boundary point starts at its
+    // outgoing boundary edge and ends with the infinite part.
+    let mut start = vec![NONE; n];
+    for e in 0..tris.len() {
+        let v = tris[e] as usize;
+        if start[v] == NONE || halfedges[e] == NONE {
+            start[v] = e as u32;
+        }
+    }
+    let mut region_ptr = Vec::with_capacity(n + 1);
+    let mut region = Vec::with_capacity(tris.len() + n);
+    region_ptr.push(0u32);
+    for &s in &start {
+        if s != NONE {
+            let s = s as usize;
+            let boundary = halfedges[s] == NONE;
+            let first = region.len();
+            if boundary {
+                region.push(NONE);
+            }
+            let mut e = s;
+            loop {
+                let g = group[e / 3];
+                if region.len() == first || *region.last().unwrap_or(&NONE) != g {
+                    region.push(g);
+                }
+                let back = halfedges[prev(e)];
+                if back == NONE || back as usize == s {
+                    break;
+                }
+                e = back as usize;
+            }
+            // A closed region whose walk ends in the group it began with lists it once.
+            if !boundary && region.len() > first + 1 && region[first] == region[region.len() - 1]
+            {
+                region.pop();
+            }
+        }
+        region_ptr.push(region.len() as u32);
+    }
+    Dual {
+        group,
+        vertices,
+        error,
+        ridge_points,
+        ridge_vertices,
+        region_ptr,
+        region,
+    }
+}
+
+fn ids(v: Vec<u32>) -> Vec<i32> {
+    v.into_iter()
+        .map(|x| if x == NONE { -1 } else { x as i32 })
+        .collect()
+}
+
+/// `tingrow._core._voronoi(points, triangles, halfedges)`: the exact dual of a triangulation
+/// of `points` (see the module docs). Returns a dict of NumPy arrays: `triangle_vertex` (m,),
+/// `vertices` (k, 2), `vertex_error` (k,), `ridge_points` (r, 2), `ridge_vertices` (r, 2),
+/// `region_ptr` (n + 1,), `region` (−1 for the infinite part).
+#[pyfunction]
+#[pyo3(name = "_voronoi")]
+pub fn voronoi<'py>(
+    py: Python<'py>,
+    points: &Bound<'py, PyAny>,
+    triangles: &Bound<'py, PyAny>,
+    halfedges: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let (coords, exponent) = working_points(points)?;
+    let n = coords.len();
+    let tris = read_triangles(triangles, n)?;
+    let twins = read_ids(halfedges, "halfedges", tris.len())?;
+    if twins.len() != tris.len() {
+        return Err(errors::bad_argument(
+            "halfedges must have 3 entries per triangle".to_string(),
+        ));
+    }
+    let d = py.detach(|| dual(&coords, &tris, &twins));
+    let k = d.vertices.len();
+    let back = -exponent;
+    let flat: Vec<f64> = d
+        .vertices
+        .iter()
+        .flat_map(|v| [scale(v[0], back), scale(v[1], back)])
+        .collect();
+    let error: Vec<f64> = d.error.iter().map(|&e| scale(e, back)).collect();
+    let r = d.ridge_points.len();
+    let rp: Vec<u32> = d.ridge_points.into_iter().flatten().collect();
+    let rv: Vec<u32> = d.ridge_vertices.into_iter().flatten().collect();
+    let shape_err = |e: ndarray::ShapeError| errors::bad_argument(e.to_string());
+    let out = PyDict::new(py);
+    out.set_item("triangle_vertex", Array1::from_vec(ids(d.group)).into_pyarray(py))?;
+    out.set_item(
+        "vertices",
+        Array2::from_shape_vec((k, 2), flat)
+            .map_err(shape_err)?
+            .into_pyarray(py),
+    )?;
+    out.set_item("vertex_error", Array1::from_vec(error).into_pyarray(py))?;
+    out.set_item(
+        "ridge_points",
+        Array2::from_shape_vec((r, 2), ids(rp))
+            .map_err(shape_err)?
+            .into_pyarray(py),
+    )?;
+    out.set_item(
+        "ridge_vertices",
+        Array2::from_shape_vec((r, 2), ids(rv))
+            .map_err(shape_err)?
+            .into_pyarray(py),
+    )?;
+    out.set_item(
+        "region_ptr",
+        Array1::from_vec(ids(d.region_ptr)).into_pyarray(py),
+    )?;
+    out.set_item("region", Array1::from_vec(ids(d.region)).into_pyarray(py))?;
+    Ok(out)
+}
+
+/// The exact convex hull of `coords` (without point `exclude`, if given): every boundary
+/// point counter-clockwise from the lexicographically smallest (collinear ones included,
+/// exact duplicates once, by their smallest index), whether each is a corner, and the
+/// `[duplicate, kept]` pairs among the boundary candidates.
+///
+/// Akl–Toussaint: the points extreme in x, y, x + y and x − y (found in floating point; they
+/// are input points whatever the rounding) span a polygon; a point strictly left of each of
+/// its edges (exact orientation) is strictly inside the hull and is dropped, with no effect on
+/// the result. The rest are sorted lexicographically and go through Andrew's monotone chain
+/// with exact orientations, keeping collinear points; a boundary point is a corner when its
+/// neighbours make a strict left turn.
+#[allow(clippy::type_complexity)]
+fn exact_hull(
+    coords: &[Point],
+    exclude: Option<usize>,
+) -> Result<(Vec<u32>, Vec<bool>, Vec<[u32; 2]>), tingrow::Error> {
+    let n = coords.len();
+    let keep = |i: usize| Some(i) != exclude;
+    let mut ext = [usize::MAX; 8];
+    let key = |i: usize, k: usize| -> f64 {
+        let [x, y] = coords[i];
+        match k {
+            0 => -x,
+            1 => -x - y,
+            2 => -y,
+            3 => x - y,
+            4 => x,
+            5 => x + y,
+            6 => y,
+            _ => y - x,
+        }
+    };
+    for i in (0..n).filter(|&i| keep(i)) {
+        for (k, e) in ext.iter_mut().enumerate() {
+            if *e == usize::MAX || key(i, k) > key(*e, k) {
+                *e = i;
+            }
+        }
+    }
+    let mut octagon: Vec<Point> = Vec::with_capacity(8);
+    for &e in ext.iter().filter(|&&e| e != usize::MAX) {
+        let q = coords[e];
+        if octagon.last() != Some(&q) && octagon.first() != Some(&q) {
+            octagon.push(q);
+        }
+    }
+    let filter = octagon.len() >= 3;
+    let mut cand: Vec<u32> = (0..n)
+        .filter(|&i| keep(i))
+        .filter(|&i| {
+            !filter
+                || (0..octagon.len()).any(|k| {
+                    orient2d(octagon[k], octagon[(k + 1) % octagon.len()], coords[i]) <= 0.0
+                })
+        })
+        .map(|i| i as u32)
+        .collect();
+    let c = |i: u32| coords[i as usize];
+    cand.sort_unstable_by(|&a, &b| {
+        let (p, q) = (c(a), c(b));
+        p[0].total_cmp(&q[0])
+            .then(p[1].total_cmp(&q[1]))
+            .then(a.cmp(&b))
+    });
+    let mut distinct: Vec<u32> = Vec::with_capacity(cand.len());
+    let mut duplicates = Vec::new();
+    for &i in &cand {
+        match distinct.last() {
+            Some(&j) if c(j) == c(i) => duplicates.push([i, j]),
+            _ => distinct.push(i),
+        }
+    }
+    if distinct.len() < 3 {
+        let total = {
+            let mut all: Vec<Point> = (0..n).filter(|&i| keep(i)).map(|i| coords[i]).collect();
+            all.sort_unstable_by(|p, q| p[0].total_cmp(&q[0]).then(p[1].total_cmp(&q[1])));
+            all.dedup();
+            all.len()
+        };
+        return Err(if total < 3 {
+            tingrow::Error::TooFewPoints { distinct: total }
+        } else {
+            tingrow::Error::AllCollinear { distinct: total }
+        });
+    }
+    let turn = |a: u32, b: u32, d: u32| orient2d(c(a), c(b), c(d));
+    let mut chain: Vec<u32> = Vec::with_capacity(distinct.len() + 1);
+    for pass in 0..2 {
+        let start = chain.len();
+        let iter: Box<dyn Iterator<Item = &u32>> = if pass == 0 {
+            Box::new(distinct.iter())
+        } else {
+            Box::new(distinct.iter().rev())
+        };
+        for &i in iter {
+            while chain.len() >= start + 2
+                && turn(chain[chain.len() - 2], chain[chain.len() - 1], i) < 0.0
+            {
+                chain.pop();
+            }
+            chain.push(i);
+        }
+        chain.pop(); // the last point starts the other chain
+    }
+    let h = chain.len();
+    let corner: Vec<bool> = (0..h)
+        .map(|k| turn(chain[(k + h - 1) % h], chain[k], chain[(k + 1) % h]) > 0.0)
+        .collect();
+    if corner.iter().filter(|&&b| b).count() < 3 {
+        return Err(tingrow::Error::AllCollinear {
+            distinct: distinct.len(),
+        });
+    }
+    Ok((chain, corner, duplicates))
+}
+
+/// `tingrow._core._convex_hull(points, exclude=-1)`: the exact hull (see [`exact_hull`]) as a
+/// dict of `boundary` (h,) int32, `corner` (h,) bool and `duplicates` (k, 2) int32.
+#[pyfunction]
+#[pyo3(name = "_convex_hull", signature = (points, exclude = -1))]
+pub fn convex_hull<'py>(
+    py: Python<'py>,
+    points: &Bound<'py, PyAny>,
+    exclude: i64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let (coords, _) = working_points(points)?;
+    let exclude = (exclude >= 0).then_some(exclude as usize);
+    let (boundary, corner, duplicates) = py
+        .detach(|| exact_hull(&coords, exclude))
+        .map_err(|e| errors::triangulation_error(py, &e))?;
+    let out = PyDict::new(py);
+    out.set_item("boundary", Array1::from_vec(ids(boundary)).into_pyarray(py))?;
+    out.set_item("corner", Array1::from_vec(corner).into_pyarray(py))?;
+    let k = duplicates.len();
+    let flat: Vec<u32> = duplicates.into_iter().flatten().collect();
+    out.set_item(
+        "duplicates",
+        Array2::from_shape_vec((k, 2), ids(flat))
+            .map_err(|e| errors::bad_argument(e.to_string()))?
+            .into_pyarray(py),
+    )?;
+    Ok(out)
+}
+
+/// `tingrow._core._orient(points, a, b, c)`: the exact sign (−1, 0, 1) of the orientation of
+/// each triple `(points[a[i]], points[b[i]], points[c[i]])`, positive for a left turn.
+#[pyfunction]
+#[pyo3(name = "_orient")]
+pub fn orient<'py>(
+    py: Python<'py>,
+    points: &Bound<'py, PyAny>,
+    a: &Bound<'py, PyAny>,
+    b: &Bound<'py, PyAny>,
+    c: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyArray1<i8>>> {
+    let (coords, _) = working_points(points)?;
+    let n = coords.len();
+    let (a, b, c) = (read_ids(a, "a", n)?, read_ids(b, "b", n)?, read_ids(c, "c", n)?);
+    if a.len() != b.len() || a.len() != c.len() || [&a, &b, &c].iter().any(|v| v.contains(&NONE))
+    {
+        return Err(errors::bad_argument(
+            "a, b and c must be equally long arrays of point ids".to_string(),
+        ));
+    }
+    let signs: Vec<i8> = (0..a.len())
+        .map(|i| {
+            let v = orient2d(
+                coords[a[i] as usize],
+                coords[b[i] as usize],
+                coords[c[i] as usize],
+            );
+            (v > 0.0) as i8 - (v < 0.0) as i8
+        })
+        .collect();
+    Ok(Array1::from_vec(signs).into_pyarray(py))
+}
+
+/// The furthest-site Delaunay triangulation of a convex polygon (`c`, counter-clockwise,
+/// every vertex a strict corner), as CCW triangles of polygon positions and their twins.
+///
+/// Chew's algorithm: remove the vertices in a random order (a fixed-seed permutation, so the
+/// result is deterministic) from the circular list, remembering each one's neighbours; put
+/// them back in the reverse order. A returning vertex `p` between `q` and `r` sees exactly the
+/// edge `q r` of the current polygon: one new triangle `(r, q, p)`, then Lawson flips of the
+/// edges opposite `p`. An edge is flipped when the far point is strictly *outside* the circle
+/// of `p`'s triangle (the furthest-site criterion: every circumcircle contains every point);
+/// an exact tie is left, either diagonal is then correct. Expected O(h) predicates (Chew 1990,
+/// by backwards analysis).
+fn furthest_polygon(c: &[Point]) -> (Vec<u32>, Vec<u32>) {
+    let h = c.len();
+    let mut next_v: Vec<u32> = (0..h as u32).map(|i| (i + 1) % h as u32).collect();
+    let mut prev_v: Vec<u32> = (0..h as u32).map(|i| (i + h as u32 - 1) % h as u32).collect();
+    // Fixed-seed Fisher–Yates (xorshift64*).
+    let mut order: Vec<u32> = (0..h as u32).collect();
+    let mut state: u64 = 0x9E37_79B9_7F4A_7C15;
+    for i in (1..h).rev() {
+        state ^= state >> 12;
+        state ^= state << 25;
+        state ^= state >> 27;
+        let j = (state.wrapping_mul(0x2545_F491_4F6C_DD1D) % (i as u64 + 1)) as usize;
+        order.swap(i, j);
+    }
+    let removed = h - 3;
+    let mut neighbours = Vec::with_capacity(removed);
+    for &v in &order[..removed] {
+        let (q, r) = (prev_v[v as usize], next_v[v as usize]);
+        next_v[q as usize] = r;
+        prev_v[r as usize] = q;
+        neighbours.push((q, r));
+    }
+    let mut tris: Vec<u32> = Vec::with_capacity(3 * (h - 2));
+    let mut twins: Vec<u32> = Vec::with_capacity(3 * (h - 2));
+    // Boundary half-edge leaving each polygon vertex (v -> next on the current polygon).
+    let mut boundary = vec![NONE; h];
+    let first = order[removed];
+    let second = next_v[first as usize];
+    let third = next_v[second as usize];
+    tris.extend([first, second, third]);
+    twins.extend([NONE; 3]);
+    boundary[first as usize] = 0;
+    boundary[second as usize] = 1;
+    boundary[third as usize] = 2;
+    let mut stack: Vec<usize> = Vec::new();
+    for (i, &v) in order[..removed].iter().enumerate().rev() {
+        let (q, r) = neighbours[i];
+        let e_qr = boundary[q as usize] as usize;
+        let t = tris.len();
+        tris.extend([r, q, v]);
+        twins.extend([e_qr as u32, NONE, NONE]);
+        twins[e_qr] = t as u32;
+        boundary[q as usize] = (t + 1) as u32;
+        boundary[v as usize] = (t + 2) as u32;
+        stack.push(t);
+        while let Some(a) = stack.pop() {
+            let b = twins[a];
+            if b == NONE {
+                continue;
+            }
+            let b = b as usize;
+            let (pa, x, y) = (tris[prev(a)], tris[a], tris[next(a)]);
+            let s = tris[prev(b)];
+            let pt = |i: u32| c[i as usize];
+            if incircle(pt(pa), pt(x), pt(y), pt(s)) >= 0.0 {
+                continue;
+            }
+            // Flip x-y to p-s: (p, x, y) + (y, x, s) -> (p, x, s) + (y, p, s).
+            let (na, nb) = (next(a), next(b));
+            let h_xs = twins[nb];
+            let h_yp = twins[na];
+            tris[na] = s;
+            tris[nb] = pa;
+            let link = |twins: &mut Vec<u32>, e: usize, f: u32| {
+                twins[e] = f;
+                if f != NONE {
+                    twins[f as usize] = e as u32;
+                }
+            };
+            link(&mut twins, a, h_xs);
+            link(&mut twins, b, h_yp);
+            link(&mut twins, na, nb as u32);
+            if h_xs == NONE {
+                boundary[x as usize] = a as u32;
+            }
+            if h_yp == NONE {
+                boundary[y as usize] = b as u32;
+            }
+            stack.push(a);
+            stack.push(prev(b));
+        }
+    }
+    (tris, twins)
+}
+
+/// `tingrow._core._furthest_site(points, corners)`: the furthest-site Delaunay triangulation
+/// of the hull corners `corners` (ids into `points`, counter-clockwise, each a strict corner):
+/// `(triangles (m, 3) int32 CCW, halfedges (3m,) int32)` in the ids of `points`.
+#[pyfunction]
+#[pyo3(name = "_furthest_site")]
+pub fn furthest_site<'py>(
+    py: Python<'py>,
+    points: &Bound<'py, PyAny>,
+    corners: &Bound<'py, PyAny>,
+) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+    let input = points::points_array(points, "points")?;
+    let a = points::as_float64(&input.array)?;
+    let corner_ids = read_ids(corners, "corners", input.n)?;
+    if corner_ids.len() < 3 || corner_ids.contains(&NONE) {
+        return Err(errors::bad_argument(
+            "corners: at least 3 ids, each >= 0".to_string(),
+        ));
+    }
+    let set = {
+        let ro = a.try_readonly()?;
+        let view = ro.as_array();
+        tingrow::PointSet::from_fn(corner_ids.len(), |i| {
+            let v = corner_ids[i] as usize;
+            [view[[v, 0]], view[[v, 1]]]
+        })
+        .map_err(|e| errors::triangulation_error(py, &e))?
+    };
+    let (tris, twins) = py.detach(|| furthest_polygon(set.working_coords()));
+    let m = tris.len() / 3;
+    let mapped: Vec<i32> = tris.iter().map(|&t| corner_ids[t as usize] as i32).collect();
+    let triangles = Array2::from_shape_vec((m, 3), mapped)
+        .map_err(|e| errors::bad_argument(e.to_string()))?
+        .into_pyarray(py)
+        .into_any();
+    let halfedges = Array1::from_vec(ids(twins)).into_pyarray(py).into_any();
+    Ok((triangles, halfedges))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ccw(c: &[Point], t: &[u32]) -> bool {
+        orient2d(c[t[0] as usize], c[t[1] as usize], c[t[2] as usize]) > 0.0
+    }
+
+    #[test]
+    fn furthest_site_triangles_have_every_point_in_their_circle() {
+        // A convex polygon: points on an ellipse (no four cocircular).
+        let h = 40;
+        let c: Vec<Point> = (0..h)
+            .map(|i| {
+                let a = i as f64 / h as f64 * std::f64::consts::TAU;
+                [3.0 * a.cos(), a.sin()]
+            })
+            .collect();
+        let (tris, twins) = furthest_polygon(&c);
+        assert_eq!(tris.len(), 3 * (h - 2));
+        for t in tris.chunks(3) {
+            assert!(ccw(&c, t));
+            for (i, &q) in c.iter().enumerate() {
+                if !t.contains(&(i as u32)) {
+                    let v = incircle(c[t[0] as usize], c[t[1] as usize], c[t[2] as usize], q);
+                    assert!(v > 0.0, "point {i} outside the circle of {t:?}");
+                }
+            }
+        }
+        for (e, &f) in twins.iter().enumerate() {
+            if f != NONE {
+                assert_eq!(twins[f as usize] as usize, e);
+                assert_eq!(tris[e], tris[next(f as usize)]);
+            }
+        }
+        assert_eq!(twins.iter().filter(|&&f| f == NONE).count(), h);
+    }
+
+    #[test]
+    fn a_square_is_one_voronoi_vertex() {
+        let c = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
+        let tris = [0, 1, 2, 0, 2, 3];
+        let twins = [NONE, NONE, 5, NONE, NONE, 2];
+        let d = dual(&c, &tris, &twins);
+        assert_eq!(d.group, vec![0, 0]);
+        assert_eq!(d.vertices, vec![[0.5, 0.5]]);
+        assert_eq!(d.ridge_points.len(), 4, "the diagonal is no ridge");
+        assert!(d.error[0] < 1e-14);
+    }
+
+    #[test]
+    fn circumcentre_bound_holds() {
+        let (centre, bound) = circumcentre([0.0, 0.0], [4.0, 0.0], [0.0, 2.0]);
+        assert!((centre[0] - 2.0).abs() <= bound && (centre[1] - 1.0).abs() <= bound);
+        // d = 2^-51 is below the rounding bound of its two products (about 32u): no bound.
+        let (_, flat) = circumcentre([0.0, 0.0], [1.0, 1.0], [2.0, 2.0 + 2f64.powi(-51)]);
+        assert!(flat.is_infinite());
+    }
+}
