@@ -25,8 +25,9 @@ import tingrow
 
 REPLACED = ("Delaunay", "Voronoi", "ConvexHull")
 
-# Tests that assert something of Qhull itself rather than of the diagram: Qhull's order on
-# cocircular input, the Qhull-only joggle option, Qhull's count of near-degenerate triangles.
+# Tests that assert something of Qhull itself rather than of the diagram: Qhull's order (on
+# cocircular input, and in three more places), the Qhull-only joggle option, Qhull's merging of
+# nearly degenerate input, Qhull's count of near-degenerate triangles.
 EXCLUDED = {
     "TestUtilities::test_find_simplex": "asserts Qhull's simplices, in Qhull's order, for the "
     "4 cocircular corners of a square (either diagonal is Delaunay)",
@@ -45,9 +46,29 @@ EXCLUDED = {
     "TestVoronoi::test_simple": "asserts Qhull's order of the vertices and of each region's "
     "vertex list for a 3 x 3 grid (cocircular): Qhull lists some regions clockwise and some "
     "counter-clockwise",
+    "TestConvexHull::test_good2d[False]": "asserts Qhull's order of the hull edges of a square "
+    "(cocircular corners): good marks the same edge, at another index",
+    "TestConvexHull::test_good2d[True]": "as test_good2d[False]",
+    "TestConvexHull::test_good2d_incremental_changes[new_gen3-expected3-QG4]": "asserts the "
+    "order in which Qhull appends the new hull edges after add_points (general position)",
+    "TestConvexHull::test_good2d_incremental_changes[new_gen3-expected3-QG-4]": "as the QG4 case",
+    "TestDelaunay::test_furthest_site": "asserts Qhull's order of the vertices in each of the two "
+    "furthest-site triangles (general position): tingrow gives the same triangles, clockwise "
+    "as Qhull, the first one starting at another vertex",
+    "TestVoronoi::test_furthest_site": "asserts Qhull's order of each region's vertex list "
+    "(general position); Qhull lists the region of point 0 counter-clockwise and that of point "
+    "4 clockwise, tingrow both the same way",
+    "TestVoronoi::test_ridges[pathological-2]": "nearly degenerate input that Qhull merges: the "
+    "exact diagram has a vertex at y = -4.5e15 (circumcentre of a Delaunay sliver), where the "
+    "test's floating-point KDTree check cannot tell the sites apart",
+    "TestVoronoi::test_incremental[pathological-2-chunk-1]": "the exact diagram has two "
+    "vertices 1e-16 apart (Qhull merges them); the test's np.allclose vertex matching maps both "
+    "to one",
+    "TestVoronoi::test_incremental[pathological-2-chunk-4]": "as chunk-1",
+    "TestVoronoi::test_incremental[pathological-2-chunk-16]": "as chunk-1",
     "TestUtilities::test_degenerate_barycentric_transforms": "asserts Qhull's count of "
-    "near-degenerate triangles (< 23): Qhull merges the near-duplicate points of this set, "
-    "tingrow keeps each one as a vertex, so it has more slivers",
+    "near-degenerate triangles (< 23): the exact, valid triangulation of this set of nearly "
+    "collinear runs has 31; Qhull's has 22 but is not a valid triangulation",
 }
 
 # Not 2-D, or not a replaced class: skipped, with the reason.
