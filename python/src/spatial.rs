@@ -20,7 +20,7 @@
 use ndarray::{Array1, Array2};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyDict, PyList};
 
 use tingrow::predicates::{incircle, orient2d, Point};
 
@@ -289,10 +289,13 @@ fn ids(v: Vec<u32>) -> Vec<i32> {
         .collect()
 }
 
-/// `tingrow._core._voronoi(points, triangles, halfedges)`: the exact dual of a triangulation
-/// of `points` (see the module docs). Returns a dict of NumPy arrays: `triangle_vertex` (m,),
-/// `vertices` (k, 2), `vertex_error` (k,), `ridge_points` (r, 2), `ridge_vertices` (r, 2),
-/// `region_ptr` (n + 1,), `region` (−1 for the infinite part).
+/// `tingrow._core._voronoi(points, triangles, halfedges, region_points, empty_region)`: the
+/// exact dual of a triangulation of `points` (see the module docs). Returns a dict: NumPy
+/// arrays `triangle_vertex` (m,), `vertices` (k, 2), `vertex_error` (k,), `ridge_points`
+/// (r, 2), and scipy's Python lists `ridge_vertices` (`[i, j]`, −1 for the infinite end) and
+/// `regions` (the region of each of `region_points`, in that order, after one empty region
+/// when `empty_region`). The lists share one int object per vertex id, so they cost their
+/// pointers only.
 #[pyfunction]
 #[pyo3(name = "_voronoi")]
 pub fn voronoi<'py>(
@@ -300,14 +303,17 @@ pub fn voronoi<'py>(
     points: &Bound<'py, PyAny>,
     triangles: &Bound<'py, PyAny>,
     halfedges: &Bound<'py, PyAny>,
+    region_points: &Bound<'py, PyAny>,
+    empty_region: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let (coords, exponent) = working_points(points)?;
     let n = coords.len();
     let tris = read_triangles(triangles, n)?;
     let twins = read_ids(halfedges, "halfedges", tris.len())?;
-    if twins.len() != tris.len() {
+    let wanted = read_ids(region_points, "region_points", n)?;
+    if twins.len() != tris.len() || wanted.contains(&NONE) {
         return Err(errors::bad_argument(
-            "halfedges must have 3 entries per triangle".to_string(),
+            "halfedges must have 3 entries per triangle, region_points ids >= 0".to_string(),
         ));
     }
     let d = py.detach(|| dual(&coords, &tris, &twins));
@@ -321,8 +327,31 @@ pub fn voronoi<'py>(
     let error: Vec<f64> = d.error.iter().map(|&e| scale(e, back)).collect();
     let r = d.ridge_points.len();
     let rp: Vec<u32> = d.ridge_points.into_iter().flatten().collect();
-    let rv: Vec<u32> = d.ridge_vertices.into_iter().flatten().collect();
     let shape_err = |e: ndarray::ShapeError| errors::bad_argument(e.to_string());
+    // One int object per id (−1 first), shared by every list.
+    let ints: Vec<Bound<'py, PyAny>> = (-1..k as i64)
+        .map(|v| {
+            let Ok(int) = v.into_pyobject(py);
+            int.into_any()
+        })
+        .collect();
+    let id = |v: u32| &ints[if v == NONE { 0 } else { v as usize + 1 }];
+    let ridge_lists = d
+        .ridge_vertices
+        .iter()
+        .map(|[a, b]| PyList::new(py, [id(*a), id(*b)]))
+        .collect::<PyResult<Vec<_>>>()?;
+    let mut region_lists = Vec::with_capacity(wanted.len() + 1);
+    if empty_region {
+        region_lists.push(PyList::empty(py));
+    }
+    for &p in &wanted {
+        let (lo, hi) = (d.region_ptr[p as usize], d.region_ptr[p as usize + 1]);
+        region_lists.push(PyList::new(
+            py,
+            d.region[lo as usize..hi as usize].iter().map(|&v| id(v)),
+        )?);
+    }
     let out = PyDict::new(py);
     out.set_item("triangle_vertex", Array1::from_vec(ids(d.group)).into_pyarray(py))?;
     out.set_item(
@@ -338,17 +367,8 @@ pub fn voronoi<'py>(
             .map_err(shape_err)?
             .into_pyarray(py),
     )?;
-    out.set_item(
-        "ridge_vertices",
-        Array2::from_shape_vec((r, 2), ids(rv))
-            .map_err(shape_err)?
-            .into_pyarray(py),
-    )?;
-    out.set_item(
-        "region_ptr",
-        Array1::from_vec(ids(d.region_ptr)).into_pyarray(py),
-    )?;
-    out.set_item("region", Array1::from_vec(ids(d.region)).into_pyarray(py))?;
+    out.set_item("ridge_vertices", PyList::new(py, ridge_lists)?)?;
+    out.set_item("regions", PyList::new(py, region_lists)?)?;
     Ok(out)
 }
 
@@ -468,17 +488,16 @@ fn exact_hull(
     Ok((chain, corner, duplicates))
 }
 
-/// `tingrow._core._convex_hull(points, exclude=-1)`: the exact hull (see [`exact_hull`]) as a
+/// `tingrow._core._convex_hull(points, exclude=None)`: the exact hull (see [`exact_hull`]) as a
 /// dict of `boundary` (h,) int32, `corner` (h,) bool and `duplicates` (k, 2) int32.
 #[pyfunction]
-#[pyo3(name = "_convex_hull", signature = (points, exclude = -1))]
+#[pyo3(name = "_convex_hull", signature = (points, exclude = None))]
 pub fn convex_hull<'py>(
     py: Python<'py>,
     points: &Bound<'py, PyAny>,
-    exclude: i64,
+    exclude: Option<usize>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let (coords, _) = working_points(points)?;
-    let exclude = (exclude >= 0).then_some(exclude as usize);
     let (boundary, corner, duplicates) = py
         .detach(|| exact_hull(&coords, exclude))
         .map_err(|e| errors::triangulation_error(py, &e))?;

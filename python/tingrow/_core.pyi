@@ -498,3 +498,36 @@ def _rebuild_triangulation(
 
 def _rebuild_stats(stats: dict[str, object]) -> Stats:
     """Unpickles a :class:`Stats`."""
+
+def _voronoi(
+    points: npt.ArrayLike,
+    triangles: npt.NDArray[np.int32],
+    halfedges: npt.NDArray[np.int32],
+    region_points: npt.NDArray[np.int32],
+    empty_region: bool,
+) -> dict[str, object]:
+    """The exact dual of a triangulation of ``points`` (used by ``tingrow.Voronoi``): a dict of
+    arrays ``triangle_vertex`` (m,), ``vertices`` (k, 2), ``vertex_error`` (k,),
+    ``ridge_points`` (r, 2) and scipy's lists ``ridge_vertices`` and ``regions`` (those of
+    ``region_points``, after one empty region if ``empty_region``). Triangles whose four
+    points are exactly cocircular across an edge are one vertex."""
+
+def _convex_hull(points: npt.ArrayLike, exclude: Optional[int] = None) -> dict[str, npt.NDArray[np.generic]]:
+    """The exact convex hull (used by ``tingrow.ConvexHull``): ``boundary`` (every boundary
+    point, counter-clockwise, collinear ones included), ``corner`` (which of them are strict
+    corners) and ``duplicates`` ([duplicate, kept] pairs); point ``exclude`` left out."""
+
+def _orient(
+    points: npt.ArrayLike,
+    a: npt.NDArray[np.int32],
+    b: npt.NDArray[np.int32],
+    c: npt.NDArray[np.int32],
+) -> npt.NDArray[np.int8]:
+    """The exact orientation sign (-1, 0, 1) of each triple of point ids, positive for a left
+    turn."""
+
+def _furthest_site(
+    points: npt.ArrayLike, corners: npt.NDArray[np.int32]
+) -> tuple[npt.NDArray[np.int32], npt.NDArray[np.int32]]:
+    """The furthest-site Delaunay triangulation of the hull corners ``corners`` (ids,
+    counter-clockwise): counter-clockwise triangles (m, 3) and their twins (3m,)."""

@@ -19,6 +19,8 @@ scipy before 1.15 is refused: its interpolators re-triangulate a precomputed Del
 
 from __future__ import annotations
 
+import contextlib
+import gc
 import math
 import re
 
@@ -152,6 +154,18 @@ class _Incremental:
         self._incremental = False
 
 
+@contextlib.contextmanager
+def _no_gc():
+    """The cyclic garbage collector paused (it would rescan the growing lists again and again)."""
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if enabled:
+            gc.enable()
+
+
 def _neighbors_of(halfedges):
     """scipy's neighbours from Delaunator-style twins: entry k is across the edge opposite k."""
     he = np.asarray(halfedges).reshape(-1, 3)
@@ -159,7 +173,7 @@ def _neighbors_of(halfedges):
     return np.ascontiguousarray(np.where(twin >= 0, twin // 3, -1), dtype=np.intc)
 
 
-def _hull(points64, exclude=-1):
+def _hull(points64, exclude=None):
     """The exact hull: (boundary CCW with collinear points, corner mask, duplicate pairs)."""
     h = _core._convex_hull(points64, exclude)
     return h["boundary"], h["corner"], h["duplicates"]
@@ -364,7 +378,9 @@ class Voronoi(_Incremental, scipy.spatial.Voronoi):
             triangles, halfedges = tri.triangles, tri.halfedges
             representative = tri.vertex_of.astype(np.int64)
             self.triangulation = tri
-        dual = _core._voronoi(points64, triangles, halfedges)
+        distinct = np.flatnonzero(representative == np.arange(n)).astype(np.int32)
+        with _no_gc():  # millions of small lists, none in a cycle
+            dual = _core._voronoi(points64, triangles, halfedges, distinct, self._empty_region)
         self._points = points64
         self.ndim = 2
         self.npoints = n
@@ -373,14 +389,9 @@ class Voronoi(_Incremental, scipy.spatial.Voronoi):
         self.vertices = dual["vertices"]
         self.vertex_error = dual["vertex_error"]
         self.ridge_points = np.ascontiguousarray(dual["ridge_points"], dtype=np.intc)
-        self.ridge_vertices = dual["ridge_vertices"].tolist()
-        distinct = np.flatnonzero(representative == np.arange(n))
-        ptr = dual["region_ptr"].tolist()
-        flat = dual["region"].tolist()
+        self.ridge_vertices = dual["ridge_vertices"]
+        self.regions = dual["regions"]
         offset = 1 if self._empty_region else 0
-        regions = [[]] if self._empty_region else []
-        regions.extend([flat[ptr[i] : ptr[i + 1]] for i in distinct.tolist()])
-        self.regions = regions
         region_of = np.full(n, -1, dtype=np.intp)
         region_of[distinct] = np.arange(offset, offset + distinct.size, dtype=np.intp)
         self.point_region = region_of[representative]
@@ -439,7 +450,7 @@ class ConvexHull(_Incremental, scipy.spatial.ConvexHull):
         g = self._good_point
         if g is not None and not 0 <= g < n:
             raise ValueError(f"qhull_options QG{g}: there is no point {g} ({n} points)")
-        boundary, corner, pairs = _hull(points64, -1 if g is None else g)
+        boundary, corner, pairs = _hull(points64, g)
         vertices = np.ascontiguousarray(boundary[corner], dtype=np.intc)
         h = vertices.size
         edges = np.column_stack([vertices, np.roll(vertices, -1)])

@@ -1,0 +1,174 @@
+"""tingrow.Voronoi and tingrow.ConvexHull against scipy.spatial's (Qhull), one thread.
+
+Run by ``make bench-spatial``. Writes its table into BENCHMARKS.md between
+``<!-- bench-spatial:start -->`` and ``<!-- bench-spatial:end -->``.
+
+Each measurement is its own process, and the runs of the four (class, library) pairs are
+interleaved, repetition by repetition, so that a busy moment of the shared machine hits all of
+them alike; the table gives medians. The child loads the points (a fresh copy), says so; the
+parent reads its RSS, resets its peak (``/proc/PID/clear_refs``), lets it construct the object
+once (timed inside the child: the whole constructor, Python lists of ``regions`` and
+``ridge_vertices`` included), then reads its peak RSS (VmHWM): bytes a point = (peak - RSS
+after load) / n, everything the object holds included.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import os
+import pathlib
+import platform
+import statistics
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+REPO = pathlib.Path(__file__).resolve().parents[2]
+START, END = "<!-- bench-spatial:start -->", "<!-- bench-spatial:end -->"
+CASES = [("Voronoi", "tingrow"), ("Voronoi", "scipy"), ("ConvexHull", "tingrow"), ("ConvexHull", "scipy")]
+
+
+def points(n):
+    return np.random.default_rng(20161).random((n, 2))
+
+
+def constructor(cls, library):
+    if library == "tingrow":
+        import tingrow
+
+        return getattr(tingrow, cls)
+    import scipy.spatial
+
+    return getattr(scipy.spatial, cls)
+
+
+def worker(cls, library, n):
+    make = constructor(cls, library)
+    make(points(1000))  # imports and first-call costs outside the measurement
+    p = points(n)
+    print("loaded", flush=True)
+    sys.stdin.readline()
+    t0 = time.perf_counter()
+    obj = make(p)
+    seconds = time.perf_counter() - t0
+    size = len(obj.vertices)
+    print(f"done {seconds!r} {size}", flush=True)
+    sys.stdin.readline()
+
+
+def rss_kib(pid, field):
+    for line in pathlib.Path(f"/proc/{pid}/status").read_text().splitlines():
+        if line.startswith(field + ":"):
+            return int(line.split()[1])
+    raise RuntimeError(f"no {field} in /proc/{pid}/status")
+
+
+def measure(cls, library, n):
+    env = dict(os.environ, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1")
+    child = subprocess.Popen(
+        [sys.executable, __file__, "worker", cls, library, str(n)],
+        stdin=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        text=True,
+        env=env,
+    )
+    try:
+        assert child.stdout.readline().strip() == "loaded"
+        before = rss_kib(child.pid, "VmRSS")
+        pathlib.Path(f"/proc/{child.pid}/clear_refs").write_text("5")
+        child.stdin.write("go\n")
+        child.stdin.flush()
+        _, seconds, size = child.stdout.readline().split()
+        peak = rss_kib(child.pid, "VmHWM")
+        child.stdin.write("exit\n")
+        child.stdin.flush()
+    finally:
+        child.wait(timeout=900)
+    return float(seconds), max(0, peak - before) * 1024 / n, int(size)
+
+
+def versions():
+    import importlib.metadata as md
+
+    return {name: md.version(name) for name in ("tingrow", "numpy", "scipy")}
+
+
+def machine():
+    model = "unknown CPU"
+    for line in pathlib.Path("/proc/cpuinfo").read_text().splitlines():
+        if line.startswith("model name"):
+            model = line.split(":", 1)[1].strip()
+            break
+    return f"{model}, {os.cpu_count()} cores, {platform.system()} {platform.release()}, Python {platform.python_version()}"
+
+
+def run(args):
+    results = {case: [] for case in CASES}
+    for rep in range(args.repeat):
+        for case in CASES:
+            results[case].append(measure(*case, args.points))
+            s, b, k = results[case][-1]
+            print(f"rep {rep}: {case[0]:10s} {case[1]:8s} {s:8.3f} s {b:7.1f} B/pt ({k} vertices)", file=sys.stderr)
+    med = {c: (statistics.median(r[0] for r in v), statistics.median(r[1] for r in v), v) for c, v in results.items()}
+    ver = versions()
+    lines = [
+        f"Measured {datetime.date.today().isoformat()} by `make bench-spatial` "
+        f"(`python/scripts/bench_spatial.py run --points {args.points} --repeat {args.repeat}`) on "
+        f"{machine()}; tingrow {ver['tingrow']}, scipy {ver['scipy']}, numpy {ver['numpy']}. "
+        f"{args.points:,} uniform random points (seed 20161), one thread (tingrow's default; "
+        "Qhull has no other). Each number is the median of "
+        f"{args.repeat} runs, each in its own process, the four kinds interleaved; the machine "
+        "is shared with other work, so single runs vary by about 10–20%.",
+        "",
+        "| class | tingrow s | scipy s | scipy ÷ tingrow | tingrow B/pt | scipy B/pt |",
+        "|---|---:|---:|---:|---:|---:|",
+    ]
+    for cls in ("Voronoi", "ConvexHull"):
+        t, s = med[(cls, "tingrow")], med[(cls, "scipy")]
+        lines.append(
+            f"| {cls} | {t[0]:.3f} | {s[0]:.3f} | **{s[0] / t[0]:.1f}×** | {t[1]:.0f} | {s[1]:.0f} |"
+        )
+    lines += [
+        "",
+        "Time is the whole constructor (input conversion, the exact triangulation or hull, the "
+        "dual, and the Python lists scipy's API has: `regions`, `ridge_vertices`). Memory is "
+        "the peak beyond the loaded input, per input point, what the finished object holds "
+        "included. Single runs (seconds): "
+        + "; ".join(
+            f"{c[0]} {c[1]} " + ", ".join(f"{r[0]:.3f}" for r in med[c][2]) for c in CASES
+        )
+        + ".",
+    ]
+    section = "\n".join(lines)
+    print(section)
+    if args.write:
+        path = REPO / "BENCHMARKS.md"
+        text = path.read_text(encoding="utf-8")
+        head, rest = text.split(START, 1)
+        _, tail = rest.split(END, 1)
+        path.write_text(head + START + "\n" + section + "\n" + END + tail, encoding="utf-8")
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True)
+    r = sub.add_parser("run")
+    r.add_argument("--points", type=int, default=1_000_000)
+    r.add_argument("--repeat", type=int, default=5)
+    r.add_argument("--no-write", dest="write", action="store_false")
+    w = sub.add_parser("worker")
+    w.add_argument("cls")
+    w.add_argument("library")
+    w.add_argument("n", type=int)
+    args = parser.parse_args()
+    if args.command == "worker":
+        worker(args.cls, args.library, args.n)
+    else:
+        run(args)
+
+
+if __name__ == "__main__":
+    main()
