@@ -31,6 +31,9 @@ bench: ## peer comparison (CGAL, spade, delaunator); writes BENCHMARKS.md
 bench-python: ## Python peer comparison (scipy, triangle, startinpy); writes BENCHMARKS.md section
 	bash python/scripts/bench.sh
 
+bench-spatial: ## tingrow.Voronoi / ConvexHull vs scipy's at 1M points (time, memory); writes BENCHMARKS.md section
+	bash python/scripts/install.sh >/dev/null && .venv/bin/python python/scripts/bench_spatial.py run
+
 bench-scale: ## multi-core speed-up on 4M points and 100M-point runs (memory, ns/point); writes BENCHMARKS.md section
 	bash bench/scale.sh
 
@@ -41,4 +44,4 @@ lint: ## rustfmt check and clippy with warnings as errors
 fmt: ## format the code
 	$(CARGO) fmt --all
 
-.PHONY: help build demo test test-rust test-python fuzz bench bench-python bench-scale lint fmt
+.PHONY: help build demo test test-rust test-python fuzz bench bench-python bench-spatial bench-scale lint fmt

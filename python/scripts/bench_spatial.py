@@ -53,9 +53,12 @@ def worker(cls, library, n):
     sys.stdin.readline()
     t0 = time.perf_counter()
     obj = make(p)
-    seconds = time.perf_counter() - t0
+    t1 = time.perf_counter()
+    if cls == "Voronoi":  # scipy's lists: tingrow makes them on first use, scipy in __init__
+        len(obj.regions) + len(obj.ridge_vertices)
+    t2 = time.perf_counter()
     size = len(obj.vertices)
-    print(f"done {seconds!r} {size}", flush=True)
+    print(f"done {t1 - t0!r} {t2 - t0!r} {size}", flush=True)
     sys.stdin.readline()
 
 
@@ -81,13 +84,13 @@ def measure(cls, library, n):
         pathlib.Path(f"/proc/{child.pid}/clear_refs").write_text("5")
         child.stdin.write("go\n")
         child.stdin.flush()
-        _, seconds, size = child.stdout.readline().split()
+        _, seconds, total, size = child.stdout.readline().split()
         peak = rss_kib(child.pid, "VmHWM")
         child.stdin.write("exit\n")
         child.stdin.flush()
     finally:
         child.wait(timeout=900)
-    return float(seconds), max(0, peak - before) * 1024 / n, int(size)
+    return float(seconds), max(0, peak - before) * 1024 / n, int(size), float(total)
 
 
 def versions():
@@ -110,9 +113,12 @@ def run(args):
     for rep in range(args.repeat):
         for case in CASES:
             results[case].append(measure(*case, args.points))
-            s, b, k = results[case][-1]
-            print(f"rep {rep}: {case[0]:10s} {case[1]:8s} {s:8.3f} s {b:7.1f} B/pt ({k} vertices)", file=sys.stderr)
-    med = {c: (statistics.median(r[0] for r in v), statistics.median(r[1] for r in v), v) for c, v in results.items()}
+            s, b, k, total = results[case][-1]
+            print(f"rep {rep}: {case[0]:10s} {case[1]:8s} {s:8.3f} s {total:8.3f} s {b:7.1f} B/pt ({k} vertices)", file=sys.stderr)
+    med = {
+        c: (statistics.median(r[0] for r in v), statistics.median(r[1] for r in v), v, statistics.median(r[3] for r in v))
+        for c, v in results.items()
+    }
     ver = versions()
     lines = [
         f"Measured {datetime.date.today().isoformat()} by `make bench-spatial` "
@@ -123,20 +129,29 @@ def run(args):
         f"{args.repeat} runs, each in its own process, the four kinds interleaved; the machine "
         "is shared with other work, so single runs vary by about 10–20%.",
         "",
-        "| class | tingrow s | scipy s | scipy ÷ tingrow | tingrow B/pt | scipy B/pt |",
-        "|---|---:|---:|---:|---:|---:|",
+        "| class | what is timed | tingrow s | scipy s | scipy ÷ tingrow | tingrow B/pt | scipy B/pt |",
+        "|---|---|---:|---:|---:|---:|---:|",
     ]
     for cls in ("Voronoi", "ConvexHull"):
         t, s = med[(cls, "tingrow")], med[(cls, "scipy")]
+        what = "constructor" if cls == "Voronoi" else "constructor (everything)"
         lines.append(
-            f"| {cls} | {t[0]:.3f} | {s[0]:.3f} | **{s[0] / t[0]:.1f}×** | {t[1]:.0f} | {s[1]:.0f} |"
+            f"| {cls} | {what} | {t[0]:.3f} | {s[0]:.3f} | **{s[0] / t[0]:.1f}×** | {t[1]:.0f} | {s[1]:.0f} |"
         )
+        if cls == "Voronoi":
+            lines.append(
+                f"| Voronoi | constructor + `regions` + `ridge_vertices` | {t[3]:.3f} | {s[3]:.3f} | "
+                f"**{s[3] / t[3]:.1f}×** | (same) | (same) |"
+            )
     lines += [
         "",
-        "Time is the whole constructor (input conversion, the exact triangulation or hull, the "
-        "dual, and the Python lists scipy's API has: `regions`, `ridge_vertices`). Memory is "
-        "the peak beyond the loaded input, per input point, what the finished object holds "
-        "included. Single runs (seconds): "
+        "The constructor is everything up to a finished object: input conversion, the exact "
+        "triangulation (or hull), the exact dual with its NumPy arrays. scipy's API has two "
+        "more fields that are Python lists of lists, `regions` and `ridge_vertices` (4 million "
+        "small lists at 1M points); scipy makes them in its constructor, tingrow on first use, "
+        "so the second Voronoi row times the constructor and reading both. Memory is the peak "
+        "beyond the loaded input, per input point, after both lists exist, what the object "
+        "holds included. Constructor, single runs (seconds): "
         + "; ".join(
             f"{c[0]} {c[1]} " + ", ".join(f"{r[0]:.3f}" for r in med[c][2]) for c in CASES
         )

@@ -289,13 +289,11 @@ fn ids(v: Vec<u32>) -> Vec<i32> {
         .collect()
 }
 
-/// `tingrow._core._voronoi(points, triangles, halfedges, region_points, empty_region)`: the
-/// exact dual of a triangulation of `points` (see the module docs). Returns a dict: NumPy
-/// arrays `triangle_vertex` (m,), `vertices` (k, 2), `vertex_error` (k,), `ridge_points`
-/// (r, 2), and scipy's Python lists `ridge_vertices` (`[i, j]`, −1 for the infinite end) and
-/// `regions` (the region of each of `region_points`, in that order, after one empty region
-/// when `empty_region`). The lists share one int object per vertex id, so they cost their
-/// pointers only.
+/// `tingrow._core._voronoi(points, triangles, halfedges)`: the exact dual of a triangulation
+/// of `points` (see the module docs), as a dict of NumPy arrays: `triangle_vertex` (m,),
+/// `vertices` (k, 2), `vertex_error` (k,), `ridge_points` (r, 2), `ridge_vertices` (r, 2, −1
+/// for the infinite end), and the regions of all points as `region_ptr` (n + 1,) and `region`
+/// (−1 for the infinite part). [`id_lists`] turns the last ones into scipy's lists.
 #[pyfunction]
 #[pyo3(name = "_voronoi")]
 pub fn voronoi<'py>(
@@ -303,20 +301,18 @@ pub fn voronoi<'py>(
     points: &Bound<'py, PyAny>,
     triangles: &Bound<'py, PyAny>,
     halfedges: &Bound<'py, PyAny>,
-    region_points: &Bound<'py, PyAny>,
-    empty_region: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let (coords, exponent) = working_points(points)?;
     let n = coords.len();
     let tris = read_triangles(triangles, n)?;
     let twins = read_ids(halfedges, "halfedges", tris.len())?;
-    let wanted = read_ids(region_points, "region_points", n)?;
-    if twins.len() != tris.len() || wanted.contains(&NONE) {
+    if twins.len() != tris.len() {
         return Err(errors::bad_argument(
-            "halfedges must have 3 entries per triangle, region_points ids >= 0".to_string(),
+            "halfedges must have 3 entries per triangle".to_string(),
         ));
     }
     let d = py.detach(|| dual(&coords, &tris, &twins));
+    drop((coords, tris, twins));
     let k = d.vertices.len();
     let back = -exponent;
     let flat: Vec<f64> = d
@@ -327,31 +323,8 @@ pub fn voronoi<'py>(
     let error: Vec<f64> = d.error.iter().map(|&e| scale(e, back)).collect();
     let r = d.ridge_points.len();
     let rp: Vec<u32> = d.ridge_points.into_iter().flatten().collect();
+    let rv: Vec<u32> = d.ridge_vertices.into_iter().flatten().collect();
     let shape_err = |e: ndarray::ShapeError| errors::bad_argument(e.to_string());
-    // One int object per id (−1 first), shared by every list.
-    let ints: Vec<Bound<'py, PyAny>> = (-1..k as i64)
-        .map(|v| {
-            let Ok(int) = v.into_pyobject(py);
-            int.into_any()
-        })
-        .collect();
-    let id = |v: u32| &ints[if v == NONE { 0 } else { v as usize + 1 }];
-    let ridge_lists = d
-        .ridge_vertices
-        .iter()
-        .map(|[a, b]| PyList::new(py, [id(*a), id(*b)]))
-        .collect::<PyResult<Vec<_>>>()?;
-    let mut region_lists = Vec::with_capacity(wanted.len() + 1);
-    if empty_region {
-        region_lists.push(PyList::empty(py));
-    }
-    for &p in &wanted {
-        let (lo, hi) = (d.region_ptr[p as usize], d.region_ptr[p as usize + 1]);
-        region_lists.push(PyList::new(
-            py,
-            d.region[lo as usize..hi as usize].iter().map(|&v| id(v)),
-        )?);
-    }
     let out = PyDict::new(py);
     out.set_item("triangle_vertex", Array1::from_vec(ids(d.group)).into_pyarray(py))?;
     out.set_item(
@@ -367,9 +340,65 @@ pub fn voronoi<'py>(
             .map_err(shape_err)?
             .into_pyarray(py),
     )?;
-    out.set_item("ridge_vertices", PyList::new(py, ridge_lists)?)?;
-    out.set_item("regions", PyList::new(py, region_lists)?)?;
+    out.set_item(
+        "ridge_vertices",
+        Array2::from_shape_vec((r, 2), ids(rv))
+            .map_err(shape_err)?
+            .into_pyarray(py),
+    )?;
+    out.set_item("region_ptr", Array1::from_vec(ids(d.region_ptr)).into_pyarray(py))?;
+    out.set_item("region", Array1::from_vec(ids(d.region)).into_pyarray(py))?;
     Ok(out)
+}
+
+/// `tingrow._core._id_lists(ptr, flat, rows, leading_empty)`: the Python lists
+/// `flat[ptr[i]:ptr[i + 1]]` for each `i` of `rows` (after one empty list when
+/// `leading_empty`): scipy's `regions` and `ridge_vertices`. Every id ≥ −1; the lists share
+/// one int object per id, so they cost their pointers only.
+#[pyfunction]
+#[pyo3(name = "_id_lists")]
+pub fn id_lists<'py>(
+    py: Python<'py>,
+    ptr: &Bound<'py, PyAny>,
+    flat: &Bound<'py, PyAny>,
+    rows: &Bound<'py, PyAny>,
+    leading_empty: bool,
+) -> PyResult<Bound<'py, PyList>> {
+    let flat = flat.cast::<PyArray1<i32>>()?.try_readonly()?;
+    let flat = flat.as_array();
+    let ptr = ptr.cast::<PyArray1<i32>>()?.try_readonly()?;
+    let ptr = ptr.as_array();
+    let rows = rows.cast::<PyArray1<i32>>()?.try_readonly()?;
+    let rows = rows.as_array();
+    let top = flat.iter().copied().max().unwrap_or(-1).max(-1);
+    if flat.iter().any(|&v| v < -1) {
+        return Err(errors::bad_argument("flat: ids must be >= -1".to_string()));
+    }
+    let ints: Vec<Bound<'py, PyAny>> = (-1..=top as i64)
+        .map(|v| {
+            let Ok(int) = v.into_pyobject(py);
+            int.into_any()
+        })
+        .collect();
+    let mut lists = Vec::with_capacity(rows.len() + 1);
+    if leading_empty {
+        lists.push(PyList::empty(py));
+    }
+    for &row in rows.iter() {
+        let i = usize::try_from(row)
+            .ok()
+            .filter(|&i| i + 1 < ptr.len())
+            .ok_or_else(|| errors::bad_argument(format!("rows: {row} out of range")))?;
+        let (lo, hi) = (ptr[i], ptr[i + 1]);
+        if lo < 0 || hi < lo || hi as usize > flat.len() {
+            return Err(errors::bad_argument(format!("ptr: bad range at row {row}")));
+        }
+        let items = (lo as usize..hi as usize)
+            .map(|j| &ints[(flat[j] + 1) as usize])
+            .collect::<Vec<_>>();
+        lists.push(PyList::new(py, items)?);
+    }
+    PyList::new(py, lists)
 }
 
 /// The exact convex hull of `coords` (without point `exclude`, if given): every boundary

@@ -274,9 +274,9 @@ def test_pathological_2_has_the_exact_diagram():
     points = PATHOLOGICAL_2
     vor = tingrow.Voronoi(points)
     assert_valid(points, vor.triangulation.triangles)
-    tv = tingrow._core._voronoi(
-        points, vor.triangulation.triangles, vor.triangulation.halfedges, np.arange(0, dtype=np.int32), False
-    )["triangle_vertex"]
+    tv = tingrow._core._voronoi(points, vor.triangulation.triangles, vor.triangulation.halfedges)[
+        "triangle_vertex"
+    ]
     tris = vor.triangulation.triangles.tolist()
     assert {frozenset(t) for t in tris} >= {frozenset((0, 3, 6))}
     assert vor.vertices[:, 1].min() < -1e15, "the sliver's circumcentre"

@@ -79,7 +79,7 @@ def check_voronoi(points, vor):
     # 1. Every Voronoi vertex is equidistant from the sites of its triangles, to the stated
     # accuracy: |d(v, p) - d(v, q)| <= 2 * err (+ the rounding of the two distances).
     group = np.empty(len(tri.triangles), dtype=np.intp)
-    tv = tingrow._core._voronoi(points, tri.triangles, tri.halfedges, np.arange(0, dtype=np.int32), False)["triangle_vertex"]
+    tv = tingrow._core._voronoi(points, tri.triangles, tri.halfedges)["triangle_vertex"]
     group[:] = tv
     centre = v[group]
     dist = np.linalg.norm(points[tri.triangles] - centre[:, None, :], axis=2)

@@ -500,17 +500,23 @@ def _rebuild_stats(stats: dict[str, object]) -> Stats:
     """Unpickles a :class:`Stats`."""
 
 def _voronoi(
-    points: npt.ArrayLike,
-    triangles: npt.NDArray[np.int32],
-    halfedges: npt.NDArray[np.int32],
-    region_points: npt.NDArray[np.int32],
-    empty_region: bool,
-) -> dict[str, object]:
+    points: npt.ArrayLike, triangles: npt.NDArray[np.int32], halfedges: npt.NDArray[np.int32]
+) -> dict[str, npt.NDArray[np.generic]]:
     """The exact dual of a triangulation of ``points`` (used by ``tingrow.Voronoi``): a dict of
-    arrays ``triangle_vertex`` (m,), ``vertices`` (k, 2), ``vertex_error`` (k,),
-    ``ridge_points`` (r, 2) and scipy's lists ``ridge_vertices`` and ``regions`` (those of
-    ``region_points``, after one empty region if ``empty_region``). Triangles whose four
-    points are exactly cocircular across an edge are one vertex."""
+    ``triangle_vertex`` (m,), ``vertices`` (k, 2), ``vertex_error`` (k,), ``ridge_points``
+    (r, 2), ``ridge_vertices`` (r, 2; -1: infinite end), ``region_ptr`` (n + 1,) and
+    ``region`` (-1: unbounded). Triangles whose four points are exactly cocircular across an
+    edge are one vertex."""
+
+def _id_lists(
+    ptr: npt.NDArray[np.int32],
+    flat: npt.NDArray[np.int32],
+    rows: npt.NDArray[np.int32],
+    leading_empty: bool,
+) -> list[list[int]]:
+    """The lists ``flat[ptr[i]:ptr[i + 1]]`` for each ``i`` in ``rows`` (after one empty list
+    if ``leading_empty``), sharing one int object per id: scipy's ``regions`` and
+    ``ridge_vertices``."""
 
 def _convex_hull(points: npt.ArrayLike, exclude: Optional[int] = None) -> dict[str, npt.NDArray[np.generic]]:
     """The exact convex hull (used by ``tingrow.ConvexHull``): ``boundary`` (every boundary

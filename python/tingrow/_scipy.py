@@ -379,8 +379,7 @@ class Voronoi(_Incremental, scipy.spatial.Voronoi):
             representative = tri.vertex_of.astype(np.int64)
             self.triangulation = tri
         distinct = np.flatnonzero(representative == np.arange(n)).astype(np.int32)
-        with _no_gc():  # millions of small lists, none in a cycle
-            dual = _core._voronoi(points64, triangles, halfedges, distinct, self._empty_region)
+        dual = _core._voronoi(points64, triangles, halfedges)
         self._points = points64
         self.ndim = 2
         self.npoints = n
@@ -389,14 +388,50 @@ class Voronoi(_Incremental, scipy.spatial.Voronoi):
         self.vertices = dual["vertices"]
         self.vertex_error = dual["vertex_error"]
         self.ridge_points = np.ascontiguousarray(dual["ridge_points"], dtype=np.intc)
-        self.ridge_vertices = dual["ridge_vertices"]
-        self.regions = dual["regions"]
+        # scipy's two lists of lists are made on first use (see `regions`).
+        self._ridge_array = dual["ridge_vertices"]
+        self._region_csr = (dual["region_ptr"], dual["region"], distinct)
+        self._ridge_vertices = None
+        self._regions = None
         offset = 1 if self._empty_region else 0
         region_of = np.full(n, -1, dtype=np.intp)
         region_of[distinct] = np.arange(offset, offset + distinct.size, dtype=np.intp)
         self.point_region = region_of[representative]
         self._ridge_dict = None
         self._qhull = None
+
+
+    @property
+    def regions(self):
+        """The Voronoi regions (lists of vertex indices, -1 where unbounded), as in scipy.
+
+        Like ``ridge_vertices``, made on first use from the arrays the exact dual gave (about
+        as long as the dual itself for millions of points); the lists share their int objects.
+        """
+        if self._regions is None:
+            ptr, flat, distinct = self._region_csr
+            with _no_gc():  # millions of small lists, none in a cycle
+                self._regions = _core._id_lists(ptr, flat, distinct, self._empty_region)
+        return self._regions
+
+    @regions.setter
+    def regions(self, value):
+        self._regions = value
+
+    @property
+    def ridge_vertices(self):
+        """The ridges' vertex pairs (lists ``[i, j]``, -1 for an infinite end), as in scipy."""
+        if self._ridge_vertices is None:
+            rv = self._ridge_array
+            ptr = np.arange(0, 2 * len(rv) + 1, 2, dtype=np.int32)
+            rows = np.arange(len(rv), dtype=np.int32)
+            with _no_gc():
+                self._ridge_vertices = _core._id_lists(ptr, rv.ravel(), rows, False)
+        return self._ridge_vertices
+
+    @ridge_vertices.setter
+    def ridge_vertices(self, value):
+        self._ridge_vertices = value
 
 
 class ConvexHull(_Incremental, scipy.spatial.ConvexHull):
