@@ -112,6 +112,8 @@ def run(args):
     results = {case: [] for case in CASES}
     for rep in range(args.repeat):
         for case in CASES:
+            if args.only and case[0] != args.only:
+                continue
             results[case].append(measure(*case, args.points))
             s, b, k, total = results[case][-1]
             print(f"rep {rep}: {case[0]:10s} {case[1]:8s} {s:8.3f} s {total:8.3f} s {b:7.1f} B/pt ({k} vertices)", file=sys.stderr)
@@ -174,6 +176,7 @@ def main():
     r.add_argument("--points", type=int, default=1_000_000)
     r.add_argument("--repeat", type=int, default=5)
     r.add_argument("--no-write", dest="write", action="store_false")
+    r.add_argument("--only", choices=["Voronoi", "ConvexHull"], help="measure one class (prints, never writes)")
     w = sub.add_parser("worker")
     w.add_argument("cls")
     w.add_argument("library")

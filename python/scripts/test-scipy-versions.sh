@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Runs the scipy drop-in tests (python/tests/test_scipy.py) against other scipy versions, each
+# Runs the scipy drop-in tests (python/tests/test_scipy.py, test_spatial.py and
+# test_scipy_qhull.py, which runs that scipy's own test_qhull.py) against other scipy versions, each
 # in a throw-away venv under out/scipy-versions/ (not part of `make test`; run by hand when the
 # supported range in pyproject.toml changes). Usage: test-scipy-versions.sh [SCIPY=NUMPY ...]
 set -euo pipefail
@@ -25,7 +26,8 @@ for pair in "${pairs[@]}"; do
   "$venv/bin/python" -m pip install -q "numpy==$numpy" "scipy==$scipy" pytest==9.2.0 matplotlib
   "$venv/bin/python" -m pip install -q --force-reinstall --no-deps "$wheels"/tingrow-*.whl
   echo "==> scipy $scipy, numpy $numpy"
-  if ! "$venv/bin/python" -m pytest -q -p no:cacheprovider python/tests/test_scipy.py; then
+  if ! "$venv/bin/python" -m pytest -q -p no:cacheprovider python/tests/test_scipy.py \
+    python/tests/test_spatial.py python/tests/test_scipy_qhull.py; then
     status=1
   fi
 done

@@ -31,13 +31,13 @@ const NONE: u32 = u32::MAX;
 /// Unit roundoff of `f64` (2⁻⁵³).
 const U: f64 = f64::EPSILON * 0.5;
 
-/// The points in the engine's working units (one exact power of two times the input) and that
-/// exponent.
-fn working_points(obj: &Bound<'_, PyAny>) -> PyResult<(Vec<Point>, i32)> {
+/// The points in the engine's working units (one exact power of two times the input:
+/// `set.working_coords()`, `set.scale_exponent()`): the one copy of them.
+fn working_points(obj: &Bound<'_, PyAny>) -> PyResult<tingrow::PointSet> {
     let py = obj.py();
     let input = points::points_array(obj, "points")?;
     match points::engine_input(&input, false)? {
-        Ok(e) => Ok((e.set.working_coords().to_vec(), e.set.scale_exponent())),
+        Ok(e) => Ok(e.set),
         Err(e) => Err(errors::triangulation_error(py, &e)),
     }
 }
@@ -121,7 +121,14 @@ fn circumcentre(a: Point, b: Point, c: Point) -> (Point, f64) {
     let eoy = (eny + (ny.abs() + eny) * ed / dd) / (2.0 * dd) + 4.0 * U * oy.abs();
     let e_centre = 2.0 * U * (cx.abs() + cy.abs());
     let bound = (2.0 * (eox + eoy) + e_centre) * (1.0 + 16.0 * U);
-    ([cx, cy], if bound.is_finite() { bound } else { f64::INFINITY })
+    (
+        [cx, cy],
+        if bound.is_finite() {
+            bound
+        } else {
+            f64::INFINITY
+        },
+    )
 }
 
 fn find(parent: &mut [u32], mut x: u32) -> u32 {
@@ -173,8 +180,7 @@ fn dual(coords: &[Point], tris: &[u32], halfedges: &[u32]) -> Dual {
     let p = |v: u32| coords[v as usize];
     // 1. Groups of exactly cocircular neighbours.
     let mut parent: Vec<u32> = (0..m as u32).collect();
-    for e in 0..tris.len() {
-        let twin = halfedges[e];
+    for (e, &twin) in halfedges.iter().enumerate() {
         if twin == NONE || (twin as usize) < e {
             continue;
         }
@@ -196,11 +202,7 @@ fn dual(coords: &[Point], tris: &[u32], halfedges: &[u32]) -> Dual {
     let mut error: Vec<f64> = Vec::new();
     for t in 0..m {
         let root = find(&mut parent, t as u32) as usize;
-        let (centre, bound) = circumcentre(
-            p(tris[3 * t]),
-            p(tris[3 * t + 1]),
-            p(tris[3 * t + 2]),
-        );
+        let (centre, bound) = circumcentre(p(tris[3 * t]), p(tris[3 * t + 1]), p(tris[3 * t + 2]));
         if root == t {
             group[t] = vertices.len() as u32;
             vertices.push(centre);
@@ -265,8 +267,7 @@ fn dual(coords: &[Point], tris: &[u32], halfedges: &[u32]) -> Dual {
                 e = back as usize;
             }
             // A closed region whose walk ends in the group it began with lists it once.
-            if !boundary && region.len() > first + 1 && region[first] == region[region.len() - 1]
-            {
+            if !boundary && region.len() > first + 1 && region[first] == region[region.len() - 1] {
                 region.pop();
             }
         }
@@ -302,7 +303,8 @@ pub fn voronoi<'py>(
     triangles: &Bound<'py, PyAny>,
     halfedges: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let (coords, exponent) = working_points(points)?;
+    let set = working_points(points)?;
+    let (coords, exponent) = (set.working_coords(), set.scale_exponent());
     let n = coords.len();
     let tris = read_triangles(triangles, n)?;
     let twins = read_ids(halfedges, "halfedges", tris.len())?;
@@ -311,8 +313,8 @@ pub fn voronoi<'py>(
             "halfedges must have 3 entries per triangle".to_string(),
         ));
     }
-    let d = py.detach(|| dual(&coords, &tris, &twins));
-    drop((coords, tris, twins));
+    let d = py.detach(|| dual(coords, &tris, &twins));
+    drop((set, tris, twins));
     let k = d.vertices.len();
     let back = -exponent;
     let flat: Vec<f64> = d
@@ -326,7 +328,10 @@ pub fn voronoi<'py>(
     let rv: Vec<u32> = d.ridge_vertices.into_iter().flatten().collect();
     let shape_err = |e: ndarray::ShapeError| errors::bad_argument(e.to_string());
     let out = PyDict::new(py);
-    out.set_item("triangle_vertex", Array1::from_vec(ids(d.group)).into_pyarray(py))?;
+    out.set_item(
+        "triangle_vertex",
+        Array1::from_vec(ids(d.group)).into_pyarray(py),
+    )?;
     out.set_item(
         "vertices",
         Array2::from_shape_vec((k, 2), flat)
@@ -346,7 +351,10 @@ pub fn voronoi<'py>(
             .map_err(shape_err)?
             .into_pyarray(py),
     )?;
-    out.set_item("region_ptr", Array1::from_vec(ids(d.region_ptr)).into_pyarray(py))?;
+    out.set_item(
+        "region_ptr",
+        Array1::from_vec(ids(d.region_ptr)).into_pyarray(py),
+    )?;
     out.set_item("region", Array1::from_vec(ids(d.region)).into_pyarray(py))?;
     Ok(out)
 }
@@ -526,9 +534,9 @@ pub fn convex_hull<'py>(
     points: &Bound<'py, PyAny>,
     exclude: Option<usize>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let (coords, _) = working_points(points)?;
+    let set = working_points(points)?;
     let (boundary, corner, duplicates) = py
-        .detach(|| exact_hull(&coords, exclude))
+        .detach(|| exact_hull(set.working_coords(), exclude))
         .map_err(|e| errors::triangulation_error(py, &e))?;
     let out = PyDict::new(py);
     out.set_item("boundary", Array1::from_vec(ids(boundary)).into_pyarray(py))?;
@@ -555,11 +563,15 @@ pub fn orient<'py>(
     b: &Bound<'py, PyAny>,
     c: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyArray1<i8>>> {
-    let (coords, _) = working_points(points)?;
+    let set = working_points(points)?;
+    let coords = set.working_coords();
     let n = coords.len();
-    let (a, b, c) = (read_ids(a, "a", n)?, read_ids(b, "b", n)?, read_ids(c, "c", n)?);
-    if a.len() != b.len() || a.len() != c.len() || [&a, &b, &c].iter().any(|v| v.contains(&NONE))
-    {
+    let (a, b, c) = (
+        read_ids(a, "a", n)?,
+        read_ids(b, "b", n)?,
+        read_ids(c, "c", n)?,
+    );
+    if a.len() != b.len() || a.len() != c.len() || [&a, &b, &c].iter().any(|v| v.contains(&NONE)) {
         return Err(errors::bad_argument(
             "a, b and c must be equally long arrays of point ids".to_string(),
         ));
@@ -591,7 +603,9 @@ pub fn orient<'py>(
 fn furthest_polygon(c: &[Point]) -> (Vec<u32>, Vec<u32>) {
     let h = c.len();
     let mut next_v: Vec<u32> = (0..h as u32).map(|i| (i + 1) % h as u32).collect();
-    let mut prev_v: Vec<u32> = (0..h as u32).map(|i| (i + h as u32 - 1) % h as u32).collect();
+    let mut prev_v: Vec<u32> = (0..h as u32)
+        .map(|i| (i + h as u32 - 1) % h as u32)
+        .collect();
     // Fixed-seed Fisher–Yates (xorshift64*).
     let mut order: Vec<u32> = (0..h as u32).collect();
     let mut state: u64 = 0x9E37_79B9_7F4A_7C15;
@@ -702,7 +716,10 @@ pub fn furthest_site<'py>(
     };
     let (tris, twins) = py.detach(|| furthest_polygon(set.working_coords()));
     let m = tris.len() / 3;
-    let mapped: Vec<i32> = tris.iter().map(|&t| corner_ids[t as usize] as i32).collect();
+    let mapped: Vec<i32> = tris
+        .iter()
+        .map(|&t| corner_ids[t as usize] as i32)
+        .collect();
     let triangles = Array2::from_shape_vec((m, 3), mapped)
         .map_err(|e| errors::bad_argument(e.to_string()))?
         .into_pyarray(py)

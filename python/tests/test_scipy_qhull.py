@@ -62,7 +62,8 @@ def test_scipys_own_test_file_passes(tmp_path):
         else:
             outcome[key] = "passed"
     assert not [k for k, v in outcome.items() if v == "failed"]
-    assert {k for k, v in outcome.items() if v == "xfail"} == set(plugin.EXCLUDED)
+    # Every exclusion this scipy version has was run and failed (strict xfail), nothing else.
+    assert {k for k, v in outcome.items() if v == "xfail"} == set(plugin.EXCLUDED) & set(outcome)
     passed = [k for k, v in outcome.items() if v == "passed"]
     assert len(passed) >= 75, passed
     for key, value in outcome.items():
