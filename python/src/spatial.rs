@@ -169,8 +169,10 @@ struct Dual {
     /// Ridges: the two points and the two vertices (NONE for the infinite end, first).
     ridge_points: Vec<[u32; 2]>,
     ridge_vertices: Vec<[u32; 2]>,
-    /// Regions per point (CSR); NONE marks the infinite part.
-    region_ptr: Vec<u32>,
+    /// Region of point `p`: `region[region_start[p]..region_end[p]]`; NONE marks the
+    /// infinite part.
+    region_start: Vec<u32>,
+    region_end: Vec<u32>,
     region: Vec<u32>,
 }
 
@@ -235,43 +237,50 @@ fn dual(coords: &[Point], tris: &[u32], halfedges: &[u32]) -> Dual {
         }
     }
     // 4. Regions: around each point, counter-clockwise; a boundary point starts at its
-    // outgoing boundary edge and ends with the infinite part.
+    // outgoing boundary edge and ends with the infinite part. Points are visited in the order
+    // of the triangles (the growth order, spatially coherent), not in index order, so the walk
+    // around each one touches triangles near the previous one in memory.
     let mut start = vec![NONE; n];
-    for e in 0..tris.len() {
+    for (e, &twin) in halfedges.iter().enumerate() {
         let v = tris[e] as usize;
-        if start[v] == NONE || halfedges[e] == NONE {
+        if start[v] == NONE || twin == NONE {
             start[v] = e as u32;
         }
     }
-    let mut region_ptr = Vec::with_capacity(n + 1);
+    let mut region_start = vec![0u32; n];
+    let mut region_end = vec![0u32; n];
     let mut region = Vec::with_capacity(tris.len() + n);
-    region_ptr.push(0u32);
-    for &s in &start {
-        if s != NONE {
-            let s = s as usize;
-            let boundary = halfedges[s] == NONE;
-            let first = region.len();
-            if boundary {
-                region.push(NONE);
-            }
-            let mut e = s;
-            loop {
-                let g = group[e / 3];
-                if region.len() == first || *region.last().unwrap_or(&NONE) != g {
-                    region.push(g);
-                }
-                let back = halfedges[prev(e)];
-                if back == NONE || back as usize == s {
-                    break;
-                }
-                e = back as usize;
-            }
-            // A closed region whose walk ends in the group it began with lists it once.
-            if !boundary && region.len() > first + 1 && region[first] == region[region.len() - 1] {
-                region.pop();
-            }
+    for &v in tris {
+        let v = v as usize;
+        let s = start[v];
+        if s == NONE {
+            continue; // done already
         }
-        region_ptr.push(region.len() as u32);
+        start[v] = NONE;
+        let s = s as usize;
+        let boundary = halfedges[s] == NONE;
+        let first = region.len();
+        if boundary {
+            region.push(NONE);
+        }
+        let mut e = s;
+        loop {
+            let g = group[e / 3];
+            if region.len() == first || *region.last().unwrap_or(&NONE) != g {
+                region.push(g);
+            }
+            let back = halfedges[prev(e)];
+            if back == NONE || back as usize == s {
+                break;
+            }
+            e = back as usize;
+        }
+        // A closed region whose walk ends in the group it began with lists it once.
+        if !boundary && region.len() > first + 1 && region[first] == region[region.len() - 1] {
+            region.pop();
+        }
+        region_start[v] = first as u32;
+        region_end[v] = region.len() as u32;
     }
     Dual {
         group,
@@ -279,7 +288,8 @@ fn dual(coords: &[Point], tris: &[u32], halfedges: &[u32]) -> Dual {
         error,
         ridge_points,
         ridge_vertices,
-        region_ptr,
+        region_start,
+        region_end,
         region,
     }
 }
@@ -293,8 +303,9 @@ fn ids(v: Vec<u32>) -> Vec<i32> {
 /// `tingrow._core._voronoi(points, triangles, halfedges)`: the exact dual of a triangulation
 /// of `points` (see the module docs), as a dict of NumPy arrays: `triangle_vertex` (m,),
 /// `vertices` (k, 2), `vertex_error` (k,), `ridge_points` (r, 2), `ridge_vertices` (r, 2, −1
-/// for the infinite end), and the regions of all points as `region_ptr` (n + 1,) and `region`
-/// (−1 for the infinite part). [`id_lists`] turns the last ones into scipy's lists.
+/// for the infinite end), and the regions of all points: point `p`'s is
+/// `region[region_start[p]:region_end[p]]` (−1 for the infinite part). [`id_lists`] turns
+/// them into scipy's lists.
 #[pyfunction]
 #[pyo3(name = "_voronoi")]
 pub fn voronoi<'py>(
@@ -352,36 +363,46 @@ pub fn voronoi<'py>(
             .into_pyarray(py),
     )?;
     out.set_item(
-        "region_ptr",
-        Array1::from_vec(ids(d.region_ptr)).into_pyarray(py),
+        "region_start",
+        Array1::from_vec(ids(d.region_start)).into_pyarray(py),
+    )?;
+    out.set_item(
+        "region_end",
+        Array1::from_vec(ids(d.region_end)).into_pyarray(py),
     )?;
     out.set_item("region", Array1::from_vec(ids(d.region)).into_pyarray(py))?;
     Ok(out)
 }
 
-/// `tingrow._core._id_lists(ptr, flat, rows, leading_empty)`: the Python lists
-/// `flat[ptr[i]:ptr[i + 1]]` for each `i` of `rows` (after one empty list when
+/// `tingrow._core._id_lists(starts, ends, flat, rows, leading_empty)`: the Python lists
+/// `flat[starts[i]:ends[i]]` for each `i` of `rows` (after one empty list when
 /// `leading_empty`): scipy's `regions` and `ridge_vertices`. Every id ≥ −1; the lists share
 /// one int object per id, so they cost their pointers only.
 #[pyfunction]
 #[pyo3(name = "_id_lists")]
 pub fn id_lists<'py>(
     py: Python<'py>,
-    ptr: &Bound<'py, PyAny>,
+    starts: &Bound<'py, PyAny>,
+    ends: &Bound<'py, PyAny>,
     flat: &Bound<'py, PyAny>,
     rows: &Bound<'py, PyAny>,
     leading_empty: bool,
 ) -> PyResult<Bound<'py, PyList>> {
-    let flat = flat.cast::<PyArray1<i32>>()?.try_readonly()?;
-    let flat = flat.as_array();
-    let ptr = ptr.cast::<PyArray1<i32>>()?.try_readonly()?;
-    let ptr = ptr.as_array();
-    let rows = rows.cast::<PyArray1<i32>>()?.try_readonly()?;
-    let rows = rows.as_array();
-    let top = flat.iter().copied().max().unwrap_or(-1).max(-1);
-    if flat.iter().any(|&v| v < -1) {
-        return Err(errors::bad_argument("flat: ids must be >= -1".to_string()));
+    let read = |a: &Bound<'py, PyAny>| -> PyResult<Vec<i32>> {
+        Ok(a.cast::<PyArray1<i32>>()?
+            .try_readonly()?
+            .as_array()
+            .iter()
+            .copied()
+            .collect())
+    };
+    let (starts, ends, flat, rows) = (read(starts)?, read(ends)?, read(flat)?, read(rows)?);
+    if flat.iter().any(|&v| v < -1) || starts.len() != ends.len() {
+        return Err(errors::bad_argument(
+            "flat: ids must be >= -1; starts and ends equally long".to_string(),
+        ));
     }
+    let top = flat.iter().copied().max().unwrap_or(-1).max(-1);
     let ints: Vec<Bound<'py, PyAny>> = (-1..=top as i64)
         .map(|v| {
             let Ok(int) = v.into_pyobject(py);
@@ -392,14 +413,14 @@ pub fn id_lists<'py>(
     if leading_empty {
         lists.push(PyList::empty(py));
     }
-    for &row in rows.iter() {
+    for &row in &rows {
         let i = usize::try_from(row)
             .ok()
-            .filter(|&i| i + 1 < ptr.len())
+            .filter(|&i| i < starts.len())
             .ok_or_else(|| errors::bad_argument(format!("rows: {row} out of range")))?;
-        let (lo, hi) = (ptr[i], ptr[i + 1]);
+        let (lo, hi) = (starts[i], ends[i]);
         if lo < 0 || hi < lo || hi as usize > flat.len() {
-            return Err(errors::bad_argument(format!("ptr: bad range at row {row}")));
+            return Err(errors::bad_argument(format!("bad range at row {row}")));
         }
         let items = (lo as usize..hi as usize)
             .map(|j| &ints[(flat[j] + 1) as usize])

@@ -504,17 +504,19 @@ def _voronoi(
 ) -> dict[str, npt.NDArray[np.generic]]:
     """The exact dual of a triangulation of ``points`` (used by ``tingrow.Voronoi``): a dict of
     ``triangle_vertex`` (m,), ``vertices`` (k, 2), ``vertex_error`` (k,), ``ridge_points``
-    (r, 2), ``ridge_vertices`` (r, 2; -1: infinite end), ``region_ptr`` (n + 1,) and
-    ``region`` (-1: unbounded). Triangles whose four points are exactly cocircular across an
-    edge are one vertex."""
+    (r, 2), ``ridge_vertices`` (r, 2; -1: infinite end), and ``region``, ``region_start``,
+    ``region_end`` (point p's region is ``region[region_start[p]:region_end[p]]``, -1:
+    unbounded). Triangles whose four points are exactly cocircular across an edge are one
+    vertex."""
 
 def _id_lists(
-    ptr: npt.NDArray[np.int32],
+    starts: npt.NDArray[np.int32],
+    ends: npt.NDArray[np.int32],
     flat: npt.NDArray[np.int32],
     rows: npt.NDArray[np.int32],
     leading_empty: bool,
 ) -> list[list[int]]:
-    """The lists ``flat[ptr[i]:ptr[i + 1]]`` for each ``i`` in ``rows`` (after one empty list
+    """The lists ``flat[starts[i]:ends[i]]`` for each ``i`` in ``rows`` (after one empty list
     if ``leading_empty``), sharing one int object per id: scipy's ``regions`` and
     ``ridge_vertices``."""
 

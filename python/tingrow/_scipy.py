@@ -390,7 +390,7 @@ class Voronoi(_Incremental, scipy.spatial.Voronoi):
         self.ridge_points = np.ascontiguousarray(dual["ridge_points"], dtype=np.intc)
         # scipy's two lists of lists are made on first use (see `regions`).
         self._ridge_array = dual["ridge_vertices"]
-        self._region_csr = (dual["region_ptr"], dual["region"], distinct)
+        self._region_csr = (dual["region_start"], dual["region_end"], dual["region"], distinct)
         self._ridge_vertices = None
         self._regions = None
         offset = 1 if self._empty_region else 0
@@ -409,9 +409,9 @@ class Voronoi(_Incremental, scipy.spatial.Voronoi):
         as long as the dual itself for millions of points); the lists share their int objects.
         """
         if self._regions is None:
-            ptr, flat, distinct = self._region_csr
+            starts, ends, flat, distinct = self._region_csr
             with _no_gc():  # millions of small lists, none in a cycle
-                self._regions = _core._id_lists(ptr, flat, distinct, self._empty_region)
+                self._regions = _core._id_lists(starts, ends, flat, distinct, self._empty_region)
         return self._regions
 
     @regions.setter
@@ -423,10 +423,10 @@ class Voronoi(_Incremental, scipy.spatial.Voronoi):
         """The ridges' vertex pairs (lists ``[i, j]``, -1 for an infinite end), as in scipy."""
         if self._ridge_vertices is None:
             rv = self._ridge_array
-            ptr = np.arange(0, 2 * len(rv) + 1, 2, dtype=np.int32)
+            starts = np.arange(0, 2 * len(rv), 2, dtype=np.int32)
             rows = np.arange(len(rv), dtype=np.int32)
             with _no_gc():
-                self._ridge_vertices = _core._id_lists(ptr, rv.ravel(), rows, False)
+                self._ridge_vertices = _core._id_lists(starts, starts + 2, rv.ravel(), rows, False)
         return self._ridge_vertices
 
     @ridge_vertices.setter
