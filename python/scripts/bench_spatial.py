@@ -109,6 +109,7 @@ def machine():
 
 
 def run(args):
+    load_start = os.getloadavg()
     results = {case: [] for case in CASES}
     for rep in range(args.repeat):
         for case in CASES:
@@ -117,6 +118,8 @@ def run(args):
             results[case].append(measure(*case, args.points))
             s, b, k, total = results[case][-1]
             print(f"rep {rep}: {case[0]:10s} {case[1]:8s} {s:8.3f} s {total:8.3f} s {b:7.1f} B/pt ({k} vertices)", file=sys.stderr)
+    load_end = os.getloadavg()
+    paired = [b[0] / a[0] for a, b in zip(results[("Voronoi", "tingrow")], results[("Voronoi", "scipy")])]
     med = {
         c: (statistics.median(r[0] for r in v), statistics.median(r[1] for r in v), v, statistics.median(r[3] for r in v))
         for c, v in results.items()
@@ -129,7 +132,14 @@ def run(args):
         f"{args.points:,} uniform random points (seed 20161), one thread (tingrow's default; "
         "Qhull has no other). Each number is the median of "
         f"{args.repeat} runs, each in its own process, the four kinds interleaved; the machine "
-        "is shared with other work, so single runs vary by about 10–20%.",
+        "is shared with other work: load average "
+        + " ".join(f"{x:.1f}" for x in load_start)
+        + " at the start, "
+        + " ".join(f"{x:.1f}" for x in load_end)
+        + " at the end (1, 5, 15 min; 2 cores), so read the ratios of runs made side by side, "
+        "not the seconds. Voronoi constructor, scipy ÷ tingrow per repetition: "
+        + ", ".join(f"{r:.1f}×" for r in paired)
+        + ".",
         "",
         "| class | what is timed | tingrow s | scipy s | scipy ÷ tingrow | tingrow B/pt | scipy B/pt |",
         "|---|---|---:|---:|---:|---:|---:|",

@@ -132,7 +132,7 @@ class _Incremental:
 
     tingrow has no incremental engine: each ``add_points`` call computes the result for all
     the points so far again, exactly (the cost of one call is that of a fresh object over all
-    of them: O(n) for n points in all, about 1 µs a point for Delaunay and Voronoi). So
+    of them: O(n) for n points in all). So
     ``restart`` changes nothing, and the result never depends on how the points were split
     into calls."""
 
@@ -202,7 +202,7 @@ class Delaunay(_Incremental, scipy.spatial.Delaunay):
       consistently), ``simplices`` counter-clockwise (clockwise for ``furthest_site=True``,
       as Qhull's upper-hull facets);
     * ``incremental=True``: each ``add_points`` call triangulates all points again, exactly
-      (O(n), about 1 µs a point); ``restart`` changes nothing;
+      (O(n), the cost of a fresh object); ``restart`` changes nothing;
     * ``qhull_options``: the options tingrow meets by construction (``Qbb``, ``Qc``, ``Qz``,
       ``Qt``, ``Qx``, ``Q12``, ``Pp``) are accepted; any other (``QJ`` joggle, ...) raises
       ValueError saying what tingrow does instead;
