@@ -498,3 +498,44 @@ def _rebuild_triangulation(
 
 def _rebuild_stats(stats: dict[str, object]) -> Stats:
     """Unpickles a :class:`Stats`."""
+
+def _voronoi(
+    points: npt.ArrayLike, triangles: npt.NDArray[np.int32], halfedges: npt.NDArray[np.int32]
+) -> dict[str, npt.NDArray[np.generic]]:
+    """The exact dual of a triangulation of ``points`` (used by ``tingrow.Voronoi``): a dict of
+    ``triangle_vertex`` (m,), ``vertices`` (k, 2), ``vertex_error`` (k,), ``ridge_points``
+    (r, 2), ``ridge_vertices`` (r, 2; -1: infinite end), and ``region``, ``region_start``,
+    ``region_end`` (point p's region is ``region[region_start[p]:region_end[p]]``, -1:
+    unbounded). Triangles whose four points are exactly cocircular across an edge are one
+    vertex."""
+
+def _id_lists(
+    starts: npt.NDArray[np.int32],
+    ends: npt.NDArray[np.int32],
+    flat: npt.NDArray[np.int32],
+    rows: npt.NDArray[np.int32],
+    leading_empty: bool,
+) -> list[list[int]]:
+    """The lists ``flat[starts[i]:ends[i]]`` for each ``i`` in ``rows`` (after one empty list
+    if ``leading_empty``), sharing one int object per id: scipy's ``regions`` and
+    ``ridge_vertices``."""
+
+def _convex_hull(points: npt.ArrayLike, exclude: Optional[int] = None) -> dict[str, npt.NDArray[np.generic]]:
+    """The exact convex hull (used by ``tingrow.ConvexHull``): ``boundary`` (every boundary
+    point, counter-clockwise, collinear ones included), ``corner`` (which of them are strict
+    corners) and ``duplicates`` ([duplicate, kept] pairs); point ``exclude`` left out."""
+
+def _orient(
+    points: npt.ArrayLike,
+    a: npt.NDArray[np.int32],
+    b: npt.NDArray[np.int32],
+    c: npt.NDArray[np.int32],
+) -> npt.NDArray[np.int8]:
+    """The exact orientation sign (-1, 0, 1) of each triple of point ids, positive for a left
+    turn."""
+
+def _furthest_site(
+    points: npt.ArrayLike, corners: npt.NDArray[np.int32]
+) -> tuple[npt.NDArray[np.int32], npt.NDArray[np.int32]]:
+    """The furthest-site Delaunay triangulation of the hull corners ``corners`` (ids,
+    counter-clockwise): counter-clockwise triangles (m, 3) and their twins (3m,)."""
