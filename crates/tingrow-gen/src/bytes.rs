@@ -8,7 +8,8 @@
 //! * byte 0, the header: bits 0–1 pick the duplicate policy (`first`, `last`, `highest`,
 //!   `lowest`), bits 2–4 the scale (see [`Scale`]), bits 5–6 the coordinate unit (integers,
 //!   wide integers, 1/256ths, sevenths — the last are inexact, so nearly degenerate);
-//! * byte 1: the algorithm (`growth` mostly; `paper-a`/`-b`/`-c` when the set is small);
+//! * byte 1: the algorithm, `growth`, `paper-a`, `-b`, `-c` for byte values 0, 1, 2, 3 mod 4
+//!   (sets of more than 64 points always use `growth`: the paper's algorithms are brute force);
 //! * then records, each an op byte and its operands: a point; an exact copy of an earlier
 //!   point; a collinear run from the last point; a small grid block; a subset of an exactly
 //!   cocircular integer circle; a copy of an earlier point with its zeros negated (`-0.0` is
@@ -227,11 +228,12 @@ pub fn decode(data: &[u8]) -> FuzzCase {
         }
     }
     let paper_ok = points.len() <= 64;
-    let algorithm = match algo_byte % 8 {
-        5 if paper_ok => 1,
-        6 if paper_ok => 2,
-        7 if paper_ok => 3,
-        _ => 0,
+    // Every algorithm equally often (the paper's only on sets they finish quickly). `% 4` keeps
+    // the meaning of the bytes 5, 6, 7 (mod 8) that chose paper-a, -b, -c before it was even.
+    let algorithm = if paper_ok {
+        (algo_byte % 4) as usize
+    } else {
+        0
     };
     FuzzCase {
         points,

@@ -2,6 +2,8 @@
 
 use std::fmt;
 
+use crate::Algorithm;
+
 /// Why a triangulation could not be made. Every variant has a stable kebab-case name
 /// ([`Error::kind`]) shared by the command-line tool and the Python package.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -47,13 +49,25 @@ pub enum Error {
         z: usize,
     },
     /// An algorithm would make more triangles than any triangulation of the points has
-    /// (the paper's algorithms stop here instead of running away).
+    /// (`2V − H − 2`); it stops here instead of running away. Like [`Error::Internal`] this
+    /// is a bug in tingrow, not a property of the input (every valid input has exactly that
+    /// many triangles); it is the one broken invariant that is caught while the run is going.
     TriangleLimit {
         /// The limit that would have been passed.
         limit: usize,
     },
     /// The caller's [`crate::Control`] asked to stop.
     Cancelled,
+    /// An algorithm found one of its own invariants broken after or during its run: a bug in
+    /// tingrow, never a property of the input. The run stops with this error instead of
+    /// returning a mesh that is not the triangulation (see [`Invariant`] for what is checked
+    /// and when). Please report it with the input.
+    Internal {
+        /// The algorithm that found it.
+        algorithm: Algorithm,
+        /// Which invariant is broken (point indices are input indices).
+        invariant: Invariant,
+    },
     /// A seed edge for region growth is not an edge of the Delaunay triangulation of the
     /// loaded points (or names a point that does not exist).
     InvalidSeed {
@@ -78,6 +92,7 @@ impl Error {
             Error::TriangleLimit { .. } => "triangle-limit",
             Error::Cancelled => "cancelled",
             Error::InvalidSeed { .. } => "invalid-seed",
+            Error::Internal { .. } => "internal",
         }
     }
 }
@@ -119,6 +134,14 @@ impl fmt::Display for Error {
                  of these points has)"
             ),
             Error::Cancelled => write!(f, "cancelled"),
+            Error::Internal {
+                algorithm,
+                invariant,
+            } => write!(
+                f,
+                "internal error in {algorithm}: {invariant} (a bug in tingrow, not in the input; \
+                 please report it with the input)"
+            ),
             Error::InvalidSeed { a, b } => {
                 write!(
                     f,
@@ -130,3 +153,127 @@ impl fmt::Display for Error {
 }
 
 impl std::error::Error for Error {}
+
+/// The invariants behind [`Error::Internal`]. Every algorithm's result is checked for the
+/// structural ones (count, twins, every point used) on every run of the paper's algorithms and
+/// for the count on every growth run; in builds with debug assertions every result also goes
+/// through the exact validator ([`crate::check`]). Point indices are input indices.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum Invariant {
+    /// The run ended with fewer triangles than every triangulation of the points has.
+    TooFewTriangles {
+        /// Triangles made.
+        made: usize,
+        /// `2V − H − 2`.
+        expected: usize,
+    },
+    /// The directed edge `a → b` belongs to two triangles.
+    EdgeUsedTwice {
+        /// First endpoint.
+        a: u32,
+        /// Second endpoint.
+        b: u32,
+    },
+    /// A point is a vertex of no triangle.
+    PointMissing {
+        /// The point.
+        point: u32,
+    },
+    /// Algorithm A's start edge (point and nearest neighbour) is not a Delaunay edge.
+    StartEdge {
+        /// First endpoint.
+        a: u32,
+        /// Second endpoint.
+        b: u32,
+    },
+    /// A queued edge `a → b` has no point on its left (only hull edges have none, and they
+    /// are never queued).
+    NoThirdPoint {
+        /// First endpoint.
+        a: u32,
+        /// Second endpoint.
+        b: u32,
+    },
+    /// The exact validator rejected the result (builds with debug assertions).
+    NotDelaunay {
+        /// Number of problems the validator reported.
+        problems: usize,
+    },
+}
+
+impl Invariant {
+    /// Stable machine-readable name (kebab-case), e.g. `"edge-used-twice"`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Invariant::TooFewTriangles { .. } => "too-few-triangles",
+            Invariant::EdgeUsedTwice { .. } => "edge-used-twice",
+            Invariant::PointMissing { .. } => "point-missing",
+            Invariant::StartEdge { .. } => "start-edge",
+            Invariant::NoThirdPoint { .. } => "no-third-point",
+            Invariant::NotDelaunay { .. } => "not-delaunay",
+        }
+    }
+
+    /// The numeric fields, by name (for the Python exception's attributes).
+    pub fn fields(&self) -> Vec<(&'static str, usize)> {
+        match *self {
+            Invariant::TooFewTriangles { made, expected } => {
+                vec![("made", made), ("expected", expected)]
+            }
+            Invariant::EdgeUsedTwice { a, b }
+            | Invariant::StartEdge { a, b }
+            | Invariant::NoThirdPoint { a, b } => vec![("a", a as usize), ("b", b as usize)],
+            Invariant::PointMissing { point } => vec![("point", point as usize)],
+            Invariant::NotDelaunay { problems } => vec![("problems", problems)],
+        }
+    }
+
+    /// The same invariant with every point index `i` replaced by `map(i)`.
+    pub(crate) fn map_points(self, map: impl Fn(u32) -> u32) -> Invariant {
+        match self {
+            Invariant::EdgeUsedTwice { a, b } => Invariant::EdgeUsedTwice {
+                a: map(a),
+                b: map(b),
+            },
+            Invariant::StartEdge { a, b } => Invariant::StartEdge {
+                a: map(a),
+                b: map(b),
+            },
+            Invariant::NoThirdPoint { a, b } => Invariant::NoThirdPoint {
+                a: map(a),
+                b: map(b),
+            },
+            Invariant::PointMissing { point } => Invariant::PointMissing { point: map(point) },
+            other => other,
+        }
+    }
+}
+
+impl fmt::Display for Invariant {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Invariant::TooFewTriangles { made, expected } => write!(
+                f,
+                "it made {made} triangles, but every triangulation of these points has {expected}"
+            ),
+            Invariant::EdgeUsedTwice { a, b } => {
+                write!(f, "the directed edge {a} -> {b} belongs to two triangles")
+            }
+            Invariant::PointMissing { point } => {
+                write!(f, "point {point} is a vertex of no triangle")
+            }
+            Invariant::StartEdge { a, b } => {
+                write!(f, "the start edge {a} -> {b} is not a Delaunay edge")
+            }
+            Invariant::NoThirdPoint { a, b } => write!(
+                f,
+                "the queued edge {a} -> {b} has no point on its left but is not a hull edge"
+            ),
+            Invariant::NotDelaunay { problems } => write!(
+                f,
+                "the exact validator found {problems} problem(s) in the result"
+            ),
+        }
+    }
+}

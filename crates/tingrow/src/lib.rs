@@ -45,7 +45,7 @@ pub mod region;
 mod triangulation;
 
 pub use check::{check, check_flat, CheckReport, Problem};
-pub use error::Error;
+pub use error::{Error, Invariant};
 pub use input::{PointSet, MAX_POINTS, MAX_SPREAD_BITS};
 pub use parallel::ParallelStats;
 pub use triangulation::{

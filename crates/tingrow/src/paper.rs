@@ -6,10 +6,10 @@
 //! The third-point search is brute force, as in the paper. They differ only where the paper
 //! says:
 //!
-//! * **A** — start edge: point 0 and its nearest neighbour; every new triangle is looked up in
-//!   the triangle list (a linear search) and dropped if already there; both new edges are
-//!   always queued, so each edge is searched from both sides; an edge with no point on its
-//!   left is a hull edge and yields nothing.
+//! * **A** — start edge: point 0 and its nearest neighbour (exact distance comparison, see
+//!   [`start_edge_a`]); every new triangle is looked up in the triangle list (a linear search)
+//!   and dropped if already there; both new edges are always queued, so each edge is searched
+//!   from both sides; an edge with no point on its left is a hull edge and yields nothing.
 //! * **B** — start edge: the hull edge `H0 → H1`; the §2.1 rule: a hull edge is not queued,
 //!   an edge whose reverse is queued removes the reverse, any other edge is queued.
 //! * **C** — B plus closed-point removal and the priority point (§2.3). A point is closed when
@@ -19,16 +19,33 @@
 //!   there is no live priority point, the endpoint of the new edge that belongs to the base
 //!   edge becomes the priority point and its queued edges move to the front.
 //!
-//! A run stops with [`Error::TriangleLimit`] if it would make more than `2n − 5` triangles.
+//! **Self-checks.** A run stops with [`Error::TriangleLimit`] if it would make more than the
+//! `2V − H − 2` triangles every triangulation of the points has. A finished run is checked
+//! before its triangles are returned: exactly `2V − H − 2` triangles, no directed edge in two
+//! triangles, every point a vertex; A's start edge is checked to be a Delaunay edge, and B and
+//! C fail if a queued edge has no third point. A broken invariant is [`Error::Internal`]
+//! (working ids; the pipeline maps them to input indices), never a returned mesh.
+//!
+//! **Why A needs an exact nearest neighbour.** The nearest neighbour `q` of `p` is always a
+//! Delaunay edge: a point `r` in the closed disk with diameter `pq` would see `pq` at an angle
+//! of at least 90°, so `|pr|² + |qr|² ≤ |pq|²` and `|pr| < |pq|`. That disk is empty of other
+//! points, so `pq` is an edge of every Delaunay triangulation, the perturbed one included. A
+//! nearest neighbour by *float* distance is not: with points at very different scales along
+//! nearly one line (`(12, −12)`, `(2.8e−40, −2.8e−40)`, `(0, 0)`), the rounded squared distances
+//! tie, the first candidate wins, and the "nearest" neighbour can have another point on the
+//! open segment between them. Growth from that non-edge makes overlapping triangles (edges
+//! used twice, points missing, or [`Error::TriangleLimit`]); the incircle check of the start
+//! edge that followed could not see a point on the segment itself (it is neither left nor
+//! right of it).
 
 use rustc_hash::{FxHashMap, FxHashSet};
 use std::collections::VecDeque;
 
-use crate::error::Error;
+use crate::error::{Error, Invariant};
 use crate::growth::CONTROL_EVERY;
 use crate::index::NONE;
-use crate::predicates::{Point, PredicateCounts, Predicates};
-use crate::Control;
+use crate::predicates::{cmp_dist2, Point, PredicateCounts, Predicates};
+use crate::{Algorithm, Control};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) enum Variant {
@@ -37,8 +54,20 @@ pub(crate) enum Variant {
     C,
 }
 
+impl Variant {
+    fn algorithm(self) -> Algorithm {
+        match self {
+            Variant::A => Algorithm::PaperA,
+            Variant::B => Algorithm::PaperB,
+            Variant::C => Algorithm::PaperC,
+        }
+    }
+}
+
 pub(crate) struct PaperOutput {
     pub triangles: Vec<u32>,
+    /// Twin of each half-edge (`NONE` on the hull), built by the final self-check.
+    pub halfedges: Vec<u32>,
     pub pending_peak: u64,
     pub points_evaluated: u64,
     pub closed_points: u64,
@@ -132,14 +161,21 @@ impl Pending {
     }
 }
 
+/// Runs one of the algorithms on the distinct working points `pts` with CCW hull `hull`;
+/// `expected` is `2V − H − 2`.
 pub(crate) fn run(
     variant: Variant,
     pts: &[Point],
     hull: &[u32],
+    expected: usize,
     control: &dyn Control,
 ) -> Result<PaperOutput, Error> {
     let n = pts.len();
-    let limit = 2 * n - 5;
+    let limit = expected;
+    let internal = |invariant: Invariant| Error::Internal {
+        algorithm: variant.algorithm(),
+        invariant,
+    };
     let mut run = Run {
         pts,
         preds: Predicates::default(),
@@ -166,7 +202,10 @@ pub(crate) fn run(
     };
 
     if variant == Variant::A {
-        let (p, q) = start_edge_a(&mut run, &all, hull);
+        let (p, q) = start_edge_a(&run, &all);
+        if !start_edge_is_delaunay(&mut run, &all, hull, p, q) {
+            return Err(internal(Invariant::StartEdge { a: p, b: q }));
+        }
         if run.cancelled {
             return Err(Error::Cancelled);
         }
@@ -195,8 +234,10 @@ pub(crate) fn run(
             queue.push_back((i, k));
             peak = peak.max(queue.len() as u64);
         }
+        let halfedges = self_check(&triangles, n, expected).map_err(internal)?;
         return Ok(PaperOutput {
             triangles,
+            halfedges,
             pending_peak: peak,
             points_evaluated: run.evaluated,
             closed_points: 0,
@@ -230,7 +271,7 @@ pub(crate) fn run(
         }
         if k == NONE {
             // Only a hull edge has no point on its left, and hull edges are never queued.
-            return Err(Error::TriangleLimit { limit });
+            return Err(internal(Invariant::NoThirdPoint { a: i, b: j }));
         }
         triangles.extend_from_slice(&[i, j, k]);
         check(triangles.len() / 3)?;
@@ -313,8 +354,10 @@ pub(crate) fn run(
             None => break,
         }
     }
+    let halfedges = self_check(&triangles, n, expected).map_err(internal)?;
     Ok(PaperOutput {
         triangles,
+        halfedges,
         pending_peak: pending.peak,
         points_evaluated: run.evaluated,
         closed_points,
@@ -323,45 +366,86 @@ pub(crate) fn run(
     })
 }
 
-/// Algorithm A's start edge: point 0 and its nearest neighbour (by float distance), checked
-/// exactly to be a Delaunay edge (the circle through it and its best left point must not
-/// contain its best right point). A near-tie that fails the check falls back to the hull edge
-/// `H0 → H1`, which is always a Delaunay edge.
-fn start_edge_a(run: &mut Run<'_>, all: &[u32], hull: &[u32]) -> (u32, u32) {
+/// Algorithm A's start edge: point 0 and its nearest neighbour, by exact comparison of squared
+/// distances ([`cmp_dist2`]; of equally near points the first). It is a Delaunay edge (module
+/// docs), so no fallback is needed; [`start_edge_is_delaunay`] checks it all the same.
+fn start_edge_a(run: &Run<'_>, all: &[u32]) -> (u32, u32) {
     let p = 0u32;
     let pp = run.pts[0];
-    let mut q = NONE;
-    let mut best = f64::INFINITY;
-    for &c in all.iter().skip(1) {
-        let pc = run.pts[c as usize];
-        let d = (pc[0] - pp[0]).powi(2) + (pc[1] - pp[1]).powi(2);
-        if d < best {
-            best = d;
+    let mut q = 1u32;
+    for &c in all.iter().skip(2) {
+        if cmp_dist2(pp, run.pts[c as usize], run.pts[q as usize]) == std::cmp::Ordering::Less {
             q = c;
         }
     }
+    (p, q)
+}
+
+/// Self-check of A's start edge `p — q` (exact): no point on the open segment, and either both
+/// sides have a point and the circle through `p`, `q` and the best point on the left does not
+/// contain the best point on the right (perturbed), or one side is empty and `p`, `q` are
+/// consecutive hull points.
+fn start_edge_is_delaunay(run: &mut Run<'_>, all: &[u32], hull: &[u32], p: u32, q: u32) -> bool {
+    let pts = run.pts;
+    let (pp, pq) = (pts[p as usize], pts[q as usize]);
+    let between = |a: f64, b: f64, c: f64| (a < c && c < b) || (b < c && c < a);
+    let on_segment = all.iter().any(|&r| {
+        let pr = pts[r as usize];
+        r != p
+            && r != q
+            && run.preds.orient(pp, pq, pr) == 0
+            && (between(pp[0], pq[0], pr[0]) || (pp[0] == pq[0] && between(pp[1], pq[1], pr[1])))
+    });
+    if on_segment {
+        return false;
+    }
     let left = run.third_point(p, q, all);
     let right = run.third_point(q, p, all);
-    let pts = run.pts;
-    // With one side empty the segment is an edge only between consecutive hull points (a point
-    // may lie on the open segment otherwise).
-    let hull_adjacent = (0..hull.len()).any(|k| {
-        let e = (hull[k], hull[(k + 1) % hull.len()]);
-        e == (p, q) || e == (q, p)
-    });
-    let ok = if left == NONE || right == NONE {
-        hull_adjacent
-    } else {
-        !run.preds.in_circle(
-            pts[p as usize],
-            pts[q as usize],
-            pts[left as usize],
-            pts[right as usize],
-        )
-    };
-    if ok {
-        (p, q)
-    } else {
-        (hull[0], hull[1])
+    if left == NONE || right == NONE {
+        return (0..hull.len()).any(|k| {
+            let e = (hull[k], hull[(k + 1) % hull.len()]);
+            e == (p, q) || e == (q, p)
+        });
     }
+    !run.preds.in_circle(
+        pts[p as usize],
+        pts[q as usize],
+        pts[left as usize],
+        pts[right as usize],
+    )
+}
+
+/// The structural self-check of a finished run: exactly `expected` triangles, no directed edge
+/// in two triangles, every one of the `n` points a vertex. Returns the twin of each half-edge.
+fn self_check(triangles: &[u32], n: usize, expected: usize) -> Result<Vec<u32>, Invariant> {
+    let made = triangles.len() / 3;
+    if made != expected {
+        return Err(Invariant::TooFewTriangles { made, expected });
+    }
+    let mut open: FxHashMap<u64, u32> = FxHashMap::default();
+    open.reserve(triangles.len());
+    let mut seen: FxHashSet<u64> = FxHashSet::default();
+    seen.reserve(triangles.len());
+    let mut halfedges = vec![NONE; triangles.len()];
+    let mut used = vec![false; n];
+    for e in 0..triangles.len() as u32 {
+        let u = triangles[e as usize];
+        let v = triangles[crate::growth::next_halfedge(e) as usize];
+        used[u as usize] = true;
+        if !seen.insert(key(u, v)) {
+            return Err(Invariant::EdgeUsedTwice { a: u, b: v });
+        }
+        if let Some(f) = open.remove(&key(v, u)) {
+            halfedges[e as usize] = f;
+            halfedges[f as usize] = e;
+        } else {
+            open.insert(key(u, v), e);
+        }
+    }
+    if let Some(point) = used.iter().position(|&u| !u) {
+        return Err(Invariant::PointMissing {
+            point: point as u32,
+        });
+    }
+    Ok(halfedges)
 }

@@ -213,6 +213,99 @@ impl Predicates {
     }
 }
 
+/// Exact comparison of squared distances: the order of `|a − p|²` and `|b − p|²`.
+///
+/// Only for the engine's working coordinates ([`crate::input`]): every coordinate is an integer
+/// multiple of `2^−200` with magnitude at most `2^100`. Then every value below (differences, their
+/// rounding errors, products and their errors, partial sums) is a multiple of `2^−400` of
+/// magnitude below `2^206`, so nothing underflows or overflows and the error-free transformations
+/// are exact.
+///
+/// A float filter decides first: each computed squared distance `D̃ = fl(fl(dx)² + fl(dy)²)` is a
+/// sum of non-negative terms, each with relative error at most `(1 + u)⁴ − 1` (the difference, squared, the
+/// product, the sum), so `|D̃ − D| ≤ 4.01u·D ≤ 4.02u·D̃`. The signs differ from the computed
+/// difference only if `|D̃a − D̃b| ≤ 4.02u·(D̃a + D̃b)`; the test uses `8u`, which also covers the
+/// rounding of the subtraction and of the bound itself. Otherwise `|a − p|² − |b − p|²` is formed
+/// exactly: each difference is split into `h + l` (two-diff), each square `h² + 2hl + l²` into
+/// exact product pairs (fused multiply-add gives the rounding error of a product exactly), and
+/// the 24 terms are summed as a nonoverlapping expansion (Shewchuk's grow-expansion, two-sum),
+/// whose sign is the sign of its largest component.
+pub(crate) fn cmp_dist2(p: Point, a: Point, b: Point) -> std::cmp::Ordering {
+    use std::cmp::Ordering;
+    let d2 = |q: Point| {
+        let dx = q[0] - p[0];
+        let dy = q[1] - p[1];
+        dx * dx + dy * dy
+    };
+    let (da, db) = (d2(a), d2(b));
+    let diff = da - db;
+    let bound = 8.0 * U * (da + db);
+    if diff > bound {
+        return Ordering::Greater;
+    }
+    if -diff > bound {
+        return Ordering::Less;
+    }
+    let mut expansion: Vec<f64> = Vec::with_capacity(24);
+    for (q, sign) in [(a, 1.0), (b, -1.0)] {
+        for axis in 0..2 {
+            let (h, l) = two_diff(q[axis], p[axis]);
+            for (x, y) in [(h, h), (2.0 * h, l), (l, l)] {
+                let (hi, lo) = two_product(x, y);
+                grow_expansion(&mut expansion, sign * lo);
+                grow_expansion(&mut expansion, sign * hi);
+            }
+        }
+    }
+    match expansion.iter().rev().find(|&&c| c != 0.0) {
+        Some(&c) if c > 0.0 => Ordering::Greater,
+        Some(_) => Ordering::Less,
+        None => Ordering::Equal,
+    }
+}
+
+/// `a + b = s + e` exactly, `s = fl(a + b)` (Knuth's two-sum; round to nearest).
+#[inline]
+fn two_sum(a: f64, b: f64) -> (f64, f64) {
+    let s = a + b;
+    let bv = s - a;
+    let av = s - bv;
+    (s, (a - av) + (b - bv))
+}
+
+/// `a − b = s + e` exactly, `s = fl(a − b)`.
+#[inline]
+fn two_diff(a: f64, b: f64) -> (f64, f64) {
+    two_sum(a, -b)
+}
+
+/// `a·b = p + e` exactly, `p = fl(a·b)` (the fused multiply-add rounds `a·b − p` once, and
+/// that value is representable when nothing underflows).
+#[inline]
+fn two_product(a: f64, b: f64) -> (f64, f64) {
+    let p = a * b;
+    (p, a.mul_add(b, -p))
+}
+
+/// Adds `b` to the nonoverlapping expansion `e` (components in increasing magnitude, zeros
+/// dropped), exactly (Shewchuk 1997, Grow-Expansion with zero elimination).
+fn grow_expansion(e: &mut Vec<f64>, b: f64) {
+    let mut q = b;
+    let mut kept = 0;
+    for i in 0..e.len() {
+        let (s, err) = two_sum(q, e[i]);
+        q = s;
+        if err != 0.0 {
+            e[kept] = err;
+            kept += 1;
+        }
+    }
+    e.truncate(kept);
+    if q != 0.0 {
+        e.push(q);
+    }
+}
+
 /// True if every coordinate is an integer.
 #[inline]
 fn integers(points: &[Point; 4]) -> bool {

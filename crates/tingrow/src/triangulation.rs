@@ -8,7 +8,7 @@ use std::time::Instant;
 use crate::error::Error;
 use crate::growth::{self, Discipline, Engine};
 use crate::hull::convex_hull;
-use crate::index::{GridIndex, NONE};
+use crate::index::GridIndex;
 use crate::input::{PointSet, MAX_POINTS};
 use crate::paper;
 use crate::predicates::{PredicateCounts, Predicates};
@@ -540,9 +540,7 @@ fn run_stages(
             stats.closed_points = c.closed_points;
             stats.parallel = Some(split);
             preds.counts.add(&c.predicates);
-            if triangles.len() / 3 != expected {
-                return Err(Error::TriangleLimit { limit: expected });
-            }
+            count_check(options.algorithm, triangles.len() / 3, expected)?;
             (triangles, halfedges)
         }
         Algorithm::Growth => {
@@ -580,9 +578,7 @@ fn run_stages(
             stats.search_rounds = c.search_rounds;
             stats.closed_points = c.closed_points;
             preds.counts.add(&c.predicates);
-            if triangles.len() / 3 != expected {
-                return Err(Error::TriangleLimit { limit: expected });
-            }
+            count_check(options.algorithm, triangles.len() / 3, expected)?;
             (triangles, halfedges)
         }
         paper_algorithm => {
@@ -593,16 +589,39 @@ fn run_stages(
                 Algorithm::PaperB => paper::Variant::B,
                 _ => paper::Variant::C,
             };
-            let out = paper::run(variant, &coords, &hull, options.control)?;
+            let out = paper::run(variant, &coords, &hull, expected, options.control).map_err(
+                |e| match e {
+                    Error::Internal {
+                        algorithm,
+                        invariant,
+                    } => Error::Internal {
+                        algorithm,
+                        invariant: invariant.map_points(|v| ids[v as usize]),
+                    },
+                    e => e,
+                },
+            )?;
             stats.pending_peak = out.pending_peak;
             stats.points_evaluated = out.points_evaluated;
             stats.searches = out.searches;
             stats.closed_points = out.closed_points;
             preds.counts.add(&out.predicates);
-            let halfedges = halfedges_of(&out.triangles);
-            (out.triangles, halfedges)
+            (out.triangles, out.halfedges)
         }
     };
+    // Builds with debug assertions validate every result exactly before returning it.
+    #[cfg(debug_assertions)]
+    {
+        let report = crate::check::check_flat(&coords, &triangles);
+        if !report.is_valid() {
+            return Err(Error::Internal {
+                algorithm: options.algorithm,
+                invariant: crate::error::Invariant::NotDelaunay {
+                    problems: report.problems.len(),
+                },
+            });
+        }
+    }
     let t3 = Instant::now();
     drop(coords);
 
@@ -650,20 +669,17 @@ fn threads_for(requested: usize, points: usize) -> usize {
     }
 }
 
-/// Twin half-edges of a triangle list (for the paper's algorithms, which do not track them).
-pub(crate) fn halfedges_of(triangles: &[u32]) -> Vec<u32> {
-    let mut map: rustc_hash::FxHashMap<u64, u32> = rustc_hash::FxHashMap::default();
-    map.reserve(triangles.len());
-    let mut halfedges = vec![NONE; triangles.len()];
-    for e in 0..triangles.len() as u32 {
-        let u = triangles[e as usize];
-        let v = triangles[growth::next_halfedge(e) as usize];
-        if let Some(f) = map.remove(&(((v as u64) << 32) | u as u64)) {
-            halfedges[e as usize] = f;
-            halfedges[f as usize] = e;
-        } else {
-            map.insert(((u as u64) << 32) | v as u64, e);
-        }
+/// The count check every run ends with: more triangles than `2V − H − 2` is
+/// [`Error::TriangleLimit`] (the engines stop there themselves), fewer is [`Error::Internal`].
+fn count_check(algorithm: Algorithm, made: usize, expected: usize) -> Result<(), Error> {
+    if made > expected {
+        return Err(Error::TriangleLimit { limit: expected });
     }
-    halfedges
+    if made < expected {
+        return Err(Error::Internal {
+            algorithm,
+            invariant: crate::error::Invariant::TooFewTriangles { made, expected },
+        });
+    }
+    Ok(())
 }
