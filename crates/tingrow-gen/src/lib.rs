@@ -355,6 +355,97 @@ pub fn z_levels(n: usize, levels: u32, seed: u64) -> Vec<f64> {
         .collect()
 }
 
+/// About `n` points of the family that broke the paper's algorithm A (issue 13): collinear
+/// and nearly collinear runs at scales from `1e−60` to `1e3` along one random lattice
+/// direction `(dx, dy)` (small coprime integers), the same direction again at a scale many
+/// orders of magnitude larger (nearly the same line through the origin, so float distances
+/// tie), a few points off the line, and a few exact duplicates, shuffled.
+///
+/// Each run is `origin + k·s·(dx, dy)`, `k = 1 … m`, with `s` either an exact power of two (the
+/// run is exactly collinear with the origin) or a power of ten (rounded: nearly collinear),
+/// and its origin either `(0, 0)` or a point of the line at another scale. The off-line points
+/// (1 to 3, plus one per 16 points) are small integer vectors times one of the runs' scales;
+/// the first is at the largest scale and surely off the line, so the set is never collinear.
+/// Every coordinate is zero or within about `[1e−60, 1e7]` in magnitude, a spread the engine
+/// supports.
+pub fn collinear_across_scales(n: usize, seed: u64) -> Vec<[f64; 2]> {
+    let mut g = rng(seed);
+    let n = n.max(4);
+    let (dx, dy) = loop {
+        let (a, b): (i64, i64) = (g.gen_range(-9..=9), g.gen_range(-9..=9));
+        if (a, b) != (0, 0) && gcd(a.abs(), b.abs()) == 1 {
+            break (a as f64, b as f64);
+        }
+    };
+    // A scale 10^e or (close to it) 2^k, e in [−60, 3].
+    let scale = |g: &mut StdRng, e: i32| {
+        if g.gen_bool(0.5) {
+            10f64.powi(e)
+        } else {
+            2f64.powi((e as f64 * std::f64::consts::LOG2_10).round() as i32)
+        }
+    };
+    let mut scales: Vec<f64> = Vec::new();
+    let mut pts: Vec<[f64; 2]> = Vec::with_capacity(n);
+    let runs = g.gen_range(1..=3);
+    let run_len = ((n * 3 / 4) / (runs + 1)).max(2);
+    for r in 0..=runs {
+        // The last run is the same direction again, 10 to 40 orders of magnitude larger than
+        // the first (clamped to 1e3).
+        let e = if r == runs {
+            let first = (scales[0].log10().round() as i32).max(-60);
+            (first + g.gen_range(10..=40)).min(3)
+        } else {
+            g.gen_range(-60..=3)
+        };
+        let s = scale(&mut g, e);
+        scales.push(s);
+        let origin = if g.gen_bool(0.6) || r == 0 {
+            [0.0, 0.0]
+        } else {
+            let t = scales[g.gen_range(0..scales.len())] * g.gen_range(-3..=3) as f64;
+            [t * dx, t * dy]
+        };
+        let m = g.gen_range(2..=run_len);
+        let k0 = g.gen_range(-2..=1);
+        for k in 0..m as i64 {
+            let k = (k0 + k) as f64;
+            pts.push([origin[0] + k * s * dx, origin[1] + k * s * dy]);
+        }
+    }
+    // The first point off the line is at the largest scale and surely off it (the runs stay
+    // within rounding of the line through the origin), so the set is never all collinear.
+    let largest = scales.iter().copied().fold(0.0, f64::max);
+    loop {
+        let (a, b): (i64, i64) = (g.gen_range(-12..=12), g.gen_range(-12..=12));
+        if a as f64 * dy != b as f64 * dx {
+            pts.push([a as f64 * largest, b as f64 * largest]);
+            break;
+        }
+    }
+    let off = g.gen_range(0..=2) + n / 16;
+    for _ in 0..off {
+        let s = scales[g.gen_range(0..scales.len())];
+        let (a, b): (i64, i64) = (g.gen_range(-12..=12), g.gen_range(-12..=12));
+        pts.push([a as f64 * s, b as f64 * s]);
+    }
+    let copies = g.gen_range(0..=3);
+    for _ in 0..copies {
+        let p = pts[g.gen_range(0..pts.len())];
+        pts.push(p);
+    }
+    pts.shuffle(&mut g);
+    pts
+}
+
+fn gcd(a: i64, b: i64) -> i64 {
+    if b == 0 {
+        a
+    } else {
+        gcd(b, a % b)
+    }
+}
+
 /// Decoding fuzzer bytes into small point sets with degenerate structure (used by the
 /// cargo-fuzz target in `fuzz/` and by the regression tests of the core crate).
 pub mod bytes;

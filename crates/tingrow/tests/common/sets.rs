@@ -26,6 +26,8 @@ pub enum Kind {
     // Collinear.
     CollinearRuns,
     NearCollinear,
+    /// Runs along one lattice direction at scales 1e−60 … 1e3 (issue 13).
+    CollinearAcrossScales,
     // Duplicates.
     Duplicates,
     DuplicateGrid,
@@ -60,7 +62,11 @@ pub const COCIRCULAR: &[Kind] = &[
     Kind::NearCircle,
     Kind::OffsetCircle,
 ];
-pub const COLLINEAR: &[Kind] = &[Kind::CollinearRuns, Kind::NearCollinear];
+pub const COLLINEAR: &[Kind] = &[
+    Kind::CollinearRuns,
+    Kind::NearCollinear,
+    Kind::CollinearAcrossScales,
+];
 pub const DUPLICATES: &[Kind] = &[Kind::Duplicates, Kind::DuplicateGrid, Kind::DenseMmTile];
 pub const TILES: &[Kind] = &[Kind::LidarTile, Kind::DenseMmTile];
 pub const EXTREME: &[Kind] = &[
@@ -85,6 +91,7 @@ pub const ALL: &[Kind] = &[
     Kind::CocircularRings,
     Kind::CollinearRuns,
     Kind::NearCollinear,
+    Kind::CollinearAcrossScales,
     Kind::Duplicates,
     Kind::DuplicateGrid,
     Kind::LidarTile,
@@ -163,6 +170,7 @@ pub fn make(kind: Kind, n: usize, seed: u64) -> Vec<[f64; 2]> {
         }
         Kind::CollinearRuns => gen::collinear_runs(n, seed),
         Kind::NearCollinear => gen::near_collinear(n, seed),
+        Kind::CollinearAcrossScales => gen::collinear_across_scales(n, seed),
         Kind::Duplicates => gen::with_duplicates(gen::uniform(n * 2 / 3 + 1, seed), 0.5, seed),
         Kind::DuplicateGrid => {
             let (nx, ny) = dims(n / 3, seed);
