@@ -1,37 +1,58 @@
 #!/usr/bin/env bash
 # `make fuzz`: a long randomized run of the core, outside `make test`: "no panic, and the
 # validator passes" (or the right typed error), plus permutation invariance, the brute-force
-# oracle on tiny sets and growth = paper-c on small ones (fuzz/fuzz_targets/triangulate.rs,
-# which includes the checks of crates/tingrow/tests/common/ by path).
+# oracle on tiny sets and all four algorithms alike on small ones
+# (fuzz/fuzz_targets/triangulate.rs, which includes the checks of crates/tingrow/tests/common/
+# by path).
 #
 #   FUZZ_SECONDS  total time in seconds (default 600)
 #   FUZZ_FORK     libFuzzer fork jobs; with it set, crashes are recorded and the run goes on
 #                 (default: stop at the first crash)
 #   FUZZ_SANITIZER  cargo-fuzz sanitizer (default none: the core is safe Rust, and without
-#                 AddressSanitizer a run tries several times as many inputs; "address" to use it)
-#   TINGROW_FUZZ_CANONICAL_ZEROS=1  write -0.0 as 0.0 first (to look past the known
-#                 signed-zero bugs, see crates/tingrow/tests/regressions.rs)
+#                 AddressSanitizer a run tries several times as many inputs; "address" to use it).
+#                 Each sanitizer other than none builds in its own fuzz/target/SANITIZER, so
+#                 runs with both can go at the same time without rebuilding each other's binary.
 #
-# With a nightly toolchain it runs cargo-fuzz (installed if absent): corpus in
-# fuzz/corpus/triangulate, seeds in fuzz/seeds, earlier crash inputs in fuzz/regressions,
-# new crashes in fuzz/artifacts/triangulate. Without nightly it runs the same check over
-# random byte strings as a long proptest run (crates/tingrow/tests/fuzz_bytes.rs).
+# With a nightly toolchain it runs cargo-fuzz (installed if absent): working corpus in
+# fuzz/corpus/triangulate (not committed), read-only inputs from fuzz/corpus-min (the committed
+# minimised corpus), fuzz/seeds and fuzz/regressions (every earlier crash, named after its
+# bug); new crashes go to fuzz/artifacts/triangulate. Without nightly it runs the same check
+# over random byte strings as a long proptest run (crates/tingrow/tests/fuzz_bytes.rs).
+#
+# `make test` replays fuzz/regressions and fuzz/corpus-min through the same check
+# (crates/tingrow/tests/fuzz_corpus.rs). To refresh the minimised corpus after a long run:
+#   FUZZ_CMIN=1 bash scripts/fuzz.sh
+# merges fuzz/corpus/triangulate and fuzz/corpus-min into a fresh fuzz/corpus-min that keeps
+# their coverage, small inputs first (libFuzzer -merge=1); commit it.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 secs="${FUZZ_SECONDS:-600}"
+sanitizer="${FUZZ_SANITIZER:-none}"
+target_dir=()
+if [[ "$sanitizer" != none ]]; then
+    target_dir=(--target-dir "fuzz/target/$sanitizer")
+fi
 
 if cargo +nightly --version >/dev/null 2>&1; then
     if ! cargo +nightly fuzz --version >/dev/null 2>&1; then
         echo "fuzz: installing cargo-fuzz" >&2
         cargo install cargo-fuzz --locked
     fi
-    mkdir -p fuzz/corpus/triangulate
+    mkdir -p fuzz/corpus/triangulate fuzz/corpus-min
+    if [[ -n "${FUZZ_CMIN:-}" ]]; then
+        rm -rf fuzz/corpus-min.new && mkdir fuzz/corpus-min.new
+        cargo +nightly fuzz run -s "$sanitizer" "${target_dir[@]}" triangulate fuzz/corpus-min.new \
+            fuzz/corpus-min fuzz/corpus/triangulate -- -merge=1 -timeout=10
+        rm -rf fuzz/corpus-min && mv fuzz/corpus-min.new fuzz/corpus-min
+        echo "fuzz: fuzz/corpus-min has $(ls fuzz/corpus-min | wc -l) files" >&2
+        exit 0
+    fi
     extra=()
     if [[ -n "${FUZZ_FORK:-}" ]]; then
         extra=(-fork="$FUZZ_FORK" -ignore_crashes=1)
     fi
     echo "fuzz: cargo-fuzz for ${secs}s" >&2
-    exec cargo +nightly fuzz run -s "${FUZZ_SANITIZER:-none}" triangulate fuzz/corpus/triangulate fuzz/seeds fuzz/regressions -- \
+    exec cargo +nightly fuzz run -s "$sanitizer" "${target_dir[@]}" triangulate fuzz/corpus/triangulate fuzz/corpus-min fuzz/seeds fuzz/regressions -- \
         -max_total_time="$secs" -max_len=2048 -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 "${extra[@]}"
 else
     echo "fuzz: no nightly toolchain, so no cargo-fuzz; running the proptest fallback for ${secs}s" >&2

@@ -3,7 +3,8 @@
 //! Every `tingrow::Error` becomes an instance of a subclass of `tingrow.TriangulationError`
 //! (itself a `ValueError`) named after [`tingrow::Error::kind`], with the core's message and
 //! the variant's fields as attributes (`kind` always; `index`, `distinct`, `count`, `max`,
-//! `bits`, `points`, `z`, `limit` where the variant has them). Wrong shapes and dtypes of
+//! `bits`, `points`, `z`, `limit` where the variant has them; for `internal`, `algorithm`,
+//! `invariant` and the invariant's fields). Wrong shapes and dtypes of
 //! arguments are reported here too, as `ValueError` / `TypeError` naming the expected shape.
 //! No other module builds an exception.
 
@@ -69,6 +70,15 @@ create_exception!(
 );
 create_exception!(
     tingrow,
+    InternalError,
+    TriangulationError,
+    "An algorithm found one of its own invariants broken: a bug in tingrow, not in the input \
+     (no wrong mesh is returned). `algorithm` names the algorithm, `invariant` the broken \
+     invariant (\"edge-used-twice\", \"point-missing\", ...), with its fields (`a`, `b`, \
+     `point`, `made`, `expected`, `problems`). Please report it with the input."
+);
+create_exception!(
+    tingrow,
     CancelledError,
     TriangulationError,
     "The run was cancelled by a CancelToken or by a progress callback that returned False."
@@ -98,6 +108,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("MissingZError", py.get_type::<MissingZError>())?;
     m.add("LengthMismatchError", py.get_type::<LengthMismatchError>())?;
     m.add("TriangleLimitError", py.get_type::<TriangleLimitError>())?;
+    m.add("InternalError", py.get_type::<InternalError>())?;
     m.add("CancelledError", py.get_type::<CancelledError>())?;
     m.add("ReadError", py.get_type::<ReadError>())?;
     Ok(())
@@ -139,6 +150,7 @@ pub fn triangulation_error(py: Python<'_>, error: &tingrow::Error) -> PyErr {
             (TriangleLimitError::new_err(message), vec![("limit", limit)])
         }
         E::Cancelled => (CancelledError::new_err(message), vec![]),
+        E::Internal { invariant, .. } => (InternalError::new_err(message), invariant.fields()),
         // A kind added to the core later still arrives as the family's base class.
         _ => (TriangulationError::new_err(message), vec![]),
     };
@@ -146,6 +158,14 @@ pub fn triangulation_error(py: Python<'_>, error: &tingrow::Error) -> PyErr {
     // Setting attributes on a fresh exception instance cannot fail short of memory errors; if
     // it does, the exception still carries the message.
     let _ = value.setattr("kind", error.kind());
+    if let E::Internal {
+        algorithm,
+        invariant,
+    } = error
+    {
+        let _ = value.setattr("algorithm", algorithm.name());
+        let _ = value.setattr("invariant", invariant.name());
+    }
     for (name, v) in fields {
         let _ = value.setattr(name, v);
     }

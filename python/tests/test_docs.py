@@ -140,6 +140,7 @@ def test_public_names():
         tingrow.MissingZError,
         tingrow.LengthMismatchError,
         tingrow.TriangleLimitError,
+        tingrow.InternalError,
         tingrow.CancelledError,
     ):
         assert issubclass(error, tingrow.TriangulationError) and issubclass(error, ValueError)

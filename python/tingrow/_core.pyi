@@ -81,6 +81,17 @@ class TriangleLimitError(TriangulationError):
 
     limit: int
 
+class InternalError(TriangulationError):
+    """An algorithm found one of its own invariants broken: a bug in tingrow, not in the
+    input. No wrong mesh is returned; please report it with the input. ``algorithm`` names
+    the algorithm (``"paper-a"``, ...), ``invariant`` the broken invariant
+    (``"too-few-triangles"``, ``"edge-used-twice"``, ``"point-missing"``, ``"start-edge"``,
+    ``"no-third-point"``, ``"not-delaunay"``); the invariant's numbers are attributes too
+    (``made`` and ``expected``, ``a`` and ``b``, ``point``, or ``problems``)."""
+
+    algorithm: str
+    invariant: str
+
 class CancelledError(TriangulationError):
     """The run was cancelled by a :class:`CancelToken` or by a progress callback that
     returned ``False``. (Ctrl-C raises ``KeyboardInterrupt`` itself.)"""

@@ -8,6 +8,9 @@ use std::path::Path;
 pub const EXIT_ERROR: u8 = 1;
 /// Exit code of `check` when the mesh is not a Delaunay triangulation.
 pub const EXIT_NOT_DELAUNAY: u8 = 3;
+/// Exit code of an internal error (a bug in tingrow: a caught panic, or the core's
+/// `internal` and `triangle-limit` errors, broken invariants that no input causes).
+pub const EXIT_INTERNAL: u8 = 70;
 
 /// A failure of a command.
 #[derive(Debug)]
@@ -27,9 +30,22 @@ impl CliError {
         }
     }
 
-    /// A triangulation error about the points of `path`.
+    /// A triangulation error about the points of `path` (exit code 70 for the core's broken
+    /// invariants, 1 for everything else).
     pub fn core(path: &Path, err: tingrow::Error) -> CliError {
-        CliError::new(format!("{}: {err}", path.display()))
+        CliError::core_at(path.display(), err)
+    }
+
+    /// A triangulation error about `what` (a file, or "paper-a on 5000 points").
+    pub fn core_at(what: impl fmt::Display, err: tingrow::Error) -> CliError {
+        let code = match err {
+            tingrow::Error::Internal { .. } | tingrow::Error::TriangleLimit { .. } => EXIT_INTERNAL,
+            _ => EXIT_ERROR,
+        };
+        CliError {
+            message: format!("{what}: {err}"),
+            code,
+        }
     }
 }
 

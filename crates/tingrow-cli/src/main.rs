@@ -91,7 +91,7 @@ fn main() -> ExitCode {
                 .and_then(|m| m.clone())
                 .unwrap_or_default();
             eprintln!("tingrow: internal error: {msg} (this is a bug; please report it)");
-            ExitCode::from(70)
+            ExitCode::from(error::EXIT_INTERNAL)
         }
     }
 }

@@ -645,6 +645,84 @@ mod tests {
     }
 
     #[test]
+    fn exact_distance_comparison_agrees_with_integer_arithmetic() {
+        use std::cmp::Ordering;
+        // Integer points (exact squared distances in i128), near ties made by swapping and
+        // nudging coordinates, at the extremes of the working range (times 2^−160 and 2^40: the
+        // results stay multiples of 2^−200 below 2^100).
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut next = |bits: u32| {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> (64 - bits)) as i64 - (1i64 << (bits - 1))
+        };
+        let d2 = |p: [i64; 2], q: [i64; 2]| {
+            let (dx, dy) = ((q[0] - p[0]) as i128, (q[1] - p[1]) as i128);
+            dx * dx + dy * dy
+        };
+        let mut exact_stage = 0;
+        for case in 0..20_000 {
+            let p = [next(40), next(40)];
+            let a = [next(40), next(40)];
+            let b = match case % 4 {
+                0 => [next(40), next(40)],
+                // The same distance: a reflected about p's axes.
+                1 => [2 * p[0] - a[0], a[1]],
+                // A near tie: coordinates swapped about p, nudged by one.
+                2 => [p[0] + (a[1] - p[1]), p[1] + (a[0] - p[0]) + next(2)],
+                _ => [a[0] + next(2), a[1] + next(2)],
+            };
+            let want = d2(p, a).cmp(&d2(p, b));
+            for e in [0, -160, 40] {
+                let f = |q: [i64; 2]| [q[0] as f64 * 2f64.powi(e), q[1] as f64 * 2f64.powi(e)];
+                assert_eq!(cmp_dist2(f(p), f(a), f(b)), want, "{p:?} {a:?} {b:?} 2^{e}");
+                assert_eq!(cmp_dist2(f(p), f(b), f(a)), want.reverse());
+            }
+            let (da, db) = (d2(p, a) as f64, d2(p, b) as f64);
+            if (da - db).abs() <= 8.0 * U * (da + db) {
+                exact_stage += 1;
+            }
+        }
+        assert!(
+            exact_stage > 5000,
+            "the near ties must reach the exact stage"
+        );
+        assert_eq!(
+            cmp_dist2([0.0, 0.0], [3.0, 4.0], [5.0, 0.0]),
+            Ordering::Equal
+        );
+    }
+
+    #[test]
+    fn exact_distance_comparison_sees_differences_below_rounding() {
+        use std::cmp::Ordering;
+        // Issue 13's smallest case: the float squared distances from (12, −12) to both points
+        // are 288, but the point at 2.8e−40 on the same diagonal is nearer.
+        let t = 2.7550648847397363e-40;
+        let p = [12.0, -12.0];
+        let d = |q: Point| (q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2);
+        assert_eq!(d([t, -t]), d([0.0, 0.0]));
+        assert_eq!(cmp_dist2(p, [t, -t], [0.0, 0.0]), Ordering::Less);
+        assert_eq!(cmp_dist2(p, [0.0, 0.0], [t, -t]), Ordering::Greater);
+        // One unit in the last place at 2^−200 against coordinates near 2^100.
+        let big = 2f64.powi(100);
+        let tiny = 2f64.powi(-200);
+        assert_eq!(
+            cmp_dist2([big, 0.0], [0.0, tiny], [0.0, 0.0]),
+            Ordering::Greater
+        );
+        assert_eq!(
+            cmp_dist2([0.0, big], [tiny, 0.0], [-tiny, 0.0]),
+            Ordering::Equal
+        );
+        assert_eq!(
+            cmp_dist2([0.0, big], [tiny, tiny], [-tiny, 0.0]),
+            Ordering::Less
+        );
+    }
+
+    #[test]
     fn flat_triangles_give_no_bound() {
         let a = [0.0, 0.0];
         let b = [1.0, 0.0];

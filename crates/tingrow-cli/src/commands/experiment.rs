@@ -120,11 +120,10 @@ pub fn measure(ctx: &Context, points: &[[f64; 2]], repeat: usize) -> Result<Row,
                 .control(&*ctx.interrupted)
                 .build(points)
                 .map_err(|e| {
-                    CliError::new(format!(
-                        "{} on {} points: {e}",
-                        algorithm.name(),
-                        points.len()
-                    ))
+                    CliError::core_at(
+                        format_args!("{} on {} points", algorithm.name(), points.len()),
+                        e,
+                    )
                 })?;
             samples.push(t.elapsed().as_secs_f64() * 1e3);
             if r == 0 {

@@ -7,7 +7,8 @@
 //!   perturbed Delaunay) — and never panics or hangs;
 //! * the reversed input gives the same triangles as coordinates;
 //! * on sets of at most 16 distinct points, the brute-force oracle gives the same triangles;
-//! * on sets of at most 64 points, the paper's algorithm C gives the same triangles as growth.
+//! * on sets of at most 64 points, the other three algorithms give the same triangles (the
+//!   decoder picks each of the four equally often as the fully checked one).
 #![allow(dead_code)]
 
 use super::{oracle, props};
@@ -20,29 +21,7 @@ pub fn check_bytes(data: &[u8]) {
 }
 
 /// Checks one decoded case.
-///
-/// With `TINGROW_FUZZ_CANONICAL_ZEROS` set, every `-0.0` is first written as `0.0`: this lets
-/// a long run look past the known signed-zero bugs (regression tests
-/// `validator_treats_signed_zeros_as_one_location` and
-/// `duplicate_policy_orders_signed_zero_copies_by_index`) until they are fixed.
 pub fn check_case(case: &FuzzCase) {
-    if std::env::var_os("TINGROW_FUZZ_CANONICAL_ZEROS").is_some()
-        && case
-            .points
-            .iter()
-            .flatten()
-            .any(|v| *v == 0.0 && v.is_sign_negative())
-    {
-        let mut canonical = case.clone();
-        for p in canonical.points.iter_mut() {
-            *p = [p[0] + 0.0, p[1] + 0.0];
-        }
-        return check_decoded(&canonical);
-    }
-    check_decoded(case);
-}
-
-fn check_decoded(case: &FuzzCase) {
     let policy = Duplicates::ALL[case.policy];
     let algorithm = Algorithm::ALL[case.algorithm];
     let pts = &case.points;
@@ -68,16 +47,17 @@ fn check_decoded(case: &FuzzCase) {
         );
     }
     if pts.len() <= 64 {
-        let other_algorithm = if algorithm == Algorithm::Growth {
-            Algorithm::PaperC
-        } else {
-            Algorithm::Growth
-        };
-        let t = props::build(pts, z, policy, other_algorithm)
-            .expect("both algorithms must triangulate");
-        assert!(
-            props::index_triangles(&t.triangles) == props::index_triangles(&tri.triangles),
-            "{algorithm} and {other_algorithm} differ"
-        );
+        let want = props::index_triangles(&tri.triangles);
+        for other in Algorithm::ALL {
+            if other == algorithm {
+                continue;
+            }
+            let t = props::build(pts, z, policy, other)
+                .unwrap_or_else(|e| panic!("{algorithm} triangulates, {other} fails: {e}"));
+            assert!(
+                props::index_triangles(&t.triangles) == want,
+                "{algorithm} and {other} differ"
+            );
+        }
     }
 }

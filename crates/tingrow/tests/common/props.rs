@@ -193,20 +193,10 @@ pub fn expected_representative(group: &[u32], z: Option<&[f64]>, policy: Duplica
     }
 }
 
-/// The validator's verdict; `-0.0` is written as `0.0` first (the same location; see the
-/// regression test `validator_treats_signed_zeros_as_one_location`, which documents that the
-/// validator itself does not yet).
+/// The validator's verdict (`-0.0` and `0.0` are one location to it, as to the engine; see
+/// the regression test `validator_treats_signed_zeros_as_one_location`).
 pub fn validator_report(points: &[P], triangles: &[u32]) -> tingrow::CheckReport {
-    if points
-        .iter()
-        .flatten()
-        .any(|v| *v == 0.0 && v.is_sign_negative())
-    {
-        let canonical: Vec<P> = points.iter().map(|p| [p[0] + 0.0, p[1] + 0.0]).collect();
-        tingrow::check_flat(&canonical, triangles)
-    } else {
-        tingrow::check_flat(points, triangles)
-    }
+    tingrow::check_flat(points, triangles)
 }
 
 /// Asserts every property listed in the module docs.
