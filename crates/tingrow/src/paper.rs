@@ -44,7 +44,7 @@ use std::collections::VecDeque;
 use crate::error::{Error, Invariant};
 use crate::growth::CONTROL_EVERY;
 use crate::index::NONE;
-use crate::predicates::{cmp_dist2, Point, PredicateCounts, Predicates};
+use crate::predicates::{cmp_dist2, on_open_segment, Point, PredicateCounts, Predicates};
 use crate::{Algorithm, Control};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -388,15 +388,10 @@ fn start_edge_a(run: &Run<'_>, all: &[u32]) -> (u32, u32) {
 fn start_edge_is_delaunay(run: &mut Run<'_>, all: &[u32], hull: &[u32], p: u32, q: u32) -> bool {
     let pts = run.pts;
     let (pp, pq) = (pts[p as usize], pts[q as usize]);
-    let between = |a: f64, b: f64, c: f64| (a < c && c < b) || (b < c && c < a);
-    let on_segment = all.iter().any(|&r| {
-        let pr = pts[r as usize];
-        r != p
-            && r != q
-            && run.preds.orient(pp, pq, pr) == 0
-            && (between(pp[0], pq[0], pr[0]) || (pp[0] == pq[0] && between(pp[1], pq[1], pr[1])))
-    });
-    if on_segment {
+    if all
+        .iter()
+        .any(|&r| on_open_segment(&mut run.preds, pp, pq, pts[r as usize]))
+    {
         return false;
     }
     let left = run.third_point(p, q, all);

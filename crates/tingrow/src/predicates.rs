@@ -213,6 +213,16 @@ impl Predicates {
     }
 }
 
+/// True if `c` lies on the open segment `a — b` (exactly: collinear, and strictly between
+/// the endpoints in x, or in y when the segment is vertical). Such a point makes `a — b` a
+/// non-edge of every triangulation, and no incircle test about `a — b` can see it: it is on
+/// neither side.
+pub(crate) fn on_open_segment(preds: &mut Predicates, a: Point, b: Point, c: Point) -> bool {
+    let between = |p: f64, q: f64, r: f64| (p < r && r < q) || (q < r && r < p);
+    preds.orient(a, b, c) == 0
+        && (between(a[0], b[0], c[0]) || (a[0] == b[0] && between(a[1], b[1], c[1])))
+}
+
 /// Exact comparison of squared distances: the order of `|a − p|²` and `|b − p|²`.
 ///
 /// Only for the engine's working coordinates ([`crate::input`]): every coordinate is an integer

@@ -562,7 +562,13 @@ fn run_stages(
                     let (Some(wa), Some(wb)) = (find(a), find(b)) else {
                         return Err(Error::InvalidSeed { a, b });
                     };
-                    if wa == wb || !engine.is_delaunay_edge(wa, wb) {
+                    // A point on the open segment makes it a non-edge that the engine's
+                    // incircle check cannot see (the point is on neither side; issue 13).
+                    let (pa, pb) = (coords[wa as usize], coords[wb as usize]);
+                    let through = coords
+                        .iter()
+                        .any(|&c| crate::predicates::on_open_segment(&mut preds, pa, pb, c));
+                    if wa == wb || through || !engine.is_delaunay_edge(wa, wb) {
                         return Err(Error::InvalidSeed { a, b });
                     }
                     engine.seed_edge(wa, wb)?;

@@ -225,6 +225,56 @@ fn a_seed_that_is_not_a_delaunay_edge_is_a_typed_error() {
     assert_eq!(err.kind(), "invalid-seed");
 }
 
+/// Issue 13's weakness in the seed check of region growth (`Engine::is_delaunay_edge`): a
+/// seed whose open segment passes through another point, with points on both sides, passed the
+/// incircle test of its best left and right points (the point on the segment is on neither
+/// side), and growth from that non-edge went on. Here (1, 0) lies on the seed (0, 0) — (4, 0);
+/// (2, ±10) are far enough that the circle through the seed and (2, 10) misses (2, −10).
+/// Also at scales that make float distances tie (the seed from (12, −12) to (0, 0) passes
+/// through (2.8e−40, −2.8e−40)). The growth went on from the non-edge and stopped short
+/// (`Internal { TooFewTriangles }`, before the self-checks `TriangleLimit`); the pipeline now
+/// refuses such a seed with an exact scan for a point on the segment
+/// (`predicates::on_open_segment`). `Engine::is_delaunay_edge` alone still misses the case.
+#[test]
+fn a_seed_through_a_point_on_its_segment_is_a_typed_error() {
+    let points = [
+        [0.0, 0.0],
+        [4.0, 0.0],
+        [1.0, 0.0],
+        [2.0, 10.0],
+        [2.0, -10.0],
+    ];
+    let domain = Rect::bounding(&points).unwrap();
+    let err = triangulate_region(&points, &domain, &domain, Seed::Edge(0, 1)).unwrap_err();
+    assert_eq!(err, Error::InvalidSeed { a: 0, b: 1 });
+    let t = 2.7550648847397363e-40;
+    let points = [
+        [12.0, -12.0],
+        [0.0, 0.0],
+        [t, -t],
+        [0.0, 1.0],
+        [-11.0, 0.0],
+        [1.0, -20.0],
+    ];
+    let domain = Rect::bounding(&points).unwrap();
+    let err = triangulate_region(&points, &domain, &domain, Seed::Edge(0, 1)).unwrap_err();
+    assert_eq!(err, Error::InvalidSeed { a: 0, b: 1 });
+    // The real edges of that set still seed the same triangulation.
+    let tri = tingrow::triangulate(&points).unwrap();
+    for e in 0..tri.triangles.len() {
+        let (a, b) = (
+            tri.triangles[e],
+            tri.triangles[Triangulation::next_halfedge(e as u32) as usize],
+        );
+        let part = triangulate_region(&points, &domain, &domain, Seed::Edge(a, b)).unwrap();
+        assert_eq!(
+            props::index_triangles(&part.triangulation.triangles),
+            props::index_triangles(&tri.triangles),
+            "seeded at {a}-{b}"
+        );
+    }
+}
+
 /// Multi-core run, fully checked, compared with one thread.
 fn assert_parallel_same(
     points: &[[f64; 2]],
