@@ -156,8 +156,9 @@ impl std::error::Error for Error {}
 
 /// The invariants behind [`Error::Internal`]. Every algorithm's result is checked for the
 /// structural ones (count, twins, every point used) on every run of the paper's algorithms and
-/// for the count on every growth run; in builds with debug assertions every result also goes
-/// through the exact validator ([`crate::check`]). Point indices are input indices.
+/// for the count on every growth run; in builds with debug assertions or the `self-check`
+/// feature (on in the test suite) every result also goes through the exact validator
+/// ([`crate::check`]). Point indices are input indices.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[non_exhaustive]
 pub enum Invariant {

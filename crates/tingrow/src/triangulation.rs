@@ -615,8 +615,10 @@ fn run_stages(
             (out.triangles, out.halfedges)
         }
     };
-    // Builds with debug assertions validate every result exactly before returning it.
-    #[cfg(debug_assertions)]
+    // Builds with debug assertions (and the test suite, through the `self-check` feature)
+    // validate every result exactly before returning it: a wrong mesh is a bug, reported as
+    // `Error::Internal`, never returned.
+    #[cfg(any(debug_assertions, feature = "self-check"))]
     {
         let report = crate::check::check_flat(&coords, &triangles);
         if !report.is_valid() {

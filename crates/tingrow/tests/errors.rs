@@ -258,3 +258,41 @@ fn names_parse_and_round_trip() {
     assert_eq!(Algorithm::default(), Algorithm::Growth);
     assert_eq!(Duplicates::default(), Duplicates::First);
 }
+
+/// The `internal` kind: distinct from `triangle-limit`, one line, naming the algorithm and the
+/// broken invariant with its numbers; each invariant has its own kebab-case name.
+#[test]
+fn internal_errors_name_the_algorithm_and_the_invariant() {
+    use tingrow::Invariant;
+    let invariants = [
+        Invariant::TooFewTriangles {
+            made: 3,
+            expected: 5,
+        },
+        Invariant::EdgeUsedTwice { a: 4, b: 7 },
+        Invariant::PointMissing { point: 9 },
+        Invariant::StartEdge { a: 1, b: 2 },
+        Invariant::NoThirdPoint { a: 6, b: 8 },
+        Invariant::NotDelaunay { problems: 2 },
+    ];
+    let mut names = std::collections::BTreeSet::new();
+    for invariant in invariants {
+        let e = Error::Internal {
+            algorithm: Algorithm::PaperA,
+            invariant,
+        };
+        assert_kind(&e, "internal");
+        assert_ne!(e.kind(), Error::TriangleLimit { limit: 5 }.kind());
+        let msg = e.to_string();
+        assert!(msg.starts_with("internal error in paper-a: "), "{msg}");
+        for (_, v) in invariant.fields() {
+            assert!(msg.contains(&v.to_string()), "{msg} misses {v}");
+        }
+        let name = invariant.name();
+        assert!(
+            name.chars().all(|c| c.is_ascii_lowercase() || c == '-'),
+            "{name}"
+        );
+        assert!(names.insert(name), "{name} twice");
+    }
+}
