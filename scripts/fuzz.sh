@@ -23,7 +23,8 @@
 # (crates/tingrow/tests/fuzz_corpus.rs). To refresh the minimised corpus after a long run:
 #   FUZZ_CMIN=1 bash scripts/fuzz.sh
 # merges fuzz/corpus/triangulate and fuzz/corpus-min into a fresh fuzz/corpus-min that keeps
-# their coverage, small inputs first (libFuzzer -merge=1); commit it.
+# their coverage (libFuzzer -set_cover_merge=1: a greedy set cover of the features, small
+# inputs preferred); commit it.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 secs="${FUZZ_SECONDS:-600}"
@@ -42,7 +43,7 @@ if cargo +nightly --version >/dev/null 2>&1; then
     if [[ -n "${FUZZ_CMIN:-}" ]]; then
         rm -rf fuzz/corpus-min.new && mkdir fuzz/corpus-min.new
         cargo +nightly fuzz run -s "$sanitizer" "${target_dir[@]}" triangulate fuzz/corpus-min.new \
-            fuzz/corpus-min fuzz/corpus/triangulate -- -merge=1 -timeout=10
+            fuzz/corpus-min fuzz/corpus/triangulate -- -set_cover_merge=1 -timeout=30
         rm -rf fuzz/corpus-min && mv fuzz/corpus-min.new fuzz/corpus-min
         echo "fuzz: fuzz/corpus-min has $(ls fuzz/corpus-min | wc -l) files" >&2
         exit 0
