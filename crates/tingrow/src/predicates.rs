@@ -213,6 +213,109 @@ impl Predicates {
     }
 }
 
+/// True if `c` lies on the open segment `a — b` (exactly: collinear, and strictly between
+/// the endpoints in x, or in y when the segment is vertical). Such a point makes `a — b` a
+/// non-edge of every triangulation, and no incircle test about `a — b` can see it: it is on
+/// neither side.
+pub(crate) fn on_open_segment(preds: &mut Predicates, a: Point, b: Point, c: Point) -> bool {
+    let between = |p: f64, q: f64, r: f64| (p < r && r < q) || (q < r && r < p);
+    preds.orient(a, b, c) == 0
+        && (between(a[0], b[0], c[0]) || (a[0] == b[0] && between(a[1], b[1], c[1])))
+}
+
+/// Exact comparison of squared distances: the order of `|a − p|²` and `|b − p|²`.
+///
+/// Only for the engine's working coordinates ([`crate::input`]): every coordinate is an integer
+/// multiple of `2^−200` with magnitude at most `2^100`. Then every value below (differences, their
+/// rounding errors, products and their errors, partial sums) is a multiple of `2^−400` of
+/// magnitude below `2^206`, so nothing underflows or overflows and the error-free transformations
+/// are exact.
+///
+/// A float filter decides first: each computed squared distance `D̃ = fl(fl(dx)² + fl(dy)²)` is a
+/// sum of non-negative terms, each with relative error at most `(1 + u)⁴ − 1` (the difference, squared, the
+/// product, the sum), so `|D̃ − D| ≤ 4.01u·D ≤ 4.02u·D̃`. The signs differ from the computed
+/// difference only if `|D̃a − D̃b| ≤ 4.02u·(D̃a + D̃b)`; the test uses `8u`, which also covers the
+/// rounding of the subtraction and of the bound itself. Otherwise `|a − p|² − |b − p|²` is formed
+/// exactly: each difference is split into `h + l` (two-diff), each square `h² + 2hl + l²` into
+/// exact product pairs (fused multiply-add gives the rounding error of a product exactly), and
+/// the 24 terms are summed as a nonoverlapping expansion (Shewchuk's grow-expansion, two-sum),
+/// whose sign is the sign of its largest component.
+pub(crate) fn cmp_dist2(p: Point, a: Point, b: Point) -> std::cmp::Ordering {
+    use std::cmp::Ordering;
+    let d2 = |q: Point| {
+        let dx = q[0] - p[0];
+        let dy = q[1] - p[1];
+        dx * dx + dy * dy
+    };
+    let (da, db) = (d2(a), d2(b));
+    let diff = da - db;
+    let bound = 8.0 * U * (da + db);
+    if diff > bound {
+        return Ordering::Greater;
+    }
+    if -diff > bound {
+        return Ordering::Less;
+    }
+    let mut expansion: Vec<f64> = Vec::with_capacity(24);
+    for (q, sign) in [(a, 1.0), (b, -1.0)] {
+        for axis in 0..2 {
+            let (h, l) = two_diff(q[axis], p[axis]);
+            for (x, y) in [(h, h), (2.0 * h, l), (l, l)] {
+                let (hi, lo) = two_product(x, y);
+                grow_expansion(&mut expansion, sign * lo);
+                grow_expansion(&mut expansion, sign * hi);
+            }
+        }
+    }
+    match expansion.iter().rev().find(|&&c| c != 0.0) {
+        Some(&c) if c > 0.0 => Ordering::Greater,
+        Some(_) => Ordering::Less,
+        None => Ordering::Equal,
+    }
+}
+
+/// `a + b = s + e` exactly, `s = fl(a + b)` (Knuth's two-sum; round to nearest).
+#[inline]
+fn two_sum(a: f64, b: f64) -> (f64, f64) {
+    let s = a + b;
+    let bv = s - a;
+    let av = s - bv;
+    (s, (a - av) + (b - bv))
+}
+
+/// `a − b = s + e` exactly, `s = fl(a − b)`.
+#[inline]
+fn two_diff(a: f64, b: f64) -> (f64, f64) {
+    two_sum(a, -b)
+}
+
+/// `a·b = p + e` exactly, `p = fl(a·b)` (the fused multiply-add rounds `a·b − p` once, and
+/// that value is representable when nothing underflows).
+#[inline]
+fn two_product(a: f64, b: f64) -> (f64, f64) {
+    let p = a * b;
+    (p, a.mul_add(b, -p))
+}
+
+/// Adds `b` to the nonoverlapping expansion `e` (components in increasing magnitude, zeros
+/// dropped), exactly (Shewchuk 1997, Grow-Expansion with zero elimination).
+fn grow_expansion(e: &mut Vec<f64>, b: f64) {
+    let mut q = b;
+    let mut kept = 0;
+    for i in 0..e.len() {
+        let (s, err) = two_sum(q, e[i]);
+        q = s;
+        if err != 0.0 {
+            e[kept] = err;
+            kept += 1;
+        }
+    }
+    e.truncate(kept);
+    if q != 0.0 {
+        e.push(q);
+    }
+}
+
 /// True if every coordinate is an integer.
 #[inline]
 fn integers(points: &[Point; 4]) -> bool {
@@ -549,6 +652,84 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn exact_distance_comparison_agrees_with_integer_arithmetic() {
+        use std::cmp::Ordering;
+        // Integer points (exact squared distances in i128), near ties made by swapping and
+        // nudging coordinates, at the extremes of the working range (times 2^−160 and 2^40: the
+        // results stay multiples of 2^−200 below 2^100).
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut next = |bits: u32| {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> (64 - bits)) as i64 - (1i64 << (bits - 1))
+        };
+        let d2 = |p: [i64; 2], q: [i64; 2]| {
+            let (dx, dy) = ((q[0] - p[0]) as i128, (q[1] - p[1]) as i128);
+            dx * dx + dy * dy
+        };
+        let mut exact_stage = 0;
+        for case in 0..20_000 {
+            let p = [next(40), next(40)];
+            let a = [next(40), next(40)];
+            let b = match case % 4 {
+                0 => [next(40), next(40)],
+                // The same distance: a reflected about p's axes.
+                1 => [2 * p[0] - a[0], a[1]],
+                // A near tie: coordinates swapped about p, nudged by one.
+                2 => [p[0] + (a[1] - p[1]), p[1] + (a[0] - p[0]) + next(2)],
+                _ => [a[0] + next(2), a[1] + next(2)],
+            };
+            let want = d2(p, a).cmp(&d2(p, b));
+            for e in [0, -160, 40] {
+                let f = |q: [i64; 2]| [q[0] as f64 * 2f64.powi(e), q[1] as f64 * 2f64.powi(e)];
+                assert_eq!(cmp_dist2(f(p), f(a), f(b)), want, "{p:?} {a:?} {b:?} 2^{e}");
+                assert_eq!(cmp_dist2(f(p), f(b), f(a)), want.reverse());
+            }
+            let (da, db) = (d2(p, a) as f64, d2(p, b) as f64);
+            if (da - db).abs() <= 8.0 * U * (da + db) {
+                exact_stage += 1;
+            }
+        }
+        assert!(
+            exact_stage > 5000,
+            "the near ties must reach the exact stage"
+        );
+        assert_eq!(
+            cmp_dist2([0.0, 0.0], [3.0, 4.0], [5.0, 0.0]),
+            Ordering::Equal
+        );
+    }
+
+    #[test]
+    fn exact_distance_comparison_sees_differences_below_rounding() {
+        use std::cmp::Ordering;
+        // Issue 13's smallest case: the float squared distances from (12, −12) to both points
+        // are 288, but the point at 2.8e−40 on the same diagonal is nearer.
+        let t = 2.7550648847397363e-40;
+        let p = [12.0, -12.0];
+        let d = |q: Point| (q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2);
+        assert_eq!(d([t, -t]), d([0.0, 0.0]));
+        assert_eq!(cmp_dist2(p, [t, -t], [0.0, 0.0]), Ordering::Less);
+        assert_eq!(cmp_dist2(p, [0.0, 0.0], [t, -t]), Ordering::Greater);
+        // One unit in the last place at 2^−200 against coordinates near 2^100.
+        let big = 2f64.powi(100);
+        let tiny = 2f64.powi(-200);
+        assert_eq!(
+            cmp_dist2([big, 0.0], [0.0, tiny], [0.0, 0.0]),
+            Ordering::Greater
+        );
+        assert_eq!(
+            cmp_dist2([0.0, big], [tiny, 0.0], [-tiny, 0.0]),
+            Ordering::Equal
+        );
+        assert_eq!(
+            cmp_dist2([0.0, big], [tiny, tiny], [-tiny, 0.0]),
+            Ordering::Less
+        );
     }
 
     #[test]
