@@ -25,7 +25,9 @@
 
 use spade::{DelaunayTriangulation, HasPosition, Point2, Triangulation as _};
 
+use crate::error::{Error, Invariant};
 use crate::growth::{next_halfedge, prev_halfedge};
+use crate::Algorithm;
 use crate::predicates::{Point, Predicates};
 use crate::NONE;
 
@@ -68,14 +70,14 @@ pub(crate) fn accepts(pts: &[Point]) -> bool {
     pts.iter().all(|p| fits(p[0]) && fits(p[1]))
 }
 
-/// Why the second engine gave no triangulation (a bug if it ever happens: the caller turns it
-/// into an error, never a mesh).
+/// Why the second engine gave no triangulation (a bug if it ever happens: it becomes
+/// [`Error::Internal`], never a mesh).
 #[derive(Debug)]
 pub(crate) enum Failure {
     /// spade refused the points or merged some (they are distinct and in range).
     Refused,
-    /// The exact validator found a problem in the result.
-    Invalid,
+    /// The exact validator found this many problems in the result.
+    Invalid(usize),
 }
 
 /// Triangulates the working points `pts` (distinct, not all collinear, [`accepts`]): the CCW
@@ -112,7 +114,7 @@ pub(crate) fn triangulate(
     flip_to_perturbed_delaunay(pts, &mut triangles, &mut halfedges, preds);
     let report = crate::check::check_flat(pts, &triangles);
     if !report.is_valid() {
-        return Err(Failure::Invalid);
+        return Err(Failure::Invalid(report.problem_count.max(1)));
     }
     Ok((triangles, halfedges))
 }
@@ -151,6 +153,20 @@ fn insertion_order(pts: &[Point]) -> Vec<u32> {
         .collect();
     order.sort_unstable();
     order.into_iter().map(|(_, _, i)| i).collect()
+}
+
+impl Failure {
+    /// The error the pipeline returns (`expected`: the triangle count `2V − H − 2`).
+    pub(crate) fn into_error(self, expected: usize) -> Error {
+        let invariant = match self {
+            Failure::Refused => Invariant::TooFewTriangles { made: 0, expected },
+            Failure::Invalid(problems) => Invariant::NotDelaunay { problems },
+        };
+        Error::Internal {
+            algorithm: Algorithm::Growth,
+            invariant,
+        }
+    }
 }
 
 /// Lawson flips until every interior edge is locally Delaunay under the perturbed incircle.

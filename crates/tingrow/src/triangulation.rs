@@ -584,7 +584,7 @@ fn run_stages(
             if over_budget {
                 // A shape where exact growth is quadratic (crate::fallback): the second engine.
                 (triangles, halfedges) = crate::fallback::triangulate(&coords, &mut preds)
-                    .map_err(|_| Error::TriangleLimit { limit: expected })?;
+                    .map_err(|f| f.into_error(expected))?;
             }
             stats.pending_peak = c.pending_peak;
             stats.points_evaluated = c.points_evaluated;
