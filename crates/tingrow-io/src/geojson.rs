@@ -47,6 +47,42 @@ pub(crate) fn write(path: &Path, mesh: &MeshRef<'_>) -> Result<(), IoError> {
     pending.commit()
 }
 
+/// Writes contour lines as a FeatureCollection of LineStrings with the property `elevation`
+/// (a closed line repeats its first position, as RFC 7946 §3.1.4 draws a ring).
+pub(crate) fn write_lines(
+    path: &Path,
+    lines: &[tingrow::ContourLine],
+    crs: Option<&Crs>,
+) -> Result<(), IoError> {
+    let pending = PendingFile::create(path)?;
+    let mut w = pending.writer()?;
+    let err = write_err(path);
+    w.write_all(b"{\"type\":\"FeatureCollection\",")
+        .map_err(&err)?;
+    if let Some(code) = crs.and_then(|c| c.epsg) {
+        write!(w, "\"crs\":{{\"type\":\"name\",\"properties\":{{\"name\":\"urn:ogc:def:crs:EPSG::{code}\"}}}},").map_err(&err)?;
+    }
+    w.write_all(b"\"features\":[").map_err(&err)?;
+    for (i, line) in lines.iter().enumerate() {
+        if i > 0 {
+            w.write_all(b",").map_err(&err)?;
+        }
+        write!(w, "\n{{\"type\":\"Feature\",\"id\":{i},\"properties\":{{\"elevation\":{}}},\"geometry\":{{\"type\":\"LineString\",\"coordinates\":[", line.level)
+            .map_err(&err)?;
+        for (k, [x, y]) in line.points_closed().into_iter().enumerate() {
+            if k > 0 {
+                w.write_all(b",").map_err(&err)?;
+            }
+            write!(w, "[{x},{y}]").map_err(&err)?;
+        }
+        w.write_all(b"]}}").map_err(&err)?;
+    }
+    w.write_all(b"\n]}\n").map_err(&err)?;
+    w.flush().map_err(&err)?;
+    drop(w);
+    pending.commit()
+}
+
 fn bad(path: &Path, msg: impl Into<String>) -> IoError {
     IoError::new(IoErrorKind::Corrupt, path, msg)
 }

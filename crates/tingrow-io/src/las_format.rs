@@ -238,10 +238,7 @@ pub(crate) fn write(
     scale: f64,
 ) -> Result<(), IoError> {
     let pending = PendingFile::create(path)?;
-    let file = pending
-        .writer()?
-        .into_inner()
-        .map_err(|e| IoError::from_io(path, e.into_error()))?;
+    let file = pending.file()?;
     let [xmin, ymin, _, _] = cloud.bbox();
     let [zmin, _] = cloud.z_range();
     let offset = |v: f64| {

@@ -9,8 +9,11 @@
 //!   never panics; LAS points are checked against the header's count and bounding box.
 //! * **Meshes** ([`write_mesh`], [`read_mesh`]): binary PLY with `double` coordinates, OBJ,
 //!   OFF, GeoJSON (one counter-clockwise Polygon per triangle), Triangle's `.node`/`.ele`, and
-//!   a triangle-index CSV. Every output is written to a temporary file in the target folder
+//!   a triangle-index CSV, and the OGC GeoPackage (layer `tin` of PolygonZ features, R-tree
+//!   index). Every output is written to a temporary file in the target folder
 //!   and renamed when complete, so a failed run leaves no partial file.
+//! * **Contours** ([`write_contours`]): [`tingrow::contours`] lines as a GeoPackage layer
+//!   `contours` or GeoJSON LineStrings, with the attribute `elevation`.
 //! * **Errors** ([`IoError`]): one line naming the file and the place (line number for text),
 //!   with a stable [`IoErrorKind::name`].
 //!
@@ -40,8 +43,10 @@
 mod crs;
 mod error;
 mod geojson;
+mod gpkg;
 mod index_csv;
 mod las_format;
+mod lines;
 mod mesh;
 mod node_ele;
 mod obj;
@@ -54,7 +59,9 @@ mod text;
 pub use crs::Crs;
 pub use error::{IoError, IoErrorKind, Location};
 pub use mesh::{read_mesh, write_mesh, Mesh, MeshFormat, MeshRef, WrittenFiles};
-pub use output::{check_output_path, write_file_atomically};
+pub use gpkg::{CONTOUR_LAYER, TIN_LAYER};
+pub use lines::{write_contours, LineFormat};
+pub use output::{check_output_path, is_stdout, write_file_atomically};
 pub use points::{
     read_points, read_points_with, Column, PointCloud, PointFormat, ReadOptions, SourceInfo,
 };

@@ -7,7 +7,8 @@ use std::path::{Path, PathBuf};
 use crate::crs::Crs;
 use crate::error::{IoError, IoErrorKind};
 use crate::points::unknown_extension;
-use crate::{geojson, index_csv, node_ele, obj, off, ply};
+use crate::output::is_stdout;
+use crate::{geojson, gpkg, index_csv, node_ele, obj, off, ply};
 
 /// A mesh file format.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -25,20 +26,24 @@ pub enum MeshFormat {
     Triangle,
     /// CSV of 0-based triangle indices into the input points (`.csv`, header `a,b,c`).
     IndexCsv,
+    /// OGC GeoPackage (`.gpkg`): layer `tin` of PolygonZ features with an R-tree index.
+    GeoPackage,
 }
 
 impl MeshFormat {
     /// All formats.
-    pub const ALL: [MeshFormat; 6] = [
+    pub const ALL: [MeshFormat; 7] = [
         MeshFormat::Ply,
         MeshFormat::Obj,
         MeshFormat::Off,
         MeshFormat::GeoJson,
         MeshFormat::Triangle,
         MeshFormat::IndexCsv,
+        MeshFormat::GeoPackage,
     ];
 
-    /// The name used on the command line: `ply`, `obj`, `off`, `geojson`, `triangle`, `csv`.
+    /// The name used on the command line: `ply`, `obj`, `off`, `geojson`, `triangle`, `csv`,
+    /// `gpkg`.
     pub fn name(self) -> &'static str {
         match self {
             MeshFormat::Ply => "ply",
@@ -47,6 +52,7 @@ impl MeshFormat {
             MeshFormat::GeoJson => "geojson",
             MeshFormat::Triangle => "triangle",
             MeshFormat::IndexCsv => "csv",
+            MeshFormat::GeoPackage => "gpkg",
         }
     }
 
@@ -59,6 +65,7 @@ impl MeshFormat {
             "geojson" | "json" => MeshFormat::GeoJson,
             "triangle" | "node" | "ele" => MeshFormat::Triangle,
             "csv" => MeshFormat::IndexCsv,
+            "gpkg" | "geopackage" => MeshFormat::GeoPackage,
             _ => return None,
         })
     }
@@ -73,6 +80,12 @@ impl MeshFormat {
     /// True if the format stores vertex coordinates (all but [`MeshFormat::IndexCsv`]).
     pub fn has_vertices(self) -> bool {
         self != MeshFormat::IndexCsv
+    }
+
+    /// True if the format can be written to standard output (`-o -`): one stream of bytes.
+    /// GeoPackage (a database) and Triangle's `.node`/`.ele` pair cannot.
+    pub fn streams(self) -> bool {
+        !matches!(self, MeshFormat::GeoPackage | MeshFormat::Triangle)
     }
 }
 
@@ -169,7 +182,20 @@ pub fn write_mesh(
 ) -> Result<WrittenFiles, IoError> {
     let format = format
         .or_else(|| MeshFormat::from_path(path))
-        .ok_or_else(|| unknown_extension(path, "ply, obj, off, geojson, node/ele, csv"))?;
+        .ok_or_else(|| unknown_extension(path, "ply, obj, off, geojson, node/ele, csv, gpkg"))?;
+    if is_stdout(path) && !format.streams() {
+        return Err(IoError::new(
+            IoErrorKind::Unsupported,
+            path,
+            format!(
+                "{} cannot be written to standard output; give a file name",
+                match format {
+                    MeshFormat::GeoPackage => "a GeoPackage (a database)",
+                    _ => "Triangle's .node/.ele pair (two files)",
+                }
+            ),
+        ));
+    }
     let n = mesh.xy.len();
     if let Some(bad) = mesh.triangles.iter().find(|&&v| v as usize >= n) {
         return Err(IoError::new(
@@ -203,6 +229,10 @@ pub fn write_mesh(
             vec![path.to_path_buf()]
         }
         MeshFormat::Triangle => node_ele::write(path, mesh, &order, &remap)?,
+        MeshFormat::GeoPackage => {
+            gpkg::write_tin(path, mesh)?;
+            vec![path.to_path_buf()]
+        }
         MeshFormat::IndexCsv => unreachable!("handled above"),
     };
     Ok(WrittenFiles {
@@ -214,11 +244,11 @@ pub fn write_mesh(
 
 /// Reads a mesh file written by [`write_mesh`] or by another tool (PLY ASCII/binary with
 /// triangle or polygon faces, OBJ, OFF, GeoJSON Polygons, Triangle's `.node`/`.ele`, index
-/// CSV). Polygons with more than three vertices are split into fans.
+/// CSV, the GeoPackage layer `tin`). Polygons with more than three vertices are split into fans.
 pub fn read_mesh(path: &Path, format: Option<MeshFormat>) -> Result<Mesh, IoError> {
     let format = format
         .or_else(|| MeshFormat::from_path(path))
-        .ok_or_else(|| unknown_extension(path, "ply, obj, off, geojson, node/ele, csv"))?;
+        .ok_or_else(|| unknown_extension(path, "ply, obj, off, geojson, node/ele, csv, gpkg"))?;
     if format != MeshFormat::Triangle {
         let meta = std::fs::metadata(path).map_err(|e| IoError::from_io(path, e))?;
         if meta.is_dir() {
@@ -236,6 +266,7 @@ pub fn read_mesh(path: &Path, format: Option<MeshFormat>) -> Result<Mesh, IoErro
         MeshFormat::GeoJson => geojson::read(path)?,
         MeshFormat::Triangle => node_ele::read(path)?,
         MeshFormat::IndexCsv => index_csv::read(path)?,
+        MeshFormat::GeoPackage => gpkg::read_tin(path)?,
     };
     if !mesh.indices_only {
         let n = mesh.xy.len();

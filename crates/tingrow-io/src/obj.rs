@@ -17,8 +17,9 @@ pub(crate) fn write(
     remap: &[u32],
 ) -> Result<Vec<PathBuf>, IoError> {
     let pending = PendingFile::create(path)?;
+    // Standard output gets the OBJ only: a `.prj` has nowhere to go.
     let prj = match mesh.crs.and_then(|c| c.wkt.as_ref()) {
-        Some(wkt) => {
+        Some(wkt) if !crate::output::is_stdout(path) => {
             let prj_path = path.with_extension("prj");
             let p = PendingFile::create(&prj_path)?;
             let mut w = p.writer()?;
@@ -27,7 +28,7 @@ pub(crate) fn write(
             drop(w);
             Some(p)
         }
-        None => None,
+        _ => None,
     };
     let mut w = pending.writer()?;
     let err = write_err(path);

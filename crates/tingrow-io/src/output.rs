@@ -19,6 +19,9 @@ use crate::error::{IoError, IoErrorKind};
 /// assert_eq!(err.kind(), IoErrorKind::OutputPath);
 /// ```
 pub fn check_output_path(path: &Path) -> Result<(), IoError> {
+    if is_stdout(path) {
+        return Ok(());
+    }
     let dir = folder_of(path);
     match std::fs::metadata(&dir) {
         Ok(m) if m.is_dir() => {}
@@ -95,22 +98,62 @@ pub fn write_file_atomically(
     write: impl FnOnce(&mut BufWriter<File>) -> std::io::Result<()>,
 ) -> Result<(), IoError> {
     let pending = PendingFile::create(path)?;
-    let mut w = pending.writer()?;
+    let file = pending.file()?;
+    let mut w = BufWriter::with_capacity(1 << 20, file);
     write(&mut w).map_err(write_err(path))?;
     std::io::Write::flush(&mut w).map_err(write_err(path))?;
     drop(w);
     pending.commit()
 }
 
-/// A file being written under a temporary name beside its final path.
+/// True for the path `-`, which writers take as standard output.
+pub fn is_stdout(path: &Path) -> bool {
+    path.as_os_str() == "-"
+}
+
+/// A file being written under a temporary name beside its final path, or standard output
+/// when the path is `-` (nothing to rename then; a failed write leaves what was written).
 pub(crate) struct PendingFile {
-    temp: NamedTempFile,
+    temp: Option<NamedTempFile>,
     path: PathBuf,
+}
+
+/// Where a [`PendingFile`]'s bytes go.
+pub(crate) enum Sink {
+    File(File),
+    Stdout(std::io::Stdout),
+}
+
+impl std::io::Write for Sink {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        match self {
+            Sink::File(f) => f.write(buf),
+            Sink::Stdout(s) => s.write(buf),
+        }
+    }
+    fn write_all(&mut self, buf: &[u8]) -> std::io::Result<()> {
+        match self {
+            Sink::File(f) => f.write_all(buf),
+            Sink::Stdout(s) => s.write_all(buf),
+        }
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        match self {
+            Sink::File(f) => f.flush(),
+            Sink::Stdout(s) => s.flush(),
+        }
+    }
 }
 
 impl PendingFile {
     /// Creates the temporary file (hidden name `.NAME.XXXXXX` in the target folder).
     pub(crate) fn create(path: &Path) -> Result<PendingFile, IoError> {
+        if is_stdout(path) {
+            return Ok(PendingFile {
+                temp: None,
+                path: path.to_path_buf(),
+            });
+        }
         check_output_path(path)?;
         let name = path
             .file_name()
@@ -129,19 +172,43 @@ impl PendingFile {
             .tempfile_in(folder_of(path))
             .map_err(|e| IoError::from_io(path, e))?;
         Ok(PendingFile {
-            temp,
+            temp: Some(temp),
             path: path.to_path_buf(),
         })
     }
 
-    /// A buffered writer on the temporary file.
-    pub(crate) fn writer(&self) -> Result<BufWriter<File>, IoError> {
-        let file = self
-            .temp
-            .as_file()
-            .try_clone()
-            .map_err(|e| IoError::from_io(&self.path, e))?;
-        Ok(BufWriter::with_capacity(1 << 20, file))
+    /// A buffered writer on the temporary file (or standard output).
+    pub(crate) fn writer(&self) -> Result<BufWriter<Sink>, IoError> {
+        let sink = match &self.temp {
+            Some(temp) => Sink::File(
+                temp.as_file()
+                    .try_clone()
+                    .map_err(|e| IoError::from_io(&self.path, e))?,
+            ),
+            None => Sink::Stdout(std::io::stdout()),
+        };
+        Ok(BufWriter::with_capacity(1 << 20, sink))
+    }
+
+    /// The temporary file itself, for writers that seek (LAS); standard output is refused.
+    pub(crate) fn file(&self) -> Result<File, IoError> {
+        match &self.temp {
+            Some(temp) => temp
+                .as_file()
+                .try_clone()
+                .map_err(|e| IoError::from_io(&self.path, e)),
+            None => Err(IoError::new(
+                IoErrorKind::Unsupported,
+                &self.path,
+                "this format cannot be written to standard output; give a file name",
+            )),
+        }
+    }
+
+    /// The temporary file's path (for writers that open it themselves, like SQLite); `None`
+    /// for standard output.
+    pub(crate) fn temp_path(&self) -> Option<&Path> {
+        self.temp.as_ref().map(|t| t.path())
     }
 
     /// The final path.
@@ -152,12 +219,13 @@ impl PendingFile {
     /// Flushes to disk and renames the temporary file to the final path.
     pub(crate) fn commit(self) -> Result<(), IoError> {
         let path = self.path;
-        self.temp
-            .as_file()
+        let Some(temp) = self.temp else {
+            return Ok(());
+        };
+        temp.as_file()
             .sync_all()
             .map_err(|e| IoError::from_io(&path, e))?;
-        self.temp
-            .persist(&path)
+        temp.persist(&path)
             .map_err(|e| IoError::from_io(&path, e.error))?;
         Ok(())
     }

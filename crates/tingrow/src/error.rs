@@ -62,6 +62,22 @@ pub enum Error {
         /// Second endpoint (input index).
         b: u32,
     },
+    /// A contour interval that is not a positive finite number (or a base that is not finite).
+    InvalidInterval,
+    /// More contour levels than the caller allows.
+    TooManyLevels {
+        /// Levels the interval would make.
+        count: u64,
+        /// The limit.
+        max: u64,
+    },
+    /// A triangle refers to a point that does not exist.
+    InvalidTriangle {
+        /// The triangle (0-based).
+        triangle: usize,
+        /// The vertex index it gives.
+        vertex: u32,
+    },
 }
 
 impl Error {
@@ -78,6 +94,9 @@ impl Error {
             Error::TriangleLimit { .. } => "triangle-limit",
             Error::Cancelled => "cancelled",
             Error::InvalidSeed { .. } => "invalid-seed",
+            Error::InvalidInterval => "invalid-interval",
+            Error::TooManyLevels { .. } => "too-many-levels",
+            Error::InvalidTriangle { .. } => "invalid-triangle",
         }
     }
 }
@@ -125,6 +144,18 @@ impl fmt::Display for Error {
                     "the seed edge {a} -> {b} is not a Delaunay edge of the loaded points"
                 )
             }
+            Error::InvalidInterval => write!(
+                f,
+                "the contour interval must be a positive finite number (and the base finite)"
+            ),
+            Error::TooManyLevels { count, max } => write!(
+                f,
+                "the interval makes {count} contour levels, more than the limit of {max}; use a larger interval"
+            ),
+            Error::InvalidTriangle { triangle, vertex } => write!(
+                f,
+                "triangle {triangle} refers to point {vertex}, which does not exist"
+            ),
         }
     }
 }

@@ -33,6 +33,7 @@
 //! ([`Algorithm::PaperA`], …); they produce the same triangles, slowly.
 
 mod check;
+mod contour;
 mod error;
 mod growth;
 mod hull;
@@ -45,6 +46,7 @@ pub mod region;
 mod triangulation;
 
 pub use check::{check, check_flat, CheckReport, Problem};
+pub use contour::{contour_levels, contours, ContourLine};
 pub use error::Error;
 pub use input::{PointSet, MAX_POINTS, MAX_SPREAD_BITS};
 pub use parallel::ParallelStats;
