@@ -1,11 +1,13 @@
-//! Command-line options for reading a point file, shared by the commands that read one, and
-//! the loading step with its progress bar.
+//! Command-line options for reading point files, shared by the commands that read them, and
+//! the one loading step ([`load_inputs`]) with its progress bar: one or more INPUTs read in
+//! the order given, points concatenated in that order; an INPUT that is a mesh file gives its
+//! triangles as they are (a trimmed TIN).
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use clap::Args;
-use tingrow_io::{Column, PointCloud, PointFormat, ReadOptions};
+use tingrow_io::{Column, Crs, PointCloud, PointFormat, ReadOptions};
 
 use crate::context::Context;
 use crate::error::CliError;
@@ -13,8 +15,8 @@ use crate::error::CliError;
 /// How to read the point file.
 #[derive(Args, Clone, Debug, Default)]
 pub struct PointOptions {
-    /// Keep only points of these classes (LAS classification codes, comma-separated: 2 = ground, 6 = building).
-    #[arg(long = "class", value_name = "CODES", value_delimiter = ',')]
+    /// Keep only points of these classes: ASPRS LAS 1.4 names or codes, comma-separated (ground or 2, low-vegetation, building, water, road-surface, ...).
+    #[arg(long = "class", value_name = "CLASSES", value_delimiter = ',', value_parser = parse_class)]
     pub classes: Vec<u8>,
 
     /// Point file format instead of the one its extension says: las, laz, csv, ply.
@@ -36,6 +38,21 @@ pub struct PointOptions {
     /// LAS/LAZ input: do not check the points against the header's count and bounding box.
     #[arg(long)]
     pub no_header_check: bool,
+}
+
+/// A `--class` value: a LAS 1.4 class name in kebab case or a code 0–255.
+fn parse_class(s: &str) -> Result<u8, String> {
+    tingrow_io::class_code(s).ok_or_else(|| {
+        format!(
+            "unknown class '{}' (a code 0-255 or a name: {})",
+            tingrow_io::shorten(s),
+            tingrow_io::CLASS_NAMES
+                .iter()
+                .map(|(n, _)| *n)
+                .collect::<Vec<_>>()
+                .join(", ")
+        )
+    })
 }
 
 impl PointOptions {
@@ -93,6 +110,175 @@ impl PointOptions {
         }
         Ok(o)
     }
+}
+
+/// What the INPUTs hold: the points (concatenated in the order given) and, when the INPUTs
+/// are mesh files, their triangles (indices into the concatenated points).
+pub struct Input {
+    pub cloud: PointCloud,
+    pub triangles: Option<Vec<u32>>,
+    /// The INPUTs, for messages: `a.laz` or `a.laz + b.laz`.
+    pub label: String,
+    /// The first INPUT (errors about the points name it).
+    pub first: PathBuf,
+    /// Seconds spent reading.
+    pub seconds: f64,
+}
+
+/// Reads the INPUTs in the order given, with a progress bar: point files are concatenated in
+/// that order; mesh files (PLY with faces, OBJ, OFF, GeoJSON, node/ele, GeoPackage `tin`)
+/// give their vertices and triangles as they are. Mixing point and mesh files, two different
+/// CRSs, or files with and without z is refused.
+pub fn load_inputs(
+    ctx: &Context,
+    paths: &[PathBuf],
+    options: &PointOptions,
+) -> Result<Input, CliError> {
+    let t = Instant::now();
+    let mut kinds = Vec::with_capacity(paths.len());
+    for p in paths {
+        kinds.push(tingrow_io::is_mesh_file(p)?);
+    }
+    let label = paths
+        .iter()
+        .map(|p| p.display().to_string())
+        .collect::<Vec<_>>()
+        .join(" + ");
+    if kinds.iter().any(|&m| m) && kinds.iter().any(|&m| !m) {
+        let mesh = &paths[kinds.iter().position(|&m| m).expect("one")];
+        let points = &paths[kinds.iter().position(|&m| !m).expect("one")];
+        return Err(CliError::new(format!(
+            "{} is a mesh and {} a point file: give either point files or mesh files",
+            mesh.display(),
+            points.display()
+        )));
+    }
+    let meshes = kinds.first() == Some(&true);
+    let mut parts: Vec<(PathBuf, PointCloud)> = Vec::with_capacity(paths.len());
+    let mut triangles: Vec<u32> = Vec::new();
+    if meshes {
+        if !options.classes.is_empty() {
+            return Err(CliError::new(format!(
+                "{}: --class filters points, but this is a mesh (its triangles are used as they are)",
+                paths[0].display()
+            )));
+        }
+        let mut offset: usize = 0;
+        for p in paths {
+            let mesh = tingrow_io::read_mesh(p, None)?;
+            if mesh.indices_only {
+                return Err(CliError::new(format!(
+                    "{}: an index CSV holds no coordinates; give the point file",
+                    p.display()
+                )));
+            }
+            let n = mesh.xy.len();
+            if offset + n > u32::MAX as usize {
+                return Err(CliError::new(format!(
+                    "{}: more than {} vertices in all",
+                    p.display(),
+                    u32::MAX
+                )));
+            }
+            triangles.extend(mesh.triangles.iter().map(|&v| v + offset as u32));
+            offset += n;
+            let has_z = mesh.z.is_some();
+            let mut cloud = PointCloud::from_xyz(mesh.xy, mesh.z);
+            cloud.has_z = has_z;
+            cloud.crs = mesh.crs;
+            cloud.source.points_in_file = n as u64;
+            parts.push((p.clone(), cloud));
+        }
+    } else {
+        for p in paths {
+            let (cloud, _) = load(ctx, p, options)?;
+            parts.push((p.clone(), cloud));
+        }
+    }
+    let cloud = concatenate(parts)?;
+    if cloud.is_empty() && !options.classes.is_empty() && paths.len() > 1 {
+        return Err(CliError::new(format!(
+            "{label}: no point has class {}",
+            options
+                .classes
+                .iter()
+                .map(|c| c.to_string())
+                .collect::<Vec<_>>()
+                .join(" or "),
+        )));
+    }
+    Ok(Input {
+        cloud,
+        triangles: meshes.then_some(triangles),
+        label,
+        first: paths[0].clone(),
+        seconds: t.elapsed().as_secs_f64(),
+    })
+}
+
+/// True if two CRSs name the same system (by EPSG code when both have one, else by WKT).
+fn same_crs(a: &Crs, b: &Crs) -> bool {
+    match (a.epsg, b.epsg) {
+        (Some(x), Some(y)) => x == y,
+        _ => a.wkt == b.wkt && a.name == b.name,
+    }
+}
+
+/// Concatenates clouds in order; a file without a CRS takes the others' CRS.
+fn concatenate(parts: Vec<(PathBuf, PointCloud)>) -> Result<PointCloud, CliError> {
+    let mut it = parts.into_iter();
+    let (first_path, mut out) = it.next().expect("at least one INPUT");
+    let mut crs_from = first_path.clone();
+    for (path, c) in it {
+        match (&out.crs, &c.crs) {
+            (Some(a), Some(b)) if !same_crs(a, b) => {
+                return Err(CliError::new(format!(
+                    "mixed CRSs: {} has {a}, {} has {b}; give inputs in one CRS",
+                    crs_from.display(),
+                    path.display()
+                )))
+            }
+            (None, Some(_)) => {
+                out.crs = c.crs.clone();
+                crs_from = path.clone();
+            }
+            _ => {}
+        }
+        if out.has_z != c.has_z {
+            let (with, without) = if out.has_z {
+                (&first_path, &path)
+            } else {
+                (&path, &first_path)
+            };
+            return Err(CliError::new(format!(
+                "{} has z and {} has none: give inputs that all have z or all lack it",
+                with.display(),
+                without.display()
+            )));
+        }
+        let n0 = out.len();
+        out.xy.extend_from_slice(&c.xy);
+        out.z.extend_from_slice(&c.z);
+        out.classification = match (out.classification.take(), c.classification) {
+            (Some(mut a), Some(b)) => {
+                a.extend_from_slice(&b);
+                Some(a)
+            }
+            _ => None,
+        };
+        out.intensity = match (out.intensity.take(), c.intensity) {
+            (Some(mut a), Some(b)) => {
+                a.extend_from_slice(&b);
+                Some(a)
+            }
+            _ => None,
+        };
+        debug_assert_eq!(out.len(), n0 + c.xy.len());
+        out.source.points_in_file += c.source.points_in_file;
+        out.source.filtered_out += c.source.filtered_out;
+        out.source.skipped_lines += c.source.skipped_lines;
+    }
+    Ok(out)
 }
 
 /// Reads a point file with a progress bar; returns the cloud and the seconds it took.

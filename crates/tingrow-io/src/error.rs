@@ -198,3 +198,26 @@ fn strip_os_code(s: &str) -> String {
         None => s.to_string(),
     }
 }
+
+/// The most characters of a value an error message quotes.
+pub const QUOTE_LIMIT: usize = 64;
+
+/// `s` as error messages quote it: at most [`QUOTE_LIMIT`] characters, then `...` and the
+/// length, so a bad 20 MB field never fills a terminal.
+///
+/// ```
+/// let long = "9".repeat(1000);
+/// assert_eq!(tingrow_io::shorten(&long).chars().count(), 64 + " ... (1000 characters)".len());
+/// assert_eq!(tingrow_io::shorten("1.5x"), "1.5x");
+/// ```
+pub fn shorten(s: &str) -> String {
+    let n = s.chars().count();
+    if n > QUOTE_LIMIT {
+        format!(
+            "{} ... ({n} characters)",
+            s.chars().take(QUOTE_LIMIT).collect::<String>()
+        )
+    } else {
+        s.to_string()
+    }
+}

@@ -13,9 +13,14 @@ use crate::error::{IoError, IoErrorKind};
 use crate::mesh::{Mesh, MeshRef};
 use crate::output::{write_err, PendingFile};
 
-pub(crate) fn write(path: &Path, mesh: &MeshRef<'_>) -> Result<(), IoError> {
+pub(crate) fn write(
+    path: &Path,
+    mesh: &MeshRef<'_>,
+    control: &dyn tingrow::Control,
+) -> Result<(), IoError> {
     let pending = PendingFile::create(path)?;
-    let mut w = pending.writer()?;
+    // About 235 bytes a triangle.
+    let mut w = pending.writer_with(control, mesh.triangles.len() as u64 / 3 * 235)?;
     let err = write_err(path);
     w.write_all(b"{\"type\":\"FeatureCollection\",")
         .map_err(&err)?;

@@ -53,7 +53,7 @@ fn stdout_refused(path: &Path) -> IoError {
 /// The spatial reference row of the layer: (srs_id, name, organization, code, definition).
 fn srs_row(crs: Option<&Crs>) -> Option<(i64, String, String, i64, String)> {
     let crs = crs?;
-    let wkt = crs.wkt.clone();
+    let wkt = crs.wkt_or_lookup();
     match (crs.epsg, wkt) {
         (Some(code), wkt) => Some((
             i64::from(code),
@@ -82,6 +82,8 @@ fn create_base(conn: &Connection, path: &Path, crs: Option<&Crs>) -> Result<i64,
          PRAGMA user_version = {USER_VERSION};
          PRAGMA journal_mode = OFF;
          PRAGMA synchronous = OFF;
+         PRAGMA locking_mode = EXCLUSIVE;
+         PRAGMA cache_size = -65536;
          CREATE TABLE gpkg_spatial_ref_sys (
            srs_name TEXT NOT NULL,
            srs_id INTEGER PRIMARY KEY,
@@ -351,7 +353,11 @@ fn build(
     }
     let pending = PendingFile::create(path)?;
     let temp = pending.temp_path().expect("a file, not stdout").to_path_buf();
-    let conn = Connection::open(&temp).map_err(sql_err(path))?;
+    let conn = Connection::open_with_flags(
+        &temp,
+        OpenFlags::SQLITE_OPEN_READ_WRITE | OpenFlags::SQLITE_OPEN_NO_MUTEX,
+    )
+    .map_err(sql_err(path))?;
     fill(&conn)?;
     conn.close().map_err(|(_, e)| sql_err(path)(e))?;
     pending.commit()
@@ -359,7 +365,11 @@ fn build(
 
 /// Writes a TIN as the GeoPackage layer `tin`: one PolygonZ feature per triangle (z = 0
 /// without z), counter-clockwise as given.
-pub(crate) fn write_tin(path: &Path, mesh: &MeshRef<'_>) -> Result<(), IoError> {
+pub(crate) fn write_tin(
+    path: &Path,
+    mesh: &MeshRef<'_>,
+    control: &dyn tingrow::Control,
+) -> Result<(), IoError> {
     build(path, |conn| {
         let err = sql_err(path);
         let srs_id = create_base(conn, path, mesh.crs)?;
@@ -367,7 +377,11 @@ pub(crate) fn write_tin(path: &Path, mesh: &MeshRef<'_>) -> Result<(), IoError> 
         let mut layer = create_layer(conn, path, TIN_LAYER, "POLYGON", true, &[], srs_id)?;
         let mut wkb = Vec::with_capacity(13 + 4 * 24);
         let mut blob = Vec::with_capacity(200);
-        for t in mesh.triangles.chunks_exact(3) {
+        let total = mesh.triangles.len() as u64 / 3;
+        for (k, t) in mesh.triangles.chunks_exact(3).enumerate() {
+            if k % 65536 == 0 && !control.keep_going(k as u64, total) {
+                return Err(IoError::new(IoErrorKind::Cancelled, path, "cancelled"));
+            }
             wkb.clear();
             wkb.push(1);
             wkb.extend_from_slice(&1003u32.to_le_bytes());

@@ -9,9 +9,14 @@ use crate::mesh::Mesh;
 use crate::output::{write_err, PendingFile};
 use crate::text::{for_each_line, parse_index};
 
-pub(crate) fn write(path: &Path, triangles: &[u32]) -> Result<(), IoError> {
+pub(crate) fn write(
+    path: &Path,
+    triangles: &[u32],
+    control: &dyn tingrow::Control,
+) -> Result<(), IoError> {
     let pending = PendingFile::create(path)?;
-    let mut w = pending.writer()?;
+    // About 22 bytes a row.
+    let mut w = pending.writer_with(control, triangles.len() as u64 / 3 * 22)?;
     let err = write_err(path);
     w.write_all(b"a,b,c\n").map_err(&err)?;
     for t in triangles.chunks_exact(3) {

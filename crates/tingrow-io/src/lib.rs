@@ -40,6 +40,7 @@
 //! # Ok(()) }
 //! ```
 
+mod classes;
 mod crs;
 mod error;
 mod geojson;
@@ -57,8 +58,9 @@ mod points;
 mod text;
 
 pub use crs::Crs;
-pub use error::{IoError, IoErrorKind, Location};
-pub use mesh::{read_mesh, write_mesh, Mesh, MeshFormat, MeshRef, WrittenFiles};
+pub use error::{shorten, IoError, IoErrorKind, Location, QUOTE_LIMIT};
+pub use classes::{class_code, class_name, CLASS_NAMES};
+pub use mesh::{is_mesh_file, read_mesh, write_mesh, write_mesh_with, Mesh, MeshFormat, MeshRef, WrittenFiles};
 pub use gpkg::{CONTOUR_LAYER, TIN_LAYER};
 pub use lines::{write_contours, LineFormat};
 pub use output::{check_output_path, is_stdout, write_file_atomically};

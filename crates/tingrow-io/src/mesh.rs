@@ -180,6 +180,18 @@ pub fn write_mesh(
     format: Option<MeshFormat>,
     mesh: &MeshRef<'_>,
 ) -> Result<WrittenFiles, IoError> {
+    write_mesh_with(path, format, mesh, &tingrow::NoControl)
+}
+
+/// [`write_mesh`] with progress reports and cancellation through `control` (in bytes
+/// written of an estimated total, or triangles for the GeoPackage); a cancelled write leaves
+/// no file.
+pub fn write_mesh_with(
+    path: &Path,
+    format: Option<MeshFormat>,
+    mesh: &MeshRef<'_>,
+    control: &dyn tingrow::Control,
+) -> Result<WrittenFiles, IoError> {
     let format = format
         .or_else(|| MeshFormat::from_path(path))
         .ok_or_else(|| unknown_extension(path, "ply, obj, off, geojson, node/ele, csv, gpkg"))?;
@@ -206,7 +218,7 @@ pub fn write_mesh(
     }
     let triangles = mesh.triangles.len() / 3;
     if format == MeshFormat::IndexCsv {
-        index_csv::write(path, mesh.triangles)?;
+        index_csv::write(path, mesh.triangles, control)?;
         return Ok(WrittenFiles {
             paths: vec![path.to_path_buf()],
             vertices: 0,
@@ -216,21 +228,21 @@ pub fn write_mesh(
     let (order, remap) = compact(n, mesh.triangles);
     let paths = match format {
         MeshFormat::Ply => {
-            ply::write(path, mesh, &order, &remap)?;
+            ply::write(path, mesh, &order, &remap, control)?;
             vec![path.to_path_buf()]
         }
-        MeshFormat::Obj => obj::write(path, mesh, &order, &remap)?,
+        MeshFormat::Obj => obj::write(path, mesh, &order, &remap, control)?,
         MeshFormat::Off => {
-            off::write(path, mesh, &order, &remap)?;
+            off::write(path, mesh, &order, &remap, control)?;
             vec![path.to_path_buf()]
         }
         MeshFormat::GeoJson => {
-            geojson::write(path, mesh)?;
+            geojson::write(path, mesh, control)?;
             vec![path.to_path_buf()]
         }
-        MeshFormat::Triangle => node_ele::write(path, mesh, &order, &remap)?,
+        MeshFormat::Triangle => node_ele::write(path, mesh, &order, &remap, control)?,
         MeshFormat::GeoPackage => {
-            gpkg::write_tin(path, mesh)?;
+            gpkg::write_tin(path, mesh, control)?;
             vec![path.to_path_buf()]
         }
         MeshFormat::IndexCsv => unreachable!("handled above"),
@@ -279,4 +291,28 @@ pub fn read_mesh(path: &Path, format: Option<MeshFormat>) -> Result<Mesh, IoErro
         }
     }
     Ok(mesh)
+}
+
+/// True if `path` is a mesh to be used as it is rather than points to triangulate: an OBJ,
+/// OFF, GeoJSON, Triangle `.node`/`.ele` or GeoPackage file, or a PLY file with faces (a PLY
+/// without faces is a point file). Reads at most a PLY header.
+pub fn is_mesh_file(path: &Path) -> Result<bool, IoError> {
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(|e| e.to_ascii_lowercase());
+    match ext.as_deref() {
+        Some("ply") => Ok(ply::face_count(path)? > 0),
+        Some(e) => Ok(matches!(
+            MeshFormat::from_name(e),
+            Some(
+                MeshFormat::Obj
+                    | MeshFormat::Off
+                    | MeshFormat::GeoJson
+                    | MeshFormat::Triangle
+                    | MeshFormat::GeoPackage
+            )
+        )),
+        None => Ok(false),
+    }
 }

@@ -20,12 +20,14 @@ pub(crate) fn write(
     mesh: &MeshRef<'_>,
     order: &[u32],
     remap: &[u32],
+    control: &dyn tingrow::Control,
 ) -> Result<Vec<PathBuf>, IoError> {
     let (node_path, ele_path) = pair(path);
     let node = PendingFile::create(&node_path)?;
     let ele = PendingFile::create(&ele_path)?;
     {
-        let mut w = node.writer()?;
+        // About 70 bytes a node line.
+        let mut w = node.writer_with(control, order.len() as u64 * 70)?;
         let err = write_err(&node_path);
         writeln!(
             w,
@@ -45,7 +47,7 @@ pub(crate) fn write(
         w.flush().map_err(&err)?;
     }
     {
-        let mut w = ele.writer()?;
+        let mut w = ele.writer_with(control, mesh.triangles.len() as u64 / 3 * 30)?;
         let err = write_err(&ele_path);
         writeln!(
             w,

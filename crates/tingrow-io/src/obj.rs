@@ -15,6 +15,7 @@ pub(crate) fn write(
     mesh: &MeshRef<'_>,
     order: &[u32],
     remap: &[u32],
+    control: &dyn tingrow::Control,
 ) -> Result<Vec<PathBuf>, IoError> {
     let pending = PendingFile::create(path)?;
     // Standard output gets the OBJ only: a `.prj` has nowhere to go.
@@ -30,7 +31,9 @@ pub(crate) fn write(
         }
         _ => None,
     };
-    let mut w = pending.writer()?;
+    // About 60 bytes a vertex line and 25 a face line.
+    let total = order.len() as u64 * 60 + mesh.triangles.len() as u64 / 3 * 25;
+    let mut w = pending.writer_with(control, total)?;
     let err = write_err(path);
     writeln!(
         w,

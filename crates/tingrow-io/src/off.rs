@@ -14,9 +14,12 @@ pub(crate) fn write(
     mesh: &MeshRef<'_>,
     order: &[u32],
     remap: &[u32],
+    control: &dyn tingrow::Control,
 ) -> Result<(), IoError> {
     let pending = PendingFile::create(path)?;
-    let mut w = pending.writer()?;
+    // About 60 bytes a vertex line and 25 a face line.
+    let total = order.len() as u64 * 60 + mesh.triangles.len() as u64 / 3 * 25;
+    let mut w = pending.writer_with(control, total)?;
     let err = write_err(path);
     writeln!(w, "OFF").map_err(&err)?;
     writeln!(

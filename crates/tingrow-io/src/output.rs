@@ -118,29 +118,44 @@ pub(crate) struct PendingFile {
     path: PathBuf,
 }
 
-/// Where a [`PendingFile`]'s bytes go.
-pub(crate) enum Sink {
+/// Where a [`PendingFile`]'s bytes go, counting them for progress reports.
+pub(crate) struct Sink<'a> {
+    out: Out,
+    written: u64,
+    next_report: u64,
+    progress: Option<(&'a dyn tingrow::Control, u64)>,
+}
+
+enum Out {
     File(File),
     Stdout(std::io::Stdout),
 }
 
-impl std::io::Write for Sink {
+/// Bytes between two progress reports.
+const REPORT_EVERY: u64 = 1 << 22;
+
+impl std::io::Write for Sink<'_> {
     fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
-        match self {
-            Sink::File(f) => f.write(buf),
-            Sink::Stdout(s) => s.write(buf),
+        let n = match &mut self.out {
+            Out::File(f) => f.write(buf)?,
+            Out::Stdout(s) => s.write(buf)?,
+        };
+        self.written += n as u64;
+        if self.written >= self.next_report {
+            self.next_report = self.written + REPORT_EVERY;
+            if let Some((control, total)) = self.progress {
+                let total = total.max(self.written);
+                if !control.keep_going(self.written, total) {
+                    return Err(std::io::Error::other("cancelled"));
+                }
+            }
         }
-    }
-    fn write_all(&mut self, buf: &[u8]) -> std::io::Result<()> {
-        match self {
-            Sink::File(f) => f.write_all(buf),
-            Sink::Stdout(s) => s.write_all(buf),
-        }
+        Ok(n)
     }
     fn flush(&mut self) -> std::io::Result<()> {
-        match self {
-            Sink::File(f) => f.flush(),
-            Sink::Stdout(s) => s.flush(),
+        match &mut self.out {
+            Out::File(f) => f.flush(),
+            Out::Stdout(s) => s.flush(),
         }
     }
 }
@@ -178,16 +193,41 @@ impl PendingFile {
     }
 
     /// A buffered writer on the temporary file (or standard output).
-    pub(crate) fn writer(&self) -> Result<BufWriter<Sink>, IoError> {
-        let sink = match &self.temp {
-            Some(temp) => Sink::File(
+    pub(crate) fn writer(&self) -> Result<BufWriter<Sink<'static>>, IoError> {
+        self.sink(None)
+    }
+
+    /// A buffered writer that reports the bytes written (of about `total`) to `control`, and
+    /// fails when it asks to stop.
+    pub(crate) fn writer_with<'a>(
+        &self,
+        control: &'a dyn tingrow::Control,
+        total: u64,
+    ) -> Result<BufWriter<Sink<'a>>, IoError> {
+        self.sink(Some((control, total)))
+    }
+
+    fn sink<'a>(
+        &self,
+        progress: Option<(&'a dyn tingrow::Control, u64)>,
+    ) -> Result<BufWriter<Sink<'a>>, IoError> {
+        let out = match &self.temp {
+            Some(temp) => Out::File(
                 temp.as_file()
                     .try_clone()
                     .map_err(|e| IoError::from_io(&self.path, e))?,
             ),
-            None => Sink::Stdout(std::io::stdout()),
+            None => Out::Stdout(std::io::stdout()),
         };
-        Ok(BufWriter::with_capacity(1 << 20, sink))
+        Ok(BufWriter::with_capacity(
+            1 << 20,
+            Sink {
+                out,
+                written: 0,
+                next_report: REPORT_EVERY,
+                progress,
+            },
+        ))
     }
 
     /// The temporary file itself, for writers that seek (LAS); standard output is refused.

@@ -200,7 +200,7 @@ fn read_header(path: &Path, r: &mut impl BufRead) -> Result<Header, IoError> {
                     words.get(1),
                     words.get(2).and_then(|c| c.parse::<u64>().ok()),
                 ) else {
-                    return Err(corrupt(path, n, format!("bad element line '{line}'")));
+                    return Err(corrupt(path, n, format!("bad element line '{}'", crate::error::shorten(&line))));
                 };
                 elements.push(Element {
                     name: name.to_string(),
@@ -223,7 +223,7 @@ fn read_header(path: &Path, r: &mut impl BufRead) -> Result<Header, IoError> {
                             count,
                             item,
                         },
-                        _ => return Err(corrupt(path, n, format!("bad property line '{line}'"))),
+                        _ => return Err(corrupt(path, n, format!("bad property line '{}'", crate::error::shorten(&line)))),
                     }
                 } else {
                     match (words.get(1).and_then(|t| Scalar::parse(t)), words.get(2)) {
@@ -231,7 +231,7 @@ fn read_header(path: &Path, r: &mut impl BufRead) -> Result<Header, IoError> {
                             name: name.to_string(),
                             ty,
                         },
-                        _ => return Err(corrupt(path, n, format!("bad property line '{line}'"))),
+                        _ => return Err(corrupt(path, n, format!("bad property line '{}'", crate::error::shorten(&line)))),
                     }
                 };
                 el.props.push(prop);
@@ -240,7 +240,7 @@ fn read_header(path: &Path, r: &mut impl BufRead) -> Result<Header, IoError> {
                 return Err(corrupt(
                     path,
                     n,
-                    format!("unknown PLY header keyword '{other}'"),
+                    format!("unknown PLY header keyword '{}'", crate::error::shorten(other)),
                 ))
             }
         }
@@ -310,7 +310,7 @@ impl<R: BufRead> ElementReader<'_, R> {
                     IoError::new(
                         IoErrorKind::Parse,
                         path,
-                        format!("'{t}' for '{what}' is not a number"),
+                        format!("'{}' for '{what}' is not a number", crate::error::shorten(t)),
                     )
                     .at(Location::Line(line))
                 })
@@ -586,6 +586,19 @@ pub(crate) fn read_points(
     })
 }
 
+/// The number of faces the PLY header announces (0 for a point file), reading the header only.
+pub(crate) fn face_count(path: &Path) -> Result<u64, IoError> {
+    let file = std::fs::File::open(path).map_err(|e| IoError::from_io(path, e))?;
+    let mut r = std::io::BufReader::new(file);
+    let header = read_header(path, &mut r)?;
+    Ok(header
+        .elements
+        .iter()
+        .filter(|e| e.name == "face")
+        .map(|e| e.count)
+        .sum())
+}
+
 pub(crate) fn read_mesh(path: &Path) -> Result<Mesh, IoError> {
     let data = read_ply(path, true, &tingrow::NoControl)?;
     Ok(Mesh {
@@ -604,9 +617,12 @@ pub(crate) fn write(
     mesh: &MeshRef<'_>,
     order: &[u32],
     remap: &[u32],
+    control: &dyn tingrow::Control,
 ) -> Result<(), IoError> {
     let pending = PendingFile::create(path)?;
-    let mut w = pending.writer()?;
+    let per_vertex = 24 + u64::from(mesh.classification.is_some()) + 2 * u64::from(mesh.intensity.is_some());
+    let total = order.len() as u64 * per_vertex + mesh.triangles.len() as u64 / 3 * 13;
+    let mut w = pending.writer_with(control, total)?;
     let err = write_err(path);
     let mut h = String::from("ply\nformat binary_little_endian 1.0\n");
     h.push_str(&format!(
@@ -674,5 +690,5 @@ pub(crate) fn write_points(path: &Path, cloud: &PointCloud) -> Result<(), IoErro
         intensity: cloud.intensity.as_deref(),
         crs: cloud.crs.as_ref(),
     };
-    write(path, &mesh, &order, &order)
+    write(path, &mesh, &order, &order, &tingrow::NoControl)
 }

@@ -3,9 +3,10 @@
 //! triangle indices). This module never guesses a value: a field that is not a finite number
 //! is an error naming the line and column.
 //!
-//! Point tables are plain numbers, so lines are split directly (no quoting beyond stripping
-//! one pair of double quotes around a field); this keeps a 10M-line file streaming at
-//! disk speed with one reused line buffer.
+//! Delimited files are read as RFC 4180 CSV by the `csv` crate (quoted fields may hold the
+//! delimiter, doubled quotes and line breaks); whitespace-separated files are split at runs
+//! of blanks. Comments start with `#`, `%` or `//`, except that a first `//` line with names
+//! (CloudCompare's `//X,Y,Z,Intensity,Classification`) is the header.
 
 use std::fs::File;
 use std::io::{BufRead, BufReader, Write};
@@ -24,16 +25,7 @@ enum Delimiter {
     Whitespace,
 }
 
-const X_NAMES: &[&str] = &[
-    "x",
-    "easting",
-    "east",
-    "e",
-    "lon",
-    "long",
-    "longitude",
-    "//x",
-];
+const X_NAMES: &[&str] = &["x", "easting", "east", "e", "lon", "long", "longitude"];
 const Y_NAMES: &[&str] = &["y", "northing", "north", "n", "lat", "latitude"];
 const Z_NAMES: &[&str] = &["z", "elevation", "elev", "height", "h", "alt", "altitude"];
 const CLASS_NAMES: &[&str] = &["classification", "class"];
@@ -147,6 +139,146 @@ fn resolve(
     }
 }
 
+/// Where the next record's fields come from: lines split at runs of blanks, or an RFC 4180
+/// CSV reader (quoted fields may hold the delimiter, doubled quotes and line breaks).
+enum Records<R: std::io::Read> {
+    Whitespace {
+        reader: R,
+        buf: Vec<u8>,
+        line: u64,
+        bytes: u64,
+    },
+    Csv {
+        reader: csv::Reader<R>,
+        record: csv::StringRecord,
+        /// Lines before the CSV reader's first line.
+        offset: u64,
+    },
+}
+
+impl<R: BufRead> Records<R> {
+    /// The next record's fields (trimmed, outer quotes removed) and its 1-based line, or
+    /// `None` at the end. Blank lines and `#`, `%` and `//` comments are skipped (counted in
+    /// `skipped`).
+    fn next(
+        &mut self,
+        path: &Path,
+        skipped: &mut u64,
+    ) -> Result<Option<(u64, Vec<String>)>, IoError> {
+        loop {
+            match self {
+                Records::Whitespace {
+                    reader,
+                    buf,
+                    line,
+                    bytes,
+                } => {
+                    buf.clear();
+                    let n = reader
+                        .read_until(b'\n', buf)
+                        .map_err(|e| IoError::from_io(path, e).at(Location::Line(*line + 1)))?;
+                    if n == 0 {
+                        return Ok(None);
+                    }
+                    *line += 1;
+                    *bytes += n as u64;
+                    let text = std::str::from_utf8(buf).map_err(|_| not_utf8(path, *line))?;
+                    let text = text.trim();
+                    if text.is_empty() || is_comment(text) {
+                        *skipped += 1;
+                        continue;
+                    }
+                    return Ok(Some((
+                        *line,
+                        split(text, Delimiter::Whitespace)
+                            .into_iter()
+                            .map(str::to_string)
+                            .collect(),
+                    )));
+                }
+                Records::Csv {
+                    reader,
+                    record,
+                    offset,
+                } => {
+                    let more = reader.read_record(record).map_err(|e| csv_error(path, &e, *offset))?;
+                    if !more {
+                        return Ok(None);
+                    }
+                    let line = *offset + record.position().map_or(0, |p| p.line());
+                    let first = record.get(0).unwrap_or("").trim();
+                    if (record.len() <= 1 && first.is_empty()) || is_comment(first) {
+                        *skipped += 1;
+                        continue;
+                    }
+                    return Ok(Some((
+                        line,
+                        record.iter().map(|f| clean_field(f).to_string()).collect(),
+                    )));
+                }
+            }
+        }
+    }
+
+    fn bytes_done(&self) -> u64 {
+        match self {
+            Records::Whitespace { bytes, .. } => *bytes,
+            Records::Csv { reader, .. } => reader.position().byte(),
+        }
+    }
+}
+
+fn not_utf8(path: &Path, line: u64) -> IoError {
+    IoError::new(
+        IoErrorKind::Parse,
+        path,
+        "not UTF-8 text (is this a binary file?)",
+    )
+    .at(Location::Line(line))
+}
+
+fn csv_error(path: &Path, e: &csv::Error, offset: u64) -> IoError {
+    let line = e.position().map(|p| offset + p.line());
+    let err = match e.kind() {
+        csv::ErrorKind::Utf8 { .. } => IoError::new(
+            IoErrorKind::Parse,
+            path,
+            "not UTF-8 text (is this a binary file?)",
+        ),
+        csv::ErrorKind::Io(io) => IoError::from_io(path, std::io::Error::new(io.kind(), io.to_string())),
+        _ => IoError::new(IoErrorKind::Parse, path, format!("bad CSV: {e}")),
+    };
+    match line {
+        Some(l) => err.at(Location::Line(l)),
+        None => err,
+    }
+}
+
+/// The fields of one line as the CSV reader would split it (for the header and detection).
+fn csv_fields(line: &str, delimiter: u8) -> Vec<String> {
+    let mut r = csv::ReaderBuilder::new()
+        .delimiter(delimiter)
+        .has_headers(false)
+        .flexible(true)
+        .from_reader(line.as_bytes());
+    let mut rec = csv::StringRecord::new();
+    match r.read_record(&mut rec) {
+        Ok(true) => rec.iter().map(|f| clean_field(f).to_string()).collect(),
+        _ => split(line, Delimiter::Byte(delimiter))
+            .into_iter()
+            .map(str::to_string)
+            .collect(),
+    }
+}
+
+/// The fields of a line with the delimiter `d`.
+fn fields_of(line: &str, d: Delimiter) -> Vec<String> {
+    match d {
+        Delimiter::Whitespace => split(line, d).into_iter().map(str::to_string).collect(),
+        Delimiter::Byte(b) => csv_fields(line, b),
+    }
+}
+
 pub(crate) fn read(
     path: &Path,
     options: &ReadOptions,
@@ -157,9 +289,7 @@ pub(crate) fn read(
     let mut reader = BufReader::with_capacity(1 << 20, file);
     let mut buf: Vec<u8> = Vec::with_capacity(256);
     let mut line_no: u64 = 0;
-    let mut bytes_done: u64 = 0;
     let mut skipped: u64 = 0;
-    let mut layout: Option<Layout> = None;
     let mut delim = options.delimiter.map(|b| {
         if b == b' ' {
             Delimiter::Whitespace
@@ -167,96 +297,98 @@ pub(crate) fn read(
             Delimiter::Byte(b)
         }
     });
-    let mut cloud = PointCloud {
-        has_z: false,
-        ..PointCloud::default()
-    };
-    let mut class: Vec<u8> = Vec::new();
-    let mut intensity: Vec<u16> = Vec::new();
-
-    loop {
+    // The first line that is not blank or a comment decides the delimiter and whether there
+    // is a header. A `//` line whose fields are not all numbers is a header too (CloudCompare
+    // writes `//X,Y,Z,Intensity,Classification`).
+    let (first_line, first) = loop {
         buf.clear();
         let n = reader
             .read_until(b'\n', &mut buf)
             .map_err(|e| IoError::from_io(path, e).at(Location::Line(line_no + 1)))?;
         if n == 0 {
-            break;
+            break (line_no, None);
         }
         line_no += 1;
-        bytes_done += n as u64;
-        if line_no % 65536 == 0 && !control.keep_going(bytes_done, total) {
-            return Err(cancelled(path));
-        }
-        let line = std::str::from_utf8(&buf).map_err(|_| {
-            IoError::new(
-                IoErrorKind::Parse,
-                path,
-                "not UTF-8 text (is this a binary file?)",
-            )
-            .at(Location::Line(line_no))
-        })?;
+        let line = std::str::from_utf8(&buf).map_err(|_| not_utf8(path, line_no))?;
         let line = line.trim_start_matches('\u{feff}').trim();
-        if line.is_empty() || is_comment(line) {
+        if line.is_empty() {
+            skipped += 1;
+            continue;
+        }
+        if let Some(rest) = line.strip_prefix("//") {
+            let d = delim.unwrap_or_else(|| detect_delimiter(rest));
+            let fields = fields_of(rest.trim(), d);
+            let named = fields.iter().any(|f| f.parse::<f64>().is_err());
+            if named && options.header != Some(false) && fields.len() >= 2 {
+                delim = Some(d);
+                break (line_no, Some((fields, true)));
+            }
+            skipped += 1;
+            continue;
+        }
+        if is_comment(line) {
             skipped += 1;
             continue;
         }
         let d = *delim.get_or_insert_with(|| detect_delimiter(line));
-        let fields = split(line, d);
-        let layout = match &layout {
-            Some(l) => l,
-            None => {
-                let all_numeric = fields.iter().all(|f| f.parse::<f64>().is_ok());
-                let is_header = options.header.unwrap_or(!all_numeric);
-                let names: Vec<String> = if is_header {
-                    fields.iter().map(|f| f.to_string()).collect()
-                } else {
-                    Vec::new()
-                };
-                let width = fields.len();
-                let x = resolve(path, &options.x_column, &names, X_NAMES, Some(0), "x")?;
-                let y = resolve(path, &options.y_column, &names, Y_NAMES, Some(1), "y")?;
-                let z_fallback = if width >= 3 && options.x_column.is_none() {
-                    Some(2)
-                } else {
-                    None
-                };
-                let z = resolve(path, &options.z_column, &names, Z_NAMES, z_fallback, "z")?;
-                let (Some(x), Some(y)) = (x, y) else {
-                    return Err(IoError::new(
-                        IoErrorKind::InvalidOption,
-                        path,
-                        format!("cannot tell the x and y columns from the header ({}); choose them by option", names.join(", ")),
-                    )
-                    .at(Location::Line(line_no)));
-                };
-                let l = Layout {
-                    x,
-                    y,
-                    z,
-                    class: find_named(&names, CLASS_NAMES),
-                    intensity: find_named(&names, INTENSITY_NAMES),
-                    names,
-                };
-                if !is_header && width < 2 {
-                    return Err(IoError::new(
-                        IoErrorKind::Parse,
-                        path,
-                        format!(
-                            "found {width} column, need at least x and y (delimiter detected: {})",
-                            delimiter_name(d)
-                        ),
-                    )
-                    .at(Location::Line(line_no)));
-                }
-                cloud.has_z = l.z.is_some();
-                layout = Some(l);
-                if is_header {
-                    skipped += 1;
-                    continue;
-                }
-                layout.as_ref().expect("just set")
-            }
-        };
+        let fields = fields_of(line, d);
+        let all_numeric = fields.iter().all(|f| f.parse::<f64>().is_ok());
+        let is_header = options.header.unwrap_or(!all_numeric);
+        break (line_no, Some((fields, is_header)));
+    };
+    let mut cloud = PointCloud {
+        has_z: false,
+        ..PointCloud::default()
+    };
+    let Some((fields, is_header)) = first else {
+        cloud.source.skipped_lines = skipped;
+        return Ok(cloud);
+    };
+    let d = delim.expect("set with the first line");
+    let names: Vec<String> = if is_header { fields.clone() } else { Vec::new() };
+    let width = fields.len();
+    let x = resolve(path, &options.x_column, &names, X_NAMES, Some(0), "x")?;
+    let y = resolve(path, &options.y_column, &names, Y_NAMES, Some(1), "y")?;
+    let z_fallback = if width >= 3 && options.x_column.is_none() {
+        Some(2)
+    } else {
+        None
+    };
+    let z = resolve(path, &options.z_column, &names, Z_NAMES, z_fallback, "z")?;
+    let (Some(x), Some(y)) = (x, y) else {
+        return Err(IoError::new(
+            IoErrorKind::InvalidOption,
+            path,
+            format!(
+                "cannot tell the x and y columns from the header ({}); choose them by option",
+                shorten(&names.join(", "))
+            ),
+        )
+        .at(Location::Line(first_line)));
+    };
+    let layout = Layout {
+        x,
+        y,
+        z,
+        class: find_named(&names, CLASS_NAMES),
+        intensity: find_named(&names, INTENSITY_NAMES),
+        names,
+    };
+    if !is_header && width < 2 {
+        return Err(IoError::new(
+            IoErrorKind::Parse,
+            path,
+            format!(
+                "found {width} column, need at least x and y (delimiter detected: {})",
+                delimiter_name(d)
+            ),
+        )
+        .at(Location::Line(first_line)));
+    }
+    cloud.has_z = layout.z.is_some();
+    let mut class: Vec<u8> = Vec::new();
+    let mut intensity: Vec<u16> = Vec::new();
+    let mut add = |line: u64, fields: &[String]| -> Result<(), IoError> {
         if fields.len() < layout.needed() {
             let missing = [
                 Some(layout.x),
@@ -279,27 +411,58 @@ pub(crate) fn read(
                     delimiter_name(d)
                 ),
             )
-            .at(Location::Line(line_no)));
+            .at(Location::Line(line)));
         }
-        let x = number(path, line_no, layout, &fields, layout.x)?;
-        let y = number(path, line_no, layout, &fields, layout.y)?;
+        let x = number(path, line, &layout, fields, layout.x)?;
+        let y = number(path, line, &layout, fields, layout.y)?;
         let z = match layout.z {
-            Some(c) => number(path, line_no, layout, &fields, c)?,
+            Some(c) => number(path, line, &layout, fields, c)?,
             None => 0.0,
         };
         cloud.xy.push([x, y]);
         cloud.z.push(z);
         if let Some(c) = layout.class {
-            class.push(integer(path, line_no, layout, &fields, c, 255)? as u8);
+            class.push(integer(path, line, &layout, fields, c, 255)? as u8);
         }
         if let Some(c) = layout.intensity {
-            intensity.push(integer(path, line_no, layout, &fields, c, 65535)? as u16);
+            intensity.push(integer(path, line, &layout, fields, c, 65535)? as u16);
+        }
+        Ok(())
+    };
+    if is_header {
+        skipped += 1;
+    } else {
+        add(first_line, &fields)?;
+    }
+    let mut records = match d {
+        Delimiter::Whitespace => Records::Whitespace {
+            reader,
+            buf,
+            line: first_line,
+            bytes: 0,
+        },
+        Delimiter::Byte(b) => Records::Csv {
+            reader: csv::ReaderBuilder::new()
+                .delimiter(b)
+                .has_headers(false)
+                .flexible(true)
+                .from_reader(reader),
+            record: csv::StringRecord::new(),
+            offset: first_line - 1,
+        },
+    };
+    let mut count: u64 = 0;
+    while let Some((line, fields)) = records.next(path, &mut skipped)? {
+        add(line, &fields)?;
+        count += 1;
+        if count % 65536 == 0 && !control.keep_going(records.bytes_done(), total) {
+            return Err(cancelled(path));
         }
     }
-    if layout.as_ref().is_some_and(|l| l.class.is_some()) {
+    if layout.class.is_some() {
         cloud.classification = Some(class);
     }
-    if layout.as_ref().is_some_and(|l| l.intensity.is_some()) {
+    if layout.intensity.is_some() {
         cloud.intensity = Some(intensity);
     }
     cloud.source.points_in_file = cloud.xy.len() as u64;
@@ -322,10 +485,10 @@ fn number(
     path: &Path,
     line: u64,
     layout: &Layout,
-    fields: &[&str],
+    fields: &[String],
     col: usize,
 ) -> Result<f64, IoError> {
-    let f = fields[col];
+    let f = fields[col].as_str();
     if f.is_empty() {
         return Err(IoError::new(
             IoErrorKind::Parse,
@@ -339,7 +502,7 @@ fn number(
         Ok(_) => Err(IoError::new(
             IoErrorKind::NonFinite,
             path,
-            format!("'{f}' in {} is not a finite number", layout.name(col)),
+            format!("'{}' in {} is not a finite number", shorten(f), layout.name(col)),
         )
         .at(Location::Line(line))),
         Err(_) => Err(IoError::new(
@@ -355,7 +518,7 @@ fn integer(
     path: &Path,
     line: u64,
     layout: &Layout,
-    fields: &[&str],
+    fields: &[String],
     col: usize,
     max: u32,
 ) -> Result<u32, IoError> {
@@ -366,7 +529,7 @@ fn integer(
             path,
             format!(
                 "'{}' in {} is not an integer from 0 to {max}",
-                fields[col],
+                shorten(&fields[col]),
                 layout.name(col)
             ),
         )
@@ -375,13 +538,7 @@ fn integer(
     Ok(v as u32)
 }
 
-fn shorten(s: &str) -> String {
-    if s.chars().count() > 40 {
-        format!("{}...", s.chars().take(40).collect::<String>())
-    } else {
-        s.to_string()
-    }
-}
+pub(crate) use crate::error::shorten;
 
 /// Writes points as CSV `x,y,z` (plus `classification`, `intensity` when present), every
 /// value the shortest decimal that reads back to the same `f64`.
@@ -465,7 +622,7 @@ pub(crate) fn parse_f64(
         Ok(_) => Err(IoError::new(
             IoErrorKind::NonFinite,
             path,
-            format!("{what} '{t}' is not finite"),
+            format!("{what} '{}' is not finite", shorten(t)),
         )
         .at(Location::Line(line))),
         Err(_) => Err(IoError::new(

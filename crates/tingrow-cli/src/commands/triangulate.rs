@@ -1,5 +1,6 @@
-//! `tingrow triangulate INPUT -o OUTPUT`: read points, build the Delaunay TIN with the chosen
-//! algorithm and duplicate policy, optionally drop long-edged triangles, write the mesh.
+//! `tingrow triangulate INPUT... -o OUTPUT`: read points, build the Delaunay TIN with the
+//! chosen algorithm and duplicate policy, optionally drop long-edged triangles, write the mesh.
+//! A mesh INPUT is converted as it is (its triangles are kept).
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -11,7 +12,7 @@ use tingrow_io::{MeshFormat, MeshRef, PointCloud};
 
 use crate::context::{seconds, thousands, Context};
 use crate::error::{CliError, CliResult};
-use crate::input::{load, PointOptions};
+use crate::input::{load_inputs, Input, PointOptions};
 
 const EXAMPLES: &str = "\
 Examples:
@@ -21,6 +22,9 @@ Examples:
   tingrow triangulate points.csv --columns E,N,H -o tin.obj
   tingrow triangulate points.xyz -o mesh.node             (writes mesh.node and mesh.ele)
   tingrow triangulate tile.laz -o tin.ply --stats json > stats.json
+  tingrow triangulate a.laz b.laz --class ground -o dtm.gpkg   (points of both, in that order)
+  tingrow triangulate tile.laz --format ply -o - | other-tool  (standard output; stats go to stderr)
+  tingrow triangulate dtm.ply -o dtm.gpkg                      (a mesh input: converted as it is)
 
 Output formats (from the extension or --format):
   ply       binary PLY, x/y/z as double; LAS classification and intensity; CRS comment
@@ -29,21 +33,24 @@ Output formats (from the extension or --format):
   geojson   FeatureCollection of counter-clockwise triangle Polygons, full precision; CRS member
   triangle  Triangle's .node (z as attribute) and .ele pair, 1-based
   csv       triangle indices a,b,c: 0-based rows of the input (after --class)
+  gpkg      OGC GeoPackage: layer `tin` of PolygonZ features, CRS, R-tree spatial index
 
+`-o -` writes ply, obj (no .prj), off, geojson or csv to standard output (give --format).
 Vertex formats store only points used by a triangle, in input order.";
 
 /// Options of `triangulate`.
 #[derive(clap::Args)]
 #[command(after_help = EXAMPLES)]
 pub struct Args {
-    /// Point file: .las, .laz, .csv, .txt, .xyz, .ply.
-    pub input: PathBuf,
+    /// Point files (.las, .laz, .csv, .txt, .xyz, .ply), read in this order; or mesh files (PLY with faces, .obj, .off, .node/.ele, .gpkg), converted as they are.
+    #[arg(required = true, num_args = 1.., value_name = "INPUT")]
+    pub inputs: Vec<PathBuf>,
 
-    /// Mesh file to write: .ply, .obj, .off, .geojson, .node/.ele, .csv.
+    /// Mesh file to write: .ply, .obj, .off, .geojson, .node/.ele, .csv, .gpkg; `-` for standard output.
     #[arg(short, long, value_name = "FILE")]
     pub output: PathBuf,
 
-    /// Mesh format instead of the output's extension: ply, obj, off, geojson, triangle, csv.
+    /// Mesh format instead of the output's extension: ply, obj, off, geojson, triangle, csv, gpkg.
     #[arg(long, value_name = "FORMAT")]
     pub format: Option<String>,
 
@@ -62,7 +69,11 @@ pub struct Args {
     #[arg(long, value_name = "NAME", default_value = "growth", value_parser = PossibleValuesParser::new(["growth", "paper-a", "paper-b", "paper-c"]))]
     pub algorithm: String,
 
-    /// Print the run's statistics to stdout: json.
+    /// The CRS of the points, as EPSG:n (instead of the one the files name, or when they name none).
+    #[arg(long, value_name = "EPSG:N", value_parser = parse_crs)]
+    pub crs: Option<u32>,
+
+    /// Print the run's statistics to stdout (to stderr with `-o -`): json.
     #[arg(long, value_name = "FORMAT", value_parser = PossibleValuesParser::new(["json"]))]
     pub stats: Option<String>,
 
@@ -127,22 +138,54 @@ pub fn drop_long_edges(xy: &[[f64; 2]], triangles: &[u32], max_edge: f64) -> Vec
         .collect()
 }
 
+/// An `EPSG:n` (or plain `n`) CRS option.
+pub fn parse_crs(s: &str) -> Result<u32, String> {
+    let code = s
+        .strip_prefix("EPSG:")
+        .or_else(|| s.strip_prefix("epsg:"))
+        .unwrap_or(s);
+    code.parse::<u32>()
+        .ok()
+        .filter(|&c| c > 0)
+        .ok_or_else(|| {
+            format!(
+                "'{}' is not an EPSG code (write it as EPSG:28992)",
+                tingrow_io::shorten(s)
+            )
+        })
+}
+
 pub fn mesh_format(output: &Path, format: Option<&str>) -> Result<MeshFormat, CliError> {
-    match format {
+    let format = match format {
         Some(name) => MeshFormat::from_name(name).ok_or_else(|| {
-            CliError::new(format!("--format: unknown mesh format '{name}' (expected ply, obj, off, geojson, triangle or csv)"))
-        }),
+            CliError::new(format!("--format: unknown mesh format '{}' (expected ply, obj, off, geojson, triangle, csv or gpkg)", tingrow_io::shorten(name)))
+        })?,
+        None if tingrow_io::is_stdout(output) => {
+            return Err(CliError::new(
+                "-o -: give --format (ply, obj, off, geojson or csv) to write to standard output",
+            ))
+        }
         None => MeshFormat::from_path(output).ok_or_else(|| {
             let what = match output.extension().and_then(|e| e.to_str()) {
                 Some(ext) => format!("unknown output extension '.{ext}'"),
                 None => "the output has no extension".to_string(),
             };
             CliError::new(format!(
-                "{}: {what} (known: .ply .obj .off .geojson .node/.ele .csv; or give --format)",
+                "{}: {what} (known: .ply .obj .off .geojson .node/.ele .csv .gpkg; or give --format)",
                 output.display()
             ))
-        }),
+        })?,
+    };
+    if tingrow_io::is_stdout(output) && !format.streams() {
+        return Err(CliError::new(format!(
+            "-o -: {} cannot be written to standard output; give a file name",
+            match format {
+                MeshFormat::GeoPackage => "a GeoPackage (a database)",
+                _ => "Triangle's .node/.ele pair (two files)",
+            }
+        )));
     }
+    Ok(format)
 }
 
 pub fn run(ctx: &Context, args: &Args) -> CliResult {
@@ -166,15 +209,35 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
             .map_err(|e| CliError::new(format!("--duplicates: {e}")))?,
         threads: args.threads,
     };
-    let (cloud, t_read) = load(ctx, &args.input, &args.points)?;
-    let (tri, t_tri) = triangulate(ctx, &args.input, &cloud, &build)?;
+    let Input {
+        mut cloud,
+        triangles: given,
+        label,
+        first,
+        seconds: t_read,
+    } = load_inputs(ctx, &args.inputs, &args.points)?;
+    if let Some(code) = args.crs {
+        cloud.crs = Some(tingrow_io::Crs::from_epsg(code));
+    }
+    let (tri, t_tri) = match given {
+        Some(_) => (None, 0.0),
+        None => {
+            let (tri, t) = triangulate(ctx, &first, &cloud, &build)?;
+            (Some(tri), t)
+        }
+    };
+    let all: &[u32] = match (&tri, &given) {
+        (Some(tri), _) => &tri.triangles,
+        (None, Some(g)) => g,
+        (None, None) => unreachable!("one of the two"),
+    };
     let kept: Vec<u32>;
     let triangles: &[u32] = match args.max_edge {
         Some(l) => {
-            kept = drop_long_edges(&cloud.xy, &tri.triangles, l);
+            kept = drop_long_edges(&cloud.xy, all, l);
             &kept
         }
-        None => &tri.triangles,
+        None => all,
     };
     let t = Instant::now();
     let mesh = MeshRef {
@@ -185,14 +248,60 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
         intensity: cloud.intensity.as_deref(),
         crs: cloud.crs.as_ref(),
     };
-    let written = tingrow_io::write_mesh(&args.output, Some(format), &mesh)?;
+    let progress = ctx.progress("writing");
+    let written = tingrow_io::write_mesh_with(&args.output, Some(format), &mesh, &progress)?;
+    progress.finish();
     let t_write = t.elapsed().as_secs_f64();
 
+    let dropped = all.len() / 3 - triangles.len() / 3;
+    let Some(tri) = tri.as_ref() else {
+        let mut line = format!(
+            "{label} -> {}: mesh input, {} vertices, {} triangles kept as they are",
+            written
+                .paths
+                .iter()
+                .map(|p| p.display().to_string())
+                .collect::<Vec<_>>()
+                .join(" + "),
+            thousands(cloud.len() as u64),
+            thousands(triangles.len() as u64 / 3)
+        );
+        if args.max_edge.is_some() {
+            line.push_str(&format!(
+                " ({} dropped by --max-edge)",
+                thousands(dropped as u64)
+            ));
+        }
+        match &cloud.crs {
+            Some(crs) => line.push_str(&format!(", CRS {crs}")),
+            None => line.push_str(", no CRS"),
+        }
+        line.push_str(&format!(
+            "; read {}, write {}",
+            seconds(t_read),
+            seconds(t_write)
+        ));
+        if args.stats.is_some() {
+            let value = json!({
+                "inputs": args.inputs.iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),
+                "outputs": written.paths.iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),
+                "format": format.name(),
+                "mesh_input": true,
+                "vertices": cloud.len(),
+                "triangles_written": triangles.len() / 3,
+                "triangles_dropped_by_max_edge": dropped,
+                "seconds": {"read": t_read, "write": t_write},
+            });
+            print_stats(&args.output, &value);
+        }
+        ctx.summary(&line);
+        return Ok(0);
+    };
     let s = &tri.stats;
-    let dropped = tri.num_triangles() - triangles.len() / 3;
     if args.stats.is_some() {
         let value = json!({
-            "input": args.input.display().to_string(),
+            "input": label,
+            "inputs": args.inputs.iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),
             "outputs": written.paths.iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),
             "format": format.name(),
             "algorithm": s.algorithm.name(),
@@ -245,14 +354,11 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
                 "write": t_write,
             },
         });
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&value).expect("JSON of plain values")
-        );
+        print_stats(&args.output, &value);
     }
     let mut line = format!(
         "{} -> {}: {} points, ",
-        args.input.display(),
+        label,
         written
             .paths
             .iter()
@@ -306,4 +412,14 @@ fn join(v: &[u8]) -> String {
         .map(|c| c.to_string())
         .collect::<Vec<_>>()
         .join(",")
+}
+
+/// Prints `--stats json`: to stdout, or to stderr when the mesh itself goes to stdout.
+pub fn print_stats(output: &Path, value: &serde_json::Value) {
+    let text = serde_json::to_string_pretty(value).expect("JSON of plain values");
+    if tingrow_io::is_stdout(output) {
+        eprintln!("{text}");
+    } else {
+        println!("{text}");
+    }
 }
