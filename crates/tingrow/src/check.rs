@@ -49,6 +49,11 @@ pub enum Problem {
     /// An interior edge is not locally Delaunay: the opposite vertex of one triangle lies
     /// strictly inside the other's circumcircle.
     NotDelaunay { triangle: usize, neighbour: usize },
+    /// A point lies inside a triangle's circumcircle (after the symbolic perturbation), so the
+    /// triangle is not one of the Delaunay triangulation ([`check_subset`]).
+    NotEmpty { triangle: usize, point: u32 },
+    /// Two triangles have the same three vertex locations ([`check_subset`]).
+    RepeatedTriangle { first: usize, second: usize },
 }
 
 impl fmt::Display for Problem {
@@ -88,6 +93,13 @@ impl fmt::Display for Problem {
                 f,
                 "the edge between triangles {triangle} and {neighbour} is not locally Delaunay"
             ),
+            Problem::NotEmpty { triangle, point } => write!(
+                f,
+                "point {point} is inside the circumcircle of triangle {triangle}"
+            ),
+            Problem::RepeatedTriangle { first, second } => {
+                write!(f, "triangles {first} and {second} are the same triangle")
+            }
         }
     }
 }
@@ -413,6 +425,389 @@ fn rescaled(points: &[[f64; 2]]) -> Vec<[f64; 2]> {
         .iter()
         .map(|p| [mul(p[0]) + 0.0, mul(p[1]) + 0.0])
         .collect()
+}
+
+/// Checks that every triangle given is a triangle of *the* Delaunay triangulation of
+/// `points` — the one the engines make, with cocircular ties broken by the symbolic
+/// perturbation of [`crate::predicates`] — without asking that all of it be given: a TIN
+/// trimmed by `--max-edge`, a tile, a region. Written independently of the engines: it uses
+/// only `robust`'s `orient2d` and `incircle` and restates the perturbation rule.
+///
+/// A mesh passes if and only if
+///
+/// 1. every index is in range and every point finite;
+/// 2. every triangle is strictly counter-clockwise (exact `orient2d > 0`);
+/// 3. no two triangles have the same three vertex locations;
+/// 4. no point at another location lies in a triangle's circumcircle, exactly, with a point
+///    exactly on it decided by the perturbation: the lifted coordinate `x² + y²` of each point
+///    is raised by `ε^rank`, the lexicographically largest `(x, y)` point the most, so the
+///    sign of an exact zero is that of the largest point's coefficient in the determinant.
+///
+/// Under the perturbation no four points are cocircular, so the Delaunay triangulation is
+/// unique and its triangles are exactly the triangles whose perturbed circumdisk holds no
+/// other point (each is a lower facet of the lifted points); 2 and 4 make every triangle one
+/// of them, 3 makes them distinct, and distinct triangles of one triangulation never
+/// overlap.
+///
+/// The points are indexed by a uniform grid (about two a cell); each triangle's disk is
+/// searched by a flood from its first vertex's cell over the cells whose rectangle may meet
+/// the disk, by a float bound on the incircle polynomial that is proven conservative below,
+/// so the work is about the number of cells the disks cover. A nearly degenerate triangle
+/// whose bound cannot be trusted searches every cell.
+///
+/// ```
+/// let pts = [[0.0, 0.0], [4.0, 0.0], [0.0, 3.0], [4.0, 3.0], [2.0, 1.0]];
+/// let tri = tingrow::triangulate(&pts)?;
+/// // Any subset of the triangles passes; a triangle of another triangulation does not.
+/// let first = [[tri.triangles[0], tri.triangles[1], tri.triangles[2]]];
+/// assert!(tingrow::check_subset(&pts, &first).is_valid());
+/// assert!(!tingrow::check_subset(&pts, &[[0, 1, 3]]).is_valid());
+/// # Ok::<(), tingrow::Error>(())
+/// ```
+pub fn check_subset(points: &[[f64; 2]], triangles: &[[u32; 3]]) -> CheckReport {
+    let mut report = CheckReport {
+        triangles: triangles.len(),
+        ..CheckReport::default()
+    };
+    let n = points.len();
+    for (i, p) in points.iter().enumerate() {
+        if !(p[0].is_finite() && p[1].is_finite()) {
+            report.add(Problem::NonFinitePoint { index: i });
+        }
+    }
+    for (t, tri) in triangles.iter().enumerate() {
+        for &v in tri {
+            if v as usize >= n {
+                report.add(Problem::IndexOutOfRange {
+                    triangle: t,
+                    index: v,
+                });
+            }
+        }
+    }
+    if !report.is_valid() {
+        return report;
+    }
+    let pts = rescaled(points);
+    let mut order: Vec<u32> = (0..n as u32).collect();
+    order.sort_unstable_by(|&a, &b| {
+        let (p, q) = (pts[a as usize], pts[b as usize]);
+        p[0].total_cmp(&q[0]).then(p[1].total_cmp(&q[1]))
+    });
+    let mut location = vec![0u32; n];
+    let mut distinct = 0u32;
+    for (k, &i) in order.iter().enumerate() {
+        if k > 0 && pts[i as usize] != pts[order[k - 1] as usize] {
+            distinct += 1;
+        }
+        location[i as usize] = distinct;
+    }
+    drop(order);
+    report.distinct_points = if n == 0 { 0 } else { distinct as usize + 1 };
+
+    let mut good = vec![true; triangles.len()];
+    for (t, tri) in triangles.iter().enumerate() {
+        let o = orient(
+            pts[tri[0] as usize],
+            pts[tri[1] as usize],
+            pts[tri[2] as usize],
+        );
+        if o < 0.0 {
+            report.add(Problem::Clockwise { triangle: t });
+            good[t] = false;
+        } else if o == 0.0 {
+            report.add(Problem::Degenerate { triangle: t });
+            good[t] = false;
+        }
+    }
+    let mut keys: Vec<([u32; 3], u32)> = triangles
+        .iter()
+        .enumerate()
+        .map(|(t, tri)| {
+            let mut k = tri.map(|v| location[v as usize]);
+            k.sort_unstable();
+            (k, t as u32)
+        })
+        .collect();
+    keys.sort_unstable();
+    for w in keys.windows(2) {
+        if w[0].0 == w[1].0 {
+            report.add(Problem::RepeatedTriangle {
+                first: w[0].1 as usize,
+                second: w[1].1 as usize,
+            });
+        }
+    }
+    drop(keys);
+
+    let grid = Grid::new(&pts);
+    let mut stamp = vec![u32::MAX; grid.cells()];
+    let mut stack: Vec<u32> = Vec::new();
+    for (t, tri) in triangles.iter().enumerate() {
+        if !good[t] {
+            continue;
+        }
+        let [a, b, c3] = tri.map(|v| pts[v as usize]);
+        let disk = DiskBound::new(a, b, c3);
+        let locs = tri.map(|v| location[v as usize]);
+        let start = grid.cell_of(a);
+        stack.clear();
+        stack.push(start);
+        stamp[start as usize] = t as u32;
+        let mut bad: Option<u32> = None;
+        while let Some(cell) = stack.pop() {
+            for &p in grid.points(cell) {
+                let l = location[p as usize];
+                if locs.contains(&l) {
+                    continue;
+                }
+                if perturbed_in_circle(a, b, c3, pts[p as usize]) {
+                    bad = Some(bad.map_or(p, |q| q.min(p)));
+                }
+            }
+            let (cx, cy) = (cell % grid.nx, cell / grid.nx);
+            let mut visit = |x: u32, y: u32| {
+                let next = y * grid.nx + x;
+                if stamp[next as usize] != t as u32 && disk.may_meet(grid.rect(x, y)) {
+                    stamp[next as usize] = t as u32;
+                    stack.push(next);
+                }
+            };
+            if cx > 0 {
+                visit(cx - 1, cy);
+            }
+            if cx + 1 < grid.nx {
+                visit(cx + 1, cy);
+            }
+            if cy > 0 {
+                visit(cx, cy - 1);
+            }
+            if cy + 1 < grid.ny {
+                visit(cx, cy + 1);
+            }
+        }
+        if let Some(point) = bad {
+            report.add(Problem::NotEmpty { triangle: t, point });
+        }
+    }
+    report
+}
+
+/// Lexicographic `(x, y)` order.
+fn lex_greater(p: [f64; 2], q: [f64; 2]) -> bool {
+    p[0] > q[0] || (p[0] == q[0] && p[1] > q[1])
+}
+
+/// Is `d` inside the circle through the CCW triangle `(a, b, c)`, with an exact zero decided
+/// by the perturbation (see [`check_subset`])? With lifted coordinates `w`, the incircle
+/// determinant's coefficients are `∂/∂w_a = orient(b,c,d)`, `∂/∂w_b = −orient(a,c,d)`,
+/// `∂/∂w_c = orient(a,b,d)` and `∂/∂w_d = −orient(a,b,c)`; the lexicographically largest
+/// point's nonzero coefficient decides.
+fn perturbed_in_circle(a: [f64; 2], b: [f64; 2], c3: [f64; 2], d: [f64; 2]) -> bool {
+    let s = robust::incircle(c(a), c(b), c(c3), c(d));
+    if s != 0.0 {
+        return s > 0.0;
+    }
+    let mut four = [(a, 0u8), (b, 1), (c3, 2), (d, 3)];
+    // Descending lexicographic order (insertion sort of four).
+    for i in 1..4 {
+        let mut j = i;
+        while j > 0 && lex_greater(four[j].0, four[j - 1].0) {
+            four.swap(j, j - 1);
+            j -= 1;
+        }
+    }
+    for (_, which) in four {
+        let k = match which {
+            0 => orient(b, c3, d),
+            1 => -orient(a, c3, d),
+            2 => orient(a, b, d),
+            _ => -orient(a, b, c3),
+        };
+        if k != 0.0 {
+            return k > 0.0;
+        }
+    }
+    false
+}
+
+/// A uniform grid over the points: cells of about two points, each cell's points listed.
+struct Grid {
+    nx: u32,
+    ny: u32,
+    x0: f64,
+    y0: f64,
+    x1: f64,
+    y1: f64,
+    w: f64,
+    h: f64,
+    start: Vec<u32>,
+    items: Vec<u32>,
+}
+
+impl Grid {
+    fn new(pts: &[[f64; 2]]) -> Grid {
+        let mut b = [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY];
+        for p in pts {
+            b = [b[0].min(p[0]), b[1].min(p[1]), b[2].max(p[0]), b[3].max(p[1])];
+        }
+        let cells = (pts.len() / 2).clamp(1, 1 << 26) as f64;
+        let (wx, wy) = ((b[2] - b[0]).max(0.0), (b[3] - b[1]).max(0.0));
+        let (nx, ny) = if wx > 0.0 && wy > 0.0 {
+            let nx = (cells * wx / wy).sqrt().clamp(1.0, cells);
+            (nx, (cells / nx).clamp(1.0, cells))
+        } else if wx > 0.0 {
+            (cells, 1.0)
+        } else {
+            (1.0, cells.max(1.0))
+        };
+        let (nx, ny) = (nx.ceil() as u32, ny.ceil() as u32);
+        let (w, h) = (
+            if wx > 0.0 { wx / nx as f64 } else { 1.0 },
+            if wy > 0.0 { wy / ny as f64 } else { 1.0 },
+        );
+        let mut g = Grid {
+            nx,
+            ny,
+            x0: if b[0].is_finite() { b[0] } else { 0.0 },
+            y0: if b[1].is_finite() { b[1] } else { 0.0 },
+            x1: if b[2].is_finite() { b[2] } else { 0.0 },
+            y1: if b[3].is_finite() { b[3] } else { 0.0 },
+            w,
+            h,
+            start: vec![0; nx as usize * ny as usize + 1],
+            items: vec![0; pts.len()],
+        };
+        let cell: Vec<u32> = pts.iter().map(|&p| g.cell_of(p)).collect();
+        for &k in &cell {
+            g.start[k as usize + 1] += 1;
+        }
+        for i in 1..g.start.len() {
+            g.start[i] += g.start[i - 1];
+        }
+        let mut fill = g.start.clone();
+        for (i, &k) in cell.iter().enumerate() {
+            g.items[fill[k as usize] as usize] = i as u32;
+            fill[k as usize] += 1;
+        }
+        g
+    }
+
+    fn cells(&self) -> usize {
+        self.nx as usize * self.ny as usize
+    }
+
+    /// The cell of a point: a monotone function of each coordinate, so every column (row) of
+    /// cells is an interval of x (y), and the cells partition the plane into rectangles.
+    fn cell_of(&self, p: [f64; 2]) -> u32 {
+        let ix = (((p[0] - self.x0) / self.w) as i64).clamp(0, self.nx as i64 - 1) as u32;
+        let iy = (((p[1] - self.y0) / self.h) as i64).clamp(0, self.ny as i64 - 1) as u32;
+        iy * self.nx + ix
+    }
+
+    fn points(&self, cell: u32) -> &[u32] {
+        &self.items[self.start[cell as usize] as usize..self.start[cell as usize + 1] as usize]
+    }
+
+    /// A rectangle that contains every point that cell `(x, y)` can hold: the nominal cell
+    /// widened by far more than the rounding of `cell_of` can move a boundary (a few units in
+    /// the last place), clipped to the points' bounding box (exact: no point lies outside it).
+    /// The clipped cells still partition the box, so the cells that meet the convex set
+    /// disk ∩ box are 4-connected and the flood from a vertex's cell finds them all.
+    fn rect(&self, x: u32, y: u32) -> [f64; 4] {
+        let side = |o: f64, end: f64, s: f64, k: u32| {
+            let lo = o + k as f64 * s;
+            let hi = o + (k + 1) as f64 * s;
+            let m = 1e-12 * (o.abs() + hi.abs() + s);
+            ((lo - m).max(o), (hi + m).min(end))
+        };
+        let (x0, x1) = side(self.x0, self.x1, self.w, x);
+        let (y0, y1) = side(self.y0, self.y1, self.h, y);
+        [x0, y0, x1.max(x0), y1.max(y0)]
+    }
+}
+
+/// A conservative test of whether a rectangle may meet the closed circumdisk of a CCW
+/// triangle `(a, b, c)`.
+///
+/// With `a` at the origin, a point `p` is inside, on or outside the circle as
+/// `λ(p) = A·|p|² + u_x·p_x + u_y·p_y` is negative, zero or positive, where
+/// `A = b_x c_y − b_y c_x > 0` and `u = (b_y|c|² − c_y|b|², c_x|b|² − b_x|c|²)` (multiply
+/// `|p − m|² − |m|²` by `A`, `m` the centre). `λ` separates into `f(p_x) + g(p_y)` with
+/// `f(x) = A x² + u_x x`, whose minimum over an interval is `−u_x²/4A` when the vertex
+/// `−u_x/2A` is inside it and the smaller end value otherwise. Computed in floating point
+/// from rounded `b − a`, `c − a`: every input, product and sum carries a relative error of at
+/// most ε = 2⁻⁵³, so `|Ã − A| ≤ δA = 8ε(|b_x c_y| + |b_y c_x|)` and
+/// `|ũ − u| ≤ δu = 16ε(|b_y||c|² + |c_y||b|²)` (and alike for `u_y`) with room to spare; over
+/// a rectangle with `|p| ≤ M`, the true `λ` is at least the float minimum less
+/// `δA·M² + (δu_x + δu_y)·M + 16ε(|Ã|M² + (|ũ_x| + |ũ_y|)M + |f_min| + |g_min|)`. A
+/// rectangle whose lower bound is positive lies strictly outside: it is skipped. When
+/// `Ã ≤ 4δA` the bound is not trusted and no rectangle is skipped.
+struct DiskBound {
+    a: [f64; 2],
+    big_a: f64,
+    ux: f64,
+    uy: f64,
+    err_a: f64,
+    err_u: f64,
+    trusted: bool,
+}
+
+impl DiskBound {
+    fn new(a: [f64; 2], b: [f64; 2], c3: [f64; 2]) -> DiskBound {
+        const EPS: f64 = f64::EPSILON / 2.0;
+        let (bx, by) = (b[0] - a[0], b[1] - a[1]);
+        let (cx, cy) = (c3[0] - a[0], c3[1] - a[1]);
+        let big_a = bx * cy - by * cx;
+        let err_a = 8.0 * EPS * ((bx * cy).abs() + (by * cx).abs());
+        let (b2, c2) = (bx * bx + by * by, cx * cx + cy * cy);
+        let ux = by * c2 - cy * b2;
+        let uy = cx * b2 - bx * c2;
+        let err_u = 16.0 * EPS * (by.abs() * c2 + cy.abs() * b2 + cx.abs() * b2 + bx.abs() * c2);
+        DiskBound {
+            a,
+            big_a,
+            ux,
+            uy,
+            err_a,
+            err_u,
+            trusted: big_a.is_finite() && big_a > 4.0 * err_a && err_u.is_finite(),
+        }
+    }
+
+    fn may_meet(&self, r: [f64; 4]) -> bool {
+        if !self.trusted {
+            return true;
+        }
+        const EPS: f64 = f64::EPSILON / 2.0;
+        // The rectangle relative to `a`, widened by the rounding of the subtraction.
+        let shift = |lo: f64, hi: f64, o: f64| {
+            let (l, h) = (lo - o, hi - o);
+            (l - 2.0 * EPS * l.abs(), h + 2.0 * EPS * h.abs())
+        };
+        let (x0, x1) = shift(r[0], r[2], self.a[0]);
+        let (y0, y1) = shift(r[1], r[3], self.a[1]);
+        let min_of = |u: f64, lo: f64, hi: f64| {
+            let v = -u / (2.0 * self.big_a);
+            if lo <= v && v <= hi {
+                -u * u / (4.0 * self.big_a)
+            } else {
+                let f = |x: f64| self.big_a * x * x + u * x;
+                f(lo).min(f(hi))
+            }
+        };
+        let fmin = min_of(self.ux, x0, x1);
+        let gmin = min_of(self.uy, y0, y1);
+        let m = x0.abs().max(x1.abs()).hypot(y0.abs().max(y1.abs())) * (1.0 + 4.0 * EPS);
+        let m2 = m * m;
+        let slack = self.err_a * m2
+            + self.err_u * m
+            + 16.0 * EPS * (self.big_a * m2 + (self.ux.abs() + self.uy.abs()) * m + fmin.abs() + gmin.abs())
+            + f64::MIN_POSITIVE;
+        let lower = fmin + gmin - slack;
+        // NaN (an overflow) means "cannot tell": search it.
+        !(lower > 0.0)
+    }
 }
 
 /// CCW hull of the distinct locations (collinear boundary points kept), as location ids;

@@ -45,7 +45,7 @@ pub mod predicates;
 pub mod region;
 mod triangulation;
 
-pub use check::{check, check_flat, CheckReport, Problem};
+pub use check::{check, check_flat, check_subset, CheckReport, Problem};
 pub use contour::{contour_levels, contours, ContourLine};
 pub use error::Error;
 pub use input::{PointSet, MAX_POINTS, MAX_SPREAD_BITS};

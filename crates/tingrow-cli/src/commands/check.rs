@@ -1,9 +1,11 @@
-//! `tingrow check POINTS MESH`: the exact validator (`tingrow::check`) on a mesh file against
-//! a point file. The mesh's vertices must be exactly the distinct points (matched by exact
-//! coordinates), and its triangles a Delaunay triangulation of them.
+//! `tingrow check POINTS... MESH`: the exact validator (`tingrow::check`) on a mesh file
+//! against point files. The mesh's vertices must be exactly the distinct points (matched by
+//! exact coordinates), and its triangles a Delaunay triangulation of them. With `--subset`
+//! (`tingrow::check_subset`) the mesh may hold only some of the triangles (a TIN trimmed by
+//! `--max-edge`): each must be a triangle of the Delaunay triangulation of all the points.
 
 use std::collections::HashMap;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use clap::builder::PossibleValuesParser;
 use serde_json::json;
@@ -11,7 +13,7 @@ use tingrow_io::MeshFormat;
 
 use crate::context::{thousands, Context};
 use crate::error::{CliError, CliResult, EXIT_NOT_DELAUNAY};
-use crate::input::{load, PointOptions};
+use crate::input::{load_inputs, PointOptions};
 
 const EXAMPLES: &str = "\
 Examples:
@@ -19,6 +21,8 @@ Examples:
   tingrow check tile.laz dtm.ply --class 2          (the mesh was made with --class 2)
   tingrow check points.csv triangles.csv            (index CSV: rows of points.csv)
   tingrow check points.csv mesh.ele --format json
+  tingrow check tile.laz dtm.gpkg --class ground --subset   (a TIN trimmed by --max-edge)
+  tingrow check a.laz b.laz tin.ply                         (the points of both files)
 
 Exit status: 0 if the mesh is a Delaunay triangulation of the points, 3 if not (the problems
 are listed), 1 if a file cannot be read. Every test is exact (orientation and incircle signs
@@ -28,11 +32,14 @@ by Shewchuk's adaptive predicates): no tolerance.";
 #[derive(clap::Args)]
 #[command(after_help = EXAMPLES)]
 pub struct Args {
-    /// The point file the mesh was made from.
-    pub points: PathBuf,
+    /// The point files the mesh was made from (in the same order), then the mesh: .ply, .obj, .off, .geojson, .node/.ele, .gpkg, or an index .csv (rows of the points).
+    #[arg(required = true, num_args = 2.., value_name = "POINTS... MESH")]
+    pub files: Vec<PathBuf>,
 
-    /// The mesh: .ply, .obj, .off, .geojson, .node/.ele, or an index .csv (rows of POINTS).
-    pub mesh: PathBuf,
+    /// The mesh may be part of the triangulation: check only that every triangle in it is a
+    /// triangle of the Delaunay triangulation of the points (and that none repeats).
+    #[arg(long)]
+    pub subset: bool,
 
     /// Mesh format instead of its extension: ply, obj, off, geojson, triangle, csv.
     #[arg(long, value_name = "FORMAT")]
@@ -62,16 +69,28 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
         ),
         None => None,
     };
-    let (cloud, _) = load(ctx, &args.points, &args.input)?;
-    let mesh = tingrow_io::read_mesh(&args.mesh, format)?;
+    let (points_files, mesh_path) = args.files.split_at(args.files.len() - 1);
+    let mesh_path: &Path = &mesh_path[0];
+    let input = load_inputs(ctx, points_files, &args.input)?;
+    let cloud = input.cloud;
+    let points_label = input.label;
+    let mesh = tingrow_io::read_mesh(mesh_path, format)?;
+    let run_check = |pts: &[[f64; 2]], tris: &[u32]| {
+        if args.subset {
+            let t: Vec<[u32; 3]> = tris.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
+            tingrow::check_subset(pts, &t)
+        } else {
+            tingrow::check_flat(pts, tris)
+        }
+    };
     let mut problems: Vec<String> = Vec::new();
     let mut extra = 0usize;
     let report = if mesh.indices_only {
         if let Some(&bad) = mesh.triangles.iter().find(|&&v| v as usize >= cloud.len()) {
             return Err(CliError::new(format!(
                 "{}: triangle index {bad} is out of range: {} has {} points{}",
-                args.mesh.display(),
-                args.points.display(),
+                mesh_path.display(),
+                points_label,
                 cloud.len(),
                 if args.input.classes.is_empty() {
                     ""
@@ -80,7 +99,37 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
                 }
             )));
         }
-        tingrow::check_flat(&cloud.xy, &mesh.triangles)
+        run_check(&cloud.xy, &mesh.triangles)
+    } else if args.subset {
+        // Every mesh vertex must be a point; the triangles are mapped onto the points, and
+        // all the points take part in the empty-circle test.
+        let mut points: HashMap<(u64, u64), u32> = HashMap::with_capacity(cloud.len());
+        for (i, &p) in cloud.xy.iter().enumerate() {
+            points.entry(key(p)).or_insert(i as u32);
+        }
+        let mut to_point = vec![u32::MAX; mesh.xy.len()];
+        for (v, &p) in mesh.xy.iter().enumerate() {
+            match points.get(&key(p)) {
+                Some(&i) => to_point[v] = i,
+                None => {
+                    extra += 1;
+                    if problems.len() < 10 {
+                        problems.push(format!(
+                            "mesh vertex {v} at ({}, {}) is not a point of {points_label}",
+                            p[0], p[1]
+                        ));
+                    }
+                }
+            }
+        }
+        let tris: Vec<u32> = mesh
+            .triangles
+            .chunks_exact(3)
+            .filter(|t| t.iter().all(|&v| to_point[v as usize] != u32::MAX))
+            .flatten()
+            .map(|&v| to_point[v as usize])
+            .collect();
+        run_check(&cloud.xy, &tris)
     } else {
         // The vertex set must be the distinct point set, exactly.
         let mut points: HashMap<(u64, u64), usize> = HashMap::with_capacity(cloud.len());
@@ -93,10 +142,8 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
                 extra += 1;
                 if problems.len() < 10 {
                     problems.push(format!(
-                        "mesh vertex {v} at ({}, {}) is not a point of {}",
-                        p[0],
-                        p[1],
-                        args.points.display()
+                        "mesh vertex {v} at ({}, {}) is not a point of {points_label}",
+                        p[0], p[1]
                     ));
                 }
             }
@@ -116,12 +163,13 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
             }
         }
         extra += missing;
-        tingrow::check_flat(&mesh.xy, &mesh.triangles)
+        run_check(&mesh.xy, &mesh.triangles)
     };
     let valid = report.is_valid() && extra == 0;
     if args.format == "json" {
         let value = json!({
             "valid": valid,
+            "subset": args.subset,
             "triangles": report.triangles,
             "distinct_points": report.distinct_points,
             "hull_points": report.hull_points,
@@ -133,14 +181,25 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
             "{}",
             serde_json::to_string_pretty(&value).expect("JSON of plain values")
         );
+    } else if valid && args.subset {
+        println!(
+            "valid: all {} triangles are triangles of the Delaunay triangulation of {} points ({} distinct)",
+            report.triangles,
+            cloud.len(),
+            report.distinct_points
+        );
     } else if valid {
         println!("{report}");
     } else {
         // The first few problems; `--format json` lists up to a hundred.
         let total = report.problem_count + extra;
         println!(
-            "not a Delaunay triangulation of {}: {total} problem(s)",
-            args.points.display()
+            "not {} of {points_label}: {total} problem(s)",
+            if args.subset {
+                "part of the Delaunay triangulation"
+            } else {
+                "a Delaunay triangulation"
+            }
         );
         let listed: Vec<String> = problems
             .iter()
@@ -157,12 +216,13 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
     }
     ctx.summary(&format!(
         "{} against {}: {} ({} triangles, {} points)",
-        args.mesh.display(),
-        args.points.display(),
-        if valid {
-            "valid Delaunay triangulation"
-        } else {
-            "NOT a Delaunay triangulation"
+        mesh_path.display(),
+        points_label,
+        match (valid, args.subset) {
+            (true, false) => "valid Delaunay triangulation",
+            (false, false) => "NOT a Delaunay triangulation",
+            (true, true) => "every triangle is Delaunay",
+            (false, true) => "NOT part of the Delaunay triangulation",
         },
         thousands(report.triangles as u64),
         thousands(cloud.len() as u64)

@@ -6,6 +6,7 @@ use crate::context::Context;
 use crate::error::CliResult;
 
 pub mod check;
+pub mod contours;
 pub mod demo;
 pub mod experiment;
 pub mod generate;
@@ -20,6 +21,8 @@ pub enum Command {
     Triangulate(triangulate::Args),
     /// Check with exact arithmetic that a mesh is the Delaunay triangulation of a point file.
     Check(check::Args),
+    /// Contour lines of a TIN (from points, or a mesh as it is) to GeoPackage or GeoJSON.
+    Contours(contours::Args),
     /// Render a TIN as a shaded relief picture (PNG or SVG) with legend and scale bar.
     Render(render::Args),
     /// Reproduce the paper's Table 1: algorithms A, B, C and the production engine, timed.
@@ -37,6 +40,7 @@ impl Command {
         match self {
             Command::Triangulate(a) => triangulate::run(ctx, a),
             Command::Check(a) => check::run(ctx, a),
+            Command::Contours(a) => contours::run(ctx, a),
             Command::Render(a) => render::run(ctx, a),
             Command::Experiment(a) => experiment::run(ctx, a),
             Command::Demo(a) => demo::run(ctx, a),
