@@ -16,8 +16,8 @@ use crate::error::CliError;
 #[derive(Args, Clone, Debug, Default)]
 pub struct PointOptions {
     /// Keep only points of these classes: ASPRS LAS 1.4 names or codes, comma-separated (ground or 2, low-vegetation, building, water, road-surface, ...).
-    #[arg(long = "class", value_name = "CLASSES", value_delimiter = ',', value_parser = parse_class)]
-    pub classes: Vec<u8>,
+    #[arg(long = "class", value_name = "CLASSES", value_delimiter = ',')]
+    pub classes: Vec<String>,
 
     /// Point file format instead of the one its extension says: las, laz, csv, ply.
     #[arg(long, value_name = "FORMAT")]
@@ -41,25 +41,30 @@ pub struct PointOptions {
 }
 
 /// A `--class` value: a LAS 1.4 class name in kebab case or a code 0–255.
-fn parse_class(s: &str) -> Result<u8, String> {
+fn parse_class(s: &str) -> Result<u8, CliError> {
     tingrow_io::class_code(s).ok_or_else(|| {
-        format!(
-            "unknown class '{}' (a code 0-255 or a name: {})",
+        CliError::new(format!(
+            "--class: unknown class '{}' (a code 0-255 or a name: {})",
             tingrow_io::shorten(s),
             tingrow_io::CLASS_NAMES
                 .iter()
                 .map(|(n, _)| *n)
                 .collect::<Vec<_>>()
                 .join(", ")
-        )
+        ))
     })
 }
 
 impl PointOptions {
+    /// The `--class` codes.
+    pub fn class_codes(&self) -> Result<Vec<u8>, CliError> {
+        self.classes.iter().map(|c| parse_class(c)).collect()
+    }
+
     pub fn read_options(&self) -> Result<ReadOptions, CliError> {
         let mut o = ReadOptions::default().check_header(!self.no_header_check);
         if !self.classes.is_empty() {
-            o = o.classes(self.classes.clone());
+            o = o.classes(self.class_codes()?);
         }
         if let Some(f) = &self.input_format {
             let format = PointFormat::from_name(f).ok_or_else(|| {

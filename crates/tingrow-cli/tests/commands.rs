@@ -38,6 +38,7 @@ fn version_and_help_with_examples_on_every_command() {
     for cmd in [
         "triangulate",
         "check",
+        "contours",
         "render",
         "experiment",
         "demo",
@@ -78,6 +79,7 @@ fn real_lidar_to_every_format_and_each_passes_the_exact_check() {
         "tin.geojson",
         "tin.node",
         "tin.csv",
+        "tin.gpkg",
     ] {
         let out = dir.path().join(name);
         let run = tingrow(&["triangulate", s(&laz), "-o", s(&out)]).ok();

@@ -50,10 +50,7 @@ pub fn class_code(name: &str) -> Option<u8> {
             c => c.to_ascii_lowercase(),
         })
         .collect();
-    CLASS_NAMES
-        .iter()
-        .find(|(n, _)| *n == key)
-        .map(|&(_, c)| c)
+    CLASS_NAMES.iter().find(|(n, _)| *n == key).map(|&(_, c)| c)
 }
 
 /// The standard name of a class code, if it has one.

@@ -32,6 +32,10 @@ const APPLICATION_ID: i32 = 0x4750_4B47;
 const USER_VERSION: i32 = 10400;
 /// The `srs_id` used for a CRS that has WKT but no EPSG code (GDAL's first custom id).
 const CUSTOM_SRS_ID: i64 = 100_000;
+/// The `srs_id` of a layer without a CRS: GDAL's "Undefined SRS" row, which GDAL reads back as
+/// no CRS (the spec's −1 and 0 rows read as an undefined local or geographic system).
+const UNDEFINED_SRS_ID: i64 = 99_999;
+const UNDEFINED_SRS_WKT: &str = "LOCAL_CS[\"Undefined SRS\",LOCAL_DATUM[\"unknown\",32767],UNIT[\"unknown\",0],AXIS[\"Easting\",EAST],AXIS[\"Northing\",NORTH]]";
 
 /// The layer name of a TIN.
 pub const TIN_LAYER: &str = "tin";
@@ -74,7 +78,7 @@ fn srs_row(crs: Option<&Crs>) -> Option<(i64, String, String, i64, String)> {
 }
 
 /// Creates the GeoPackage's required tables and its spatial reference systems; returns the
-/// `srs_id` of the layer (−1, "undefined Cartesian", without a CRS).
+/// `srs_id` of the layer ([`UNDEFINED_SRS_ID`] without a CRS).
 fn create_base(conn: &Connection, path: &Path, crs: Option<&Crs>) -> Result<i64, IoError> {
     let err = sql_err(path);
     conn.execute_batch(&format!(
@@ -166,7 +170,19 @@ fn create_base(conn: &Connection, path: &Path, crs: Option<&Crs>) -> Result<i64,
                 .map_err(&err)?;
             Ok(id)
         }
-        None => Ok(-1),
+        None => {
+            insert
+                .execute(params![
+                    "Undefined SRS",
+                    UNDEFINED_SRS_ID,
+                    "GDAL",
+                    UNDEFINED_SRS_ID,
+                    UNDEFINED_SRS_WKT,
+                    "Custom undefined coordinate reference system"
+                ])
+                .map_err(&err)?;
+            Ok(UNDEFINED_SRS_ID)
+        }
     }
 }
 
@@ -234,7 +250,12 @@ fn create_layer<'c>(
     Ok(Layer {
         insert,
         rtree,
-        bounds: [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY],
+        bounds: [
+            f64::INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NEG_INFINITY,
+        ],
         fid: 0,
         srs_id: srs_id as i32,
     })
@@ -287,7 +308,12 @@ impl Layer<'_> {
 /// (Annex F.3: insert, update2, update4, update5, update6, update7, delete), created after
 /// the bulk load as GDAL does: they call `ST_*` functions that GeoPackage readers such as GDAL
 /// register, so they only run when such a reader edits the layer later.
-fn finish_layer(conn: &Connection, path: &Path, name: &str, bounds: [f64; 4]) -> Result<(), IoError> {
+fn finish_layer(
+    conn: &Connection,
+    path: &Path,
+    name: &str,
+    bounds: [f64; 4],
+) -> Result<(), IoError> {
     let err = sql_err(path);
     if bounds[0] <= bounds[2] {
         conn.execute(
@@ -352,7 +378,10 @@ fn build(
         return Err(stdout_refused(path));
     }
     let pending = PendingFile::create(path)?;
-    let temp = pending.temp_path().expect("a file, not stdout").to_path_buf();
+    let temp = pending
+        .temp_path()
+        .expect("a file, not stdout")
+        .to_path_buf();
     let conn = Connection::open_with_flags(
         &temp,
         OpenFlags::SQLITE_OPEN_READ_WRITE | OpenFlags::SQLITE_OPEN_NO_MUTEX,
@@ -387,7 +416,12 @@ pub(crate) fn write_tin(
             wkb.extend_from_slice(&1003u32.to_le_bytes());
             wkb.extend_from_slice(&1u32.to_le_bytes());
             wkb.extend_from_slice(&4u32.to_le_bytes());
-            let mut env = [f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY];
+            let mut env = [
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+            ];
             for &v in &[t[0], t[1], t[2], t[0]] {
                 let [x, y] = mesh.xy[v as usize];
                 let z = mesh.z.map_or(0.0, |z| z[v as usize]);
@@ -433,7 +467,12 @@ pub(crate) fn write_contours(
             wkb.push(1);
             wkb.extend_from_slice(&2u32.to_le_bytes());
             wkb.extend_from_slice(&(pts.len() as u32).to_le_bytes());
-            let mut env = [f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY];
+            let mut env = [
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+            ];
             for [x, y] in pts {
                 wkb.extend_from_slice(&x.to_le_bytes());
                 wkb.extend_from_slice(&y.to_le_bytes());
@@ -608,7 +647,9 @@ pub(crate) fn read_tin(path: &Path) -> Result<Mesh, IoError> {
         let epsg = code
             .filter(|_| org.eq_ignore_ascii_case("EPSG"))
             .and_then(|c| u32::try_from(c).ok());
-        if def != "undefined" {
+        if srs_id == UNDEFINED_SRS_ID && org.eq_ignore_ascii_case("GDAL") {
+            // No CRS.
+        } else if def != "undefined" {
             let mut crs = Crs::from_wkt(&def);
             if crs.epsg.is_none() {
                 crs.epsg = epsg;
@@ -645,7 +686,9 @@ pub(crate) fn read_tin(path: &Path) -> Result<Mesh, IoError> {
             continue;
         };
         if blob.len() < 8 || &blob[..2] != b"GP" {
-            return Err(at("a geometry is not GeoPackage binary (no 'GP' magic)".into()));
+            return Err(at(
+                "a geometry is not GeoPackage binary (no 'GP' magic)".into()
+            ));
         }
         let flags = blob[3];
         if flags & 0b0001_0000 != 0 {
@@ -682,9 +725,7 @@ pub(crate) fn read_tin(path: &Path) -> Result<Mesh, IoError> {
             }
         };
         for _ in 0..parts {
-            let ring = read_polygon(&mut w)
-                .ok_or_else(truncated)?
-                .map_err(&at)?;
+            let ring = read_polygon(&mut w).ok_or_else(truncated)?.map_err(&at)?;
             let mut ids = Vec::with_capacity(ring.len());
             for [x, y, zv] in ring {
                 if !(x.is_finite() && y.is_finite()) {
@@ -696,11 +737,13 @@ pub(crate) fn read_tin(path: &Path) -> Result<Mesh, IoError> {
                     .at(crate::Location::Face(feature)));
                 }
                 has_z &= !zv.is_nan();
-                let id = *index.entry(((x + 0.0).to_bits(), (y + 0.0).to_bits())).or_insert_with(|| {
-                    mesh.xy.push([x, y]);
-                    z.push(if zv.is_nan() { 0.0 } else { zv });
-                    (mesh.xy.len() - 1) as u32
-                });
+                let id = *index
+                    .entry(((x + 0.0).to_bits(), (y + 0.0).to_bits()))
+                    .or_insert_with(|| {
+                        mesh.xy.push([x, y]);
+                        z.push(if zv.is_nan() { 0.0 } else { zv });
+                        (mesh.xy.len() - 1) as u32
+                    });
                 ids.push(id);
             }
             if ids.len() > 1 && ids.first() == ids.last() {
@@ -710,7 +753,8 @@ pub(crate) fn read_tin(path: &Path) -> Result<Mesh, IoError> {
                 return Err(at("a ring needs 3 distinct positions".into()));
             }
             for k in 1..ids.len() - 1 {
-                mesh.triangles.extend_from_slice(&[ids[0], ids[k], ids[k + 1]]);
+                mesh.triangles
+                    .extend_from_slice(&[ids[0], ids[k], ids[k + 1]]);
             }
         }
         feature += 1;

@@ -57,12 +57,14 @@ mod ply;
 mod points;
 mod text;
 
+pub use classes::{class_code, class_name, CLASS_NAMES};
 pub use crs::Crs;
 pub use error::{shorten, IoError, IoErrorKind, Location, QUOTE_LIMIT};
-pub use classes::{class_code, class_name, CLASS_NAMES};
-pub use mesh::{is_mesh_file, read_mesh, write_mesh, write_mesh_with, Mesh, MeshFormat, MeshRef, WrittenFiles};
 pub use gpkg::{CONTOUR_LAYER, TIN_LAYER};
 pub use lines::{write_contours, LineFormat};
+pub use mesh::{
+    is_mesh_file, read_mesh, write_mesh, write_mesh_with, Mesh, MeshFormat, MeshRef, WrittenFiles,
+};
 pub use output::{check_output_path, is_stdout, write_file_atomically};
 pub use points::{
     read_points, read_points_with, Column, PointCloud, PointFormat, ReadOptions, SourceInfo,

@@ -6,8 +6,8 @@ use std::path::{Path, PathBuf};
 
 use crate::crs::Crs;
 use crate::error::{IoError, IoErrorKind};
-use crate::points::unknown_extension;
 use crate::output::is_stdout;
+use crate::points::unknown_extension;
 use crate::{geojson, gpkg, index_csv, node_ele, obj, off, ply};
 
 /// A mesh file format.

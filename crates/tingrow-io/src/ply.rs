@@ -200,7 +200,11 @@ fn read_header(path: &Path, r: &mut impl BufRead) -> Result<Header, IoError> {
                     words.get(1),
                     words.get(2).and_then(|c| c.parse::<u64>().ok()),
                 ) else {
-                    return Err(corrupt(path, n, format!("bad element line '{}'", crate::error::shorten(&line))));
+                    return Err(corrupt(
+                        path,
+                        n,
+                        format!("bad element line '{}'", crate::error::shorten(&line)),
+                    ));
                 };
                 elements.push(Element {
                     name: name.to_string(),
@@ -223,7 +227,13 @@ fn read_header(path: &Path, r: &mut impl BufRead) -> Result<Header, IoError> {
                             count,
                             item,
                         },
-                        _ => return Err(corrupt(path, n, format!("bad property line '{}'", crate::error::shorten(&line)))),
+                        _ => {
+                            return Err(corrupt(
+                                path,
+                                n,
+                                format!("bad property line '{}'", crate::error::shorten(&line)),
+                            ))
+                        }
                     }
                 } else {
                     match (words.get(1).and_then(|t| Scalar::parse(t)), words.get(2)) {
@@ -231,7 +241,13 @@ fn read_header(path: &Path, r: &mut impl BufRead) -> Result<Header, IoError> {
                             name: name.to_string(),
                             ty,
                         },
-                        _ => return Err(corrupt(path, n, format!("bad property line '{}'", crate::error::shorten(&line)))),
+                        _ => {
+                            return Err(corrupt(
+                                path,
+                                n,
+                                format!("bad property line '{}'", crate::error::shorten(&line)),
+                            ))
+                        }
                     }
                 };
                 el.props.push(prop);
@@ -240,7 +256,10 @@ fn read_header(path: &Path, r: &mut impl BufRead) -> Result<Header, IoError> {
                 return Err(corrupt(
                     path,
                     n,
-                    format!("unknown PLY header keyword '{}'", crate::error::shorten(other)),
+                    format!(
+                        "unknown PLY header keyword '{}'",
+                        crate::error::shorten(other)
+                    ),
                 ))
             }
         }
@@ -310,7 +329,10 @@ impl<R: BufRead> ElementReader<'_, R> {
                     IoError::new(
                         IoErrorKind::Parse,
                         path,
-                        format!("'{}' for '{what}' is not a number", crate::error::shorten(t)),
+                        format!(
+                            "'{}' for '{what}' is not a number",
+                            crate::error::shorten(t)
+                        ),
                     )
                     .at(Location::Line(line))
                 })
@@ -620,7 +642,8 @@ pub(crate) fn write(
     control: &dyn tingrow::Control,
 ) -> Result<(), IoError> {
     let pending = PendingFile::create(path)?;
-    let per_vertex = 24 + u64::from(mesh.classification.is_some()) + 2 * u64::from(mesh.intensity.is_some());
+    let per_vertex =
+        24 + u64::from(mesh.classification.is_some()) + 2 * u64::from(mesh.intensity.is_some());
     let total = order.len() as u64 * per_vertex + mesh.triangles.len() as u64 / 3 * 13;
     let mut w = pending.writer_with(control, total)?;
     let err = write_err(path);

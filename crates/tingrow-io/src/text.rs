@@ -201,7 +201,9 @@ impl<R: BufRead> Records<R> {
                     record,
                     offset,
                 } => {
-                    let more = reader.read_record(record).map_err(|e| csv_error(path, &e, *offset))?;
+                    let more = reader
+                        .read_record(record)
+                        .map_err(|e| csv_error(path, &e, *offset))?;
                     if !more {
                         return Ok(None);
                     }
@@ -245,7 +247,9 @@ fn csv_error(path: &Path, e: &csv::Error, offset: u64) -> IoError {
             path,
             "not UTF-8 text (is this a binary file?)",
         ),
-        csv::ErrorKind::Io(io) => IoError::from_io(path, std::io::Error::new(io.kind(), io.to_string())),
+        csv::ErrorKind::Io(io) => {
+            IoError::from_io(path, std::io::Error::new(io.kind(), io.to_string()))
+        }
         _ => IoError::new(IoErrorKind::Parse, path, format!("bad CSV: {e}")),
     };
     match line {
@@ -345,7 +349,11 @@ pub(crate) fn read(
         return Ok(cloud);
     };
     let d = delim.expect("set with the first line");
-    let names: Vec<String> = if is_header { fields.clone() } else { Vec::new() };
+    let names: Vec<String> = if is_header {
+        fields.clone()
+    } else {
+        Vec::new()
+    };
     let width = fields.len();
     let x = resolve(path, &options.x_column, &names, X_NAMES, Some(0), "x")?;
     let y = resolve(path, &options.y_column, &names, Y_NAMES, Some(1), "y")?;
@@ -448,7 +456,7 @@ pub(crate) fn read(
                 .flexible(true)
                 .from_reader(reader),
             record: csv::StringRecord::new(),
-            offset: first_line - 1,
+            offset: first_line,
         },
     };
     let mut count: u64 = 0;
@@ -502,7 +510,11 @@ fn number(
         Ok(_) => Err(IoError::new(
             IoErrorKind::NonFinite,
             path,
-            format!("'{}' in {} is not a finite number", shorten(f), layout.name(col)),
+            format!(
+                "'{}' in {} is not a finite number",
+                shorten(f),
+                layout.name(col)
+            ),
         )
         .at(Location::Line(line))),
         Err(_) => Err(IoError::new(

@@ -647,9 +647,19 @@ struct Grid {
 
 impl Grid {
     fn new(pts: &[[f64; 2]]) -> Grid {
-        let mut b = [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY];
+        let mut b = [
+            f64::INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NEG_INFINITY,
+        ];
         for p in pts {
-            b = [b[0].min(p[0]), b[1].min(p[1]), b[2].max(p[0]), b[3].max(p[1])];
+            b = [
+                b[0].min(p[0]),
+                b[1].min(p[1]),
+                b[2].max(p[0]),
+                b[3].max(p[1]),
+            ];
         }
         let cells = (pts.len() / 2).clamp(1, 1 << 26) as f64;
         let (wx, wy) = ((b[2] - b[0]).max(0.0), (b[3] - b[1]).max(0.0));
@@ -802,7 +812,9 @@ impl DiskBound {
         let m2 = m * m;
         let slack = self.err_a * m2
             + self.err_u * m
-            + 16.0 * EPS * (self.big_a * m2 + (self.ux.abs() + self.uy.abs()) * m + fmin.abs() + gmin.abs())
+            + 16.0
+                * EPS
+                * (self.big_a * m2 + (self.ux.abs() + self.uy.abs()) * m + fmin.abs() + gmin.abs())
             + f64::MIN_POSITIVE;
         let lower = fmin + gmin - slack;
         // NaN (an overflow) means "cannot tell": search it.

@@ -170,8 +170,8 @@ pub fn contours(
         // Crossed at L iff some vertex is below (z < L) and some above (z >= L): lo < L <= hi.
         let start = levels.partition_point(|&l| l <= lo);
         let end = levels.partition_point(|&l| l <= hi);
-        let ccw = crate::predicates::orient2d(xy[a as usize], xy[b as usize], xy[c as usize])
-            >= 0.0;
+        let ccw =
+            crate::predicates::orient2d(xy[a as usize], xy[b as usize], xy[c as usize]) >= 0.0;
         let v = if ccw { [a, b, c] } else { [a, c, b] };
         let mut edge = [0u32; 3];
         if start < end {
@@ -225,7 +225,11 @@ pub fn contours(
 
     let point = |e: u32, level: f64| -> [f64; 2] {
         let [a, b] = ends[e as usize];
-        let (p, q) = if z[a as usize] < level { (a, b) } else { (b, a) };
+        let (p, q) = if z[a as usize] < level {
+            (a, b)
+        } else {
+            (b, a)
+        };
         let (zp, zq) = (z[p as usize], z[q as usize]);
         let (pp, pq) = (xy[p as usize], xy[q as usize]);
         if zq == level {

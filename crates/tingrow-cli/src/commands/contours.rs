@@ -45,11 +45,16 @@ pub struct Args {
     pub format: Option<String>,
 
     /// Contour interval (in z units).
-    #[arg(long, value_name = "I")]
+    #[arg(long, value_name = "I", allow_negative_numbers = true)]
     pub interval: f64,
 
     /// A level that the others are whole intervals from.
-    #[arg(long, value_name = "B", default_value_t = 0.0)]
+    #[arg(
+        long,
+        value_name = "B",
+        default_value_t = 0.0,
+        allow_negative_numbers = true
+    )]
     pub base: f64,
 
     #[command(flatten)]

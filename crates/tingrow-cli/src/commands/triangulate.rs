@@ -144,15 +144,12 @@ pub fn parse_crs(s: &str) -> Result<u32, String> {
         .strip_prefix("EPSG:")
         .or_else(|| s.strip_prefix("epsg:"))
         .unwrap_or(s);
-    code.parse::<u32>()
-        .ok()
-        .filter(|&c| c > 0)
-        .ok_or_else(|| {
-            format!(
-                "'{}' is not an EPSG code (write it as EPSG:28992)",
-                tingrow_io::shorten(s)
-            )
-        })
+    code.parse::<u32>().ok().filter(|&c| c > 0).ok_or_else(|| {
+        format!(
+            "'{}' is not an EPSG code (write it as EPSG:28992)",
+            tingrow_io::shorten(s)
+        )
+    })
 }
 
 pub fn mesh_format(output: &Path, format: Option<&str>) -> Result<MeshFormat, CliError> {
@@ -407,11 +404,8 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
     Ok(0)
 }
 
-fn join(v: &[u8]) -> String {
-    v.iter()
-        .map(|c| c.to_string())
-        .collect::<Vec<_>>()
-        .join(",")
+fn join(v: &[String]) -> String {
+    v.join(",")
 }
 
 /// Prints `--stats json`: to stdout, or to stderr when the mesh itself goes to stdout.
