@@ -675,9 +675,48 @@ fn demo_writes_meshes_and_pictures_that_validate() {
         "ground.geojson",
         "surface.png",
         "ground.png",
+        "ground.gpkg",
+        "contours.gpkg",
     ] {
         assert!(out.join(f).is_file(), "{f} missing");
     }
+    assert!(
+        run.stdout.contains("contours  every 0.25 m"),
+        "{}",
+        run.stdout
+    );
+    // The demo's contours are those of its ground TIN, as matplotlib draws them (its z is in
+    // mm, its levels at quarter metres: a vertex can sit on a level, so the check uses a
+    // written copy at a base off the millimetre grid).
+    tingrow(&[
+        "contours",
+        s(&out.join("ground.gpkg")),
+        "--interval",
+        "0.25",
+        "--base",
+        "0.0005",
+        "-o",
+        s(&dir.path().join("c.gpkg")),
+        "-q",
+    ])
+    .ok();
+    tingrow(&[
+        "triangulate",
+        s(&out.join("ground.gpkg")),
+        "-o",
+        s(&dir.path().join("g.ply")),
+        "-q",
+    ])
+    .ok();
+    common::interop(
+        "check_contours.py",
+        &[
+            s(&dir.path().join("c.gpkg")),
+            s(&dir.path().join("g.ply")),
+            "0.25",
+            "0.0005",
+        ],
+    );
     let laz = sample("lidar_delft_small/small.laz");
     tingrow(&["check", s(&laz), s(&out.join("surface.ply")), "-q"]).ok();
     tingrow(&[

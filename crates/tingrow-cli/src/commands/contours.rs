@@ -141,6 +141,7 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
             input.label
         )));
     }
+    let mesh_input = input.triangles.is_some();
     let (all, t_tri) = match input.triangles.take() {
         Some(t) => (t, 0.0),
         None => {
@@ -183,7 +184,7 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
         print_stats(&args.output, &value);
     }
     ctx.summary(&format!(
-        "{} -> {}: {} lines ({} closed) at {} levels from {} triangles{}; read {}, triangulate {}, contours {}, write {}",
+        "{} -> {}: {} lines ({} closed) at {} levels from {} triangles{}; read {}, {}, contours {}, write {}",
         input.label,
         args.output.display(),
         thousands(lines.len() as u64),
@@ -195,7 +196,11 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
             None => ", no CRS".to_string(),
         },
         seconds(input.seconds),
-        seconds(t_tri),
+        if mesh_input {
+            "mesh input".to_string()
+        } else {
+            format!("triangulate {}", seconds(t_tri))
+        },
         seconds(t_contour),
         seconds(t_write)
     ));

@@ -1,7 +1,8 @@
 //! `tingrow demo --out DIR`: the first thing a new user runs. It triangulates the bundled real
 //! LiDAR sample (Delft, 39,233 points, from startinpy's repository) twice — the surface with
 //! every point and the bare ground (class 2) — validates both exactly, checks that the
-//! paper's algorithm C makes the very same triangles, writes meshes and pictures, and prints
+//! paper's algorithm C makes the very same triangles, writes meshes, ground contours (a
+//! GeoPackage, also drawn on the ground picture) and pictures, and prints
 //! what it did.
 
 use std::collections::BTreeMap;
@@ -11,7 +12,7 @@ use std::time::Instant;
 use tingrow::{Algorithm, Duplicates, Triangulation};
 use tingrow_io::{MeshRef, PointCloud, ReadOptions};
 
-use crate::commands::render::render_to_file;
+use crate::commands::render::{render_to_file, render_with_lines};
 use crate::commands::triangulate::{triangulate, Build};
 use crate::context::{thousands, Context};
 use crate::error::{CliError, CliResult};
@@ -40,6 +41,8 @@ const SAMPLE: &str = "data/lidar_delft_small/small.laz";
 
 /// Points given to the paper's quadratic algorithm C in the demo (a second or so).
 const PAPER_POINTS: usize = 5000;
+/// Contour interval of the demo's ground contours, metres.
+const CONTOUR_INTERVAL: f64 = 0.25;
 
 /// Where the bundled sample is: the current folder (or one above it), beside the binary, or
 /// the source tree the binary was built from.
@@ -310,7 +313,29 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
     if let Some(g) = &ground_tin {
         write_tin("ground.ply", &ground, &g.tri)?;
         write_tin("ground.geojson", &ground, &g.tri)?;
+        write_tin("ground.gpkg", &ground, &g.tri)?;
     }
+    // Contours of the ground TIN every CONTOUR_INTERVAL metres, as a GeoPackage layer.
+    let contour_lines = match &ground_tin {
+        Some(g) => {
+            let [zmin, zmax] = ground.z_range();
+            let levels = tingrow::contour_levels(zmin, zmax, CONTOUR_INTERVAL, 0.0, 10_000)
+                .map_err(|e| CliError::core(&sample, e))?;
+            let lines = tingrow::contours(&ground.xy, &ground.z, &g.tri.triangles, &levels)
+                .map_err(|e| CliError::core(&sample, e))?;
+            let path = out("contours.gpkg");
+            tingrow_io::write_contours(&path, None, &lines, ground.crs.as_ref())?;
+            println!(
+                "contours  every {CONTOUR_INTERVAL} m on the ground TIN: {} lines ({} closed) at {} levels",
+                thousands(lines.len() as u64),
+                thousands(lines.iter().filter(|l| l.closed).count() as u64),
+                levels.len()
+            );
+            files.push(path);
+            lines
+        }
+        None => Vec::new(),
+    };
     let epsg = cloud
         .crs
         .as_ref()
@@ -340,14 +365,17 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
     )?;
     files.push(out("surface.png"));
     if let Some(g) = &ground_tin {
-        render_to_file(
+        let polylines: Vec<Vec<[f64; 2]>> =
+            contour_lines.iter().map(|l| l.points_closed()).collect();
+        render_with_lines(
             &ground.xy,
             &ground.z,
             &g.tri.triangles,
             &style(format!(
-                "Delft LiDAR ground (class 2): {} triangles{epsg}",
+                "Delft LiDAR ground (class 2): {} triangles, contours every {CONTOUR_INTERVAL} m{epsg}",
                 thousands(g.tri.stats.triangles as u64)
             )),
+            &polylines,
             &out("ground.png"),
         )?;
         files.push(out("ground.png"));
@@ -370,6 +398,10 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
     println!(
         "          tingrow render {} -o ground.svg",
         out("ground.ply").display()
+    );
+    println!(
+        "          tingrow contours {} --class ground --duplicates lowest --interval 0.25 -o contours.gpkg",
+        sample.display()
     );
     println!("          tingrow experiment --format markdown");
     ctx.summary(&format!(

@@ -111,9 +111,24 @@ pub fn render_to_file(
     style: &Style,
     output: &Path,
 ) -> Result<(f64, usize), CliError> {
+    render_with_lines(xy, z, triangles, style, &[], output)
+}
+
+/// [`render_to_file`] with polylines (contours) drawn over the map.
+pub fn render_with_lines(
+    xy: &[[f64; 2]],
+    z: &[f64],
+    triangles: &[u32],
+    style: &Style,
+    lines: &[Vec<[f64; 2]>],
+    output: &Path,
+) -> Result<(f64, usize), CliError> {
     let format = picture_format(output)?;
     let t = Instant::now();
-    let rendered = render::render(&MeshView { xy, z, triangles }, style);
+    let mut rendered = render::render(&MeshView { xy, z, triangles }, style);
+    if !lines.is_empty() {
+        rendered.overlay_lines(lines, [40, 24, 16]);
+    }
     tingrow_io::write_file_atomically(output, |w| match format {
         PictureFormat::Png => encode::write_png(&rendered, w),
         PictureFormat::Svg => encode::write_svg(&rendered, w),

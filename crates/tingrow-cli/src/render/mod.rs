@@ -89,6 +89,9 @@ pub struct Rendered {
     pub style: Style,
     /// Number of edges drawn.
     pub edges_drawn: usize,
+    /// Map coordinates of the map's top-left corner, and map pixels per unit (for overlays).
+    pub origin: [f64; 2],
+    pub scale: f64,
 }
 
 /// Viridis (matplotlib's default colour map, CC0), sampled at 9 stops.
@@ -481,6 +484,35 @@ pub fn render(mesh: &MeshView<'_>, style: &Style) -> Rendered {
         scale_length,
         style: style.clone(),
         edges_drawn,
+        origin: [bb[0], bb[3]],
+        scale,
+    }
+}
+
+impl Rendered {
+    /// Draws polylines (map coordinates) over the map, in the picture and in the map image:
+    /// contour lines, in `colour`, one pixel wide with a soft edge.
+    pub fn overlay_lines(&mut self, lines: &[Vec<[f64; 2]>], colour: [u8; 3]) {
+        let (o, s) = (self.origin, self.scale);
+        let (mx, my) = (self.map_x as i64, self.map_y as i64);
+        let (mw, mh) = (self.map.width as i64, self.map.height as i64);
+        for line in lines {
+            for seg in line.windows(2) {
+                let a = [(seg[0][0] - o[0]) * s, (o[1] - seg[0][1]) * s];
+                let b = [(seg[1][0] - o[0]) * s, (o[1] - seg[1][1]) * s];
+                let steps = ((b[0] - a[0]).abs().max((b[1] - a[1]).abs()).ceil() as usize).max(1);
+                for k in 0..=steps {
+                    let t = k as f64 / steps as f64;
+                    let (x, y) = (a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]));
+                    let (px, py) = (x.floor() as i64, y.floor() as i64);
+                    if px < 0 || py < 0 || px >= mw || py >= mh {
+                        continue;
+                    }
+                    self.map.put(px, py, colour, 0.85);
+                    self.picture.put(mx + px, my + py, colour, 0.85);
+                }
+            }
+        }
     }
 }
 
