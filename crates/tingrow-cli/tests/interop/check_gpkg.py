@@ -28,7 +28,6 @@ else:
     assert info["crs"] == f"EPSG:{epsg}", info["crs"]
 assert info["capabilities"]["fast_spatial_filter"], "GDAL sees no spatial index"
 
-meta, geoms = pyogrio.raw.read(path, layer=layer)[:2], None
 _, fids, wkb, field_data = pyogrio.raw.read(path, layer=layer, return_fids=True)
 shapes = shapely.from_wkb(wkb)
 assert len(shapes) == n
