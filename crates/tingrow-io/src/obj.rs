@@ -15,10 +15,12 @@ pub(crate) fn write(
     mesh: &MeshRef<'_>,
     order: &[u32],
     remap: &[u32],
+    control: &dyn tingrow::Control,
 ) -> Result<Vec<PathBuf>, IoError> {
     let pending = PendingFile::create(path)?;
+    // Standard output gets the OBJ only: a `.prj` has nowhere to go.
     let prj = match mesh.crs.and_then(|c| c.wkt.as_ref()) {
-        Some(wkt) => {
+        Some(wkt) if !crate::output::is_stdout(path) => {
             let prj_path = path.with_extension("prj");
             let p = PendingFile::create(&prj_path)?;
             let mut w = p.writer()?;
@@ -27,9 +29,11 @@ pub(crate) fn write(
             drop(w);
             Some(p)
         }
-        None => None,
+        _ => None,
     };
-    let mut w = pending.writer()?;
+    // About 60 bytes a vertex line and 25 a face line.
+    let total = order.len() as u64 * 60 + mesh.triangles.len() as u64 / 3 * 25;
+    let mut w = pending.writer_with(control, total)?;
     let err = write_err(path);
     writeln!(
         w,

@@ -33,6 +33,7 @@
 //! ([`Algorithm::PaperA`], …); they produce the same triangles, slowly.
 
 mod check;
+mod contour;
 mod error;
 mod fallback;
 mod growth;
@@ -45,7 +46,8 @@ pub mod predicates;
 pub mod region;
 mod triangulation;
 
-pub use check::{check, check_flat, CheckReport, Problem};
+pub use check::{check, check_flat, check_subset, CheckReport, Problem};
+pub use contour::{contour_levels, contours, ContourLine};
 pub use error::{Error, Invariant};
 pub use input::{PointSet, MAX_POINTS, MAX_SPREAD_BITS};
 pub use parallel::ParallelStats;
