@@ -76,15 +76,18 @@ pub(crate) fn accepts(pts: &[Point]) -> bool {
 pub(crate) enum Failure {
     /// spade refused the points or merged some (they are distinct and in range).
     Refused,
+    /// The mesh broke a structural invariant (count, twins, every point used).
+    Broken(Invariant),
     /// The exact validator found this many problems in the result.
     Invalid(usize),
 }
 
-/// Triangulates the working points `pts` (distinct, not all collinear, [`accepts`]): the CCW
-/// triangles (working ids) and their twins ([`NONE`] on the hull), proven by the exact
-/// validator.
+/// Triangulates the working points `pts` (distinct, not all collinear, [`accepts`]; `expected`
+/// = `2V − H − 2` triangles): the CCW triangles (working ids) and their twins ([`NONE`] on the
+/// hull), proven by the exact validator.
 pub(crate) fn triangulate(
     pts: &[Point],
+    expected: usize,
     preds: &mut Predicates,
 ) -> Result<(Vec<u32>, Vec<u32>), Failure> {
     let mut dt = DelaunayTriangulation::<Site>::new();
@@ -110,7 +113,8 @@ pub(crate) fn triangulate(
         }
     }
     drop(dt);
-    let mut halfedges = crate::triangulation::halfedges_of(&triangles);
+    let mut halfedges =
+        crate::paper::self_check(&triangles, pts.len(), expected).map_err(Failure::Broken)?;
     flip_to_perturbed_delaunay(pts, &mut triangles, &mut halfedges, preds);
     let report = crate::check::check_flat(pts, &triangles);
     if !report.is_valid() {
@@ -160,6 +164,7 @@ impl Failure {
     pub(crate) fn into_error(self, expected: usize) -> Error {
         let invariant = match self {
             Failure::Refused => Invariant::TooFewTriangles { made: 0, expected },
+            Failure::Broken(invariant) => invariant,
             Failure::Invalid(problems) => Invariant::NotDelaunay { problems },
         };
         Error::Internal {
@@ -237,7 +242,8 @@ mod tests {
             .collect();
         let mut preds = Predicates::default();
         assert!(accepts(&pts));
-        let (tri, he) = triangulate(&pts, &mut preds).unwrap();
+        // 10 × 10 grid: 2·100 − 36 − 2 triangles.
+        let (tri, he) = triangulate(&pts, 162, &mut preds).unwrap();
         let growth = crate::triangulate(&pts).unwrap();
         let set = |t: &[u32]| {
             let mut v: Vec<[u32; 3]> = t

@@ -412,7 +412,11 @@ fn start_edge_is_delaunay(run: &mut Run<'_>, all: &[u32], hull: &[u32], p: u32, 
 
 /// The structural self-check of a finished run: exactly `expected` triangles, no directed edge
 /// in two triangles, every one of the `n` points a vertex. Returns the twin of each half-edge.
-fn self_check(triangles: &[u32], n: usize, expected: usize) -> Result<Vec<u32>, Invariant> {
+pub(crate) fn self_check(
+    triangles: &[u32],
+    n: usize,
+    expected: usize,
+) -> Result<Vec<u32>, Invariant> {
     let made = triangles.len() / 3;
     if made != expected {
         return Err(Invariant::TooFewTriangles { made, expected });
