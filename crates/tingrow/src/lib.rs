@@ -38,6 +38,8 @@ mod growth;
 mod hull;
 mod index;
 mod input;
+pub mod interpolate;
+pub mod locate;
 mod paper;
 mod parallel;
 pub mod predicates;
@@ -47,6 +49,8 @@ mod triangulation;
 pub use check::{check, check_flat, CheckReport, Problem};
 pub use error::Error;
 pub use input::{PointSet, MAX_POINTS, MAX_SPREAD_BITS};
+pub use interpolate::{Interpolator, Method};
+pub use locate::{Location, Locator};
 pub use parallel::ParallelStats;
 pub use triangulation::{
     triangulate, Algorithm, Duplicates, PhaseTimes, Stats, Triangulation, TriangulationBuilder,

@@ -1,0 +1,601 @@
+//! Interpolation of values given at the vertices of a triangulation.
+//!
+//! Three methods, one name each in Rust, the CLI and Python ([`Method`]):
+//!
+//! * `linear`: barycentric interpolation in the containing triangle (found exactly by
+//!   [`Locator`]). On a shared edge every containing triangle gives the same value up to
+//!   rounding (the edge's own linear interpolation).
+//! * `nearest`: the value of the nearest vertex. Distances are compared exactly (a float test
+//!   with a proven bound, else an exact expansion sum); among vertices at exactly the same
+//!   distance the one with the **smallest input index** wins.
+//! * `natural`: Sibson's natural-neighbour interpolation (Sibson, "A brief description of
+//!   natural neighbour interpolation", in *Interpreting Multivariate Data*, Wiley 1981). The
+//!   natural neighbours of `q` are the vertices of its Bowyer–Watson cavity: the triangles
+//!   whose circumcircle has `q` strictly inside, found by exact `incircle` signs from the
+//!   containing triangle across edges (the cavity is connected and star-shaped from `q`;
+//!   triangles with `q` exactly on their circumcircle steal no area, so leaving them out does
+//!   not change any coordinate). The Sibson coordinate of a neighbour `p` is the area `q`'s
+//!   new Voronoi cell takes from `p`'s cell, divided by the cell's area. Those areas are
+//!   computed in `f64` from circumcentres, relative to `q`: every cavity triangle `T` with
+//!   circumcentre `C` and edge `(u, v)` with midpoint `m` adds `m × C` to `u` and `C × m` to
+//!   `v`; a cavity boundary edge adds, with `c` the circumcentre of `(q, u, v)`,
+//!   `c × m + (u/2) × c` to `u` and `m × c + c × (v/2)` to `v` (shoelace pieces of the stolen
+//!   polygons, split at points that lie on the same Voronoi edge, so no neighbour order is
+//!   needed). **Accuracy**: the neighbours are exact; each weight carries the rounding of
+//!   a few circumcentres, i.e. a relative error of a few units of `2⁻⁵³` times the condition
+//!   of the circumcentres (`1 / sin` of the smallest angle of the triangles involved).
+//!   A query exactly on a hull edge gets the edge's linear interpolation (the limit of Sibson's
+//!   coordinates there); a query at a vertex gets that vertex's value.
+//!
+//! Outside the triangulation (and in triangles left out by a `keep` mask) the result is NaN.
+//! Queries can be split over threads ([`Interpolator::interpolate`]); each query's answer does
+//! not depend on the split.
+
+#![allow(clippy::needless_range_loop)] // index loops over the three corners read clearer
+
+use std::fmt;
+use std::str::FromStr;
+
+use crate::locate::{Location, Locator};
+use crate::predicates::{incircle, Point};
+use crate::triangulation::Triangulation;
+use crate::triangulation::UnknownName;
+use crate::NONE;
+
+/// An interpolation method: `linear` (default), `natural`, `nearest`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Method {
+    /// Barycentric in the containing triangle.
+    #[default]
+    Linear,
+    /// Sibson's natural-neighbour coordinates.
+    Natural,
+    /// The nearest vertex (exact ties: smallest input index).
+    Nearest,
+}
+
+impl Method {
+    /// All methods.
+    pub const ALL: [Method; 3] = [Method::Linear, Method::Natural, Method::Nearest];
+
+    /// The name used by the CLI and Python.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Linear => "linear",
+            Method::Natural => "natural",
+            Method::Nearest => "nearest",
+        }
+    }
+}
+
+impl fmt::Display for Method {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for Method {
+    type Err = UnknownName;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Method::ALL
+            .into_iter()
+            .find(|m| m.name() == s)
+            .ok_or_else(|| UnknownName {
+                given: s.to_string(),
+                allowed: &["linear", "natural", "nearest"],
+            })
+    }
+}
+
+/// Interpolates per-point values over a triangulation.
+#[derive(Clone, Debug)]
+pub struct Interpolator<'a> {
+    locator: Locator<'a>,
+    values: &'a [f64],
+    keep: Option<&'a [bool]>,
+}
+
+/// Per-thread scratch space of the cavity computations.
+#[derive(Default)]
+struct Scratch {
+    /// The cavity's triangles, in discovery order.
+    cavity: Vec<u32>,
+    /// The same as a set once the cavity is large (cocircular data), so membership stays O(1).
+    set: rustc_hash::FxHashSet<u32>,
+    stack: Vec<u32>,
+    parts: Vec<(u32, f64)>,
+}
+
+/// Cavities up to this size are searched linearly (the usual cavity has 3–8 triangles).
+const SMALL_CAVITY: usize = 32;
+
+impl Scratch {
+    fn insert(&mut self, t: u32) {
+        self.cavity.push(t);
+        if self.cavity.len() == SMALL_CAVITY + 1 {
+            self.set.extend(self.cavity.iter().copied());
+        } else if self.cavity.len() > SMALL_CAVITY {
+            self.set.insert(t);
+        }
+    }
+
+    fn contains(&self, t: u32) -> bool {
+        if self.cavity.len() > SMALL_CAVITY {
+            self.set.contains(&t)
+        } else {
+            self.cavity.contains(&t)
+        }
+    }
+}
+
+impl<'a> Interpolator<'a> {
+    /// Interpolates `values` (one per input point, indexed like the points the locator was
+    /// built from).
+    ///
+    /// # Errors
+    /// [`crate::Error::LengthMismatch`] when `values` does not have one value per point.
+    pub fn new(locator: Locator<'a>, values: &'a [f64]) -> Result<Interpolator<'a>, crate::Error> {
+        if values.len() != locator.points.len() {
+            return Err(crate::Error::LengthMismatch {
+                points: locator.points.len(),
+                z: values.len(),
+            });
+        }
+        Ok(Interpolator {
+            locator,
+            values,
+            keep: None,
+        })
+    }
+
+    /// Only triangles `t` with `keep[t]` count (for example a TIN trimmed by `--max-edge`):
+    /// queries in other triangles get NaN. A query on an edge between a kept and a dropped
+    /// triangle uses the kept one.
+    ///
+    /// # Panics
+    /// If `keep` does not have one entry per triangle.
+    pub fn with_keep(mut self, keep: &'a [bool]) -> Self {
+        assert_eq!(keep.len(), self.locator.num_triangles());
+        self.keep = Some(keep);
+        self
+    }
+
+    /// The locator.
+    pub fn locator(&self) -> &Locator<'a> {
+        &self.locator
+    }
+
+    /// Interpolates at every query, on `threads` threads (`0`: all cores; `1`: this thread).
+    pub fn interpolate(&self, queries: &[[f64; 2]], method: Method, threads: usize) -> Vec<f64> {
+        let mut out = vec![f64::NAN; queries.len()];
+        self.interpolate_into(queries, method, threads, &mut out);
+        out
+    }
+
+    /// Like [`Interpolator::interpolate`], into `out` (one slot per query).
+    ///
+    /// # Panics
+    /// If `out.len() != queries.len()`.
+    pub fn interpolate_into(
+        &self,
+        queries: &[[f64; 2]],
+        method: Method,
+        threads: usize,
+        out: &mut [f64],
+    ) {
+        assert_eq!(queries.len(), out.len());
+        let threads = match threads {
+            0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
+            t => t,
+        };
+        const CHUNK: usize = 4096;
+        if threads <= 1 || queries.len() <= CHUNK {
+            self.run_serial(queries, method, out);
+            return;
+        }
+        use rayon::prelude::*;
+        let run = || {
+            out.par_chunks_mut(CHUNK)
+                .zip(queries.par_chunks(CHUNK))
+                .for_each(|(o, q)| self.run_serial(q, method, o));
+        };
+        match rayon::ThreadPoolBuilder::new().num_threads(threads).build() {
+            Ok(pool) => pool.install(run),
+            Err(_) => self.run_serial(queries, method, out),
+        }
+    }
+
+    fn run_serial(&self, queries: &[[f64; 2]], method: Method, out: &mut [f64]) {
+        let mut hint = None;
+        let mut scratch = Scratch::default();
+        for (slot, &q) in out.iter_mut().zip(queries) {
+            *slot = self.value_at(q, method, &mut hint, &mut scratch);
+        }
+    }
+
+    /// The interpolated value at one query (NaN outside).
+    pub fn value(&self, q: [f64; 2], method: Method) -> f64 {
+        self.value_at(q, method, &mut None, &mut Scratch::default())
+    }
+
+    fn value_at(
+        &self,
+        q: [f64; 2],
+        method: Method,
+        hint: &mut Option<u32>,
+        scratch: &mut Scratch,
+    ) -> f64 {
+        let q = self.locator.working(q);
+        let Some(loc) = self.locator.locate_working(q, *hint) else {
+            return f64::NAN;
+        };
+        *hint = Some(loc.triangle);
+        let Some(loc) = self.kept(q, loc) else {
+            return f64::NAN;
+        };
+        let t = loc.triangle as usize;
+        let tri = &self.locator.triangles[3 * t..3 * t + 3];
+        // At a vertex: its value, whatever the method.
+        for i in 0..3 {
+            if loc.on_edge[i] && loc.on_edge[(i + 2) % 3] {
+                return self.values[tri[i] as usize];
+            }
+        }
+        match method {
+            Method::Linear => self.linear(q, tri),
+            Method::Nearest => {
+                self.cavity(q, loc.triangle, scratch);
+                self.nearest(q, scratch)
+            }
+            Method::Natural => {
+                for i in 0..3 {
+                    if loc.on_edge[i] && self.locator.halfedges[3 * t + i] == NONE {
+                        return self.linear(q, tri);
+                    }
+                }
+                self.cavity(q, loc.triangle, scratch);
+                let v = self.natural(q, scratch);
+                if v.is_finite() {
+                    v
+                } else {
+                    // q within rounding of a hull edge (a circumcentre at infinity in f64):
+                    // the limit there, the edge's linear interpolation.
+                    self.linear(q, tri)
+                }
+            }
+        }
+    }
+
+    /// The location itself if its triangle is kept; else a kept neighbour across an edge the
+    /// query lies on; else `None`.
+    fn kept(&self, q: Point, loc: Location) -> Option<Location> {
+        let Some(keep) = self.keep else {
+            return Some(loc);
+        };
+        let t = loc.triangle as usize;
+        if keep[t] {
+            return Some(loc);
+        }
+        let halfedges = self.locator.halfedges;
+        for i in 0..3 {
+            if loc.on_edge[i] && loc.on_edge[(i + 2) % 3] {
+                // At vertex i: any kept triangle of its fan (both ways round, to the hull).
+                let start = (3 * t + i) as u32;
+                let mut e = start;
+                loop {
+                    let twin = halfedges[Triangulation::prev_halfedge(e) as usize];
+                    if twin == NONE || twin == start {
+                        break;
+                    }
+                    if keep[twin as usize / 3] {
+                        return self.locator.locate_working(q, Some(twin / 3));
+                    }
+                    e = twin;
+                }
+                let mut e = start;
+                loop {
+                    let twin = halfedges[e as usize];
+                    if twin == NONE {
+                        break;
+                    }
+                    let out = Triangulation::next_halfedge(twin);
+                    if out == start {
+                        break;
+                    }
+                    if keep[out as usize / 3] {
+                        return self.locator.locate_working(q, Some(out / 3));
+                    }
+                    e = out;
+                }
+                return None;
+            }
+        }
+        for i in 0..3 {
+            if !loc.on_edge[i] {
+                continue;
+            }
+            let twin = halfedges[3 * t + i];
+            if twin != NONE && keep[twin as usize / 3] {
+                // The neighbour contains q too (q is on their shared edge): the walk from it
+                // stops at once and tells which of its edges q is on.
+                return self.locator.locate_working(q, Some(twin / 3));
+            }
+        }
+        None
+    }
+
+    /// Barycentric interpolation. The three sub-areas are accurate to a few ulps even in
+    /// slivers ([`area2`]), so the weights are accurate, non-negative in the closed triangle,
+    /// and the result lies between the smallest and the largest of the three values.
+    fn linear(&self, q: Point, tri: &[u32]) -> f64 {
+        let a = self.locator.point(tri[0]);
+        let b = self.locator.point(tri[1]);
+        let c = self.locator.point(tri[2]);
+        let la = area2(b, c, q);
+        let lb = area2(c, a, q);
+        let lc = area2(a, b, q);
+        let sum = la + lb + lc;
+        let (za, zb, zc) = (
+            self.values[tri[0] as usize],
+            self.values[tri[1] as usize],
+            self.values[tri[2] as usize],
+        );
+        (la * za + lb * zb + lc * zc) / sum
+    }
+
+    /// Fills `scratch.cavity` with the triangles whose circumcircle has `q` strictly inside,
+    /// starting from `start` (which contains `q`, not at a vertex, so it is one of them).
+    fn cavity(&self, q: Point, start: u32, scratch: &mut Scratch) {
+        let tris = self.locator.triangles;
+        let halfedges = self.locator.halfedges;
+        scratch.cavity.clear();
+        scratch.set.clear();
+        scratch.stack.clear();
+        scratch.insert(start);
+        scratch.stack.push(start);
+        while let Some(t) = scratch.stack.pop() {
+            for i in 0..3 {
+                let twin = halfedges[3 * t as usize + i];
+                if twin == NONE {
+                    continue;
+                }
+                let u = twin / 3;
+                if scratch.contains(u) {
+                    continue;
+                }
+                let base = 3 * u as usize;
+                let (a, b, c) = (
+                    self.locator.point(tris[base]),
+                    self.locator.point(tris[base + 1]),
+                    self.locator.point(tris[base + 2]),
+                );
+                if incircle(a, b, c, q) > 0.0 {
+                    scratch.insert(u);
+                    scratch.stack.push(u);
+                }
+            }
+        }
+    }
+
+    fn nearest(&self, q: Point, scratch: &Scratch) -> f64 {
+        let tris = self.locator.triangles;
+        let mut best: Option<u32> = None;
+        for &t in &scratch.cavity {
+            for k in 0..3 {
+                let v = tris[3 * t as usize + k];
+                best = Some(match best {
+                    None => v,
+                    Some(b) if b == v => b,
+                    Some(b) => match closer(q, self.locator.point(v), self.locator.point(b)) {
+                        std::cmp::Ordering::Less => v,
+                        std::cmp::Ordering::Greater => b,
+                        std::cmp::Ordering::Equal => v.min(b),
+                    },
+                });
+            }
+        }
+        best.map_or(f64::NAN, |v| self.values[v as usize])
+    }
+
+    fn natural(&self, q: Point, scratch: &mut Scratch) -> f64 {
+        let tris = self.locator.triangles;
+        let halfedges = self.locator.halfedges;
+        scratch.parts.clear();
+        for idx in 0..scratch.cavity.len() {
+            let t = scratch.cavity[idx] as usize;
+            let vs = [tris[3 * t], tris[3 * t + 1], tris[3 * t + 2]];
+            let p = vs.map(|v| {
+                let p = self.locator.point(v);
+                [p[0] - q[0], p[1] - q[1]]
+            });
+            let cc = circumcentre(p[0], p[1], p[2]);
+            for i in 0..3 {
+                let (u, v) = (vs[i], vs[(i + 1) % 3]);
+                let (pu, pv) = (p[i], p[(i + 1) % 3]);
+                let m = [0.5 * (pu[0] + pv[0]), 0.5 * (pu[1] + pv[1])];
+                let mut au = cross(m, cc);
+                let mut av = cross(cc, m);
+                let twin = halfedges[3 * t + i];
+                if twin == NONE || !scratch.contains(twin / 3) {
+                    let c = circumcentre([0.0, 0.0], pu, pv);
+                    au += cross(c, m) + cross([0.5 * pu[0], 0.5 * pu[1]], c);
+                    av += cross(m, c) + cross(c, [0.5 * pv[0], 0.5 * pv[1]]);
+                }
+                scratch.parts.push((u, au));
+                scratch.parts.push((v, av));
+            }
+        }
+        scratch.parts.sort_unstable_by_key(|&(v, _)| v);
+        let (mut total, mut weighted) = (0.0, 0.0);
+        let mut i = 0;
+        while i < scratch.parts.len() {
+            let v = scratch.parts[i].0;
+            let mut area = 0.0;
+            while i < scratch.parts.len() && scratch.parts[i].0 == v {
+                area += scratch.parts[i].1;
+                i += 1;
+            }
+            total += area;
+            weighted += area * self.values[v as usize];
+        }
+        weighted / total
+    }
+}
+
+/// `a × b`.
+#[inline]
+fn cross(a: Point, b: Point) -> f64 {
+    a[0] * b[1] - a[1] * b[0]
+}
+
+/// Circumcentre of `(a, b, c)`, computed relative to `a`.
+#[inline]
+fn circumcentre(a: Point, b: Point, c: Point) -> Point {
+    let (bx, by) = (b[0] - a[0], b[1] - a[1]);
+    let (cx, cy) = (c[0] - a[0], c[1] - a[1]);
+    let d = 2.0 * (bx * cy - by * cx);
+    let lb = bx * bx + by * by;
+    let lc = cx * cx + cy * cy;
+    [
+        a[0] + (cy * lb - by * lc) / d,
+        a[1] + (bx * lc - cx * lb) / d,
+    ]
+}
+
+/// Twice the signed area of `(a, b, c)` with a relative error below `2⁻⁴⁰` (far below in
+/// practice).
+///
+/// Float first: `fl((ax − cx)(by − cy) − (ay − cy)(bx − cx))` is within Shewchuk's stage-A
+/// bound `(3u + 16u²)·(|l| + |r|)` of the true value (u = 2⁻⁵³), so when the bound is at most
+/// `2⁻⁴⁰` of the computed magnitude the relative error is below that. Otherwise (slivers) the
+/// value is rounded from the exact expansion (error-free differences and products, exact
+/// sum), whose components summed in increasing order are within a few ulps of the true value.
+pub(crate) fn area2(a: Point, b: Point, c: Point) -> f64 {
+    const U: f64 = f64::EPSILON * 0.5;
+    let l = (a[0] - c[0]) * (b[1] - c[1]);
+    let r = (a[1] - c[1]) * (b[0] - c[0]);
+    let det = l - r;
+    let bound = (3.0 * U + 16.0 * U * U) * (l.abs() + r.abs());
+    if det.abs() * 2f64.powi(-40) >= bound {
+        return det;
+    }
+    let (ax, axt) = two_diff(a[0], c[0]);
+    let (ay, ayt) = two_diff(a[1], c[1]);
+    let (bx, bxt) = two_diff(b[0], c[0]);
+    let (by, byt) = two_diff(b[1], c[1]);
+    let mut e = Expansion::default();
+    for (x, y, sign) in [
+        (ax, by, 1.0),
+        (ax, byt, 1.0),
+        (axt, by, 1.0),
+        (axt, byt, 1.0),
+        (ay, bx, -1.0),
+        (ay, bxt, -1.0),
+        (ayt, bx, -1.0),
+        (ayt, bxt, -1.0),
+    ] {
+        let p = x * y;
+        let t = x.mul_add(y, -p);
+        e.grow(sign * t);
+        e.grow(sign * p);
+    }
+    e.parts[..e.len].iter().sum()
+}
+
+#[inline]
+fn two_diff(a: f64, b: f64) -> (f64, f64) {
+    let x = a - b;
+    let bv = a - x;
+    let av = x + bv;
+    (x, (a - av) + (bv - b))
+}
+
+/// A non-overlapping expansion of at most 32 components, increasing magnitude.
+struct Expansion {
+    parts: [f64; 32],
+    len: usize,
+}
+
+impl Default for Expansion {
+    fn default() -> Self {
+        Expansion {
+            parts: [0.0; 32],
+            len: 0,
+        }
+    }
+}
+
+impl Expansion {
+    /// Shewchuk's GROW-EXPANSION with zero elimination: adds `b` exactly.
+    fn grow(&mut self, b: f64) {
+        let mut q = b;
+        let mut k = 0;
+        for i in 0..self.len {
+            let c = self.parts[i];
+            let s = q + c;
+            let bv = s - q;
+            let av = s - bv;
+            let err = (q - av) + (c - bv);
+            q = s;
+            if err != 0.0 {
+                self.parts[k] = err;
+                k += 1;
+            }
+        }
+        if q != 0.0 {
+            self.parts[k] = q;
+            k += 1;
+        }
+        self.len = k;
+    }
+}
+
+/// Exact comparison of `|q − a|` with `|q − b|`.
+///
+/// Float filter: each computed squared distance `fl(dx² + dy²)` is within a relative
+/// `(1 + u)⁴ − 1 < 4.01u` of the true one when nothing underflows (one rounding for each
+/// difference, squared, and the sum), so when `|fl(da) − fl(db)| > 8u·(fl(da) + fl(db))` the
+/// order of the computed values is the true order (the bound exceeds the two errors plus the
+/// rounding of the subtraction and of the bound itself). Underflow is ruled out by requiring
+/// `fl(da) + fl(db) ≥ 2⁻⁹⁰⁰`. Otherwise the sign of `|a|² − |b|² − 2q·(a − b)` is summed
+/// exactly from error-free products.
+pub(crate) fn closer(q: Point, a: Point, b: Point) -> std::cmp::Ordering {
+    use std::cmp::Ordering;
+    const U: f64 = f64::EPSILON * 0.5;
+    let da = (q[0] - a[0]) * (q[0] - a[0]) + (q[1] - a[1]) * (q[1] - a[1]);
+    let db = (q[0] - b[0]) * (q[0] - b[0]) + (q[1] - b[1]) * (q[1] - b[1]);
+    let sum = da + db;
+    if sum >= 2f64.powi(-900) && sum.is_finite() {
+        let bound = 8.0 * U * sum;
+        if da - db > bound {
+            return Ordering::Greater;
+        }
+        if db - da > bound {
+            return Ordering::Less;
+        }
+    }
+    // Exact: E = ax² + ay² − bx² − by² − 2qx·ax + 2qx·bx − 2qy·ay + 2qy·by; sign(E) =
+    // sign(|q − a|² − |q − b|²).
+    let terms = [
+        (a[0], a[0]),
+        (a[1], a[1]),
+        (-b[0], b[0]),
+        (-b[1], b[1]),
+        (-2.0 * q[0], a[0]),
+        (2.0 * q[0], b[0]),
+        (-2.0 * q[1], a[1]),
+        (2.0 * q[1], b[1]),
+    ];
+    let mut e = Expansion::default();
+    for (x, y) in terms {
+        let p = x * y;
+        e.grow(x.mul_add(y, -p));
+        e.grow(p);
+    }
+    // Non-overlapping with increasing magnitude: the sign is that of the last component.
+    match e.parts[..e.len].last() {
+        None => Ordering::Equal,
+        Some(&c) if c > 0.0 => Ordering::Greater,
+        Some(_) => Ordering::Less,
+    }
+}
