@@ -13,6 +13,7 @@ use pyo3::prelude::*;
 mod check;
 mod control;
 mod errors;
+mod interp;
 mod points;
 mod read;
 mod triangulation;
@@ -30,6 +31,10 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<check::CheckReport>()?;
     m.add_class::<check::Problem>()?;
     m.add_function(wrap_pyfunction!(read::read_points, m)?)?;
+    m.add_function(wrap_pyfunction!(interp::locate, m)?)?;
+    m.add_function(wrap_pyfunction!(interp::interpolate, m)?)?;
+    m.add_function(wrap_pyfunction!(interp::rasterize, m)?)?;
+    m.add_function(wrap_pyfunction!(interp::write_mesh, m)?)?;
     m.add_class::<read::PointCloud>()?;
     m.add_class::<control::CancelToken>()?;
     errors::register(m)?;

@@ -276,6 +276,62 @@ impl Triangulation {
         Ok(self.neighbors.get_or_init(py, || array).clone_ref(py))
     }
 
+    /// A containing triangle of each query point (int32, -1 outside); see `_core.pyi`.
+    fn locate<'py>(
+        &self,
+        py: Python<'py>,
+        xy: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<i32>>> {
+        crate::interp::locate(
+            py,
+            self.points.bind(py),
+            self.triangles.bind(py),
+            self.halfedges.bind(py),
+            xy,
+        )
+    }
+
+    /// Values interpolated at each query point (float64, NaN outside); see `_core.pyi`.
+    #[pyo3(signature = (xy, values = None, method = "linear", threads = 1))]
+    fn interpolate<'py>(
+        &self,
+        py: Python<'py>,
+        xy: &Bound<'py, PyAny>,
+        values: Option<Bound<'py, PyAny>>,
+        method: &str,
+        threads: i64,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        crate::interp::interpolate(
+            py,
+            self.points.bind(py),
+            self.triangles.bind(py),
+            self.halfedges.bind(py),
+            xy,
+            values,
+            method,
+            threads,
+        )
+    }
+
+    /// Writes the mesh (PLY, OBJ, OFF, GeoJSON, Triangle .node/.ele, CSV); see `_core.pyi`.
+    #[pyo3(signature = (path, *, format = None, crs = None))]
+    fn write(
+        &self,
+        py: Python<'_>,
+        path: std::path::PathBuf,
+        format: Option<&str>,
+        crs: Option<&str>,
+    ) -> PyResult<Vec<std::path::PathBuf>> {
+        crate::interp::write_mesh(
+            py,
+            path,
+            self.points.bind(py),
+            self.triangles.bind(py),
+            format,
+            crs,
+        )
+    }
+
     /// A `matplotlib.tri.Triangulation` of the same triangles (needs matplotlib).
     fn to_matplotlib<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let numpy = py.import("numpy")?;

@@ -37,6 +37,7 @@ from tingrow._core import (
     read_points,
     triangulate,
 )
+from tingrow._raster import rasterize
 
 __all__ = [
     "AllCollinearError",
@@ -59,6 +60,7 @@ __all__ = [
     "TriangulationError",
     "__version__",
     "check",
+    "rasterize",
     "read_points",
     "triangulate",
 ]

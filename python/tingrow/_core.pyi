@@ -233,6 +233,58 @@ class Triangulation:
         >>> type(mtri).__name__, mtri.triangles.shape
         ('Triangulation', (4, 3))
         """
+    def locate(self, xy: npt.ArrayLike) -> npt.NDArray[np.int32]:
+        """A triangle containing each query point of the (k, 2) array ``xy``: int32 row
+        indices into ``triangles``, -1 outside the convex hull (or for NaN). Decided by
+        exact orientation tests; a point on an edge shared by two triangles gets either.
+
+        >>> import tingrow
+        >>> tri = tingrow.triangulate([[0, 0], [4, 0], [0, 3], [4, 3], [2, 1]])
+        >>> tri.locate([[2.0, 0.5], [3.9, 2.9], [9.0, 9.0]])
+        array([ 0,  3, -1], dtype=int32)
+        """
+    def interpolate(
+        self,
+        xy: npt.ArrayLike,
+        values: Optional[npt.ArrayLike] = None,
+        method: str = "linear",
+        threads: int = 1,
+    ) -> npt.NDArray[np.float64]:
+        """Values interpolated at each query point of the (k, 2) array ``xy`` (float64, NaN
+        outside the convex hull). ``values`` (one per input point) default to the points'
+        z column (ValueError for (n, 2) points without ``values``). ``method``:
+
+        * ``"linear"``: barycentric in the containing triangle;
+        * ``"natural"``: Sibson's natural-neighbour interpolation; the neighbours (the
+          Bowyer–Watson cavity) by exact incircle tests, the Voronoi areas in float64;
+        * ``"nearest"``: the nearest vertex's value, distances compared exactly, exact ties
+          to the smallest input index.
+
+        ``threads`` splits the queries (0 = all cores); results do not depend on it. The GIL
+        is released.
+
+        >>> import tingrow
+        >>> tri = tingrow.triangulate([[0, 0, 1], [4, 0, 5], [0, 4, 9], [4, 4, 13]])
+        >>> tri.interpolate([[1.0, 1.0], [2.0, 3.0], [5.0, 0.0]])
+        array([ 4.,  9., nan])
+        >>> tri.interpolate([[1.0, 1.0]], method="natural"), tri.interpolate([[1.0, 1.2]], method="nearest")
+        (array([4.]), array([1.]))
+        """
+    def write(
+        self, path: Union[str, os.PathLike[str]], *, format: Optional[str] = None, crs: Optional[str] = None
+    ) -> list[str]:
+        """Writes the mesh in any format ``tingrow triangulate`` writes, chosen by the
+        extension or ``format``: ``ply``, ``obj``, ``off``, ``geojson``, ``triangle``
+        (``.node``/``.ele``), ``csv``. z is the points' third column when they have one;
+        ``crs`` (``"EPSG:n"`` or WKT) is stored where the format can hold it. Written to a
+        temporary file and renamed when complete; returns the paths written.
+
+        >>> import os, tempfile, tingrow
+        >>> tri = tingrow.triangulate([[0, 0, 1], [4, 0, 5], [0, 4, 9]])
+        >>> path = os.path.join(tempfile.mkdtemp(), "tin.ply")
+        >>> [os.path.basename(p) for p in tri.write(path)]
+        ['tin.ply']
+        """
 
 def triangulate(
     points: npt.ArrayLike,
@@ -498,3 +550,42 @@ def _rebuild_triangulation(
 
 def _rebuild_stats(stats: dict[str, object]) -> Stats:
     """Unpickles a :class:`Stats`."""
+
+def _locate(
+    points: npt.ArrayLike, triangles: npt.ArrayLike, halfedges: npt.ArrayLike, xy: npt.ArrayLike
+) -> npt.NDArray[np.int32]:
+    """:meth:`Triangulation.locate` over plain arrays. For tingrow's own Python layer."""
+
+def _interpolate(
+    points: npt.ArrayLike,
+    triangles: npt.ArrayLike,
+    halfedges: npt.ArrayLike,
+    xy: npt.ArrayLike,
+    values: Optional[npt.ArrayLike],
+    method: str,
+    threads: int,
+) -> npt.NDArray[np.float64]:
+    """:meth:`Triangulation.interpolate` over plain arrays. For tingrow's own Python layer."""
+
+def _rasterize(
+    points: npt.ArrayLike,
+    triangles: npt.ArrayLike,
+    halfedges: npt.ArrayLike,
+    values: Optional[npt.ArrayLike],
+    resolution: float,
+    bounds: Optional[tuple[float, float, float, float]],
+    method: str,
+    max_edge: Optional[float],
+    threads: int,
+) -> tuple[npt.NDArray[np.float64], float, float, float]:
+    """The grid of :func:`tingrow.rasterize`: (north-up values with NaN for no data, x_min,
+    y_max, cell size). For tingrow's own Python layer."""
+
+def _write_mesh(
+    path: Union[str, os.PathLike[str]],
+    points: npt.ArrayLike,
+    triangles: npt.ArrayLike,
+    format: Optional[str] = None,
+    crs: Optional[str] = None,
+) -> list[str]:
+    """:meth:`Triangulation.write` over plain arrays. For tingrow's own Python layer."""

@@ -58,6 +58,8 @@ class Delaunay(scipy.spatial.Delaunay):
 
     The keyword-only ``algorithm``, ``duplicates`` and ``threads`` are those of
     ``tingrow.triangulate``; ``triangulation`` holds its result (``stats``, ``hull``, ...).
+    ``z`` (one value per point) is carried for ``duplicates="highest"``/``"lowest"`` and for
+    ``triangulation.interpolate`` / ``tingrow.rasterize``; ``points`` stays (n, 2).
 
     Examples
     --------
@@ -82,6 +84,7 @@ class Delaunay(scipy.spatial.Delaunay):
         incremental=False,
         qhull_options=None,
         *,
+        z=None,
         algorithm="growth",
         duplicates="first",
         threads=1,
@@ -107,8 +110,19 @@ class Delaunay(scipy.spatial.Delaunay):
         # Like scipy: the points as contiguous doubles (no copy if they already are); the
         # triangulation is made of exactly these coordinates.
         points64 = np.ascontiguousarray(array, dtype=np.double)
+        source = points64
+        if z is not None:
+            # z rides along for the duplicate policy and for interpolation
+            # (self.triangulation.interpolate); .points stays (n, 2), scipy's meaning.
+            z = np.asarray(z, dtype=np.double)
+            if z.shape != (points64.shape[0],):
+                raise ValueError(
+                    f"z must have one value per point, shape ({points64.shape[0]},), "
+                    f"got {z.shape}"
+                )
+            source = np.column_stack([points64, z])
         tri = _core.triangulate(
-            points64, algorithm=algorithm, duplicates=duplicates, threads=threads
+            source, algorithm=algorithm, duplicates=duplicates, threads=threads
         )
         self.triangulation = tri
         self._fill(points64, tri)

@@ -23,6 +23,7 @@ Examples:
   tingrow demo --out demo-out                      triangulate the bundled LiDAR sample, render it
   tingrow triangulate tile.laz -o tin.ply          all points, binary PLY with double coordinates
   tingrow triangulate tile.laz --class 2 -o dtm.geojson --max-edge 5
+  tingrow dem tile.laz --class 2 --resolution 0.5 -o dtm.tif    DEM GeoTIFF (linear; --method natural|nearest)
   tingrow check tile.laz tin.ply                   exit 0 only for a Delaunay triangulation
   tingrow render tin.ply -o tin.png                hillshade + colour by z, legend, scale bar
   tingrow experiment --format markdown             the paper's Table 1 on this machine

@@ -78,6 +78,56 @@ impl fmt::Display for Crs {
     }
 }
 
+/// What a GeoTIFF's GeoKeys need of a CRS: the model type and the horizontal and vertical
+/// EPSG codes.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub(crate) struct GeoKeyParts {
+    /// True for a geographic (latitude/longitude) horizontal system, false for projected.
+    pub geographic: bool,
+    /// EPSG code of the horizontal system.
+    pub horizontal: Option<u32>,
+    /// EPSG code of the vertical system of a compound CRS.
+    pub vertical: Option<u32>,
+}
+
+impl Crs {
+    /// The GeoKey parts: from the WKT when there is one (`PROJCS`/`PROJCRS` projected,
+    /// `GEOGCS`/`GEOGCRS`/`GEODCRS` geographic, `COMPD_CS`/`COMPOUNDCRS` split into its
+    /// horizontal and vertical children); a bare EPSG code is taken as geographic in
+    /// EPSG's geographic 2-D range 4000–4999 and as projected otherwise.
+    pub(crate) fn geokey_parts(&self) -> GeoKeyParts {
+        fn is_geographic(keyword: &str) -> bool {
+            ["GEOGCS", "GEOGCRS", "GEODCRS", "GEOGRAPHICCRS"]
+                .iter()
+                .any(|k| keyword.eq_ignore_ascii_case(k))
+        }
+        if let Some(root) = self.wkt.as_deref().and_then(parse_node) {
+            let kw = root.keyword.to_ascii_uppercase();
+            if kw == "COMPD_CS" || kw == "COMPOUNDCRS" {
+                let h = root.children.first();
+                return GeoKeyParts {
+                    geographic: h.is_some_and(|h| is_geographic(&h.keyword)),
+                    horizontal: h.and_then(|h| h.epsg),
+                    vertical: root.children.get(1).and_then(|v| v.epsg),
+                };
+            }
+            if root.epsg.is_some() {
+                return GeoKeyParts {
+                    geographic: is_geographic(&kw),
+                    horizontal: root.epsg,
+                    vertical: None,
+                };
+            }
+        }
+        let code = self.horizontal_epsg.or(self.epsg);
+        GeoKeyParts {
+            geographic: code.is_some_and(|c| (4000..5000).contains(&c)),
+            horizontal: code,
+            vertical: None,
+        }
+    }
+}
+
 /// One bracketed WKT node: its keyword, quoted name, EPSG code and child nodes.
 struct Node {
     keyword: String,

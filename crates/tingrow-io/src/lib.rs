@@ -40,6 +40,7 @@
 mod crs;
 mod error;
 mod geojson;
+mod geotiff;
 mod index_csv;
 mod las_format;
 mod mesh;
@@ -53,6 +54,7 @@ mod text;
 
 pub use crs::Crs;
 pub use error::{IoError, IoErrorKind, Location};
+pub use geotiff::{write_geotiff, RasterSpec, STRIP_BYTES};
 pub use mesh::{read_mesh, write_mesh, Mesh, MeshFormat, MeshRef, WrittenFiles};
 pub use output::{check_output_path, write_file_atomically};
 pub use points::{

@@ -43,6 +43,7 @@ pub mod locate;
 mod paper;
 mod parallel;
 pub mod predicates;
+pub mod raster;
 pub mod region;
 mod triangulation;
 
@@ -52,6 +53,7 @@ pub use input::{PointSet, MAX_POINTS, MAX_SPREAD_BITS};
 pub use interpolate::{Interpolator, Method};
 pub use locate::{Location, Locator};
 pub use parallel::ParallelStats;
+pub use raster::{GridError, RasterGrid, MAX_CELLS};
 pub use triangulation::{
     triangulate, Algorithm, Duplicates, PhaseTimes, Stats, Triangulation, TriangulationBuilder,
     UnknownName, PARALLEL_MIN_POINTS,

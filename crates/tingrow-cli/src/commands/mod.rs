@@ -6,6 +6,7 @@ use crate::context::Context;
 use crate::error::CliResult;
 
 pub mod check;
+pub mod dem;
 pub mod demo;
 pub mod experiment;
 pub mod generate;
@@ -18,6 +19,8 @@ pub mod triangulate;
 pub enum Command {
     /// Triangulate a point cloud (LAS/LAZ, CSV/TXT/XYZ, PLY) into a TIN (PLY, OBJ, OFF, GeoJSON, Triangle, CSV).
     Triangulate(triangulate::Args),
+    /// Write a DEM GeoTIFF (float32) interpolated from the TIN of a point cloud: linear, natural neighbour or nearest.
+    Dem(dem::Args),
     /// Check with exact arithmetic that a mesh is the Delaunay triangulation of a point file.
     Check(check::Args),
     /// Render a TIN as a shaded relief picture (PNG or SVG) with legend and scale bar.
@@ -36,6 +39,7 @@ impl Command {
     pub fn run(&self, ctx: &Context) -> CliResult {
         match self {
             Command::Triangulate(a) => triangulate::run(ctx, a),
+            Command::Dem(a) => dem::run(ctx, a),
             Command::Check(a) => check::run(ctx, a),
             Command::Render(a) => render::run(ctx, a),
             Command::Experiment(a) => experiment::run(ctx, a),
