@@ -107,3 +107,16 @@ def data_file(relative):
 
 def uniform(n, seed=0):
     return np.random.default_rng(seed).random((n, 2))
+
+
+@contextlib.contextmanager
+def reference_startinpy():
+    """The real startinpy module, for comparisons only (it is blocked for the rest of the
+    session, like every other triangulator)."""
+    blocked = sys.modules.pop("startinpy", None)
+    try:
+        import startinpy
+
+        yield startinpy
+    finally:
+        sys.modules["startinpy"] = blocked

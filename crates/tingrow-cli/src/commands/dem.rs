@@ -196,51 +196,16 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
         interp = interp.with_keep(keep);
     }
     let crs = crs_option.as_ref().or(cloud.crs.as_ref());
-    let spec = RasterSpec {
-        width: grid.width,
-        height: grid.height,
-        x_min: grid.x_min,
-        y_max: grid.y_max,
-        cell_size: [grid.cell_size, grid.cell_size],
-        nodata: Some(args.nodata),
+    let empty = write_dem(
+        ctx,
+        &args.output,
+        &grid,
+        &interp,
+        method,
+        args.nodata,
         crs,
-    };
-    let nodata = args.nodata as f32;
-    let mut values: Vec<f64> = Vec::new();
-    let mut empty = 0u64;
-    let progress = ctx.progress("rasterising");
-    let cancelled = std::cell::Cell::new(false);
-    tingrow_io::write_geotiff(&args.output, &spec, |row, out| {
-        values.clear();
-        values.resize(out.len(), f64::NAN);
-        grid.fill_rows(&interp, method, row, args.threads, &mut values);
-        for (o, &v) in out.iter_mut().zip(&values) {
-            if v.is_nan() {
-                empty += 1;
-                *o = nodata;
-            } else {
-                *o = v as f32;
-            }
-        }
-        let done = row as u64 + (out.len() / grid.width as usize) as u64;
-        if !tingrow::Control::keep_going(&progress, done, grid.height as u64) {
-            cancelled.set(true);
-            return Err(tingrow_io::IoError::new(
-                tingrow_io::IoErrorKind::Cancelled,
-                &args.output,
-                "interrupted",
-            ));
-        }
-        Ok(())
-    })
-    .map_err(|e| {
-        if cancelled.get() {
-            CliError::new("interrupted")
-        } else {
-            CliError::from(e)
-        }
-    })?;
-    progress.finish();
+        args.threads,
+    )?;
     let t_raster = t.elapsed().as_secs_f64();
 
     let mut line = format!(
@@ -279,7 +244,68 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
     Ok(0)
 }
 
-fn bbox(xy: &[[f64; 2]]) -> [f64; 4] {
+/// Writes the GeoTIFF of `grid`, interpolated by `interp`, strip by strip; returns the number
+/// of nodata cells. (Shared by `dem` and `demo`.)
+#[allow(clippy::too_many_arguments)]
+pub fn write_dem(
+    ctx: &Context,
+    output: &Path,
+    grid: &RasterGrid,
+    interp: &Interpolator<'_>,
+    method: Method,
+    nodata: f64,
+    crs: Option<&Crs>,
+    threads: usize,
+) -> Result<u64, CliError> {
+    let spec = RasterSpec {
+        width: grid.width,
+        height: grid.height,
+        x_min: grid.x_min,
+        y_max: grid.y_max,
+        cell_size: [grid.cell_size, grid.cell_size],
+        nodata: Some(nodata),
+        crs,
+    };
+    let nodata = nodata as f32;
+    let mut values: Vec<f64> = Vec::new();
+    let mut empty = 0u64;
+    let progress = ctx.progress("rasterising");
+    let cancelled = std::cell::Cell::new(false);
+    tingrow_io::write_geotiff(&output, &spec, |row, out| {
+        values.clear();
+        values.resize(out.len(), f64::NAN);
+        grid.fill_rows(interp, method, row, threads, &mut values);
+        for (o, &v) in out.iter_mut().zip(&values) {
+            if v.is_nan() {
+                empty += 1;
+                *o = nodata;
+            } else {
+                *o = v as f32;
+            }
+        }
+        let done = row as u64 + (out.len() / grid.width as usize) as u64;
+        if !tingrow::Control::keep_going(&progress, done, grid.height as u64) {
+            cancelled.set(true);
+            return Err(tingrow_io::IoError::new(
+                tingrow_io::IoErrorKind::Cancelled,
+                &output,
+                "interrupted",
+            ));
+        }
+        Ok(())
+    })
+    .map_err(|e| {
+        if cancelled.get() {
+            CliError::new("interrupted")
+        } else {
+            CliError::from(e)
+        }
+    })?;
+    progress.finish();
+    Ok(empty)
+}
+
+pub fn bbox(xy: &[[f64; 2]]) -> [f64; 4] {
     xy.iter().fold(
         [
             f64::INFINITY,

@@ -38,6 +38,10 @@ pub struct Args {
 
 const SAMPLE: &str = "data/lidar_delft_small/small.laz";
 
+/// Cell size and longest kept edge of the demo's DEM, in metres.
+const DEM_RESOLUTION: f64 = 0.5;
+const DEM_MAX_EDGE: f64 = 3.0;
+
 /// Points given to the paper's quadratic algorithm C in the demo (a second or so).
 const PAPER_POINTS: usize = 5000;
 
@@ -311,6 +315,39 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
         write_tin("ground.ply", &ground, &g.tri)?;
         write_tin("ground.geojson", &ground, &g.tri)?;
     }
+    if let Some(g) = &ground_tin {
+        // The DEM of the ground TIN: 0.5 m cells, linear, long-edged triangles left empty.
+        let t = Instant::now();
+        let grid = tingrow::RasterGrid::new(ground.bbox(), None, DEM_RESOLUTION)
+            .map_err(|e| CliError::new(e.to_string()))?;
+        let keep = tingrow::raster::max_edge_mask(&ground.xy, &g.tri.triangles, DEM_MAX_EDGE);
+        let interp =
+            tingrow::Interpolator::new(tingrow::Locator::new(&ground.xy, &g.tri), &ground.z)
+                .map_err(|e| CliError::core(&sample, e))?
+                .with_keep(&keep);
+        let path = out("ground_dem.tif");
+        let empty = crate::commands::dem::write_dem(
+            ctx,
+            &path,
+            &grid,
+            &interp,
+            tingrow::Method::Linear,
+            -9999.0,
+            ground.crs.as_ref(),
+            1,
+        )?;
+        println!(
+            "dem       ground TIN -> GeoTIFF: {} x {} cells of {} m, linear, triangles with edges over {} m left empty ({} nodata cells), {}",
+            grid.width,
+            grid.height,
+            DEM_RESOLUTION,
+            DEM_MAX_EDGE,
+            thousands(empty),
+            ms(t.elapsed().as_secs_f64())
+        );
+        println!();
+        files.push(path);
+    }
     let epsg = cloud
         .crs
         .as_ref()
@@ -371,9 +408,13 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
         "          tingrow render {} -o ground.svg",
         out("ground.ply").display()
     );
+    println!(
+        "          tingrow dem {} --class 2 --duplicates lowest --resolution 0.5 --method natural -o dtm.tif",
+        sample.display()
+    );
     println!("          tingrow experiment --format markdown");
     ctx.summary(&format!(
-        "demo: {} points, 2 TINs validated, {} files in {} ({:.1} s)",
+        "demo: {} points, 2 TINs validated, a DEM, {} files in {} ({:.1} s)",
         thousands(cloud.len() as u64),
         files.len(),
         args.out.display(),
