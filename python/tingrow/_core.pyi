@@ -241,7 +241,7 @@ class Triangulation:
         >>> import tingrow
         >>> tri = tingrow.triangulate([[0, 0], [4, 0], [0, 3], [4, 3], [2, 1]])
         >>> tri.locate([[2.0, 0.5], [3.9, 2.9], [9.0, 9.0]])
-        array([ 0,  3, -1], dtype=int32)
+        array([ 0,  1, -1], dtype=int32)
         """
     def interpolate(
         self,
@@ -272,7 +272,7 @@ class Triangulation:
         """
     def write(
         self, path: Union[str, os.PathLike[str]], *, format: Optional[str] = None, crs: Optional[str] = None
-    ) -> list[str]:
+    ) -> list[os.PathLike[str]]:
         """Writes the mesh in any format ``tingrow triangulate`` writes, chosen by the
         extension or ``format``: ``ply``, ``obj``, ``off``, ``geojson``, ``triangle``
         (``.node``/``.ele``), ``csv``. z is the points' third column when they have one;
@@ -587,5 +587,5 @@ def _write_mesh(
     triangles: npt.ArrayLike,
     format: Optional[str] = None,
     crs: Optional[str] = None,
-) -> list[str]:
+) -> list[os.PathLike[str]]:
     """:meth:`Triangulation.write` over plain arrays. For tingrow's own Python layer."""
