@@ -37,6 +37,7 @@ fn version_and_help_with_examples_on_every_command() {
     );
     for cmd in [
         "triangulate",
+        "dem",
         "check",
         "render",
         "experiment",
@@ -671,6 +672,7 @@ fn demo_writes_meshes_and_pictures_that_validate() {
         "surface.ply",
         "ground.ply",
         "ground.geojson",
+        "ground_dem.tif",
         "surface.png",
         "ground.png",
     ] {
