@@ -271,7 +271,7 @@ pub fn write_dem(
     let mut empty = 0u64;
     let progress = ctx.progress("rasterising");
     let cancelled = std::cell::Cell::new(false);
-    tingrow_io::write_geotiff(&output, &spec, |row, out| {
+    tingrow_io::write_geotiff(output, &spec, |row, out| {
         values.clear();
         values.resize(out.len(), f64::NAN);
         grid.fill_rows(interp, method, row, threads, &mut values);
@@ -288,7 +288,7 @@ pub fn write_dem(
             cancelled.set(true);
             return Err(tingrow_io::IoError::new(
                 tingrow_io::IoErrorKind::Cancelled,
-                &output,
+                output,
                 "interrupted",
             ));
         }
