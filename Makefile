@@ -34,6 +34,11 @@ bench-python: ## Python peer comparison (scipy, triangle, startinpy); writes BEN
 bench-scale: ## multi-core speed-up on 4M points and 100M-point runs (memory, ns/point); writes BENCHMARKS.md section
 	bash bench/scale.sh
 
+bench-dem: ## DEM/interpolation vs triangulate, gdal_grid, startinpy, scipy (installs gdal-bin); writes BENCHMARKS.md section
+	$(CARGO) build --release -p tingrow-cli
+	command -v gdal_grid >/dev/null || (apt-get update && apt-get install -y gdal-bin)
+	"$$(bash python/scripts/install.sh | tail -n 1)" python/scripts/bench_dem.py --write
+
 lint: ## rustfmt check and clippy with warnings as errors
 	$(CARGO) fmt --all -- --check
 	$(CARGO) clippy --workspace --all-targets -- -D warnings
@@ -41,4 +46,4 @@ lint: ## rustfmt check and clippy with warnings as errors
 fmt: ## format the code
 	$(CARGO) fmt --all
 
-.PHONY: help build demo test test-rust test-python fuzz bench bench-python bench-scale lint fmt
+.PHONY: help build demo test test-rust test-python fuzz bench bench-python bench-scale bench-dem lint fmt

@@ -171,6 +171,7 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--skip-gdal", action="store_true")
+    ap.add_argument("--write", action="store_true", help="replace the bench-dem section of BENCHMARKS.md")
     args = ap.parse_args()
     lines = ["## DEM and interpolation (issue 10)", ""]
     lines.append(f"Machine: {platform.machine()}, {os.cpu_count()} cores (shared), {platform.platform()}; command: `.venv/bin/python python/scripts/bench_dem.py --repeats {args.repeats}`.")
@@ -181,7 +182,18 @@ def main():
         bench_input("LiDAR-like tile (tingrow generate, 1M)", tile, "0.5", args.repeats, tmp, args.skip_gdal, lines)
         bench_input("Delft sample (data/lidar_delft_small)", SAMPLE, "0.5", args.repeats, tmp, args.skip_gdal, lines)
     bench_scipy(lines)
-    print("\n".join(lines))
+    text = "\n".join(lines)
+    print(text)
+    if args.write:
+        path = REPO / "BENCHMARKS.md"
+        old = path.read_text()
+        start, end = "<!-- bench-dem:start -->", "<!-- bench-dem:end -->"
+        block = f"{start}\n{text}\n{end}"
+        if start in old:
+            old = old[: old.index(start)] + block + old[old.index(end) + len(end):]
+        else:
+            old = old.rstrip("\n") + "\n\n" + block + "\n"
+        path.write_text(old)
 
 
 if __name__ == "__main__":
