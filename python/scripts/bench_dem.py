@@ -26,6 +26,8 @@ from pathlib import Path
 import numpy as np
 
 REPO = Path(__file__).resolve().parents[2]
+SAMPLE_CELLS = 100_000
+GDAL_TIMEOUT = 300
 TINGROW = REPO / "target" / "release" / "tingrow"
 SAMPLE = REPO / "data" / "lidar_delft_small" / "small.laz"
 
@@ -63,6 +65,16 @@ def median_times(cmds, repeats):
         for k, cmd in cmds.items():
             times[k].append(run(cmd)[0])
     return {k: statistics.median(v) for k, v in times.items()}
+
+
+_printed = 0
+
+
+def flush(lines):
+    """Prints the lines not printed yet (so a long run shows its results as it goes)."""
+    global _printed
+    print("\n".join(lines[_printed:]), flush=True)
+    _printed = len(lines)
 
 
 def cell_centres(xmin, ymax, w, h, r):
@@ -108,17 +120,26 @@ def bench_input(name, laz, resolution, repeats, tmp, skip_gdal, lines):
         tin.interpolate(q, method=method)
         rows.append((f"tingrow `interpolate` {method}", time.perf_counter() - s))
     sys.modules.pop("startinpy", None)
+    import importlib.metadata
+
     import startinpy
+
+    sv = importlib.metadata.version("startinpy")
+    # startinpy answers one query at a time: it is timed on at most SAMPLE_CELLS cell centres
+    # (every k-th) and reported per cell and scaled to all cells.
+    k = max(1, len(q) // SAMPLE_CELLS)
+    qs = q[::k]
 
     s = time.perf_counter()
     dt = startinpy.DT()
     dt.snap_tolerance = 1e-6
     dt.insert(cloud.xyz)
     build = time.perf_counter() - s
-    for method, key in [("TIN", "linear"), ("NNI", "natural")]:
+    for method in ["TIN", "NNI"]:
         s = time.perf_counter()
-        dt.interpolate({"method": method}, q)
-        rows.append((f"startinpy {startinpy.__version__} `{method}` (TIN built in {build:.2f} s, apart)", time.perf_counter() - s))
+        dt.interpolate({"method": method}, qs)
+        per = (time.perf_counter() - s) / len(qs)
+        rows.append((f"startinpy {sv} `{method}` (its TIN built in {build:.2f} s, apart; timed on {len(qs):,} cells, scaled)", per * len(q)))
     if not skip_gdal and shutil.which("gdal_grid"):
         csv = tmp / f"{slug}.csv"
         np.savetxt(csv, cloud.xyz, delimiter=",", header="x,y,z", comments="", fmt="%.3f")
@@ -127,18 +148,27 @@ def bench_input(name, laz, resolution, repeats, tmp, skip_gdal, lines):
                "-outsize", w, h, "-ot", "Float32", "-zfield", "z",
                "-oo", "X_POSSIBLE_NAMES=x", "-oo", "Y_POSSIBLE_NAMES=y", csv, out]
         env = dict(os.environ, GDAL_NUM_THREADS="1")
-        seconds, _ = run(list(map(str, cmd)), env=env)
+        try:
+            s = time.perf_counter()
+            subprocess.run(list(map(str, cmd)), env=env, check=True, timeout=GDAL_TIMEOUT, capture_output=True)
+            seconds = time.perf_counter() - s
+        except subprocess.TimeoutExpired:
+            seconds = None
         version = subprocess.run(["gdal_grid", "--version"], capture_output=True, text=True).stdout.strip()
-        rows.append((f"`gdal_grid -a linear` ({version}), end to end from CSV", seconds))
-        with rasterio.open(out) as ds:
-            g = ds.read(1)
-        both = (ours != -9999) & np.isfinite(g) & (g != 0)
-        lines.append(f"\ngdal_grid and `tingrow dem` agree on {both.sum():,} cells to {np.abs(g[both] - ours[both]).max():.2e} m at most.")
+        if seconds is None:
+            rows.append((f"`gdal_grid -a linear` ({version}), end to end from CSV: stopped after {GDAL_TIMEOUT} s", float(GDAL_TIMEOUT)))
+        else:
+            rows.append((f"`gdal_grid -a linear` ({version}), end to end from CSV", seconds))
+            with rasterio.open(out) as ds:
+                g = ds.read(1)
+            both = (ours != -9999) & np.isfinite(g) & (g != 0)
+            lines.append(f"\ngdal_grid and `tingrow dem` agree on {both.sum():,} cells to {np.abs(g[both] - ours[both]).max():.2e} m at most.")
     lines.append("\n| interpolation of every cell centre, one thread | seconds | tingrow linear is |")
     lines.append("|---|---:|---:|")
     base = rows[0][1]
     for k, v in rows:
         lines.append(f"| {k} | {v:.3f} | {v / base:.1f}× faster |")
+    flush(lines)
     lines.append(f"\n`tingrow dem --method natural` end to end is {t['dem natural']:.3f} s.")
 
 
@@ -177,13 +207,13 @@ def main():
     lines.append(f"Machine: {platform.machine()}, {os.cpu_count()} cores (shared), {platform.platform()}; command: `.venv/bin/python python/scripts/bench_dem.py --repeats {args.repeats}`.")
     with tempfile.TemporaryDirectory() as d:
         tmp = Path(d)
+        bench_input("Delft sample (data/lidar_delft_small)", SAMPLE, "0.5", args.repeats, tmp, args.skip_gdal, lines)
         tile = tmp / "tile.laz"
         subprocess.run([TINGROW, "generate", "-o", tile, "--n", "1000000", "-q"], check=True)
         bench_input("LiDAR-like tile (tingrow generate, 1M)", tile, "0.5", args.repeats, tmp, args.skip_gdal, lines)
-        bench_input("Delft sample (data/lidar_delft_small)", SAMPLE, "0.5", args.repeats, tmp, args.skip_gdal, lines)
     bench_scipy(lines)
+    flush(lines)
     text = "\n".join(lines)
-    print(text)
     if args.write:
         path = REPO / "BENCHMARKS.md"
         old = path.read_text()
