@@ -144,9 +144,15 @@ def bench_input(name, laz, resolution, repeats, tmp, skip_gdal, lines):
         csv = tmp / f"{slug}.csv"
         np.savetxt(csv, cloud.xyz, delimiter=",", header="x,y,z", comments="", fmt="%.3f")
         out = tmp / f"{slug}-gdal.tif"
+        # GDAL 3.6's gdal_grid has no -oo: a VRT makes points of the CSV's x, y, z columns.
+        vrt = tmp / f"{slug}.vrt"
+        vrt.write_text(
+            f'<OGRVRTDataSource><OGRVRTLayer name="{slug}"><SrcDataSource>{csv}</SrcDataSource>'
+            '<GeometryType>wkbPoint25D</GeometryType>'
+            '<GeometryField encoding="PointFromColumns" x="x" y="y" z="z"/></OGRVRTLayer></OGRVRTDataSource>'
+        )
         cmd = ["gdal_grid", "-q", "-a", "linear", "-txe", tr.c, tr.c + w * tr.a, "-tye", tr.f, tr.f + h * tr.e,
-               "-outsize", w, h, "-ot", "Float32", "-zfield", "z",
-               "-oo", "X_POSSIBLE_NAMES=x", "-oo", "Y_POSSIBLE_NAMES=y", csv, out]
+               "-outsize", w, h, "-ot", "Float32", vrt, out]
         env = dict(os.environ, GDAL_NUM_THREADS="1")
         try:
             s = time.perf_counter()
