@@ -185,9 +185,22 @@ impl<'a> Locator<'a> {
         if self.triangles.is_empty() {
             return None;
         }
+        // The hint (the previous query's triangle) is a good start only near q: raster-ordered
+        // queries walk a step from it, random ones would walk O(√n) steps. It is used when its
+        // first vertex is in q's grid cell or a neighbouring one, else the grid's start.
+        let cell = self.grid.cell_of(q);
         let start = match hint {
-            Some(t) if (t as usize) < self.num_triangles() => t,
-            _ => self.grid.start[self.grid.cell_of(q)],
+            Some(t)
+                if (t as usize) < self.num_triangles() && {
+                    let v = self.points[self.triangles[3 * t as usize] as usize];
+                    let c = self.grid.cell_of(v);
+                    let cols = self.grid.cols;
+                    (c % cols).abs_diff(cell % cols) <= 1 && (c / cols).abs_diff(cell / cols) <= 1
+                } =>
+            {
+                t
+            }
+            _ => self.grid.start[cell],
         };
         match self.walk(q, start) {
             Walk::Found(l) => Some(l),
