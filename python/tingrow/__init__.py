@@ -39,6 +39,7 @@ from tingrow._core import (
     read_points,
     triangulate,
 )
+from tingrow._raster import rasterize
 
 __all__ = [
     "AllCollinearError",
@@ -64,6 +65,7 @@ __all__ = [
     "Voronoi",
     "__version__",
     "check",
+    "rasterize",
     "read_points",
     "triangulate",
 ]

@@ -213,6 +213,10 @@ class Delaunay(_Incremental, scipy.spatial.Delaunay):
     The keyword-only ``algorithm``, ``duplicates`` and ``threads`` are those of
     ``tingrow.triangulate``; ``triangulation`` holds its result (``stats``, ``hull``, ...;
     None for ``furthest_site=True``, which is computed from the exact hull).
+    ``z`` (one value per point) is carried for ``duplicates="highest"``/``"lowest"`` and for
+    ``triangulation.interpolate`` / ``tingrow.rasterize``; ``points`` stays (n, 2). It cannot
+    be combined with ``incremental=True`` (``add_points`` takes no z) or
+    ``furthest_site=True`` (ValueError).
 
     Examples
     --------
@@ -237,6 +241,7 @@ class Delaunay(_Incremental, scipy.spatial.Delaunay):
         incremental=False,
         qhull_options=None,
         *,
+        z=None,
         algorithm="growth",
         duplicates="first",
         threads=1,
@@ -252,7 +257,25 @@ class Delaunay(_Incremental, scipy.spatial.Delaunay):
         self._engine = {"algorithm": algorithm, "duplicates": duplicates, "threads": threads}
         self.furthest_site = bool(furthest_site)
         self._incremental = bool(incremental)
-        self._build(_points64(points, "Delaunay"))
+        points64 = _points64(points, "Delaunay")
+        self._z = None
+        if z is not None:
+            if incremental or furthest_site:
+                raise ValueError(
+                    "tingrow.Delaunay: z cannot be combined with "
+                    + ("incremental=True (add_points takes no z)" if incremental else "furthest_site=True")
+                    + "; triangulate all points with their z at once"
+                )
+            # z rides along for the duplicate policy and for interpolation
+            # (self.triangulation.interpolate); .points stays (n, 2), scipy's meaning.
+            z = np.asarray(z, dtype=np.double)
+            if z.shape != (points64.shape[0],):
+                raise ValueError(
+                    f"z must have one value per point, shape ({points64.shape[0]},), "
+                    f"got {z.shape}"
+                )
+            self._z = z
+        self._build(points64)
 
     def _build(self, points64):
         if self.furthest_site:
@@ -264,7 +287,8 @@ class Delaunay(_Incremental, scipy.spatial.Delaunay):
             self.triangulation = None
             coplanar = np.empty((0, 3), dtype=np.intc)
         else:
-            tri = _core.triangulate(points64, **self._engine)
+            source = points64 if self._z is None else np.column_stack([points64, self._z])
+            tri = _core.triangulate(source, **self._engine)
             self.triangulation = tri
             simplices = np.ascontiguousarray(tri.triangles, dtype=np.intc)
             neighbors = np.ascontiguousarray(tri.neighbors, dtype=np.intc)

@@ -45,6 +45,7 @@ mod crs;
 mod error;
 mod geojson;
 mod gpkg;
+mod geotiff;
 mod index_csv;
 mod las_format;
 mod lines;
@@ -60,6 +61,7 @@ mod text;
 pub use classes::{class_code, class_name, CLASS_NAMES};
 pub use crs::Crs;
 pub use error::{shorten, IoError, IoErrorKind, Location, QUOTE_LIMIT};
+pub use geotiff::{write_geotiff, RasterSpec, STRIP_BYTES};
 pub use gpkg::{CONTOUR_LAYER, TIN_LAYER};
 pub use lines::{write_contours, LineFormat};
 pub use mesh::{

@@ -40,9 +40,12 @@ mod growth;
 mod hull;
 mod index;
 mod input;
+pub mod interpolate;
+pub mod locate;
 mod paper;
 mod parallel;
 pub mod predicates;
+pub mod raster;
 pub mod region;
 mod triangulation;
 
@@ -50,7 +53,10 @@ pub use check::{check, check_flat, check_subset, CheckReport, Problem};
 pub use contour::{contour_levels, contours, ContourLine};
 pub use error::{Error, Invariant};
 pub use input::{PointSet, MAX_POINTS, MAX_SPREAD_BITS};
+pub use interpolate::{Interpolator, Method};
+pub use locate::{Location, Locator};
 pub use parallel::ParallelStats;
+pub use raster::{GridError, RasterGrid, MAX_CELLS};
 pub use triangulation::{
     triangulate, Algorithm, Duplicates, PhaseTimes, Stats, Triangulation, TriangulationBuilder,
     UnknownName, PARALLEL_MIN_POINTS,

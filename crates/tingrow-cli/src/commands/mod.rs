@@ -7,6 +7,7 @@ use crate::error::CliResult;
 
 pub mod check;
 pub mod contours;
+pub mod dem;
 pub mod demo;
 pub mod experiment;
 pub mod generate;
@@ -19,6 +20,8 @@ pub mod triangulate;
 pub enum Command {
     /// Triangulate a point cloud (LAS/LAZ, CSV/TXT/XYZ, PLY) into a TIN (PLY, OBJ, OFF, GeoJSON, Triangle, CSV).
     Triangulate(triangulate::Args),
+    /// Write a DEM GeoTIFF (float32) interpolated from the TIN of a point cloud: linear, natural neighbour or nearest.
+    Dem(dem::Args),
     /// Check with exact arithmetic that a mesh is the Delaunay triangulation of a point file.
     Check(check::Args),
     /// Contour lines of a TIN (from points, or a mesh as it is) to GeoPackage or GeoJSON.
@@ -39,6 +42,7 @@ impl Command {
     pub fn run(&self, ctx: &Context) -> CliResult {
         match self {
             Command::Triangulate(a) => triangulate::run(ctx, a),
+            Command::Dem(a) => dem::run(ctx, a),
             Command::Check(a) => check::run(ctx, a),
             Command::Contours(a) => contours::run(ctx, a),
             Command::Render(a) => render::run(ctx, a),
