@@ -114,7 +114,8 @@ pub fn write_geotiff(
         ));
     }
     let pending = PendingFile::create(path)?;
-    let mut w = pending.writer()?;
+    // TIFF needs a seekable file (its directory is written after the strips): no `-o -`.
+    let mut w = std::io::BufWriter::with_capacity(1 << 20, pending.file()?);
     if spec.needs_bigtiff() {
         write_kind::<_, TiffKindBig>(&mut w, path, spec, fill)?;
     } else {
