@@ -818,7 +818,7 @@ impl DiskBound {
             + f64::MIN_POSITIVE;
         let lower = fmin + gmin - slack;
         // NaN (an overflow) means "cannot tell": search it.
-        !(lower > 0.0)
+        lower.is_nan() || lower <= 0.0
     }
 }
 
