@@ -163,7 +163,7 @@ fn create_base(conn: &Connection, path: &Path, crs: Option<&Crs>) -> Result<i64,
         ])
         .map_err(&err)?;
     match srs_row(crs) {
-        Some((id, _, _, _, _)) if id == 4326 => Ok(4326),
+        Some((4326, _, _, _, _)) => Ok(4326),
         Some((id, name, org, code, def)) => {
             insert
                 .execute(params![name, id, org, code, def, ""])
