@@ -184,13 +184,13 @@ fn orient(a: [f64; 2], b: [f64; 2], p: [f64; 2]) -> f64 {
     robust::orient2d(c(a), c(b), c(p))
 }
 
-/// Validates a mesh against its points. See the module docs for what is checked.
-pub fn check(points: &[[f64; 2]], triangles: &[[u32; 3]]) -> CheckReport {
+/// A report of the mesh's size and of the inputs no check can use: non-finite points and
+/// triangle indices out of range (shared by [`check`] and [`check_subset`]).
+fn input_problems(points: &[[f64; 2]], triangles: &[[u32; 3]]) -> CheckReport {
     let mut report = CheckReport {
         triangles: triangles.len(),
         ..CheckReport::default()
     };
-    let n = points.len();
     for (i, p) in points.iter().enumerate() {
         if !(p[0].is_finite() && p[1].is_finite()) {
             report.add(Problem::NonFinitePoint { index: i });
@@ -198,7 +198,7 @@ pub fn check(points: &[[f64; 2]], triangles: &[[u32; 3]]) -> CheckReport {
     }
     for (t, tri) in triangles.iter().enumerate() {
         for &v in tri {
-            if v as usize >= n {
+            if v as usize >= points.len() {
                 report.add(Problem::IndexOutOfRange {
                     triangle: t,
                     index: v,
@@ -206,9 +206,16 @@ pub fn check(points: &[[f64; 2]], triangles: &[[u32; 3]]) -> CheckReport {
             }
         }
     }
+    report
+}
+
+/// Validates a mesh against its points. See the module docs for what is checked.
+pub fn check(points: &[[f64; 2]], triangles: &[[u32; 3]]) -> CheckReport {
+    let mut report = input_problems(points, triangles);
     if !report.is_valid() {
         return report;
     }
+    let n = points.len();
     let pts = rescaled(points);
 
     // Distinct locations.
@@ -465,29 +472,11 @@ fn rescaled(points: &[[f64; 2]]) -> Vec<[f64; 2]> {
 /// # Ok::<(), tingrow::Error>(())
 /// ```
 pub fn check_subset(points: &[[f64; 2]], triangles: &[[u32; 3]]) -> CheckReport {
-    let mut report = CheckReport {
-        triangles: triangles.len(),
-        ..CheckReport::default()
-    };
-    let n = points.len();
-    for (i, p) in points.iter().enumerate() {
-        if !(p[0].is_finite() && p[1].is_finite()) {
-            report.add(Problem::NonFinitePoint { index: i });
-        }
-    }
-    for (t, tri) in triangles.iter().enumerate() {
-        for &v in tri {
-            if v as usize >= n {
-                report.add(Problem::IndexOutOfRange {
-                    triangle: t,
-                    index: v,
-                });
-            }
-        }
-    }
+    let mut report = input_problems(points, triangles);
     if !report.is_valid() {
         return report;
     }
+    let n = points.len();
     let pts = rescaled(points);
     let mut order: Vec<u32> = (0..n as u32).collect();
     order.sort_unstable_by(|&a, &b| {

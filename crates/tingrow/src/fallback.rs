@@ -27,8 +27,8 @@ use spade::{DelaunayTriangulation, HasPosition, Point2, Triangulation as _};
 
 use crate::error::{Error, Invariant};
 use crate::growth::{next_halfedge, prev_halfedge};
-use crate::Algorithm;
 use crate::predicates::{Point, Predicates};
+use crate::Algorithm;
 use crate::NONE;
 
 /// The work budget of a single-thread growth run over `n` points: points evaluated plus

@@ -583,8 +583,9 @@ fn run_stages(
             let (mut triangles, mut halfedges, c) = engine.into_output();
             if over_budget {
                 // A shape where exact growth is quadratic (crate::fallback): the second engine.
-                (triangles, halfedges) = crate::fallback::triangulate(&coords, expected, &mut preds)
-                    .map_err(|f| f.into_error(expected))?;
+                (triangles, halfedges) =
+                    crate::fallback::triangulate(&coords, expected, &mut preds)
+                        .map_err(|f| f.into_error(expected))?;
             }
             stats.pending_peak = c.pending_peak;
             stats.points_evaluated = c.points_evaluated;
