@@ -174,23 +174,45 @@ struct Dual {
     region_start: Vec<u32>,
     region_end: Vec<u32>,
     region: Vec<u32>,
+    /// The points in the order their regions were made (the walk order, spatially coherent),
+    /// then the points in no triangle, by index: scipy's region order is free, and listing
+    /// regions in this order keeps neighbouring regions' vertex ids near each other.
+    region_order: Vec<u32>,
 }
 
 fn dual(coords: &[Point], tris: &[u32], halfedges: &[u32]) -> Dual {
     let m = tris.len() / 3;
     let n = coords.len();
     let p = |v: u32| coords[v as usize];
-    // 1. Groups of exactly cocircular neighbours.
+    // 1. Every triangle's circumcentre and its error bound, in triangle order (the points are
+    // fetched once per triangle; triangles are in growth order, so neighbours are near in
+    // memory).
+    let (mut centres, mut bounds): (Vec<Point>, Vec<f64>) = (0..m)
+        .map(|t| circumcentre(p(tris[3 * t]), p(tris[3 * t + 1]), p(tris[3 * t + 2])))
+        .unzip();
+    // 2. Groups of exactly cocircular neighbours (union-find over the edges whose four points
+    // are exactly cocircular). The exact incircle is only needed where the two computed centres
+    // could belong to one circle: if the four points are cocircular, both triangles have the
+    // same true centre `O`, so `|c_t − c_u| ≤ |c_t − O| + |O − c_u| ≤ b_t + b_u`. Hence a
+    // coordinate difference `D` of the two (stored, exact) centres with
+    // `fl(|D|) > fl(fl(b_t + b_u)·(1 + 4u))` proves them different: `|D| ≥ fl(|D|)/(1 + u)`
+    // and `fl(fl(b_t + b_u)·(1 + 4u)) ≥ (b_t + b_u)(1 − u)²(1 + 4u)`, so
+    // `|D| > (b_t + b_u)(1 − u)²(1 + 4u)/(1 + u) > b_t + b_u`. An infinite bound never skips.
     let mut parent: Vec<u32> = (0..m as u32).collect();
     for (e, &twin) in halfedges.iter().enumerate() {
         if twin == NONE || (twin as usize) < e {
             continue;
         }
-        let t = e / 3;
+        let (t, u) = (e / 3, twin as usize / 3);
+        let reach = (bounds[t] + bounds[u]) * (1.0 + 4.0 * U);
+        let (ct, cu) = (centres[t], centres[u]);
+        if (ct[0] - cu[0]).abs() > reach || (ct[1] - cu[1]).abs() > reach {
+            continue;
+        }
         let (a, b, c) = (tris[3 * t], tris[3 * t + 1], tris[3 * t + 2]);
         let opposite = tris[prev(twin as usize)];
         if incircle(p(a), p(b), p(c), p(opposite)) == 0.0 {
-            let (ra, rb) = (find(&mut parent, t as u32), find(&mut parent, twin / 3));
+            let (ra, rb) = (find(&mut parent, t as u32), find(&mut parent, u as u32));
             if ra != rb {
                 // The smaller triangle id is the root: group ids follow the first triangle.
                 let (lo, hi) = if ra < rb { (ra, rb) } else { (rb, ra) };
@@ -198,27 +220,32 @@ fn dual(coords: &[Point], tris: &[u32], halfedges: &[u32]) -> Dual {
             }
         }
     }
-    // 2. Group ids in the order of their first triangle; the best-conditioned centre of each.
+    // 3. Group ids in the order of their first triangle, each with the best-conditioned
+    // centre of its triangles (the first on ties). Compacted in place: group `g` of a triangle
+    // `t` satisfies `g ≤ t`, and slots below `t` are only read for groups already started.
     let mut group = vec![NONE; m];
-    let mut vertices: Vec<Point> = Vec::new();
-    let mut error: Vec<f64> = Vec::new();
+    let mut k = 0usize;
     for t in 0..m {
         let root = find(&mut parent, t as u32) as usize;
-        let (centre, bound) = circumcentre(p(tris[3 * t]), p(tris[3 * t + 1]), p(tris[3 * t + 2]));
+        let (centre, bound) = (centres[t], bounds[t]);
         if root == t {
-            group[t] = vertices.len() as u32;
-            vertices.push(centre);
-            error.push(bound);
+            group[t] = k as u32;
+            centres[k] = centre;
+            bounds[k] = bound;
+            k += 1;
         } else {
             let g = group[root];
             group[t] = g;
-            if bound < error[g as usize] {
-                vertices[g as usize] = centre;
-                error[g as usize] = bound;
+            if bound < bounds[g as usize] {
+                centres[g as usize] = centre;
+                bounds[g as usize] = bound;
             }
         }
     }
-    // 3. Ridges: edges between different groups; boundary edges are infinite ridges.
+    centres.truncate(k);
+    bounds.truncate(k);
+    let (vertices, error) = (centres, bounds);
+    // 4. Ridges: edges between different groups; boundary edges are infinite ridges.
     let mut ridge_points = Vec::new();
     let mut ridge_vertices = Vec::new();
     for e in 0..tris.len() {
@@ -236,7 +263,7 @@ fn dual(coords: &[Point], tris: &[u32], halfedges: &[u32]) -> Dual {
             }
         }
     }
-    // 4. Regions: around each point, counter-clockwise; a boundary point starts at its
+    // 5. Regions: around each point, counter-clockwise; a boundary point starts at its
     // outgoing boundary edge and ends with the infinite part. Points are visited in the order
     // of the triangles (the growth order, spatially coherent), not in index order, so the walk
     // around each one touches triangles near the previous one in memory.
@@ -250,6 +277,7 @@ fn dual(coords: &[Point], tris: &[u32], halfedges: &[u32]) -> Dual {
     let mut region_start = vec![0u32; n];
     let mut region_end = vec![0u32; n];
     let mut region = Vec::with_capacity(tris.len() + n);
+    let mut region_order = Vec::with_capacity(n);
     for &v in tris {
         let v = v as usize;
         let s = start[v];
@@ -281,7 +309,10 @@ fn dual(coords: &[Point], tris: &[u32], halfedges: &[u32]) -> Dual {
         }
         region_start[v] = first as u32;
         region_end[v] = region.len() as u32;
+        region_order.push(v as u32);
     }
+    // Every region made is non-empty, so `region_end` is 0 exactly for the points left.
+    region_order.extend((0..n as u32).filter(|&v| region_end[v as usize] == 0));
     Dual {
         group,
         vertices,
@@ -291,6 +322,7 @@ fn dual(coords: &[Point], tris: &[u32], halfedges: &[u32]) -> Dual {
         region_start,
         region_end,
         region,
+        region_order,
     }
 }
 
@@ -304,8 +336,9 @@ fn ids(v: Vec<u32>) -> Vec<i32> {
 /// of `points` (see the module docs), as a dict of NumPy arrays: `triangle_vertex` (m,),
 /// `vertices` (k, 2), `vertex_error` (k,), `ridge_points` (r, 2), `ridge_vertices` (r, 2, −1
 /// for the infinite end), and the regions of all points: point `p`'s is
-/// `region[region_start[p]:region_end[p]]` (−1 for the infinite part). [`id_lists`] turns
-/// them into scipy's lists.
+/// `region[region_start[p]:region_end[p]]` (−1 for the infinite part), with `region_order`
+/// (n,), every point once, in the order to list their regions. [`id_lists`] turns them into
+/// scipy's lists.
 #[pyfunction]
 #[pyo3(name = "_voronoi")]
 pub fn voronoi<'py>(
@@ -371,6 +404,10 @@ pub fn voronoi<'py>(
         Array1::from_vec(ids(d.region_end)).into_pyarray(py),
     )?;
     out.set_item("region", Array1::from_vec(ids(d.region)).into_pyarray(py))?;
+    out.set_item(
+        "region_order",
+        Array1::from_vec(ids(d.region_order)).into_pyarray(py),
+    )?;
     Ok(out)
 }
 
@@ -422,9 +459,7 @@ pub fn id_lists<'py>(
         if lo < 0 || hi < lo || hi as usize > flat.len() {
             return Err(errors::bad_argument(format!("bad range at row {row}")));
         }
-        let items = (lo as usize..hi as usize)
-            .map(|j| &ints[(flat[j] + 1) as usize])
-            .collect::<Vec<_>>();
+        let items = (lo as usize..hi as usize).map(|j| &ints[(flat[j] + 1) as usize]);
         lists.push(PyList::new(py, items)?);
     }
     PyList::new(py, lists)

@@ -402,8 +402,11 @@ class Voronoi(_Incremental, scipy.spatial.Voronoi):
             triangles, halfedges = tri.triangles, tri.halfedges
             representative = tri.vertex_of.astype(np.int64)
             self.triangulation = tri
-        distinct = np.flatnonzero(representative == np.arange(n)).astype(np.int32)
         dual = _core._voronoi(points64, triangles, halfedges)
+        # One region per distinct point, in the dual's walk order (scipy's order is free;
+        # this one keeps the lists' shared ints near each other in memory).
+        order = dual["region_order"]
+        distinct = order[representative[order] == order]
         self._points = points64
         self.ndim = 2
         self.npoints = n
