@@ -183,7 +183,17 @@ def test_degenerate_barycentric_transforms_hold():
     assert tri.triangulation.stats.vertices == len(np.unique(points, axis=0)), "no point dropped"
     qhull = reference("Delaunay", points)
     assert not tingrow.check(points, _ccw(points, qhull.simplices)).is_valid()
-    assert np.isnan(tri.transform[:, 0, 0]).sum() >= 23 > np.isnan(qhull.transform[:, 0, 0]).sum()
+    bad = np.isnan(tri.transform[:, 0, 0])
+    assert bad.sum() >= 23 > np.isnan(qhull.transform[:, 0, 0]).sum()
+    # No correct answer can pass the test's bound: a triangle with no exactly cocircular
+    # neighbour is a face of the unique Delaunay subdivision, so it is in *every* Delaunay
+    # triangulation of the set; at least 23 of the slivers are such triangles.
+    core = tri.triangulation
+    dual = tingrow._core._voronoi(np.asarray(points, float), core.triangles, core.halfedges)
+    group = dual["triangle_vertex"]
+    alone = np.bincount(group)[group] == 1
+    assert np.array_equal(np.sort(np.asarray(core.triangles).reshape(-1, 3), 1), np.sort(tri.simplices, 1))
+    assert (bad & alone).sum() >= 23
     vertices = tri.points[tri.simplices]
     centroids = vertices.mean(axis=1)
     T = tri.transform
