@@ -51,14 +51,14 @@ def worker(cls, library, n):
     p = points(n)
     print("loaded", flush=True)
     sys.stdin.readline()
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     obj = make(p)
-    t1 = time.perf_counter()
+    t1, c1 = time.perf_counter(), time.process_time()
     if cls == "Voronoi":  # scipy's lists: tingrow makes them on first use, scipy in __init__
         len(obj.regions) + len(obj.ridge_vertices)
-    t2 = time.perf_counter()
+    t2, c2 = time.perf_counter(), time.process_time()
     size = len(obj.vertices)
-    print(f"done {t1 - t0!r} {t2 - t0!r} {size}", flush=True)
+    print(f"done {t1 - t0!r} {t2 - t0!r} {size} {c1 - c0!r} {c2 - c0!r}", flush=True)
     sys.stdin.readline()
 
 
@@ -84,13 +84,13 @@ def measure(cls, library, n):
         pathlib.Path(f"/proc/{child.pid}/clear_refs").write_text("5")
         child.stdin.write("go\n")
         child.stdin.flush()
-        _, seconds, total, size = child.stdout.readline().split()
+        _, seconds, total, size, cpu, cpu_total = child.stdout.readline().split()
         peak = rss_kib(child.pid, "VmHWM")
         child.stdin.write("exit\n")
         child.stdin.flush()
     finally:
         child.wait(timeout=900)
-    return float(seconds), max(0, peak - before) * 1024 / n, int(size), float(total)
+    return float(seconds), max(0, peak - before) * 1024 / n, int(size), float(total), float(cpu), float(cpu_total)
 
 
 def versions():
@@ -116,12 +116,19 @@ def run(args):
             if args.only and case[0] != args.only:
                 continue
             results[case].append(measure(*case, args.points))
-            s, b, k, total = results[case][-1]
-            print(f"rep {rep}: {case[0]:10s} {case[1]:8s} {s:8.3f} s {total:8.3f} s {b:7.1f} B/pt ({k} vertices)", file=sys.stderr)
+            s, b, k, total, cpu, cpu_total = results[case][-1]
+            print(f"rep {rep}: {case[0]:10s} {case[1]:8s} {s:8.3f} s {total:8.3f} s (CPU {cpu:.3f} s {cpu_total:.3f} s) {b:7.1f} B/pt ({k} vertices)", file=sys.stderr)
     load_end = os.getloadavg()
     paired = [b[0] / a[0] for a, b in zip(results[("Voronoi", "tingrow")], results[("Voronoi", "scipy")])]
     med = {
-        c: (statistics.median(r[0] for r in v), statistics.median(r[1] for r in v), v, statistics.median(r[3] for r in v))
+        c: (
+            statistics.median(r[0] for r in v),
+            statistics.median(r[1] for r in v),
+            v,
+            statistics.median(r[3] for r in v),
+            statistics.median(r[4] for r in v),
+            statistics.median(r[5] for r in v),
+        )
         for c, v in results.items()
     }
     ver = versions()
@@ -139,21 +146,23 @@ def run(args):
         + " at the end (1, 5, 15 min; 2 cores), so read the ratios of runs made side by side, "
         "not the seconds. Voronoi constructor, scipy ÷ tingrow per repetition: "
         + ", ".join(f"{r:.1f}×" for r in paired)
-        + ".",
+        + ". The CPU columns are each process's own CPU time (`time.process_time`, one thread), "
+        "which waiting for a shared core does not inflate.",
         "",
-        "| class | what is timed | tingrow s | scipy s | scipy ÷ tingrow | tingrow B/pt | scipy B/pt |",
-        "|---|---|---:|---:|---:|---:|---:|",
+        "| class | what is timed | tingrow s | scipy s | scipy ÷ tingrow | tingrow CPU s | scipy CPU s | scipy ÷ tingrow, CPU | tingrow B/pt | scipy B/pt |",
+        "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for cls in ("Voronoi", "ConvexHull"):
         t, s = med[(cls, "tingrow")], med[(cls, "scipy")]
         what = "constructor" if cls == "Voronoi" else "constructor (everything)"
         lines.append(
-            f"| {cls} | {what} | {t[0]:.3f} | {s[0]:.3f} | **{s[0] / t[0]:.1f}×** | {t[1]:.0f} | {s[1]:.0f} |"
+            f"| {cls} | {what} | {t[0]:.3f} | {s[0]:.3f} | **{s[0] / t[0]:.1f}×** | {t[4]:.3f} | {s[4]:.3f} | "
+            f"**{s[4] / t[4]:.1f}×** | {t[1]:.0f} | {s[1]:.0f} |"
         )
         if cls == "Voronoi":
             lines.append(
                 f"| Voronoi | constructor + `regions` + `ridge_vertices` | {t[3]:.3f} | {s[3]:.3f} | "
-                f"**{s[3] / t[3]:.1f}×** | (same) | (same) |"
+                f"**{s[3] / t[3]:.1f}×** | {t[5]:.3f} | {s[5]:.3f} | **{s[5] / t[5]:.1f}×** | (same) | (same) |"
             )
     lines += [
         "",
