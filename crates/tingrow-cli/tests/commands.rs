@@ -677,6 +677,7 @@ fn demo_writes_meshes_and_pictures_that_validate() {
         "ground_dem.tif",
         "surface.png",
         "ground.png",
+        "dem.png",
         "ground.gpkg",
         "contours.gpkg",
     ] {
@@ -731,6 +732,7 @@ fn demo_writes_meshes_and_pictures_that_validate() {
     ])
     .ok();
     assert_eq!(png_size(&out.join("surface.png")).0, 1600);
+    assert_eq!(png_size(&out.join("dem.png")).0, 1600);
     tingrow(&[
         "demo",
         "--out",

@@ -2,7 +2,8 @@
 //!
 //! The TIFF structure (header, image file directory, BigTIFF's 64-bit offsets) comes from the
 //! `tiff` crate's low-level directory encoder; the strips are DEFLATE-compressed here with
-//! `flate2` (zlib streams, TIFF compression 8, as GDAL writes them). The high-level
+//! `flate2` (zlib streams, TIFF compression 8, as GDAL writes them) after TIFF's
+//! floating-point predictor (Predictor 3, GDAL's `PREDICTOR=3`). The high-level
 //! `tiff::encoder::ImageEncoder::write_strip` of tiff 0.11 does not compress (only its
 //! whole-image `write_data` does), so it cannot stream a compressed raster.
 //!
@@ -30,6 +31,27 @@ use crate::output::PendingFile;
 
 /// Raw bytes of a strip (about): strips hold `max(1, STRIP_BYTES / (4 · width))` rows.
 pub const STRIP_BYTES: usize = 1 << 20;
+
+/// zlib level of the strips. With the floating-point predictor a DEM compresses to about
+/// two thirds of its raw size at any level (measured on the 1M-point LiDAR-like tile at 0.5 m:
+/// 0.68 at level 1, 0.65 at level 6, against 0.92 without the predictor at level 6), and
+/// level 1 is the fastest.
+const DEFLATE_LEVEL: u32 = 1;
+
+/// Appends one row of samples with TIFF's floating-point predictor (Predictor = 3, Adobe
+/// Photoshop TIFF Technical Note 3, as libtiff's `fpDiff`): the row's bytes regrouped into
+/// planes, most significant byte of every sample first, then each byte replaced by its
+/// difference (mod 256) from the byte before it in the row. Readers undo both per row.
+fn float_predictor_row(row: &[f32], out: &mut Vec<u8>) {
+    let start = out.len();
+    for plane in 0..4 {
+        out.extend(row.iter().map(|v| v.to_be_bytes()[plane]));
+    }
+    let planes = &mut out[start..];
+    for i in (1..planes.len()).rev() {
+        planes[i] = planes[i].wrapping_sub(planes[i - 1]);
+    }
+}
 
 /// The grid of a raster: size, top-left corner and cell size.
 #[derive(Clone, Debug, PartialEq)]
@@ -168,11 +190,14 @@ where
         let buf = &mut values[..width * rows as usize];
         fill(row, buf)?;
         bytes.clear();
-        for v in buf.iter() {
-            bytes.extend_from_slice(&v.to_ne_bytes());
+        for r in buf.chunks_exact(width) {
+            float_predictor_row(r, &mut bytes);
         }
         compressed.clear();
-        let mut z = flate2::write::ZlibEncoder::new(&mut compressed, flate2::Compression::new(6));
+        let mut z = flate2::write::ZlibEncoder::new(
+            &mut compressed,
+            flate2::Compression::new(DEFLATE_LEVEL),
+        );
         z.write_all(&bytes).map_err(|e| IoError::from_io(path, e))?;
         z.finish().map_err(|e| IoError::from_io(path, e))?;
         let offset = dir.write_data(&compressed[..]).map_err(&err)?;
@@ -194,6 +219,7 @@ where
     dir.write_tag(Tag::PlanarConfiguration, 1u16)
         .map_err(&err)?;
     dir.write_tag(Tag::SampleFormat, 3u16).map_err(&err)?; // IEEE floating point
+    dir.write_tag(Tag::Predictor, 3u16).map_err(&err)?; // floating point (TIFF Technote 3)
     dir.write_tag(Tag::StripOffsets, &offsets[..])
         .map_err(&err)?;
     dir.write_tag(Tag::StripByteCounts, &counts[..])
@@ -282,6 +308,52 @@ mod tests {
         assert_eq!(&geo[4..8], &[1024, 0, 1, 2]);
         assert_eq!(&geo[12..16], &[2048, 0, 1, 4326]);
         assert_eq!(geokeys(None), vec![1, 1, 1, 1, 1025, 0, 1, 1]);
+    }
+
+    /// The strips (floating-point predictor, DEFLATE) decode to the very same bits in the
+    /// `tiff` crate's decoder, an implementation of the predictor apart from ours.
+    #[test]
+    fn strips_decode_bit_for_bit() {
+        let (width, height) = (300u32, 2000u32); // 873 rows a strip: three strips
+        let value = |i: usize| -> f32 {
+            match i % 97 {
+                0 => -9999.0,
+                1 => -0.0,
+                2 => f32::MIN_POSITIVE / 4.0, // subnormal
+                _ => (i as f32 * 0.001).sin() * 40.0 + 100.0,
+            }
+        };
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("dem.tif");
+        let spec = RasterSpec {
+            width,
+            height,
+            x_min: 0.0,
+            y_max: 0.0,
+            cell_size: [1.0, 1.0],
+            nodata: Some(-9999.0),
+            crs: None,
+        };
+        write_geotiff(&path, &spec, |row0, rows| {
+            let start = row0 as usize * width as usize;
+            for (i, v) in rows.iter_mut().enumerate() {
+                *v = value(start + i);
+            }
+            Ok(())
+        })
+        .unwrap();
+        let mut decoder = tiff::decoder::Decoder::new(std::io::BufReader::new(
+            std::fs::File::open(&path).unwrap(),
+        ))
+        .unwrap();
+        assert_eq!(decoder.dimensions().unwrap(), (width, height));
+        let tiff::decoder::DecodingResult::F32(cells) = decoder.read_image().unwrap() else {
+            panic!("not float32");
+        };
+        assert_eq!(cells.len(), (width * height) as usize);
+        for (i, c) in cells.iter().enumerate() {
+            assert_eq!(c.to_bits(), value(i).to_bits(), "cell {i}");
+        }
     }
 
     #[test]

@@ -2,8 +2,8 @@
 //! LiDAR sample (Delft, 39,233 points, from startinpy's repository) twice — the surface with
 //! every point and the bare ground (class 2) — validates both exactly, checks that the
 //! paper's algorithm C makes the very same triangles, writes meshes, ground contours (a
-//! GeoPackage, also drawn on the ground picture) and pictures, and prints
-//! what it did.
+//! GeoPackage, also drawn on the ground picture), the ground DEM (a GeoTIFF, drawn with the
+//! contours in `dem.png`) and pictures, and prints what it did.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -147,6 +147,53 @@ fn make(
         check,
         check_seconds,
     })
+}
+
+/// Cells a side of the DEM picture's sample grid, at most (the picture is 1600 pixels wide).
+const DEM_PICTURE_CELLS: u32 = 1200;
+
+/// A mesh for drawing a DEM: a vertex at every `k`-th cell centre (`k` keeps the sample grid
+/// within [`DEM_PICTURE_CELLS`] a side; 1 for the bundled sample) with the DEM's value there,
+/// and two triangles for each square of four samples with a value (one for three), so nodata
+/// cells stay blank. Triangles are counter-clockwise.
+struct DemMesh {
+    xy: Vec<[f64; 2]>,
+    z: Vec<f64>,
+    triangles: Vec<u32>,
+}
+
+fn dem_mesh(grid: &tingrow::RasterGrid, interp: &tingrow::Interpolator<'_>) -> DemMesh {
+    let k = grid
+        .width
+        .max(grid.height)
+        .div_ceil(DEM_PICTURE_CELLS)
+        .max(1);
+    let cols: Vec<u32> = (0..grid.width).step_by(k as usize).collect();
+    let rows: Vec<u32> = (0..grid.height).step_by(k as usize).collect();
+    let xy: Vec<[f64; 2]> = rows
+        .iter()
+        .flat_map(|&r| cols.iter().map(move |&c| grid.cell_centre(c, r)))
+        .collect();
+    let z = interp.interpolate(&xy, tingrow::Method::Linear, 1);
+    let w = cols.len();
+    let at = |c: usize, r: usize| (r * w + c) as u32;
+    let mut triangles = Vec::new();
+    for r in 0..rows.len().saturating_sub(1) {
+        for c in 0..w.saturating_sub(1) {
+            // Counter-clockwise in y-up coordinates; row r + 1 is south of row r.
+            let quad = [at(c, r + 1), at(c + 1, r + 1), at(c + 1, r), at(c, r)];
+            let valid: Vec<u32> = quad
+                .into_iter()
+                .filter(|&v| !z[v as usize].is_nan())
+                .collect();
+            match valid.len() {
+                4 => triangles.extend([quad[0], quad[1], quad[2], quad[0], quad[2], quad[3]]),
+                3 => triangles.extend(valid),
+                _ => {}
+            }
+        }
+    }
+    DemMesh { xy, z, triangles }
 }
 
 fn ms(s: f64) -> String {
@@ -340,39 +387,44 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
         }
         None => Vec::new(),
     };
-    if let Some(g) = &ground_tin {
-        // The DEM of the ground TIN: 0.5 m cells, linear, long-edged triangles left empty.
-        let t = Instant::now();
-        let grid = tingrow::RasterGrid::new(ground.bbox(), None, DEM_RESOLUTION)
-            .map_err(|e| CliError::new(e.to_string()))?;
-        let keep = tingrow::raster::max_edge_mask(&ground.xy, &g.tri.triangles, DEM_MAX_EDGE);
-        let interp =
-            tingrow::Interpolator::new(tingrow::Locator::new(&ground.xy, &g.tri), &ground.z)
-                .map_err(|e| CliError::core(&sample, e))?
-                .with_keep(&keep);
-        let path = out("ground_dem.tif");
-        let empty = crate::commands::dem::write_dem(
-            ctx,
-            &path,
-            &grid,
-            &interp,
-            tingrow::Method::Linear,
-            -9999.0,
-            ground.crs.as_ref(),
-            1,
-        )?;
-        println!(
-            "dem       ground TIN -> GeoTIFF: {} x {} cells of {} m, linear, triangles with edges over {} m left empty ({} nodata cells), {}",
-            grid.width,
-            grid.height,
-            DEM_RESOLUTION,
-            DEM_MAX_EDGE,
-            thousands(empty),
-            ms(t.elapsed().as_secs_f64())
-        );
-        println!();
-        files.push(path);
-    }
+    // The DEM of the ground TIN: 0.5 m cells, linear, long-edged triangles left empty; and
+    // the picture's samples of it (the same cell centres, the same interpolation).
+    let dem_view = match &ground_tin {
+        Some(g) => {
+            let t = Instant::now();
+            let grid = tingrow::RasterGrid::new(ground.bbox(), None, DEM_RESOLUTION)
+                .map_err(|e| CliError::new(e.to_string()))?;
+            let keep = tingrow::raster::max_edge_mask(&ground.xy, &g.tri.triangles, DEM_MAX_EDGE);
+            let interp =
+                tingrow::Interpolator::new(tingrow::Locator::new(&ground.xy, &g.tri), &ground.z)
+                    .map_err(|e| CliError::core(&sample, e))?
+                    .with_keep(&keep);
+            let path = out("ground_dem.tif");
+            let empty = crate::commands::dem::write_dem(
+                ctx,
+                &path,
+                &grid,
+                &interp,
+                tingrow::Method::Linear,
+                -9999.0,
+                ground.crs.as_ref(),
+                1,
+            )?;
+            println!(
+                "dem       ground TIN -> GeoTIFF: {} x {} cells of {} m, linear, triangles with edges over {} m left empty ({} nodata cells), {}",
+                grid.width,
+                grid.height,
+                DEM_RESOLUTION,
+                DEM_MAX_EDGE,
+                thousands(empty),
+                ms(t.elapsed().as_secs_f64())
+            );
+            println!();
+            files.push(path);
+            Some((grid, dem_mesh(&grid, &interp)))
+        }
+        None => None,
+    };
     let epsg = cloud
         .crs
         .as_ref()
@@ -417,6 +469,24 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
         )?;
         files.push(out("ground.png"));
     }
+    if let Some((grid, mesh)) = &dem_view {
+        let polylines: Vec<Vec<[f64; 2]>> =
+            contour_lines.iter().map(|l| l.points_closed()).collect();
+        let mut dem_style = style(format!(
+            "Delft LiDAR ground DEM (ground_dem.tif): {} x {} cells of {} m, contours every {CONTOUR_INTERVAL} m{epsg}",
+            grid.width, grid.height, grid.cell_size
+        ));
+        dem_style.min_edge_px = f64::INFINITY;
+        render_with_lines(
+            &mesh.xy,
+            &mesh.z,
+            &mesh.triangles,
+            &dem_style,
+            &polylines,
+            &out("dem.png"),
+        )?;
+        files.push(out("dem.png"));
+    }
     println!("written   (pictures rendered in {})", ms(t_render));
     for f in &files {
         let size = std::fs::metadata(f).map(|m| m.len()).unwrap_or(0);
@@ -453,4 +523,61 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
         started.elapsed().as_secs_f64()
     ));
     Ok(0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The DEM picture's mesh: counter-clockwise triangles on sample points that all have a
+    /// value, two for every square of four samples with values, one for three.
+    #[test]
+    fn dem_mesh_covers_the_valid_squares_only() {
+        // A 7 × 5 m block with a notch cut off one corner (its hull leaves cells empty).
+        let mut xy: Vec<[f64; 2]> = Vec::new();
+        for i in 0..=7 {
+            for j in 0..=5 {
+                if !(i >= 5 && j >= 3) {
+                    xy.push([i as f64, j as f64]);
+                }
+            }
+        }
+        xy.push([6.0, 2.5]);
+        let z: Vec<f64> = xy.iter().map(|p| p[0] + 2.0 * p[1]).collect();
+        let tri = tingrow::triangulate(&xy).unwrap();
+        assert!(tingrow::check_flat(&xy, &tri.triangles).is_valid());
+        let interp = tingrow::Interpolator::new(tingrow::Locator::new(&xy, &tri), &z).unwrap();
+        let grid = tingrow::RasterGrid::new([0.0, 0.0, 7.0, 5.0], None, 0.5).unwrap();
+        let mesh = dem_mesh(&grid, &interp);
+        assert_eq!(mesh.xy.len(), (grid.width * grid.height) as usize);
+        let valid = |v: u32| !mesh.z[v as usize].is_nan();
+        let (w, h) = (grid.width as usize, grid.height as usize);
+        let mut expected = 0;
+        for r in 0..h - 1 {
+            for c in 0..w - 1 {
+                let n = [(c, r), (c + 1, r), (c, r + 1), (c + 1, r + 1)]
+                    .iter()
+                    .filter(|&&(c, r)| valid((r * w + c) as u32))
+                    .count();
+                expected += match n {
+                    4 => 2,
+                    3 => 1,
+                    _ => 0,
+                };
+            }
+        }
+        assert!(mesh.z.iter().any(|v| v.is_nan()) && expected > 0);
+        assert_eq!(mesh.triangles.len(), 3 * expected);
+        for t in mesh.triangles.chunks_exact(3) {
+            assert!(t.iter().all(|&v| valid(v)));
+            let [a, b, c] = [0, 1, 2].map(|k| mesh.xy[t[k] as usize]);
+            assert!(tingrow::predicates::orient2d(a, b, c) > 0.0, "{t:?}");
+        }
+        // The values are the TIN's (z is linear here, so exactly the plane at cell centres).
+        for (p, v) in mesh.xy.iter().zip(&mesh.z) {
+            if !v.is_nan() {
+                assert!((v - (p[0] + 2.0 * p[1])).abs() < 1e-12);
+            }
+        }
+    }
 }
