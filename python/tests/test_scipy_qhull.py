@@ -242,7 +242,11 @@ def test_furthest_site_is_qhulls_up_to_order():
         assert all(incircle(points[a], points[c], points[b], points[q]) >= 0 for q in range(5) if q not in (a, b, c))
     vor = tingrow.Voronoi(points, furthest_site=True)
     np.testing.assert_allclose(vor.vertices, [(0.6, 0.5), (0.5, 0.6)])
-    assert [sorted(r) for r in vor.regions] == [[-1, 0, 1], [-1, 0], [-1, 1], [], [-1, 0, 1]]
+    # Each point's region as a set (scipy's order of the regions themselves is free: Qhull's
+    # here is by point, tingrow's by its walk).
+    by_point = [sorted(vor.regions[vor.point_region[p]]) for p in range(len(points))]
+    assert by_point == [[-1, 0, 1], [-1, 0], [-1, 1], [], [-1, 0, 1]]
+    assert sorted(map(sorted, vor.regions)) == sorted([[-1, 0, 1], [-1, 0], [-1, 1], [], [-1, 0, 1]] + [[]] * (len(vor.regions) - 5))
     qvoronoi_ridges = {(0, 2): (-1, 1), (0, 4): (0, 1), (0, 1): (-1, 0), (1, 4): (-1, 0), (2, 4): (-1, 1)}
     got = {tuple(sorted(p)): tuple(sorted(rv)) for p, rv in zip(vor.ridge_points.tolist(), vor.ridge_vertices)}
     assert got == qvoronoi_ridges
