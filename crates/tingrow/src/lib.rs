@@ -47,6 +47,7 @@ mod parallel;
 pub mod predicates;
 pub mod raster;
 pub mod region;
+mod stats;
 mod triangulation;
 
 pub use check::{check, check_flat, check_subset, CheckReport, Problem};
@@ -55,11 +56,11 @@ pub use error::{Error, Invariant};
 pub use input::{PointSet, MAX_POINTS, MAX_SPREAD_BITS};
 pub use interpolate::{Interpolator, Method};
 pub use locate::{Location, Locator};
-pub use parallel::ParallelStats;
 pub use raster::{GridError, RasterGrid, MAX_CELLS};
+pub use stats::{ParallelStats, PhaseTimes, Stats};
 pub use triangulation::{
-    triangulate, Algorithm, Duplicates, PhaseTimes, Stats, Triangulation, TriangulationBuilder,
-    UnknownName, PARALLEL_MIN_POINTS,
+    triangulate, Algorithm, Duplicates, Triangulation, TriangulationBuilder, UnknownName,
+    PARALLEL_MIN_POINTS,
 };
 
 /// Sentinel in [`Triangulation::halfedges`] for a hull half-edge (no twin): `u32::MAX`.

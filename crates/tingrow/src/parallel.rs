@@ -26,40 +26,8 @@ use crate::hull::convex_hull;
 use crate::index::{CellVisitor, GridIndex, NONE};
 use crate::predicates::{lex_less, Point, Predicates};
 use crate::region::final_triangle;
+use crate::stats::ParallelStats;
 use crate::Control;
-
-/// How the work was split and what each part did.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct ParallelStats {
-    /// Threads used.
-    pub threads: usize,
-    /// Tiles.
-    pub tiles: usize,
-    /// Triangles kept from the tiles.
-    pub tile_triangles: usize,
-    /// Triangles made by the final pass.
-    pub final_pass_triangles: usize,
-    /// Points loaded over all tiles (each point counts once per tile that loads it).
-    pub loaded_points: usize,
-    /// Triangles the tiles made in all (kept or not).
-    pub tile_triangles_made: usize,
-    /// Seconds in the tile phase (parallel).
-    pub tile_seconds: f64,
-    /// Seconds merging the tiles' triangles and seeding the final pass (serial).
-    pub stitch_seconds: f64,
-    /// Seconds in the final pass (serial).
-    pub final_pass_seconds: f64,
-    /// Thread-seconds the tiles spent loading their points and building their own index and
-    /// hull, summed over tiles.
-    pub tile_prep_seconds: f64,
-    /// Thread-seconds of the tiles' growth, summed over tiles.
-    pub tile_growth_seconds: f64,
-    /// Thread-seconds choosing the kept triangles and linking their twins, summed over tiles.
-    pub tile_keep_seconds: f64,
-    /// Thread-seconds handing finished tiles over (waiting for the lock and committing),
-    /// summed over tiles.
-    pub tile_merge_seconds: f64,
-}
 
 /// How to split the work.
 #[derive(Clone, Copy, Debug)]

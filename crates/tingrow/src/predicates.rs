@@ -22,6 +22,8 @@
 
 use robust::Coord;
 
+pub use crate::stats::PredicateCounts;
+
 /// A point of the plane, `[x, y]`.
 pub type Point = [f64; 2];
 
@@ -36,29 +38,6 @@ const ICC_BOUND_A: f64 = (10.0 + 96.0 * U) * U;
 #[inline(always)]
 fn coord(p: Point) -> Coord<f64> {
     Coord { x: p[0], y: p[1] }
-}
-
-/// Counts of predicate evaluations, and how many needed the exact (adaptive) stage.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct PredicateCounts {
-    /// orient2d evaluations.
-    pub orient: u64,
-    /// orient2d evaluations the float filter could not decide.
-    pub orient_exact: u64,
-    /// incircle evaluations.
-    pub incircle: u64,
-    /// incircle evaluations the float filter could not decide.
-    pub incircle_exact: u64,
-}
-
-impl PredicateCounts {
-    /// Adds another set of counts to this one.
-    pub fn add(&mut self, other: &PredicateCounts) {
-        self.orient += other.orient;
-        self.orient_exact += other.orient_exact;
-        self.incircle += other.incircle;
-        self.incircle_exact += other.incircle_exact;
-    }
 }
 
 /// Exact orientation: positive if `c` is strictly left of `a → b` (CCW), negative if strictly

@@ -11,7 +11,8 @@ use crate::hull::convex_hull;
 use crate::index::GridIndex;
 use crate::input::{PointSet, MAX_POINTS};
 use crate::paper;
-use crate::predicates::{PredicateCounts, Predicates};
+use crate::predicates::Predicates;
+use crate::stats::{PhaseTimes, Stats};
 use crate::{Control, NoControl};
 
 /// Which algorithm builds the triangulation. All four give the same (perturbed-Delaunay)
@@ -146,72 +147,6 @@ impl FromStr for Duplicates {
                 given: s.to_string(),
                 allowed: &["first", "last", "highest", "lowest"],
             })
-    }
-}
-
-/// Wall-clock seconds spent in each phase.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct PhaseTimes {
-    /// Building the index, which also finds and merges duplicates.
-    pub index: f64,
-    /// Convex hull.
-    pub hull: f64,
-    /// Triangle growth.
-    pub growth: f64,
-    /// Mapping the output back to input indices.
-    pub output: f64,
-}
-
-/// What a run did. Counters of the paper's experiment are `triangles`, `pending_peak` (the
-/// paper's k), `points_evaluated` and `closed_points`.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct Stats {
-    /// The algorithm that ran.
-    pub algorithm: Algorithm,
-    /// Points given, duplicates included.
-    pub input_points: usize,
-    /// Distinct points, i.e. vertices.
-    pub vertices: usize,
-    /// Input points merged into another point with the same (x, y).
-    pub duplicates: usize,
-    /// Hull vertices, collinear boundary points included.
-    pub hull_vertices: usize,
-    /// Triangles made.
-    pub triangles: usize,
-    /// Longest pending-edge list during growth (the paper's k).
-    pub pending_peak: u64,
-    /// Candidate points examined by third-point searches.
-    pub points_evaluated: u64,
-    /// Index cells scanned by third-point searches (0 for the paper's brute-force algorithms).
-    pub cells_visited: u64,
-    /// Third-point searches made.
-    pub searches: u64,
-    /// Search rounds (query boxes) over all searches.
-    pub search_rounds: u64,
-    /// Points closed (and removed from the candidate set) during growth.
-    pub closed_points: u64,
-    /// Predicate calls and how many needed the exact stage.
-    pub predicates: PredicateCounts,
-    /// Power of two the coordinates were scaled by (0 for ordinary inputs).
-    pub scale_exponent: i32,
-    /// Bytes of the index and engine structures at their peak (outside points and output).
-    pub engine_bytes: usize,
-    /// Time per phase.
-    pub seconds: PhaseTimes,
-    /// How the multi-core engine split the work (`None` for one thread).
-    pub parallel: Option<crate::ParallelStats>,
-}
-
-impl Stats {
-    /// Share of predicate calls that needed the exact stage.
-    pub fn exact_share(&self) -> f64 {
-        let p = &self.predicates;
-        let calls = p.orient + p.incircle;
-        if calls == 0 {
-            0.0
-        } else {
-            (p.orient_exact + p.incircle_exact) as f64 / calls as f64
-        }
     }
 }
 
