@@ -26,10 +26,9 @@
 use spade::{DelaunayTriangulation, HasPosition, Point2, Triangulation as _};
 
 use crate::error::{Error, Invariant};
-use crate::growth::{next_halfedge, prev_halfedge};
+use crate::mesh::{checked_twins, next_halfedge, prev_halfedge, NONE};
 use crate::predicates::{Point, Predicates};
 use crate::Algorithm;
-use crate::NONE;
 
 /// The work budget of a single-thread growth run over `n` points: points evaluated plus
 /// [`EXACT_WEIGHT`] per incircle test that needed the exact stage. Uniform data use about 16
@@ -113,8 +112,7 @@ pub(crate) fn triangulate(
         }
     }
     drop(dt);
-    let mut halfedges =
-        crate::paper::self_check(&triangles, pts.len(), expected).map_err(Failure::Broken)?;
+    let mut halfedges = checked_twins(&triangles, pts.len(), expected).map_err(Failure::Broken)?;
     flip_to_perturbed_delaunay(pts, &mut triangles, &mut halfedges, preds);
     let report = crate::check::check_flat(pts, &triangles);
     if !report.is_valid() {

@@ -27,7 +27,8 @@ use rustc_hash::FxHashMap;
 use std::collections::VecDeque;
 
 use crate::error::Error;
-use crate::index::{BestFirstVisitor, CellVisitor, Frontier, GridIndex, NONE};
+use crate::index::{BestFirstVisitor, CellVisitor, Frontier, GridIndex};
+use crate::mesh::{next_halfedge, prev_halfedge, NONE};
 use crate::predicates::{
     box_may_reach_left, surely_obtuse_at, CircumDisk, Point, PredicateCounts, Predicates, U,
 };
@@ -53,24 +54,6 @@ const DIRECT_SECOND_S: f64 = 8.0 * S0;
 
 /// How often (in triangles) the engine calls its [`Control`].
 pub(crate) const CONTROL_EVERY: usize = 1 << 16;
-
-#[inline(always)]
-pub(crate) fn next_halfedge(e: u32) -> u32 {
-    if e % 3 == 2 {
-        e - 2
-    } else {
-        e + 1
-    }
-}
-
-#[inline(always)]
-pub(crate) fn prev_halfedge(e: u32) -> u32 {
-    if e % 3 == 0 {
-        e + 2
-    } else {
-        e - 1
-    }
-}
 
 /// Queue discipline (the priority-point rule is the default; FIFO is the paper's B order).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -20,10 +20,9 @@
 //! Memory: 4 bytes per cell start plus 1 byte per cell live count, about 2.5 bytes a point at
 //! [`RHO`] = 2 points a cell, plus the small node array.
 
+use crate::mesh::NONE;
 use crate::predicates::{Point, U};
 
-/// Sentinel for "no node / no cell".
-pub(crate) const NONE: u32 = u32::MAX;
 /// Target mean number of points in a leaf cell.
 pub(crate) const RHO: f64 = 2.0;
 /// A cell with more points than this becomes a child grid.

@@ -34,14 +34,17 @@
 
 mod check;
 mod contour;
+mod control;
 mod error;
 mod fallback;
+mod finality;
 mod growth;
 mod hull;
 mod index;
 mod input;
 pub mod interpolate;
 pub mod locate;
+mod mesh;
 mod paper;
 mod parallel;
 pub mod predicates;
@@ -52,42 +55,15 @@ mod triangulation;
 
 pub use check::{check, check_flat, check_subset, CheckReport, Problem};
 pub use contour::{contour_levels, contours, ContourLine};
+pub use control::{Control, NoControl};
 pub use error::{Error, Invariant};
 pub use input::{PointSet, MAX_POINTS, MAX_SPREAD_BITS};
 pub use interpolate::{Interpolator, Method};
 pub use locate::{Location, Locator};
+pub use mesh::NONE;
 pub use raster::{GridError, RasterGrid, MAX_CELLS};
 pub use stats::{ParallelStats, PhaseTimes, Stats};
 pub use triangulation::{
     triangulate, Algorithm, Duplicates, Triangulation, TriangulationBuilder, UnknownName,
     PARALLEL_MIN_POINTS,
 };
-
-/// Sentinel in [`Triangulation::halfedges`] for a hull half-edge (no twin): `u32::MAX`.
-pub const NONE: u32 = u32::MAX;
-
-/// Progress reporting and cancellation for long runs.
-///
-/// The engines call [`Control::keep_going`] every 65 536 triangles or so, from the thread that
-/// runs them. Returning `false` stops the run with [`Error::Cancelled`].
-pub trait Control: Sync {
-    /// `done` of about `total` units of work are finished; return `false` to cancel.
-    fn keep_going(&self, done: u64, total: u64) -> bool;
-}
-
-/// A [`Control`] that never cancels and reports nothing.
-#[derive(Clone, Copy, Debug, Default)]
-pub struct NoControl;
-
-impl Control for NoControl {
-    fn keep_going(&self, _done: u64, _total: u64) -> bool {
-        true
-    }
-}
-
-/// Cancels when the flag is set (for example from a signal handler or another thread).
-impl Control for std::sync::atomic::AtomicBool {
-    fn keep_going(&self, _done: u64, _total: u64) -> bool {
-        !self.load(std::sync::atomic::Ordering::Relaxed)
-    }
-}

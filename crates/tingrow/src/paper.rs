@@ -43,7 +43,7 @@ use std::collections::VecDeque;
 
 use crate::error::{Error, Invariant};
 use crate::growth::CONTROL_EVERY;
-use crate::index::NONE;
+use crate::mesh::{checked_twins, edge_key, NONE};
 use crate::predicates::{cmp_dist2, on_open_segment, Point, PredicateCounts, Predicates};
 use crate::{Algorithm, Control};
 
@@ -73,11 +73,6 @@ pub(crate) struct PaperOutput {
     pub closed_points: u64,
     pub searches: u64,
     pub predicates: PredicateCounts,
-}
-
-#[inline(always)]
-fn key(from: u32, to: u32) -> u64 {
-    ((from as u64) << 32) | to as u64
 }
 
 struct Run<'a> {
@@ -234,7 +229,7 @@ pub(crate) fn run(
             queue.push_back((i, k));
             peak = peak.max(queue.len() as u64);
         }
-        let halfedges = self_check(&triangles, n, expected).map_err(internal)?;
+        let halfedges = checked_twins(&triangles, n, expected).map_err(internal)?;
         return Ok(PaperOutput {
             triangles,
             halfedges,
@@ -286,7 +281,7 @@ pub(crate) fn run(
             if is_hull_edge(v, u) {
                 continue;
             }
-            if pending.remove(key(v, u)) {
+            if pending.remove(edge_key(v, u)) {
                 if variant == Variant::C {
                     count[u as usize] -= 1;
                     count[v as usize] -= 1;
@@ -296,7 +291,7 @@ pub(crate) fn run(
             queued[slot_no] = Some((u, v, older));
         }
         for (u, v, older) in queued.into_iter().flatten() {
-            let e = key(u, v);
+            let e = edge_key(u, v);
             if variant == Variant::C {
                 count[u as usize] += 1;
                 count[v as usize] += 1;
@@ -354,7 +349,7 @@ pub(crate) fn run(
             None => break,
         }
     }
-    let halfedges = self_check(&triangles, n, expected).map_err(internal)?;
+    let halfedges = checked_twins(&triangles, n, expected).map_err(internal)?;
     Ok(PaperOutput {
         triangles,
         halfedges,
@@ -408,43 +403,4 @@ fn start_edge_is_delaunay(run: &mut Run<'_>, all: &[u32], hull: &[u32], p: u32, 
         pts[left as usize],
         pts[right as usize],
     )
-}
-
-/// The structural self-check of a finished run: exactly `expected` triangles, no directed edge
-/// in two triangles, every one of the `n` points a vertex. Returns the twin of each half-edge.
-pub(crate) fn self_check(
-    triangles: &[u32],
-    n: usize,
-    expected: usize,
-) -> Result<Vec<u32>, Invariant> {
-    let made = triangles.len() / 3;
-    if made != expected {
-        return Err(Invariant::TooFewTriangles { made, expected });
-    }
-    let mut open: FxHashMap<u64, u32> = FxHashMap::default();
-    open.reserve(triangles.len());
-    let mut seen: FxHashSet<u64> = FxHashSet::default();
-    seen.reserve(triangles.len());
-    let mut halfedges = vec![NONE; triangles.len()];
-    let mut used = vec![false; n];
-    for e in 0..triangles.len() as u32 {
-        let u = triangles[e as usize];
-        let v = triangles[crate::growth::next_halfedge(e) as usize];
-        used[u as usize] = true;
-        if !seen.insert(key(u, v)) {
-            return Err(Invariant::EdgeUsedTwice { a: u, b: v });
-        }
-        if let Some(f) = open.remove(&key(v, u)) {
-            halfedges[e as usize] = f;
-            halfedges[f as usize] = e;
-        } else {
-            open.insert(key(u, v), e);
-        }
-    }
-    if let Some(point) = used.iter().position(|&u| !u) {
-        return Err(Invariant::PointMissing {
-            point: point as u32,
-        });
-    }
-    Ok(halfedges)
 }

@@ -14,18 +14,18 @@
 //! The perturbed Delaunay triangulation is unique, so the result is the same triangle set as
 //! the single-threaded run for every thread count and tile size.
 
-use rustc_hash::FxHashMap;
 use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 use std::sync::Mutex;
 use std::time::Instant;
 
 use crate::error::Error;
+use crate::finality::final_triangle;
 use crate::growth::{Discipline, Engine, GrowthCounters};
 use crate::hull::convex_hull;
-use crate::index::{CellVisitor, GridIndex, NONE};
+use crate::index::{CellVisitor, GridIndex};
+use crate::mesh::{next_halfedge, TwinMap, NONE};
 use crate::predicates::{lex_less, Point, Predicates};
-use crate::region::final_triangle;
 use crate::stats::ParallelStats;
 use crate::Control;
 
@@ -141,7 +141,7 @@ struct Merge {
     seeds: Vec<u32>,
     halfedges: Vec<u32>,
     /// Open half-edges (no twin inside their tile) by directed edge, to meet across tiles.
-    open: FxHashMap<u64, u32>,
+    open: TwinMap,
     counters: GrowthCounters,
     loaded: usize,
     made: usize,
@@ -179,15 +179,10 @@ impl Merge {
                 }
                 let e = base + k as u32;
                 let u = self.seeds[e as usize];
-                let v = self.seeds[crate::growth::next_halfedge(e) as usize];
-                match self.open.remove(&(((v as u64) << 32) | u as u64)) {
-                    Some(g) => {
-                        self.halfedges[e as usize] = g;
-                        self.halfedges[g as usize] = e;
-                    }
-                    None => {
-                        self.open.insert(((u as u64) << 32) | v as u64, e);
-                    }
+                let v = self.seeds[next_halfedge(e) as usize];
+                if let Some(g) = self.open.meet(e, u, v) {
+                    self.halfedges[e as usize] = g;
+                    self.halfedges[g as usize] = e;
                 }
             }
             let (mut kept, mut twins) = (out.kept, out.twins);
@@ -289,7 +284,7 @@ pub(crate) fn triangulate(
         waiting: BTreeMap::new(),
         seeds,
         halfedges,
-        open: FxHashMap::default(),
+        open: TwinMap::default(),
         counters: GrowthCounters::default(),
         loaded: 0,
         made: 0,

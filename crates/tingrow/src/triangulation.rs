@@ -6,7 +6,7 @@ use std::str::FromStr;
 use std::time::Instant;
 
 use crate::error::Error;
-use crate::growth::{self, Discipline, Engine};
+use crate::growth::{Discipline, Engine};
 use crate::hull::convex_hull;
 use crate::index::GridIndex;
 use crate::input::{PointSet, MAX_POINTS};
@@ -197,12 +197,12 @@ impl Triangulation {
 
     /// The next half-edge in the same triangle (counter-clockwise).
     pub fn next_halfedge(e: u32) -> u32 {
-        growth::next_halfedge(e)
+        crate::mesh::next_halfedge(e)
     }
 
     /// The previous half-edge in the same triangle.
     pub fn prev_halfedge(e: u32) -> u32 {
-        growth::prev_halfedge(e)
+        crate::mesh::prev_halfedge(e)
     }
 
     /// Starts a builder with default options.
