@@ -83,6 +83,13 @@ create_exception!(
     TriangulationError,
     "The run was cancelled by a CancelToken or by a progress callback that returned False."
 );
+create_exception!(
+    tingrow,
+    ThreadPoolError,
+    TriangulationError,
+    "The worker threads of a multi-core run (`threads`, the number asked for) could not be \
+     started: the system refused them. Nothing about the input; fewer threads may work."
+);
 
 create_exception!(
     tingrow,
@@ -110,6 +117,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("TriangleLimitError", py.get_type::<TriangleLimitError>())?;
     m.add("InternalError", py.get_type::<InternalError>())?;
     m.add("CancelledError", py.get_type::<CancelledError>())?;
+    m.add("ThreadPoolError", py.get_type::<ThreadPoolError>())?;
     m.add("ReadError", py.get_type::<ReadError>())?;
     Ok(())
 }
@@ -150,6 +158,10 @@ pub fn triangulation_error(py: Python<'_>, error: &tingrow::Error) -> PyErr {
             (TriangleLimitError::new_err(message), vec![("limit", limit)])
         }
         E::Cancelled => (CancelledError::new_err(message), vec![]),
+        E::ThreadPool { threads } => (
+            ThreadPoolError::new_err(message),
+            vec![("threads", threads)],
+        ),
         E::Internal { invariant, .. } => (InternalError::new_err(message), invariant.fields()),
         // A kind added to the core later still arrives as the family's base class.
         _ => (TriangulationError::new_err(message), vec![]),

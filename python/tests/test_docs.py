@@ -142,6 +142,7 @@ def test_public_names():
         tingrow.TriangleLimitError,
         tingrow.InternalError,
         tingrow.CancelledError,
+        tingrow.ThreadPoolError,
     ):
         assert issubclass(error, tingrow.TriangulationError) and issubclass(error, ValueError)
 

@@ -96,6 +96,13 @@ class CancelledError(TriangulationError):
     """The run was cancelled by a :class:`CancelToken` or by a progress callback that
     returned ``False``. (Ctrl-C raises ``KeyboardInterrupt`` itself.)"""
 
+class ThreadPoolError(TriangulationError):
+    """The worker threads of a multi-core run could not be started: the system refused
+    them (``threads`` is the number asked for). Nothing about the input; a run with fewer
+    threads may succeed."""
+
+    threads: int
+
 class CancelToken:
     """Cancels the :func:`triangulate` calls it is passed to, from any thread.
 

@@ -63,3 +63,19 @@ impl From<tingrow_io::IoError> for CliError {
 
 /// Result of a command: the exit code on success.
 pub type CliResult = Result<u8, CliError>;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bugs_exit_70_and_other_core_errors_exit_1() {
+        let code = |e| CliError::core_at("x", e).code;
+        assert_eq!(
+            code(tingrow::Error::TriangleLimit { limit: 1 }),
+            EXIT_INTERNAL
+        );
+        assert_eq!(code(tingrow::Error::Cancelled), EXIT_ERROR);
+        assert_eq!(code(tingrow::Error::ThreadPool { threads: 2 }), EXIT_ERROR);
+    }
+}

@@ -58,6 +58,12 @@ pub enum Error {
     },
     /// The caller's [`crate::Control`] asked to stop.
     Cancelled,
+    /// The pool of worker threads for a multi-core run could not be started (the system
+    /// refused the threads). Nothing about the input; a run with fewer threads may succeed.
+    ThreadPool {
+        /// Threads asked for.
+        threads: usize,
+    },
     /// An algorithm found one of its own invariants broken after or during its run: a bug in
     /// tingrow, never a property of the input. The run stops with this error instead of
     /// returning a mesh that is not the triangulation (see [`Invariant`] for what is checked
@@ -107,11 +113,30 @@ impl Error {
             Error::LengthMismatch { .. } => "length-mismatch",
             Error::TriangleLimit { .. } => "triangle-limit",
             Error::Cancelled => "cancelled",
+            Error::ThreadPool { .. } => "thread-pool",
             Error::InvalidSeed { .. } => "invalid-seed",
             Error::Internal { .. } => "internal",
             Error::InvalidInterval => "invalid-interval",
             Error::TooManyLevels { .. } => "too-many-levels",
             Error::InvalidTriangle { .. } => "invalid-triangle",
+        }
+    }
+}
+
+impl Error {
+    /// The same error with every point index `i` of an [`Error::Internal`]'s invariant
+    /// replaced by `map(i)` (engines report their own ids; the pipeline maps them to input
+    /// indices).
+    pub(crate) fn map_points(self, map: impl Fn(u32) -> u32) -> Error {
+        match self {
+            Error::Internal {
+                algorithm,
+                invariant,
+            } => Error::Internal {
+                algorithm,
+                invariant: invariant.map_points(map),
+            },
+            e => e,
         }
     }
 }
@@ -153,6 +178,11 @@ impl fmt::Display for Error {
                  of these points has)"
             ),
             Error::Cancelled => write!(f, "cancelled"),
+            Error::ThreadPool { threads } => write!(
+                f,
+                "could not start a pool of {threads} worker threads (the system refused them); \
+                 try fewer threads"
+            ),
             Error::Internal {
                 algorithm,
                 invariant,
@@ -219,8 +249,9 @@ pub enum Invariant {
         /// Second endpoint.
         b: u32,
     },
-    /// A queued edge `a → b` has no point on its left (only hull edges have none, and they
-    /// are never queued).
+    /// An edge `a → b` that the growth expands (a queued edge, the first hull edge, or a seed
+    /// edge) has no point on its left: impossible with exact predicates, as only hull edges have
+    /// none and they are never expanded.
     NoThirdPoint {
         /// First endpoint.
         a: u32,

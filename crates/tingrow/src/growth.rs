@@ -26,13 +26,13 @@
 use rustc_hash::FxHashMap;
 use std::collections::VecDeque;
 
-use crate::error::Error;
+use crate::error::{Error, Invariant};
 use crate::index::{BestFirstVisitor, CellVisitor, Frontier, GridIndex};
 use crate::mesh::{next_halfedge, prev_halfedge, NONE};
 use crate::predicates::{
     box_may_reach_left, surely_obtuse_at, CircumDisk, Point, PredicateCounts, Predicates, U,
 };
-use crate::Control;
+use crate::{Algorithm, Control};
 
 pub(crate) const HAS_TRIANGLE: u8 = 0x80;
 pub(crate) const CLOSED: u8 = 0x40;
@@ -55,12 +55,13 @@ const DIRECT_SECOND_S: f64 = 8.0 * S0;
 /// How often (in triangles) the engine calls its [`Control`].
 pub(crate) const CONTROL_EVERY: usize = 1 << 16;
 
-/// Queue discipline (the priority-point rule is the default; FIFO is the paper's B order).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(crate) enum Discipline {
-    Priority,
-    #[allow(dead_code)]
-    Fifo,
+/// The broken invariant of an expanded edge `a → b` with no point on its left (working ids;
+/// the pipeline maps them to input indices).
+fn no_third_point(a: u32, b: u32) -> Error {
+    Error::Internal {
+        algorithm: Algorithm::Growth,
+        invariant: Invariant::NoThirdPoint { a, b },
+    }
 }
 
 /// Counters of one growth run.
@@ -72,8 +73,38 @@ pub(crate) struct GrowthCounters {
     pub search_rounds: u64,
     pub searches: u64,
     pub closed_points: u64,
-    pub stale_pops: u64,
     pub predicates: PredicateCounts,
+}
+
+impl GrowthCounters {
+    /// Adds the search work of another run (of a tile, or of the final pass): sums, and the
+    /// larger `pending_peak`. `closed_points` is left alone: the points a tile closes are not
+    /// closed for the whole set.
+    pub fn add_work(&mut self, other: &GrowthCounters) {
+        self.points_evaluated += other.points_evaluated;
+        self.cells_visited += other.cells_visited;
+        self.searches += other.searches;
+        self.search_rounds += other.search_rounds;
+        self.predicates.add(&other.predicates);
+        self.pending_peak = self.pending_peak.max(other.pending_peak);
+    }
+}
+
+/// What an engine is built from.
+pub(crate) struct Setup<'a> {
+    /// The working points (ids are positions).
+    pub pts: &'a [Point],
+    /// Their index (closed points are removed from it as the growth goes).
+    pub index: GridIndex,
+    /// The CCW convex hull (working ids); the growth starts from `hull[0] → hull[1]`.
+    pub hull: &'a [u32],
+    /// The exact triangle count `2V − H − 2`: one more triangle is [`Error::TriangleLimit`].
+    pub limit: usize,
+    /// Becomes the output triangle array (lending one with enough capacity avoids a second
+    /// allocation of the largest array); the starting mesh for [`Engine::with_mesh`].
+    pub triangles: Vec<u32>,
+    /// Becomes the output half-edges; the starting mesh's twins for [`Engine::with_mesh`].
+    pub halfedges: Vec<u32>,
 }
 
 /// The growth engine over working points `pts` (ids are positions).
@@ -81,6 +112,8 @@ pub(crate) struct Engine<'a> {
     pts: &'a [Point],
     index: GridIndex,
     root_box: [f64; 4],
+    /// The hull edge [`Engine::run`] starts from.
+    start: [u32; 2],
     state: Vec<u8>,
     overflow: FxHashMap<u32, u32>,
     hull_next: FxHashMap<u32, u32>,
@@ -94,7 +127,6 @@ pub(crate) struct Engine<'a> {
     pending_count: u64,
     queue: VecDeque<u32>,
     priority: u32,
-    discipline: Discipline,
     limit: usize,
     preds: Predicates,
     /// The best-first search's queue, reused from search to search.
@@ -108,43 +140,26 @@ pub(crate) struct Engine<'a> {
 }
 
 impl<'a> Engine<'a> {
-    /// `hull`: CCW hull (working ids); `triangle_limit`: the exact triangle count expected.
-    /// `buffer` becomes the output triangle array (its contents are discarded; lending a
-    /// buffer with enough capacity avoids a second allocation of the largest array).
-    pub fn new(
-        pts: &'a [Point],
-        index: GridIndex,
-        hull: &[u32],
-        triangle_limit: usize,
-        discipline: Discipline,
-        buffer: Vec<u32>,
-    ) -> Self {
-        Self::new_reusing(
+    /// An engine with no triangles yet (`setup.triangles` and `setup.halfedges` are lent
+    /// arrays: their contents are discarded). Call [`Engine::run`] or [`Engine::seed_edge`].
+    pub fn new(mut setup: Setup<'a>) -> Self {
+        setup.triangles.clear();
+        setup.halfedges.clear();
+        Self::from_setup(setup)
+    }
+
+    /// The engine over `setup`, its arrays reserved to the limit and kept as they are.
+    fn from_setup(setup: Setup<'a>) -> Self {
+        let Setup {
             pts,
             index,
             hull,
-            triangle_limit,
-            discipline,
-            buffer,
-            Vec::new(),
-        )
-    }
-
-    /// [`Engine::new`], also lending the array that becomes the output half-edges (its
-    /// contents are discarded).
-    pub fn new_reusing(
-        pts: &'a [Point],
-        index: GridIndex,
-        hull: &[u32],
-        triangle_limit: usize,
-        discipline: Discipline,
-        mut buffer: Vec<u32>,
-        mut halfedges: Vec<u32>,
-    ) -> Self {
-        buffer.clear();
-        buffer.reserve(3 * triangle_limit);
-        halfedges.clear();
-        halfedges.reserve(3 * triangle_limit);
+            limit,
+            mut triangles,
+            mut halfedges,
+        } = setup;
+        triangles.reserve((3 * limit).saturating_sub(triangles.len()));
+        halfedges.reserve((3 * limit).saturating_sub(halfedges.len()));
         let mut state = vec![0u8; pts.len()];
         let mut hull_next = FxHashMap::default();
         hull_next.reserve(hull.len());
@@ -158,18 +173,18 @@ impl<'a> Engine<'a> {
             pts,
             index,
             root_box,
+            start: [hull[0], hull[1]],
             state,
             overflow: FxHashMap::default(),
             hull_next,
-            triangles: buffer,
+            triangles,
             halfedges,
             out: vec![NONE; pts.len()],
             extra: FxHashMap::default(),
             pending_count: 0,
             queue: VecDeque::new(),
             priority: NONE,
-            discipline,
-            limit: triangle_limit,
+            limit,
             preds: Predicates::default(),
             frontier: Frontier::default(),
             budget: u64::MAX,
@@ -179,13 +194,13 @@ impl<'a> Engine<'a> {
     }
 
     /// Grows the whole triangulation from the hull edge `hull[0] → hull[1]`.
-    pub fn run(&mut self, hull: &[u32], control: &dyn Control) -> Result<(), Error> {
-        let (a, b) = (hull[0], hull[1]);
+    pub fn run(&mut self, control: &dyn Control) -> Result<(), Error> {
+        let [a, b] = self.start;
         let k = self.find_third(a, b);
         if k == NONE {
             // The hull has three or more non-collinear points, so its first edge has a point on
             // its left: this cannot happen with exact predicates.
-            return Err(Error::TriangleLimit { limit: self.limit });
+            return Err(no_third_point(a, b));
         }
         self.make_triangle(a, b, k, NONE)?;
         self.grow(control)
@@ -213,7 +228,7 @@ impl<'a> Engine<'a> {
             k => (a, b, k),
         };
         if k == NONE {
-            return Err(Error::TriangleLimit { limit: self.limit });
+            return Err(no_third_point(a, b));
         }
         let t = self.triangles.len() as u32;
         self.make_triangle(a, b, k, NONE)?;
@@ -236,31 +251,17 @@ impl<'a> Engine<'a> {
         Ok(())
     }
 
-    /// Starts from an existing partial mesh: `triangles` (working ids, 3 per triangle, CCW, all
-    /// of them triangles of the final triangulation) with their twin relation `halfedges`
-    /// (`NONE` where the neighbour is not in the mesh). Every twin-less non-hull half-edge
-    /// becomes pending, and points whose fan is complete are closed (in bulk: the index's live
-    /// counts are rebuilt once). Call [`Engine::grow`] next.
-    pub fn with_mesh(
-        pts: &'a [Point],
-        index: GridIndex,
-        hull: &[u32],
-        triangle_limit: usize,
-        discipline: Discipline,
-        mut triangles: Vec<u32>,
-        mut halfedges: Vec<u32>,
-    ) -> Result<Self, Error> {
-        if triangles.len() / 3 > triangle_limit {
-            return Err(Error::TriangleLimit {
-                limit: triangle_limit,
-            });
+    /// Starts from an existing partial mesh: `setup.triangles` (working ids, 3 per triangle,
+    /// CCW, all of them triangles of the final triangulation) with their twin relation
+    /// `setup.halfedges` (`NONE` where the neighbour is not in the mesh). Every twin-less
+    /// non-hull half-edge becomes pending, and points whose fan is complete are closed (in
+    /// bulk: the index's live counts are rebuilt once). Call [`Engine::grow`] next (or
+    /// [`Engine::run`] when the mesh is empty).
+    pub fn with_mesh(setup: Setup<'a>) -> Result<Self, Error> {
+        if setup.triangles.len() / 3 > setup.limit {
+            return Err(Error::TriangleLimit { limit: setup.limit });
         }
-        let mut engine = Engine::new(pts, index, hull, 0, discipline, Vec::new());
-        engine.limit = triangle_limit;
-        triangles.reserve((3 * triangle_limit).saturating_sub(triangles.len()));
-        halfedges.reserve((3 * triangle_limit).saturating_sub(halfedges.len()));
-        engine.triangles = triangles;
-        engine.halfedges = halfedges;
+        let mut engine = Engine::from_setup(setup);
         for &v in &engine.triangles {
             engine.state[v as usize] |= HAS_TRIANGLE;
         }
@@ -312,7 +313,7 @@ impl<'a> Engine<'a> {
         let mut next_check = CONTROL_EVERY;
         while let Some(h) = self.queue.pop_front() {
             if self.halfedges[h as usize] != NONE {
-                self.counters.stale_pops += 1;
+                // Matched after it was queued (the queue deletes lazily).
                 continue;
             }
             // Existing half-edge x → y; the new triangle lies left of y → x.
@@ -320,7 +321,7 @@ impl<'a> Engine<'a> {
             let y = self.triangles[next_halfedge(h) as usize];
             let k = self.find_third(y, x);
             if k == NONE {
-                return Err(Error::TriangleLimit { limit: self.limit });
+                return Err(no_third_point(y, x));
             }
             self.make_triangle(y, x, k, h)?;
             if self.counters.points_evaluated
@@ -470,24 +471,21 @@ impl<'a> Engine<'a> {
         self.halfedges[f as usize] = e;
     }
 
+    /// Queues the new pending edge `e = u → v` of triangle `t` by the priority-point rule
+    /// (module docs); `older` is its endpoint on the base edge.
     fn enqueue(&mut self, e: u32, u: u32, v: u32, older: u32, t: u32) {
-        match self.discipline {
-            Discipline::Fifo => self.queue.push_back(e),
-            Discipline::Priority => {
-                if self.priority != NONE {
-                    if u == self.priority || v == self.priority {
-                        self.queue.push_front(e);
-                    } else {
-                        self.queue.push_back(e);
-                    }
-                } else {
-                    self.priority = older;
-                    if let Some(other) = self.other_boundary_edge(older, t, e) {
-                        self.queue.push_front(other);
-                    }
-                    self.queue.push_front(e);
-                }
+        if self.priority != NONE {
+            if u == self.priority || v == self.priority {
+                self.queue.push_front(e);
+            } else {
+                self.queue.push_back(e);
             }
+        } else {
+            self.priority = older;
+            if let Some(other) = self.other_boundary_edge(older, t, e) {
+                self.queue.push_front(other);
+            }
+            self.queue.push_front(e);
         }
     }
 
@@ -735,9 +733,8 @@ struct ThirdPoint<'s> {
     big_m: f64,
     best: u32,
     best_pt: Point,
-    /// Float `s` of the best candidate and a proven upper bound of its exact `s`
-    /// (`+∞` when the float bound failed and only exact comparisons are valid).
-    best_s: f64,
+    /// Proven bounds of the best candidate's exact `s` (`±∞` when the float bound failed and
+    /// only exact comparisons are valid).
     best_hi: f64,
     best_lo: f64,
     /// Pruning disk of the pencil circle `best_hi` (centre, squared-distance threshold).
@@ -776,7 +773,6 @@ impl<'s> ThirdPoint<'s> {
             big_m: mx.abs().max(my.abs()),
             best: NONE,
             best_pt: [0.0, 0.0],
-            best_s: f64::INFINITY,
             best_hi: f64::INFINITY,
             best_lo: f64::NEG_INFINITY,
             disk: None,
@@ -871,7 +867,6 @@ impl<'s> ThirdPoint<'s> {
     fn set_best(&mut self, i: u32, p: Point, sp: f64, e: f64) {
         self.best = i;
         self.best_pt = p;
-        self.best_s = sp;
         if e.is_finite() {
             self.best_hi = sp + e;
             self.best_lo = sp - e;

@@ -37,9 +37,9 @@ use std::fmt;
 use std::str::FromStr;
 
 use crate::locate::{Location, Locator};
+use crate::options::UnknownName;
 use crate::predicates::{incircle, Point};
 use crate::triangulation::Triangulation;
-use crate::triangulation::UnknownName;
 use crate::NONE;
 
 /// An interpolation method: `linear` (default), `natural`, `nearest`.

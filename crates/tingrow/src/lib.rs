@@ -32,6 +32,7 @@
 //! The paper's own algorithms A, B and C are available for its experiment
 //! ([`Algorithm::PaperA`], …); they produce the same triangles, slowly.
 
+mod builder;
 mod check;
 mod contour;
 mod control;
@@ -45,14 +46,17 @@ mod input;
 pub mod interpolate;
 pub mod locate;
 mod mesh;
+mod options;
 mod paper;
 mod parallel;
+mod pipeline;
 pub mod predicates;
 pub mod raster;
 pub mod region;
 mod stats;
 mod triangulation;
 
+pub use builder::{triangulate, TriangulationBuilder};
 pub use check::{check, check_flat, check_subset, CheckReport, Problem};
 pub use contour::{contour_levels, contours, ContourLine};
 pub use control::{Control, NoControl};
@@ -61,9 +65,8 @@ pub use input::{PointSet, MAX_POINTS, MAX_SPREAD_BITS};
 pub use interpolate::{Interpolator, Method};
 pub use locate::{Location, Locator};
 pub use mesh::NONE;
+pub use options::{Algorithm, Duplicates, UnknownName};
+pub use pipeline::PARALLEL_MIN_POINTS;
 pub use raster::{GridError, RasterGrid, MAX_CELLS};
 pub use stats::{ParallelStats, PhaseTimes, Stats};
-pub use triangulation::{
-    triangulate, Algorithm, Duplicates, Triangulation, TriangulationBuilder, UnknownName,
-    PARALLEL_MIN_POINTS,
-};
+pub use triangulation::Triangulation;

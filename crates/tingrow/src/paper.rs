@@ -42,9 +42,10 @@ use rustc_hash::{FxHashMap, FxHashSet};
 use std::collections::VecDeque;
 
 use crate::error::{Error, Invariant};
+use crate::growth::GrowthCounters;
 use crate::growth::CONTROL_EVERY;
 use crate::mesh::{checked_twins, edge_key, NONE};
-use crate::predicates::{cmp_dist2, on_open_segment, Point, PredicateCounts, Predicates};
+use crate::predicates::{cmp_dist2, on_open_segment, Point, Predicates};
 use crate::{Algorithm, Control};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -68,11 +69,8 @@ pub(crate) struct PaperOutput {
     pub triangles: Vec<u32>,
     /// Twin of each half-edge (`NONE` on the hull), built by the final self-check.
     pub halfedges: Vec<u32>,
-    pub pending_peak: u64,
-    pub points_evaluated: u64,
-    pub closed_points: u64,
-    pub searches: u64,
-    pub predicates: PredicateCounts,
+    /// The paper's counters (`pending_peak` is its k); no cells or rounds (no index).
+    pub counters: GrowthCounters,
 }
 
 struct Run<'a> {
@@ -233,11 +231,13 @@ pub(crate) fn run(
         return Ok(PaperOutput {
             triangles,
             halfedges,
-            pending_peak: peak,
-            points_evaluated: run.evaluated,
-            closed_points: 0,
-            searches: run.searches,
-            predicates: run.preds.counts,
+            counters: GrowthCounters {
+                pending_peak: peak,
+                points_evaluated: run.evaluated,
+                searches: run.searches,
+                predicates: run.preds.counts,
+                ..GrowthCounters::default()
+            },
         });
     }
 
@@ -353,11 +353,14 @@ pub(crate) fn run(
     Ok(PaperOutput {
         triangles,
         halfedges,
-        pending_peak: pending.peak,
-        points_evaluated: run.evaluated,
-        closed_points,
-        searches: run.searches,
-        predicates: run.preds.counts,
+        counters: GrowthCounters {
+            pending_peak: pending.peak,
+            points_evaluated: run.evaluated,
+            closed_points,
+            searches: run.searches,
+            predicates: run.preds.counts,
+            ..GrowthCounters::default()
+        },
     })
 }
 

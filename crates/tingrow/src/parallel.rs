@@ -21,7 +21,7 @@ use std::time::Instant;
 
 use crate::error::Error;
 use crate::finality::final_triangle;
-use crate::growth::{Discipline, Engine, GrowthCounters};
+use crate::growth::{Engine, GrowthCounters, Setup};
 use crate::hull::convex_hull;
 use crate::index::{CellVisitor, GridIndex};
 use crate::mesh::{next_halfedge, TwinMap, NONE};
@@ -47,12 +47,12 @@ struct Tiles {
 }
 
 impl Tiles {
-    fn new(domain: [f64; 4], n: usize, count: usize) -> Tiles {
+    /// About `count` tiles of about square shape over `domain`.
+    fn new(domain: [f64; 4], count: usize) -> Tiles {
         let w = (domain[2] - domain[0]).max(f64::MIN_POSITIVE);
         let h = (domain[3] - domain[1]).max(f64::MIN_POSITIVE);
         let nx = ((count as f64 * w / h).sqrt().round() as usize).clamp(1, count.max(1));
         let ny = count.div_ceil(nx).max(1);
-        let _ = n;
         let edges = |lo: f64, hi: f64, k: usize| -> Vec<f64> {
             (0..=k)
                 .map(|i| {
@@ -196,13 +196,7 @@ impl Merge {
             for k in 0..3 {
                 self.seconds[k] += out.seconds[k];
             }
-            let c = &out.counters;
-            self.counters.points_evaluated += c.points_evaluated;
-            self.counters.cells_visited += c.cells_visited;
-            self.counters.searches += c.searches;
-            self.counters.search_rounds += c.search_rounds;
-            self.counters.predicates.add(&c.predicates);
-            self.counters.pending_peak = self.counters.pending_peak.max(c.pending_peak);
+            self.counters.add_work(&out.counters);
         }
     }
 }
@@ -235,9 +229,18 @@ struct TileOutput {
     seconds: [f64; 3],
 }
 
-/// Triangulates the working points (distinct, in index order) on `threads` threads.
-/// `hull` and `expected` are those of the whole set. Returns triangles and half-edges in working
-/// ids, the engine counters, and the split statistics.
+/// What the multi-core engine returns: triangles and half-edges in working ids, the engine
+/// counters, and how the work was split.
+pub(crate) struct ParallelOutput {
+    pub triangles: Vec<u32>,
+    pub halfedges: Vec<u32>,
+    pub counters: GrowthCounters,
+    pub stats: ParallelStats,
+}
+
+/// Triangulates the working points (distinct, in index order) on `split.threads` threads:
+/// the tiles in parallel, then the final pass. `hull` and `expected` are those of the whole
+/// set; `seeds` is a lent array that becomes the output triangles.
 pub(crate) fn triangulate(
     pts: &[Point],
     index: GridIndex,
@@ -245,279 +248,332 @@ pub(crate) fn triangulate(
     expected: usize,
     split: Split,
     control: &dyn Control,
-    mut seeds: Vec<u32>,
-) -> Result<(Vec<u32>, Vec<u32>, GrowthCounters, ParallelStats), Error> {
-    let Split {
-        threads,
-        tiles_per_thread,
-        halo_spacings,
-    } = split;
+    seeds: Vec<u32>,
+) -> Result<ParallelOutput, Error> {
     let n = pts.len();
     let domain = index.root_box();
-    let tile_count = (threads * tiles_per_thread).clamp(1, (n / 16).max(1));
-    let tiles = Tiles::new(domain, n, tile_count);
-    // Halo: a few mean point spacings of the tile's own density (at least of the domain's).
+    let tile_count = (split.threads * split.tiles_per_thread).clamp(1, (n / 16).max(1));
+    let tiles = Tiles::new(domain, tile_count);
+    // Halo: a few mean point spacings of the whole set.
     let area = ((domain[2] - domain[0]) * (domain[3] - domain[1])).max(f64::MIN_POSITIVE);
     let spacing = (area / n as f64).sqrt();
     let mut stats = ParallelStats {
-        threads,
+        threads: split.threads,
         tiles: tiles.count(),
         ..ParallelStats::default()
     };
-
-    let t0 = Instant::now();
-    // Runs on the caller's rayon pool (the pipeline installs one with `threads` threads).
-    seeds.clear();
-    seeds.reserve(3 * expected);
-    let halfedges: Vec<u32> = Vec::with_capacity(3 * expected);
-    let progress = SharedProgress {
-        inner: control,
-        done: AtomicU64::new(0),
-        total: expected as u64,
+    let context = TileContext {
+        pts,
+        index: &index,
+        tiles: &tiles,
+        domain,
+        halo: split.halo_spacings * spacing,
     };
-    // Workers take tiles in order and hand finished ones to `Merge`, which commits them
-    // strictly in tile order (so the output order does not depend on timing) as soon as all
-    // earlier tiles are in: finished tiles wait only for earlier ones, so at most about one
-    // tile per thread is held at a time, and merging overlaps the other workers' growth.
-    let merge = Mutex::new(Merge {
-        next: 0,
-        waiting: BTreeMap::new(),
-        seeds,
-        halfedges,
-        open: TwinMap::default(),
-        counters: GrowthCounters::default(),
-        loaded: 0,
-        made: 0,
-        error: None,
-        seconds: [0.0; 4],
-        spare: Vec::new(),
-        spare_max: threads,
-    });
-    let next_tile = AtomicUsize::new(0);
-    let halo = halo_spacings * spacing;
-    rayon::scope(|scope| {
-        for _ in 0..threads {
-            scope.spawn(|_| {
-                let mut buffers = TileBuffers::default();
-                loop {
-                    let t = next_tile.fetch_add(1, Ordering::Relaxed);
-                    if t >= tiles.count() {
-                        break;
-                    }
-                    let tile_control = TileControl {
-                        shared: &progress,
-                        last: AtomicU64::new(0),
-                    };
-                    let out = tile_work(
-                        pts,
-                        &index,
-                        &tiles,
-                        t,
-                        domain,
-                        halo,
-                        &tile_control,
-                        &mut buffers,
-                    );
-                    let handover = Instant::now();
-                    let mut m = merge.lock().unwrap_or_else(|e| e.into_inner());
-                    if m.error.is_some() {
-                        break;
-                    }
-                    m.waiting.insert(t, out);
-                    m.commit_ready();
-                    if let Some((kept, twins)) = m.spare.pop() {
-                        (buffers.kept, buffers.twins) = (kept, twins);
-                    }
-                    m.seconds[3] += handover.elapsed().as_secs_f64();
-                }
-            });
-        }
-    });
-    let mut m = merge.into_inner().unwrap_or_else(|e| e.into_inner());
-    if let Some(e) = m.error.take() {
-        return Err(e);
-    }
+    let t0 = Instant::now();
+    let merged = context.run_all(split.threads, expected, control, seeds)?;
     stats.tile_seconds = t0.elapsed().as_secs_f64();
     let t1 = Instant::now();
     let Merge {
         seeds,
         halfedges,
-        open,
         mut counters,
         loaded,
         made,
         seconds,
         ..
-    } = m;
+    } = merged;
     [
         stats.tile_prep_seconds,
         stats.tile_growth_seconds,
         stats.tile_keep_seconds,
         stats.tile_merge_seconds,
     ] = seconds;
-    drop(open);
     stats.loaded_points = loaded;
     stats.tile_triangles_made = made;
     stats.tile_triangles = seeds.len() / 3;
-    let mut engine = Engine::with_mesh(
+    let mut engine = Engine::with_mesh(Setup {
         pts,
         index,
         hull,
-        expected,
-        Discipline::Priority,
-        seeds,
+        limit: expected,
+        triangles: seeds,
         halfedges,
-    )?;
+    })?;
     stats.stitch_seconds = t1.elapsed().as_secs_f64();
 
     let t2 = Instant::now();
     if stats.tile_triangles == 0 {
         // Nothing was final anywhere (for example points on one circle): grow it all.
-        engine.run(hull, control)?;
+        engine.run(control)?;
     } else {
         engine.grow(control)?;
     }
     stats.final_pass_seconds = t2.elapsed().as_secs_f64();
     let (triangles, halfedges, c) = engine.into_output();
     stats.final_pass_triangles = triangles.len() / 3 - stats.tile_triangles;
-    counters.points_evaluated += c.points_evaluated;
-    counters.cells_visited += c.cells_visited;
-    counters.searches += c.searches;
-    counters.search_rounds += c.search_rounds;
+    counters.add_work(&c);
     counters.closed_points = c.closed_points;
-    counters.predicates.add(&c.predicates);
-    counters.pending_peak = counters.pending_peak.max(c.pending_peak);
-    Ok((triangles, halfedges, counters, stats))
+    Ok(ParallelOutput {
+        triangles,
+        halfedges,
+        counters,
+        stats,
+    })
 }
 
-#[allow(clippy::too_many_arguments)]
-fn tile_work(
-    pts: &[Point],
-    index: &GridIndex,
-    tiles: &Tiles,
-    t: usize,
+/// What every tile shares.
+struct TileContext<'a> {
+    /// The working points of the whole set and their index.
+    pts: &'a [Point],
+    index: &'a GridIndex,
+    tiles: &'a Tiles,
+    /// The whole set's box.
     domain: [f64; 4],
+    /// Halo width (coordinate units).
     halo: f64,
-    control: &dyn Control,
-    buffers: &mut TileBuffers,
-) -> Result<TileOutput, Error> {
-    let started = Instant::now();
-    let own = tiles.bounds(t);
-    let loaded_box = [
-        (own[0] - halo).max(domain[0]),
-        (own[1] - halo).max(domain[1]),
-        (own[2] + halo).min(domain[2]),
-        (own[3] + halo).min(domain[3]),
-    ];
-    let mut gather = Gather {
-        pts,
-        b: loaded_box,
-        ids: std::mem::take(&mut buffers.ids),
-    };
-    gather.ids.clear();
-    index.visit(&loaded_box, &mut gather);
-    let mut ids = gather.ids;
-    let loaded = ids.len();
-    let empty = TileOutput {
-        kept: Vec::new(),
-        twins: Vec::new(),
-        loaded,
-        made: 0,
-        counters: GrowthCounters::default(),
-        seconds: [started.elapsed().as_secs_f64(), 0.0, 0.0],
-    };
-    if loaded < 3 {
-        buffers.ids = ids;
-        return Ok(empty);
+}
+
+/// A tile's own triangulation, in its local ids.
+struct TileMesh {
+    triangles: Vec<u32>,
+    halfedges: Vec<u32>,
+    counters: GrowthCounters,
+    /// When the tile's index and hull were ready.
+    growth_began: Instant,
+}
+
+impl TileContext<'_> {
+    /// Runs every tile on `threads` workers of the caller's rayon pool (the pipeline installs
+    /// one with that many threads) and returns the merge of their kept triangles.
+    fn run_all(
+        &self,
+        threads: usize,
+        expected: usize,
+        control: &dyn Control,
+        mut seeds: Vec<u32>,
+    ) -> Result<Merge, Error> {
+        seeds.clear();
+        seeds.reserve(3 * expected);
+        let progress = SharedProgress {
+            inner: control,
+            done: AtomicU64::new(0),
+            total: expected as u64,
+        };
+        // Workers take tiles in order and hand finished ones to `Merge`, which commits them
+        // strictly in tile order (so the output order does not depend on timing) as soon as all
+        // earlier tiles are in: finished tiles wait only for earlier ones, so at most about one
+        // tile per thread is held at a time, and merging overlaps the other workers' growth.
+        let merge = Mutex::new(Merge {
+            next: 0,
+            waiting: BTreeMap::new(),
+            seeds,
+            halfedges: Vec::with_capacity(3 * expected),
+            open: TwinMap::default(),
+            counters: GrowthCounters::default(),
+            loaded: 0,
+            made: 0,
+            error: None,
+            seconds: [0.0; 4],
+            spare: Vec::new(),
+            spare_max: threads,
+        });
+        let next_tile = AtomicUsize::new(0);
+        rayon::scope(|scope| {
+            for _ in 0..threads {
+                scope.spawn(|_| self.worker(&next_tile, &progress, &merge));
+            }
+        });
+        let mut m = merge.into_inner().unwrap_or_else(|e| e.into_inner());
+        match m.error.take() {
+            Some(e) => Err(e),
+            None => Ok(m),
+        }
     }
-    let mut coords = std::mem::take(&mut buffers.coords);
-    coords.clear();
-    coords.extend(ids.iter().map(|&i| pts[i as usize]));
-    let bbox = crate::input::bounding_box(&coords);
+
+    /// One worker: takes the next tile until none is left (or a tile failed).
+    fn worker(&self, next_tile: &AtomicUsize, progress: &SharedProgress<'_>, merge: &Mutex<Merge>) {
+        let mut buffers = TileBuffers::default();
+        loop {
+            let t = next_tile.fetch_add(1, Ordering::Relaxed);
+            if t >= self.tiles.count() {
+                break;
+            }
+            let tile_control = TileControl {
+                shared: progress,
+                last: AtomicU64::new(0),
+            };
+            let out = self.work(t, &tile_control, &mut buffers);
+            let handover = Instant::now();
+            let mut m = merge.lock().unwrap_or_else(|e| e.into_inner());
+            if m.error.is_some() {
+                break;
+            }
+            m.waiting.insert(t, out);
+            m.commit_ready();
+            if let Some((kept, twins)) = m.spare.pop() {
+                (buffers.kept, buffers.twins) = (kept, twins);
+            }
+            m.seconds[3] += handover.elapsed().as_secs_f64();
+        }
+    }
+
+    /// Tile `t`: loads its points with the halo, triangulates them, keeps the final triangles
+    /// it owns.
+    fn work(
+        &self,
+        t: usize,
+        control: &dyn Control,
+        buffers: &mut TileBuffers,
+    ) -> Result<TileOutput, Error> {
+        let started = Instant::now();
+        let own = self.tiles.bounds(t);
+        let loaded_box = [
+            (own[0] - self.halo).max(self.domain[0]),
+            (own[1] - self.halo).max(self.domain[1]),
+            (own[2] + self.halo).min(self.domain[2]),
+            (own[3] + self.halo).min(self.domain[3]),
+        ];
+        let mut gather = Gather {
+            pts: self.pts,
+            b: loaded_box,
+            ids: std::mem::take(&mut buffers.ids),
+        };
+        gather.ids.clear();
+        self.index.visit(&loaded_box, &mut gather);
+        let mut ids = gather.ids;
+        let loaded = ids.len();
+        let mut coords = std::mem::take(&mut buffers.coords);
+        coords.clear();
+        coords.extend(ids.iter().map(|&i| self.pts[i as usize]));
+        let mesh = grow_tile(&mut coords, &mut ids, buffers, control);
+        let keeping = Instant::now();
+        let mut out = TileOutput {
+            kept: Vec::new(),
+            twins: Vec::new(),
+            loaded,
+            made: 0,
+            counters: GrowthCounters::default(),
+            seconds: [0.0; 3],
+        };
+        // Preparation (loading, the tile's index and hull) until its growth began.
+        let mut grown = keeping;
+        if let Some(mesh) = mesh? {
+            grown = mesh.growth_began;
+            out.made = mesh.triangles.len() / 3;
+            (out.kept, out.twins) = self.keep(t, &loaded_box, &coords, &ids, &mesh, buffers);
+            out.counters = mesh.counters;
+            (buffers.triangles, buffers.halfedges) = (mesh.triangles, mesh.halfedges);
+        }
+        (buffers.ids, buffers.coords) = (ids, coords);
+        out.seconds = [
+            (grown - started).as_secs_f64(),
+            (keeping - grown).as_secs_f64(),
+            keeping.elapsed().as_secs_f64(),
+        ];
+        Ok(out)
+    }
+
+    /// The final triangles of tile `t`'s mesh that it owns, in global working ids, and their
+    /// twins among themselves.
+    fn keep(
+        &self,
+        t: usize,
+        loaded_box: &[f64; 4],
+        coords: &[Point],
+        ids: &[u32],
+        mesh: &TileMesh,
+        buffers: &mut TileBuffers,
+    ) -> (Vec<u32>, Vec<u32>) {
+        let made = mesh.triangles.len() / 3;
+        // Kept triangles, renumbered densely; `slot[t]` is the new number of local triangle t.
+        let mut slot = std::mem::take(&mut buffers.slot);
+        slot.clear();
+        slot.resize(made, NONE);
+        let mut kept = std::mem::take(&mut buffers.kept);
+        kept.clear();
+        kept.reserve(3 * made);
+        for (t_local, tri) in mesh.triangles.chunks_exact(3).enumerate() {
+            let (a, b, c) = (
+                coords[tri[0] as usize],
+                coords[tri[1] as usize],
+                coords[tri[2] as usize],
+            );
+            let mut low = a;
+            for q in [b, c] {
+                if lex_less(q, low) {
+                    low = q;
+                }
+            }
+            if self.tiles.of(low) != t {
+                continue;
+            }
+            if final_triangle(a, b, c, loaded_box, &self.domain) {
+                slot[t_local] = (kept.len() / 3) as u32;
+                kept.extend(tri.iter().map(|&v| ids[v as usize]));
+            }
+        }
+        let mut twins = std::mem::take(&mut buffers.twins);
+        twins.clear();
+        twins.resize(kept.len(), NONE);
+        for (t_local, &new) in slot.iter().enumerate() {
+            if new == NONE {
+                continue;
+            }
+            for k in 0..3 {
+                let f = mesh.halfedges[3 * t_local + k];
+                if f != NONE && slot[(f / 3) as usize] != NONE {
+                    twins[(3 * new) as usize + k] = 3 * slot[(f / 3) as usize] + f % 3;
+                }
+            }
+        }
+        buffers.slot = slot;
+        (kept, twins)
+    }
+}
+
+/// Triangulates a tile's loaded points (`coords`, with their global working ids `ids`; both
+/// are reordered by the tile's own index): `None` when they have no triangle (fewer than three,
+/// or collinear: the final pass covers them). A broken invariant names global working ids.
+fn grow_tile(
+    coords: &mut Vec<Point>,
+    ids: &mut [u32],
+    buffers: &mut TileBuffers,
+    control: &dyn Control,
+) -> Result<Option<TileMesh>, Error> {
+    if coords.len() < 3 {
+        return Ok(None);
+    }
+    let bbox = crate::input::bounding_box(coords);
     let mut buffer = std::mem::take(&mut buffers.triangles);
-    let built = GridIndex::build(&mut coords, &mut ids, bbox, &mut buffer);
+    let built = GridIndex::build(coords, ids, bbox, &mut buffer);
     let local_index = built.index;
     let mut preds = Predicates::default();
-    let hull = match convex_hull(&coords, &local_index, &mut preds) {
+    let hull = match convex_hull(coords, &local_index, &mut preds) {
         Ok(h) => h,
         // A tile whose points are collinear contributes nothing; the final pass covers it.
         Err(Error::AllCollinear { .. }) | Err(Error::TooFewPoints { .. }) => {
-            (buffers.ids, buffers.coords, buffers.triangles) = (ids, coords, buffer);
-            return Ok(empty);
+            buffers.triangles = buffer;
+            return Ok(None);
         }
         Err(e) => return Err(e),
     };
-    let expected = 2 * coords.len() - hull.len() - 2;
-    let mut engine = Engine::new_reusing(
-        &coords,
-        local_index,
-        &hull,
-        expected,
-        Discipline::Priority,
-        buffer,
-        std::mem::take(&mut buffers.halfedges),
-    );
-    let grown = Instant::now();
-    let prep = (grown - started).as_secs_f64();
-    engine.run(&hull, control)?;
+    let mut engine = Engine::new(Setup {
+        pts: coords,
+        index: local_index,
+        hull: &hull,
+        limit: 2 * coords.len() - hull.len() - 2,
+        triangles: buffer,
+        halfedges: std::mem::take(&mut buffers.halfedges),
+    });
+    let growth_began = Instant::now();
+    engine
+        .run(control)
+        .map_err(|e| e.map_points(|v| ids[v as usize]))?;
     let (triangles, halfedges, counters) = engine.into_output();
-    let keeping = Instant::now();
-    let growth = (keeping - grown).as_secs_f64();
-    let made = triangles.len() / 3;
-    // Kept triangles, renumbered densely; `slot[t]` is the new number of local triangle t.
-    let mut slot = std::mem::take(&mut buffers.slot);
-    slot.clear();
-    slot.resize(made, NONE);
-    let mut kept = std::mem::take(&mut buffers.kept);
-    kept.clear();
-    kept.reserve(3 * made);
-    for (t_local, tri) in triangles.chunks_exact(3).enumerate() {
-        let (a, b, c) = (
-            coords[tri[0] as usize],
-            coords[tri[1] as usize],
-            coords[tri[2] as usize],
-        );
-        let mut low = a;
-        for q in [b, c] {
-            if lex_less(q, low) {
-                low = q;
-            }
-        }
-        if tiles.of(low) != t {
-            continue;
-        }
-        if final_triangle(a, b, c, &loaded_box, &domain) {
-            slot[t_local] = (kept.len() / 3) as u32;
-            kept.extend(tri.iter().map(|&v| ids[v as usize]));
-        }
-    }
-    let mut twins = std::mem::take(&mut buffers.twins);
-    twins.clear();
-    twins.resize(kept.len(), NONE);
-    for (t_local, &new) in slot.iter().enumerate() {
-        if new == NONE {
-            continue;
-        }
-        for k in 0..3 {
-            let f = halfedges[3 * t_local + k];
-            if f != NONE && slot[(f / 3) as usize] != NONE {
-                twins[(3 * new) as usize + k] = 3 * slot[(f / 3) as usize] + f % 3;
-            }
-        }
-    }
-    (
-        buffers.ids,
-        buffers.coords,
-        buffers.triangles,
-        buffers.halfedges,
-        buffers.slot,
-    ) = (ids, coords, triangles, halfedges, slot);
-    Ok(TileOutput {
-        kept,
-        twins,
-        loaded,
-        made,
+    Ok(Some(TileMesh {
+        triangles,
+        halfedges,
         counters,
-        seconds: [prep, growth, keeping.elapsed().as_secs_f64()],
-    })
+        growth_began,
+    }))
 }

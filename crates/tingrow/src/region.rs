@@ -17,8 +17,9 @@
 use crate::error::Error;
 use crate::finality::final_triangle;
 use crate::input::{scale, PointSet};
+use crate::options::RunOptions;
 use crate::predicates::Point;
-use crate::triangulation::{Triangulation, TriangulationBuilder};
+use crate::triangulation::Triangulation;
 
 /// A closed axis-aligned rectangle `[min[0], max[0]] × [min[1], max[1]]`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -128,11 +129,11 @@ pub fn triangulate_region(
     let set = PointSet::new(loaded)?;
     let e = set.scale_exponent();
     let working: Vec<Point> = set.working_coords().to_vec();
-    let builder = TriangulationBuilder::default();
-    let triangulation = match seed {
-        Seed::Hull => builder.build_point_set(set)?,
-        Seed::Edge(a, b) => crate::triangulation::run_seeded(set, &builder, a, b)?,
+    let seed = match seed {
+        Seed::Hull => None,
+        Seed::Edge(a, b) => Some((a, b)),
     };
+    let triangulation = crate::pipeline::run(set, &RunOptions::default(), seed)?;
     let sc = |r: &Rect| {
         [
             scale(r.min[0], e),

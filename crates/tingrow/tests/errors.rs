@@ -237,6 +237,15 @@ fn cancellation_is_a_typed_error_and_progress_is_monotone() {
 }
 
 #[test]
+fn a_thread_pool_failure_is_its_own_kind() {
+    // (Not provoked: making the system refuse threads would starve the machine.)
+    let e = Error::ThreadPool { threads: 4 };
+    assert_kind(&e, "thread-pool");
+    assert_ne!(e.kind(), Error::Cancelled.kind());
+    assert!(e.to_string().contains('4'), "{e}");
+}
+
+#[test]
 fn names_parse_and_round_trip() {
     for a in Algorithm::ALL {
         assert_eq!(a.name().parse::<Algorithm>().unwrap(), a);

@@ -1,0 +1,125 @@
+//! The public entry points: [`TriangulationBuilder`] and [`triangulate`].
+
+use std::fmt;
+
+use crate::error::Error;
+use crate::input::PointSet;
+use crate::options::{Algorithm, Duplicates, RunOptions};
+use crate::pipeline;
+use crate::triangulation::Triangulation;
+use crate::Control;
+
+impl Triangulation {
+    /// Starts a builder with default options.
+    pub fn builder<'c>() -> TriangulationBuilder<'c> {
+        TriangulationBuilder::default()
+    }
+}
+
+/// Options of a triangulation run, set with chained calls.
+///
+/// ```
+/// use tingrow::{Algorithm, Duplicates, Triangulation};
+/// # fn main() -> Result<(), tingrow::Error> {
+/// let points = [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 1.0], [1.0, 1.0]];
+/// let z = [5.0, 6.0, 7.0, 8.0, 9.0];
+/// let tri = Triangulation::builder()
+///     .algorithm(Algorithm::Growth)
+///     .duplicates(Duplicates::Highest)
+///     .build_with_z(&points, &z)?;
+/// assert_eq!(tri.num_triangles(), 2);
+/// assert_eq!(tri.vertex_of[3], 4); // the higher of the two points at (1, 1) represents both
+/// # Ok(()) }
+/// ```
+#[derive(Clone, Copy, Default)]
+pub struct TriangulationBuilder<'c> {
+    options: RunOptions<'c>,
+}
+
+impl fmt::Debug for TriangulationBuilder<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("TriangulationBuilder")
+            .field("algorithm", &self.options.algorithm)
+            .field("duplicates", &self.options.duplicates)
+            .field("threads", &self.options.threads)
+            .finish()
+    }
+}
+
+impl<'c> TriangulationBuilder<'c> {
+    /// Chooses the algorithm (default [`Algorithm::Growth`]).
+    pub fn algorithm(mut self, algorithm: Algorithm) -> Self {
+        self.options.algorithm = algorithm;
+        self
+    }
+
+    /// Chooses which input point represents a set of exact duplicates (default first).
+    pub fn duplicates(mut self, duplicates: Duplicates) -> Self {
+        self.options.duplicates = duplicates;
+        self
+    }
+
+    /// Number of threads for the production engine (default 1). `0` means all cores for
+    /// inputs of at least [`PARALLEL_MIN_POINTS`](crate::PARALLEL_MIN_POINTS) points (one thread below). The
+    /// result is the same triangle set for every thread count.
+    pub fn threads(mut self, threads: usize) -> Self {
+        self.options.threads = threads;
+        self
+    }
+
+    /// Tiles per thread of the multi-core engine (default 4; more tiles balance load better and
+    /// leave more triangles to the final serial pass). Mostly for tests and benchmarks.
+    pub fn tiles_per_thread(mut self, tiles: usize) -> Self {
+        self.options.tiles_per_thread = tiles.max(1);
+        self
+    }
+
+    /// Halo of the multi-core engine's tiles, in mean point spacings of the whole set
+    /// (default 6). Triangles whose circumcircle reaches past the halo are left to the final
+    /// serial pass; the result does not depend on it. Mostly for tests and benchmarks.
+    pub fn halo(mut self, spacings: f64) -> Self {
+        self.options.halo = if spacings.is_finite() {
+            spacings.max(0.0)
+        } else {
+            RunOptions::default().halo
+        };
+        self
+    }
+
+    /// Progress reporting and cancellation.
+    pub fn control(mut self, control: &'c dyn Control) -> Self {
+        self.options.control = control;
+        self
+    }
+
+    /// Triangulates `points` (copied once into the engine's working arrays).
+    pub fn build(&self, points: &[[f64; 2]]) -> Result<Triangulation, Error> {
+        self.build_point_set(PointSet::new(points)?)
+    }
+
+    /// Triangulates `points`, with `z` for the duplicate policy.
+    pub fn build_with_z(&self, points: &[[f64; 2]], z: &[f64]) -> Result<Triangulation, Error> {
+        self.build_point_set(PointSet::new(points)?.with_z(z.to_vec())?)
+    }
+
+    /// Triangulates a prepared working copy (consumed: its arrays become the engine's).
+    pub fn build_point_set(&self, set: PointSet) -> Result<Triangulation, Error> {
+        if self.options.duplicates.needs_z() && set.z.is_none() {
+            return Err(Error::MissingZ);
+        }
+        pipeline::run(set, &self.options, None)
+    }
+}
+
+/// Triangulates `points` with the default options (production engine, first duplicate kept).
+///
+/// ```
+/// # fn main() -> Result<(), tingrow::Error> {
+/// let tri = tingrow::triangulate(&[[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 1.0]])?;
+/// assert_eq!(tri.num_triangles(), 2);
+/// assert!(tingrow::check_flat(&[[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 1.0]], &tri.triangles).is_valid());
+/// # Ok(()) }
+/// ```
+pub fn triangulate(points: &[[f64; 2]]) -> Result<Triangulation, Error> {
+    TriangulationBuilder::default().build(points)
+}
