@@ -127,10 +127,10 @@ pub(crate) fn triangulate(
 /// the walk from the previous insertion (spade's hint) is short.
 fn insertion_order(pts: &[Point]) -> Vec<u32> {
     let n = pts.len();
-    let bbox = crate::input::bounding_box(pts);
+    let bbox = crate::geometry::Rect::of_points(pts);
     let (w, h) = (
-        (bbox[2] - bbox[0]).max(f64::MIN_POSITIVE),
-        (bbox[3] - bbox[1]).max(f64::MIN_POSITIVE),
+        bbox.width().max(f64::MIN_POSITIVE),
+        bbox.height().max(f64::MIN_POSITIVE),
     );
     let morton = |p: Point| {
         let q =
@@ -141,7 +141,7 @@ fn insertion_order(pts: &[Point]) -> Vec<u32> {
             x = (x | (x << 2)) & 0x3333_3333;
             (x | (x << 1)) & 0x5555_5555
         };
-        spread(q(p[0], bbox[0], w)) | (spread(q(p[1], bbox[1], h)) << 1)
+        spread(q(p[0], bbox.min[0], w)) | (spread(q(p[1], bbox.min[1], h)) << 1)
     };
     // Round of point i: the number of trailing zeros of a hash of i (round r holds about
     // n / 2^(r+1) points); round 0, the largest, is inserted last.

@@ -7,35 +7,25 @@
 //! whole set inside or on that disk lies in the domain, hence in `loaded`, hence was loaded,
 //! and the loaded triangulation found the disk empty under the same perturbed predicate the
 //! full run uses. The test uses the rigorous float enclosure of the circumdisk
-//! ([`CircumDisk::enclosing`]), so "final" is never claimed wrongly; a triangle too flat for the
+//! ([`Disk::enclosing`]), so "final" is never claimed wrongly; a triangle too flat for the
 //! float bound is simply not final. Used by [`crate::region`] (the public API) and by the
 //! multi-core tiles ([`crate::parallel`]).
 
-use crate::predicates::{CircumDisk, Point, U};
+use crate::geometry::{Disk, Rect};
+use crate::predicates::{Point, U};
 
-/// The one finality decision, on boxes `[x0, y0, x1, y1]` (used by [`crate::region::is_final`],
+/// The one finality decision (used by [`crate::region::is_final`],
 /// by [`crate::region::triangulate_region`] and by the multi-core tiles): the cheap sufficient test
 /// [`surely_inside`] first, then the circumdisk enclosure against the clipped box.
 #[inline]
-pub(crate) fn final_triangle(
-    a: Point,
-    b: Point,
-    c: Point,
-    loaded: &[f64; 4],
-    domain: &[f64; 4],
-) -> bool {
+pub(crate) fn final_triangle(a: Point, b: Point, c: Point, loaded: &Rect, domain: &Rect) -> bool {
     surely_inside(a, b, c, loaded)
-        || CircumDisk::enclosing(a, b, c).is_some_and(|d| final_box(&d, loaded, domain))
+        || Disk::enclosing(a, b, c).is_some_and(|d| final_box(&d, loaded, domain))
 }
 
 /// `bbox(disk) ∩ domain ⊂ loaded`, which implies `disk ∩ domain ⊂ loaded`.
-fn final_box(disk: &CircumDisk, loaded: &[f64; 4], domain: &[f64; 4]) -> bool {
-    let r = disk.radius;
-    let x0 = (disk.cx - r).max(domain[0]);
-    let y0 = (disk.cy - r).max(domain[1]);
-    let x1 = (disk.cx + r).min(domain[2]);
-    let y1 = (disk.cy + r).min(domain[3]);
-    x0 >= loaded[0] && y0 >= loaded[1] && x1 <= loaded[2] && y1 <= loaded[3]
+fn final_box(disk: &Disk, loaded: &Rect, domain: &Rect) -> bool {
+    loaded.contains_rect(&disk.bounds().intersection(*domain))
 }
 
 /// A cheaper sufficient condition for [`final_box`], tried first on every triangle: the
@@ -46,16 +36,16 @@ fn final_box(disk: &CircumDisk, loaded: &[f64; 4], domain: &[f64; 4]) -> bool {
 ///
 /// Rounding (u = 2⁻⁵³): each computed difference has relative error ≤ u, each squared length
 /// ≤ 4u after its own roundings, so the computed length product is within (1 + 18u) of the true
-/// one; `|D| ≥ |d| − eD` with the bound `eD` of [`CircumDisk::enclosing`]; the computed `m` is
+/// one; `|D| ≥ |d| − eD` with the bound `eD` of [`Disk::enclosing`]; the computed `m` is
 /// within (1 + u) of the true distance. The comparison carries a factor `1 ± 64u` on each side,
 /// which covers all of these and the roundings of the products themselves. `false` (then the
 /// caller uses [`final_box`]) whenever a value is not finite or the triangle is too flat.
 #[inline]
-fn surely_inside(a: Point, b: Point, c: Point, loaded: &[f64; 4]) -> bool {
-    let m = (a[0] - loaded[0])
-        .min(a[1] - loaded[1])
-        .min(loaded[2] - a[0])
-        .min(loaded[3] - a[1]);
+fn surely_inside(a: Point, b: Point, c: Point, loaded: &Rect) -> bool {
+    let m = (a[0] - loaded.min[0])
+        .min(a[1] - loaded.min[1])
+        .min(loaded.max[0] - a[0])
+        .min(loaded.max[1] - a[1]);
     // (`m > 0` fails for NaN too.)
     if m.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
         return false;
@@ -123,7 +113,7 @@ mod tests {
         ) {
             let loaded = [lo[0], lo[1], hi[0], hi[1]];
             let f = |p: [i64; 2]| [p[0] as f64, p[1] as f64];
-            let box_f = loaded.map(|v| v as f64);
+            let box_f = Rect::new([lo[0] as f64, lo[1] as f64], [hi[0] as f64, hi[1] as f64]);
             let fast = surely_inside(f(a), f(b), f(c), &box_f);
             if fast {
                 prop_assert!(disk_inside_exact(a, b, c, loaded));
@@ -133,7 +123,7 @@ mod tests {
 
     #[test]
     fn surely_inside_accepts_small_triangles_deep_inside() {
-        let loaded = [0.0, 0.0, 100.0, 100.0];
+        let loaded = Rect::new([0.0, 0.0], [100.0, 100.0]);
         assert!(surely_inside(
             [50.0, 50.0],
             [51.0, 50.0],

@@ -27,11 +27,10 @@ use rustc_hash::FxHashMap;
 use std::collections::VecDeque;
 
 use crate::error::{Error, Invariant};
+use crate::geometry::{Disk, Rect};
 use crate::index::{BestFirstVisitor, CellVisitor, Frontier, GridIndex};
 use crate::mesh::{next_halfedge, prev_halfedge, NONE};
-use crate::predicates::{
-    box_may_reach_left, surely_obtuse_at, CircumDisk, Point, PredicateCounts, Predicates, U,
-};
+use crate::predicates::{surely_obtuse_at, Point, PredicateCounts, Predicates, U};
 use crate::{Algorithm, Control};
 
 pub(crate) const HAS_TRIANGLE: u8 = 0x80;
@@ -111,7 +110,7 @@ pub(crate) struct Setup<'a> {
 pub(crate) struct Engine<'a> {
     pts: &'a [Point],
     index: GridIndex,
-    root_box: [f64; 4],
+    root_box: Rect,
     /// The hull edge [`Engine::run`] starts from.
     start: [u32; 2],
     state: Vec<u8>,
@@ -615,7 +614,7 @@ impl<'a> Engine<'a> {
                     break;
                 }
                 !search.best_hi.is_finite()
-            } else if contains(&query, &self.root_box) {
+            } else if query.contains_rect(&self.root_box) {
                 break;
             } else {
                 false
@@ -626,17 +625,17 @@ impl<'a> Engine<'a> {
                 // inside its circle, so that circle's box covers the search of any later best
                 // as well.
                 let region = search.region_box();
-                if contains(&query, &region) {
+                if query.contains_rect(&region) {
                     break;
                 }
-                query = if begun { union(query, region) } else { region };
+                query = if begun { query.union(region) } else { region };
             } else {
                 s = if search.best != NONE {
                     search.best_hi
                 } else {
                     4.0 * s
                 };
-                query = union(query, search.pencil_box(s));
+                query = query.union(search.pencil_box(s));
             }
             rounds += 1;
             // A second round whose circle is not much larger than the first is scanned
@@ -682,31 +681,6 @@ impl<'a> Engine<'a> {
     }
 }
 
-#[inline(always)]
-fn contains(outer: &[f64; 4], inner: &[f64; 4]) -> bool {
-    outer[0] <= inner[0] && outer[1] <= inner[1] && outer[2] >= inner[2] && outer[3] >= inner[3]
-}
-
-#[inline(always)]
-fn union(p: [f64; 4], q: [f64; 4]) -> [f64; 4] {
-    [
-        p[0].min(q[0]),
-        p[1].min(q[1]),
-        p[2].max(q[2]),
-        p[3].max(q[3]),
-    ]
-}
-
-#[inline(always)]
-fn intersect(p: [f64; 4], q: [f64; 4]) -> [f64; 4] {
-    [
-        p[0].max(q[0]),
-        p[1].max(q[1]),
-        p[2].min(q[2]),
-        p[3].min(q[3]),
-    ]
-}
-
 /// The third-point search of one base edge, as an index visitor.
 ///
 /// Float quantities are computed from the rounded midpoint `m̃` and normal `ñ`; every bound
@@ -737,8 +711,9 @@ struct ThirdPoint<'s> {
     /// only exact comparisons are valid).
     best_hi: f64,
     best_lo: f64,
-    /// Pruning disk of the pencil circle `best_hi` (centre, squared-distance threshold).
-    disk: Option<(f64, f64, f64)>,
+    /// Pruning disk: the pencil circle `best_hi` (or the best candidate's circumdisk when the
+    /// float bound on `s` failed).
+    disk: Option<Disk>,
     preds: &'s mut Predicates,
     evaluated: u64,
 }
@@ -784,7 +759,7 @@ impl<'s> ThirdPoint<'s> {
     /// A box containing the part left of `a → b` of the exact pencil circle with parameter
     /// `s ≥ 0`: the bounding box of `a`, `b` and those of the circle's four axis-extreme points
     /// that are not clearly right of the edge, widened well past the rounding of `m̃`, `ñ`.
-    fn pencil_box(&self, s: f64) -> [f64; 4] {
+    fn pencil_box(&self, s: f64) -> Rect {
         let cx = self.mx + s * self.nx;
         let cy = self.my + s * self.ny;
         let r = (4.0 * self.l4 * (0.25 + s * s)).sqrt();
@@ -792,39 +767,31 @@ impl<'s> ThirdPoint<'s> {
         let slack = 1e-6 * r * len;
         let left = |qx: f64, qy: f64| (qx - self.mx) * self.nx + (qy - self.my) * self.ny > -slack;
         let (pa, pb) = (self.pa, self.pb);
-        let mut bx = [
-            pa[0].min(pb[0]),
-            pa[1].min(pb[1]),
-            pa[0].max(pb[0]),
-            pa[1].max(pb[1]),
-        ];
+        let mut bx = Rect::new(
+            [pa[0].min(pb[0]), pa[1].min(pb[1])],
+            [pa[0].max(pb[0]), pa[1].max(pb[1])],
+        );
         if left(cx - r, cy) {
-            bx[0] = bx[0].min(cx - r);
+            bx.min[0] = bx.min[0].min(cx - r);
         }
         if left(cx + r, cy) {
-            bx[2] = bx[2].max(cx + r);
+            bx.max[0] = bx.max[0].max(cx + r);
         }
         if left(cx, cy - r) {
-            bx[1] = bx[1].min(cy - r);
+            bx.min[1] = bx.min[1].min(cy - r);
         }
         if left(cx, cy + r) {
-            bx[3] = bx[3].max(cy + r);
+            bx.max[1] = bx.max[1].max(cy + r);
         }
         let margin = 1e-9 * (r + len) + 8.0 * U * (self.big_m + s.abs() * self.n1 + r);
-        [
-            bx[0] - margin,
-            bx[1] - margin,
-            bx[2] + margin,
-            bx[3] + margin,
-        ]
+        bx.grown(margin, margin)
     }
 
     /// Examines a candidate point.
     #[inline(always)]
     fn consider(&mut self, i: u32, p: Point) {
-        if let Some((cx, cy, r2)) = self.disk {
-            let (ex, ey) = (p[0] - cx, p[1] - cy);
-            if ex * ex + ey * ey > r2 * (1.0 + 32.0 * U) {
+        if let Some(disk) = &self.disk {
+            if disk.surely_excludes(p) {
                 return; // surely outside the best candidate's pencil circle
             }
         }
@@ -870,36 +837,36 @@ impl<'s> ThirdPoint<'s> {
         if e.is_finite() {
             self.best_hi = sp + e;
             self.best_lo = sp - e;
+            // The pencil circle `best_hi`: centre `m + s·n`, radius `|ab|·√(1/4 + s²)`,
+            // computed from the rounded `m̃`, `ñ`; the margin covers their rounding and that of
+            // the centre (as in `pencil_box`), the factor `1 + 1e-9` that of the radius.
             let cx = self.mx + self.best_hi * self.nx;
             let cy = self.my + self.best_hi * self.ny;
             let r2 = 4.0 * self.l4 * (0.25 + self.best_hi * self.best_hi);
             let margin = 1e-9 * r2.sqrt() + 8.0 * U * (self.big_m + self.best_hi.abs() * self.n1);
             let r = r2.sqrt() * (1.0 + 1e-9) + margin;
-            self.disk = Some((cx, cy, r * r));
+            self.disk = Some(Disk::with_radius(cx, cy, r, r - r2.sqrt()));
         } else {
             self.best_hi = f64::INFINITY;
             self.best_lo = f64::NEG_INFINITY;
-            self.disk = CircumDisk::enclosing(self.pa, self.pb, p).map(|d| (d.cx, d.cy, d.reject));
+            // The circumdisk's own enclosure, its threshold widened once more by `1 + 32u` (as
+            // the pruning has always done; the widening only keeps more points).
+            self.disk = Disk::enclosing(self.pa, self.pb, p).map(|d| Disk {
+                reject: d.reject * (1.0 + 32.0 * U),
+                ..d
+            });
         }
     }
 
     /// A box holding every point that could still beat the best candidate (from its rigorous
     /// circumdisk; used only when the float bound on `s` failed).
-    fn region_box(&self) -> [f64; 4] {
-        let mut bb = [
-            f64::NEG_INFINITY,
-            f64::NEG_INFINITY,
-            f64::INFINITY,
-            f64::INFINITY,
-        ];
-        if let Some(d) = CircumDisk::enclosing(self.pa, self.pb, self.best_pt) {
-            bb = intersect(bb, d.left_part_box(self.pa, self.pb));
+    fn region_box(&self) -> Rect {
+        let mut bb = Rect::PLANE;
+        if let Some(d) = Disk::enclosing(self.pa, self.pb, self.best_pt) {
+            bb = bb.intersection(d.left_part_box(self.pa, self.pb));
         }
         if surely_obtuse_at(self.pa, self.pb, self.best_pt) {
-            bb = intersect(
-                bb,
-                CircumDisk::diametral(self.pa, self.pb).left_part_box(self.pa, self.pb),
-            );
+            bb = bb.intersection(Disk::diametral(self.pa, self.pb).left_part_box(self.pa, self.pb));
         }
         bb
     }
@@ -907,7 +874,7 @@ impl<'s> ThirdPoint<'s> {
 
 impl CellVisitor for ThirdPoint<'_> {
     #[inline(always)]
-    fn may_meet(&self, bx: &[f64; 4]) -> bool {
+    fn may_meet(&self, bx: &Rect) -> bool {
         BestFirstVisitor::may_meet(self, bx)
     }
 
@@ -930,9 +897,9 @@ impl BestFirstVisitor for ThirdPoint<'_> {
     /// with `A_lo = min Ã − 2e_num > 0` and `D_hi = max D̃ + 2e_dn`, every point left of the
     /// edge (`D > 0`) has `s = A/(2D) ≥ A_lo/(2 D_hi)`, and the quotient is rounded down.
     #[inline(always)]
-    fn lower_bound(&self, bx: &[f64; 4]) -> f64 {
-        let (x0, x1) = (bx[0] - self.mx, bx[2] - self.mx);
-        let (y0, y1) = (bx[1] - self.my, bx[3] - self.my);
+    fn lower_bound(&self, bx: &Rect) -> f64 {
+        let (x0, x1) = (bx.min[0] - self.mx, bx.max[0] - self.mx);
+        let (y0, y1) = (bx.min[1] - self.my, bx.max[1] - self.my);
         let d1 = x0.abs().max(x1.abs()) + y0.abs().max(y1.abs());
         let e_dn = 4.0 * U * self.n1 * (self.big_m + 2.0 * d1);
         let d_hi = (x0 * self.nx).max(x1 * self.nx) + (y0 * self.ny).max(y1 * self.ny) + 2.0 * e_dn;
@@ -956,17 +923,13 @@ impl BestFirstVisitor for ThirdPoint<'_> {
 
     /// The box may hold a point left of the edge inside the best candidate's pruning disk.
     #[inline(always)]
-    fn may_meet(&self, bx: &[f64; 4]) -> bool {
-        if !box_may_reach_left(self.pa, self.pb, bx) {
+    fn may_meet(&self, bx: &Rect) -> bool {
+        if !bx.may_reach_left_of(self.pa, self.pb) {
             return false;
         }
-        match self.disk {
+        match &self.disk {
             None => true,
-            Some((cx, cy, r2)) => {
-                let dx = (bx[0] - cx).max(cx - bx[2]).max(0.0);
-                let dy = (bx[1] - cy).max(cy - bx[3]).max(0.0);
-                dx * dx + dy * dy <= r2 * (1.0 + 32.0 * U)
-            }
+            Some(disk) => disk.may_meet(bx),
         }
     }
 

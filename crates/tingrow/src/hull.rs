@@ -11,6 +11,7 @@
 //! inside it are dropped without looking at their points.
 
 use crate::error::Error;
+use crate::geometry::Rect;
 use crate::index::GridIndex;
 use crate::predicates::{lex_less, Point, Predicates};
 
@@ -49,8 +50,8 @@ pub(crate) fn convex_hull(
         let mut box_preds = Predicates::default();
         let mut point_preds = Predicates::default();
         index.for_each_leaf(
-            &mut |b: &[f64; 4]| {
-                let corners = [[b[0], b[1]], [b[2], b[1]], [b[2], b[3]], [b[0], b[3]]];
+            &mut |b: &Rect| {
+                let corners = [b.min, [b.max[0], b.min[1]], b.max, [b.min[0], b.max[1]]];
                 corners.iter().all(|&c| strictly_inside(c, &mut box_preds))
             },
             &mut |s: u32, e: u32| {
@@ -159,7 +160,7 @@ mod tests {
 
     fn hull_of(mut pts: Vec<Point>) -> (Vec<Point>, Vec<Point>) {
         let mut ids: Vec<u32> = (0..pts.len() as u32).collect();
-        let bbox = crate::input::bounding_box(&pts);
+        let bbox = crate::geometry::Rect::of_points(&pts);
         let built = GridIndex::build(&mut pts, &mut ids, bbox, &mut Vec::new());
         let mut preds = Predicates::default();
         let h = convex_hull(&pts, &built.index, &mut preds).unwrap();
@@ -249,7 +250,7 @@ mod tests {
         let mut preds = Predicates::default();
         let mut pts: Vec<Point> = vec![[0.0, 0.0], [1.0, 1.0], [3.0, 3.0], [2.0, 2.0]];
         let mut ids: Vec<u32> = (0..4).collect();
-        let bbox = crate::input::bounding_box(&pts);
+        let bbox = crate::geometry::Rect::of_points(&pts);
         let built = GridIndex::build(&mut pts, &mut ids, bbox, &mut Vec::new());
         assert_eq!(
             convex_hull(&pts, &built.index, &mut preds),

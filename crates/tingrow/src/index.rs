@@ -20,6 +20,7 @@
 //! Memory: 4 bytes per cell start plus 1 byte per cell live count, about 2.5 bytes a point at
 //! [`RHO`] = 2 points a cell, plus the small node array.
 
+use crate::geometry::Rect;
 use crate::mesh::NONE;
 use crate::predicates::{Point, U};
 
@@ -64,9 +65,9 @@ pub(crate) struct Node {
 }
 
 impl Node {
-    fn new(bbox: [f64; 4], count: usize) -> Node {
-        let w = bbox[2] - bbox[0];
-        let h = bbox[3] - bbox[1];
+    fn new(bbox: Rect, count: usize) -> Node {
+        let w = bbox.width();
+        let h = bbox.height();
         let cap = (4.0 * (count as f64).sqrt())
             .max(NODE_CELLS_MIN)
             .max(count as f64 / NODE_POINTS_PER_CELL_MAX);
@@ -87,14 +88,14 @@ impl Node {
         let sx = if w > 0.0 { nx as f64 / w } else { 0.0 };
         let sy = if h > 0.0 { ny as f64 / h } else { 0.0 };
         Node {
-            x0: bbox[0],
-            y0: bbox[1],
+            x0: bbox.min[0],
+            y0: bbox.min[1],
             sx,
             sy,
             cw: if nx > 0 { w / nx as f64 } else { 0.0 },
             ch: if ny > 0 { h / ny as f64 } else { 0.0 },
-            mx: 16.0 * U * (bbox[0].abs() + 4.0 * w),
-            my: 16.0 * U * (bbox[1].abs() + 4.0 * h),
+            mx: 16.0 * U * (bbox.min[0].abs() + 4.0 * w),
+            my: 16.0 * U * (bbox.min[1].abs() + 4.0 * h),
             nx,
             ny,
             start_base: 0,
@@ -129,28 +130,31 @@ impl Node {
     /// the nominal edge `fl(x0 + fl(i·cw))` is itself within `u(|x0| + W) + 2uW` of
     /// `x0 + i·W/nx`. The margin `16u(|x0| + 4W)` covers both with room to spare.
     #[inline(always)]
-    fn cell_box(&self, i: u32, j: u32) -> [f64; 4] {
+    fn cell_box(&self, i: u32, j: u32) -> Rect {
         let x = self.x0 + i as f64 * self.cw;
         let y = self.y0 + j as f64 * self.ch;
-        [
-            x - self.mx,
-            y - self.my,
-            x + self.cw + self.mx,
-            y + self.ch + self.my,
-        ]
+        Rect::new(
+            [x - self.mx, y - self.my],
+            [x + self.cw + self.mx, y + self.ch + self.my],
+        )
     }
 
     /// Inclusive cell-index ranges covering the box `q`.
     #[inline(always)]
-    fn range(&self, q: &[f64; 4]) -> (u32, u32, u32, u32) {
-        (self.ix(q[0]), self.ix(q[2]), self.iy(q[1]), self.iy(q[3]))
+    fn range(&self, q: &Rect) -> (u32, u32, u32, u32) {
+        (
+            self.ix(q.min[0]),
+            self.ix(q.max[0]),
+            self.iy(q.min[1]),
+            self.iy(q.max[1]),
+        )
     }
 }
 
 /// What a search does with the index: prune boxes and examine points.
 pub(crate) trait CellVisitor {
-    /// False only if no point of interest can lie in the box `[x0, y0, x1, y1]`.
-    fn may_meet(&self, bx: &[f64; 4]) -> bool;
+    /// False only if no point of interest can lie in the box.
+    fn may_meet(&self, bx: &Rect) -> bool;
     /// Examine the points at working positions `start..end`.
     fn scan(&mut self, start: u32, end: u32);
 }
@@ -164,14 +168,14 @@ pub(crate) trait CellVisitor {
 pub(crate) trait BestFirstVisitor {
     /// A lower bound of the key over the points of interest in the box; `+∞` if none can be
     /// in it.
-    fn lower_bound(&self, bx: &[f64; 4]) -> f64;
+    fn lower_bound(&self, bx: &Rect) -> f64;
     /// Cells whose lower bound exceeds this cannot matter (the best key found so far, `+∞`
     /// while there is none).
     fn limit(&self) -> f64;
     /// False only if no point of interest can lie in the box (a test that may be sharper
     /// than the lower bound against the limit; asked when a cell is popped, because the best
     /// candidate may have improved since the cell was queued).
-    fn may_meet(&self, bx: &[f64; 4]) -> bool;
+    fn may_meet(&self, bx: &Rect) -> bool;
     /// Examine the points at working positions `start..end`.
     fn scan(&mut self, start: u32, end: u32);
 }
@@ -214,7 +218,7 @@ pub(crate) struct Frontier {
     heap: std::collections::BinaryHeap<Entry>,
     opened: Vec<(u32, Range)>,
     /// The query box of the visit that preceded the search, if any.
-    scanned: Option<[f64; 4]>,
+    scanned: Option<Rect>,
 }
 
 /// Flag on [`Entry::node`]: the preceding visit entered the cell's child grid.
@@ -231,8 +235,8 @@ impl Frontier {
 /// The adaptive grid tree over the working points.
 #[derive(Clone, Debug)]
 pub(crate) struct GridIndex {
-    /// Exact bounding box of the points `[xmin, ymin, xmax, ymax]`.
-    bbox: [f64; 4],
+    /// Exact bounding box of the points.
+    bbox: Rect,
     pub nodes: Vec<Node>,
     starts: Vec<u32>,
     live: Vec<u8>,
@@ -254,7 +258,7 @@ impl GridIndex {
     pub fn build(
         coords: &mut [Point],
         ids: &mut [u32],
-        bbox: [f64; 4],
+        bbox: Rect,
         scratch: &mut Vec<u32>,
     ) -> Built {
         Self::build_split(coords, ids, bbox, scratch, false)
@@ -265,7 +269,7 @@ impl GridIndex {
     pub fn build_split(
         coords: &mut [Point],
         ids: &mut [u32],
-        bbox: [f64; 4],
+        bbox: Rect,
         scratch: &mut Vec<u32>,
         parallel: bool,
     ) -> Built {
@@ -279,7 +283,7 @@ impl GridIndex {
         };
         let mut duplicate_runs = Vec::new();
         if n == 0 {
-            let mut root = Node::new([0.0, 0.0, 0.0, 0.0], 0);
+            let mut root = Node::new(Rect::new([0.0, 0.0], [0.0, 0.0]), 0);
             root.start_base = 0;
             index.starts.extend([0, 0]);
             index.live.push(0);
@@ -326,7 +330,7 @@ impl GridIndex {
             // Carve the points into the dense cells' disjoint slices, build their subtrees in
             // parallel, then append them in cell order.
             // (cell, child box, first position, its points, their ids)
-            type Job<'p> = (u32, [f64; 4], u32, &'p mut [Point], &'p mut [u32]);
+            type Job<'p> = (u32, Rect, u32, &'p mut [Point], &'p mut [u32]);
             let mut jobs: Vec<Job<'_>> = Vec::with_capacity(dense.len());
             let (mut rest_c, mut rest_i, mut at) = (&mut coords[..], &mut ids[..], 0u32);
             let sb = index.nodes[root as usize].start_base as usize;
@@ -390,7 +394,7 @@ impl GridIndex {
         scratch: &mut Vec<u32>,
         fill: &mut Vec<u32>,
         duplicate_runs: &mut Vec<(u32, u32)>,
-    ) -> Vec<(u32, [f64; 4])> {
+    ) -> Vec<(u32, Rect)> {
         let node = self.nodes[node_id as usize].clone();
         let ncells = (node.nx * node.ny) as usize;
         let sb = node.start_base as usize;
@@ -429,14 +433,14 @@ impl GridIndex {
                 ids[dst] = w[4];
             }
         }
-        let mut dense: Vec<(u32, [f64; 4])> = Vec::new();
+        let mut dense: Vec<(u32, Rect)> = Vec::new();
         for c in 0..ncells {
             let cs = self.starts[sb + c] as usize;
             let ce = self.starts[sb + c + 1] as usize;
             let cnt = ce - cs;
             if cnt as u32 > LEAF_MAX {
-                let b = crate::input::bounding_box(&coords[cs..ce]);
-                if b[0] < b[2] || b[1] < b[3] {
+                let b = crate::geometry::Rect::of_points(&coords[cs..ce]);
+                if b.min[0] < b.max[0] || b.min[1] < b.max[1] {
                     dense.push((c as u32, b));
                     continue;
                 }
@@ -454,7 +458,7 @@ impl GridIndex {
     }
 
     /// Makes child grids for the dense cells of a node; returns their work items.
-    fn add_children(&mut self, node_id: u32, dense: Vec<(u32, [f64; 4])>) -> Vec<(u32, u32, u32)> {
+    fn add_children(&mut self, node_id: u32, dense: Vec<(u32, Rect)>) -> Vec<(u32, u32, u32)> {
         if dense.is_empty() {
             return Vec::new();
         }
@@ -502,7 +506,7 @@ impl GridIndex {
         );
     }
 
-    fn new_node(&mut self, bbox: [f64; 4], count: usize) -> u32 {
+    fn new_node(&mut self, bbox: Rect, count: usize) -> u32 {
         let mut node = Node::new(bbox, count);
         let ncells = (node.nx * node.ny) as usize;
         node.start_base = self.starts.len() as u32;
@@ -634,14 +638,14 @@ impl GridIndex {
     }
 
     /// The exact bounding box of the points the index was built on.
-    pub fn root_box(&self) -> [f64; 4] {
+    pub fn root_box(&self) -> Rect {
         self.bbox
     }
 
     /// Visits every live cell whose index range meets `query`, pruning cells that hold a child
     /// grid with `visitor.may_meet` (leaf cells hold a few points and are scanned directly).
     /// Returns the number of leaf cells scanned.
-    pub fn visit<V: CellVisitor>(&self, query: &[f64; 4], visitor: &mut V) -> u64 {
+    pub fn visit<V: CellVisitor>(&self, query: &Rect, visitor: &mut V) -> u64 {
         let mut scanned = 0;
         // Most queries fall in one root cell: go straight to its grid.
         let root = &self.nodes[0];
@@ -664,7 +668,7 @@ impl GridIndex {
     fn visit_plain<V: CellVisitor>(
         &self,
         node_id: u32,
-        query: &[f64; 4],
+        query: &Rect,
         visitor: &mut V,
         scanned: &mut u64,
     ) {
@@ -715,8 +719,8 @@ impl GridIndex {
     pub fn best_first_begin<V: BestFirstVisitor>(
         &self,
         frontier: &mut Frontier,
-        query: &[f64; 4],
-        scanned: Option<&[f64; 4]>,
+        query: &Rect,
+        scanned: Option<&Rect>,
         visitor: &V,
     ) {
         frontier.heap.clear();
@@ -747,7 +751,7 @@ impl GridIndex {
     pub fn best_first_widen<V: BestFirstVisitor>(
         &self,
         frontier: &mut Frontier,
-        query: &[f64; 4],
+        query: &Rect,
         visitor: &V,
     ) {
         for k in 0..frontier.opened.len() {
@@ -765,7 +769,7 @@ impl GridIndex {
     pub fn best_first_run<V: BestFirstVisitor>(
         &self,
         frontier: &mut Frontier,
-        query: &[f64; 4],
+        query: &Rect,
         visitor: &mut V,
     ) -> u64 {
         let mut scanned = 0;
@@ -801,7 +805,7 @@ impl GridIndex {
         frontier: &mut Frontier,
         node_id: u32,
         entered: bool,
-        query: &[f64; 4],
+        query: &Rect,
         visitor: &V,
     ) {
         let node = &self.nodes[node_id as usize];
@@ -871,7 +875,7 @@ impl GridIndex {
     /// and subtrees (used by the hull filter).
     pub fn for_each_leaf(
         &self,
-        prune: &mut impl FnMut(&[f64; 4]) -> bool,
+        prune: &mut impl FnMut(&Rect) -> bool,
         f: &mut impl FnMut(u32, u32),
     ) {
         self.leaf_walk(0, prune, f);
@@ -880,7 +884,7 @@ impl GridIndex {
     fn leaf_walk(
         &self,
         node_id: u32,
-        prune: &mut impl FnMut(&[f64; 4]) -> bool,
+        prune: &mut impl FnMut(&Rect) -> bool,
         f: &mut impl FnMut(u32, u32),
     ) {
         let node = &self.nodes[node_id as usize];
@@ -976,18 +980,16 @@ mod tests {
 
     struct Collect<'a> {
         pts: &'a [Point],
-        q: [f64; 4],
+        q: Rect,
         found: Vec<u32>,
     }
     impl CellVisitor for Collect<'_> {
-        fn may_meet(&self, bx: &[f64; 4]) -> bool {
-            bx[0] <= self.q[2] && bx[2] >= self.q[0] && bx[1] <= self.q[3] && bx[3] >= self.q[1]
+        fn may_meet(&self, bx: &Rect) -> bool {
+            bx.meets(&self.q)
         }
         fn scan(&mut self, s: u32, e: u32) {
             for i in s..e {
-                let p = self.pts[i as usize];
-                if p[0] >= self.q[0] && p[0] <= self.q[2] && p[1] >= self.q[1] && p[1] <= self.q[3]
-                {
+                if self.q.contains(self.pts[i as usize]) {
                     self.found.push(i);
                 }
             }
@@ -1016,7 +1018,7 @@ mod tests {
     fn box_queries_find_exactly_the_points_inside() {
         let mut pts = clustered(5000);
         let mut ids: Vec<u32> = (0..pts.len() as u32).collect();
-        let bbox = crate::input::bounding_box(&pts);
+        let bbox = crate::geometry::Rect::of_points(&pts);
         let built = GridIndex::build(&mut pts, &mut ids, bbox, &mut Vec::new());
         assert!(built.index.nodes.len() > 1, "clusters must be refined");
         let queries = [
@@ -1025,7 +1027,8 @@ mod tests {
             [3.0, 0.5, 3.000001, 0.5000001],
             [0.5, 0.2, 4.5, 0.6],
         ];
-        for q in queries {
+        for [x0, y0, x1, y1] in queries {
+            let q = Rect::new([x0, y0], [x1, y1]);
             let mut v = Collect {
                 pts: &pts,
                 q,
@@ -1035,7 +1038,7 @@ mod tests {
             let mut expect: Vec<u32> = (0..pts.len() as u32)
                 .filter(|&i| {
                     let p = pts[i as usize];
-                    p[0] >= q[0] && p[0] <= q[2] && p[1] >= q[1] && p[1] <= q[3]
+                    p[0] >= x0 && p[0] <= x1 && p[1] >= y0 && p[1] <= y1
                 })
                 .collect();
             v.found.sort_unstable();
@@ -1053,7 +1056,7 @@ mod tests {
         pts.push([3.0, 4.0]);
         pts.push([3.0, 4.0]);
         let mut ids: Vec<u32> = (0..pts.len() as u32).collect();
-        let bbox = crate::input::bounding_box(&pts);
+        let bbox = crate::geometry::Rect::of_points(&pts);
         let mut built = GridIndex::build(&mut pts, &mut ids, bbox, &mut Vec::new());
         assert_eq!(built.duplicate_runs.len(), 1);
         let (s, e) = built.duplicate_runs[0];
@@ -1066,7 +1069,7 @@ mod tests {
             built.index.remove(p);
         }
         assert_eq!(built.index.live_points(), 0);
-        let q = [-1.0, -1.0, 30.0, 30.0];
+        let q = Rect::new([-1.0, -1.0], [30.0, 30.0]);
         let mut v = Collect {
             pts: &pts,
             q,

@@ -11,6 +11,7 @@
 //! the lexicographic order, so the triangulation is that of the original coordinates.
 
 use crate::error::Error;
+use crate::geometry::Rect;
 use crate::predicates::Point;
 
 /// Largest supported spread, in bits, between the highest and lowest set bit of all
@@ -31,7 +32,7 @@ pub struct PointSet {
     pub(crate) coords: Vec<Point>,
     pub(crate) z: Option<Vec<f64>>,
     pub(crate) scale_exponent: i32,
-    pub(crate) bbox: [f64; 4],
+    pub(crate) bbox: Rect,
 }
 
 impl PointSet {
@@ -89,7 +90,7 @@ impl PointSet {
                 *p = [scale(p[0], scale_exponent), scale(p[1], scale_exponent)];
             }
         }
-        let bbox = bounding_box(&coords);
+        let bbox = Rect::of_points(&coords);
         Ok(PointSet {
             coords,
             z: None,
@@ -153,22 +154,6 @@ pub(crate) fn scale(v: f64, e: i32) -> f64 {
         e -= step;
     }
     v
-}
-
-pub(crate) fn bounding_box(coords: &[Point]) -> [f64; 4] {
-    let mut b = [
-        f64::INFINITY,
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-        f64::NEG_INFINITY,
-    ];
-    for p in coords {
-        b[0] = b[0].min(p[0]);
-        b[1] = b[1].min(p[1]);
-        b[2] = b[2].max(p[0]);
-        b[3] = b[3].max(p[1]);
-    }
-    b
 }
 
 /// Highest and lowest set bit over a set of doubles.

@@ -39,6 +39,7 @@ mod control;
 mod error;
 mod fallback;
 mod finality;
+mod geometry;
 mod growth;
 mod hull;
 mod index;

@@ -21,6 +21,7 @@ use std::time::Instant;
 
 use crate::error::Error;
 use crate::finality::final_triangle;
+use crate::geometry::Rect;
 use crate::growth::{Engine, GrowthCounters, Setup};
 use crate::hull::convex_hull;
 use crate::index::{CellVisitor, GridIndex};
@@ -48,9 +49,9 @@ struct Tiles {
 
 impl Tiles {
     /// About `count` tiles of about square shape over `domain`.
-    fn new(domain: [f64; 4], count: usize) -> Tiles {
-        let w = (domain[2] - domain[0]).max(f64::MIN_POSITIVE);
-        let h = (domain[3] - domain[1]).max(f64::MIN_POSITIVE);
+    fn new(domain: Rect, count: usize) -> Tiles {
+        let w = domain.width().max(f64::MIN_POSITIVE);
+        let h = domain.height().max(f64::MIN_POSITIVE);
         let nx = ((count as f64 * w / h).sqrt().round() as usize).clamp(1, count.max(1));
         let ny = count.div_ceil(nx).max(1);
         let edges = |lo: f64, hi: f64, k: usize| -> Vec<f64> {
@@ -65,8 +66,8 @@ impl Tiles {
                 .collect()
         };
         Tiles {
-            x: edges(domain[0], domain[2], nx),
-            y: edges(domain[1], domain[3], ny),
+            x: edges(domain.min[0], domain.max[0], nx),
+            y: edges(domain.min[1], domain.max[1], ny),
         }
     }
 
@@ -84,27 +85,26 @@ impl Tiles {
         find(&self.y, p[1]) * self.nx() + find(&self.x, p[0])
     }
 
-    fn bounds(&self, t: usize) -> [f64; 4] {
+    fn bounds(&self, t: usize) -> Rect {
         let (i, j) = (t % self.nx(), t / self.nx());
-        [self.x[i], self.y[j], self.x[i + 1], self.y[j + 1]]
+        Rect::new([self.x[i], self.y[j]], [self.x[i + 1], self.y[j + 1]])
     }
 }
 
 /// Collects the ids of all points inside a closed box.
 struct Gather<'a> {
     pts: &'a [Point],
-    b: [f64; 4],
+    b: Rect,
     ids: Vec<u32>,
 }
 
 impl CellVisitor for Gather<'_> {
-    fn may_meet(&self, c: &[f64; 4]) -> bool {
-        c[0] <= self.b[2] && c[2] >= self.b[0] && c[1] <= self.b[3] && c[3] >= self.b[1]
+    fn may_meet(&self, c: &Rect) -> bool {
+        c.meets(&self.b)
     }
     fn scan(&mut self, start: u32, end: u32) {
         for i in start..end {
-            let p = self.pts[i as usize];
-            if p[0] >= self.b[0] && p[0] <= self.b[2] && p[1] >= self.b[1] && p[1] <= self.b[3] {
+            if self.b.contains(self.pts[i as usize]) {
                 self.ids.push(i);
             }
         }
@@ -255,7 +255,7 @@ pub(crate) fn triangulate(
     let tile_count = (split.threads * split.tiles_per_thread).clamp(1, (n / 16).max(1));
     let tiles = Tiles::new(domain, tile_count);
     // Halo: a few mean point spacings of the whole set.
-    let area = ((domain[2] - domain[0]) * (domain[3] - domain[1])).max(f64::MIN_POSITIVE);
+    let area = (domain.width() * domain.height()).max(f64::MIN_POSITIVE);
     let spacing = (area / n as f64).sqrt();
     let mut stats = ParallelStats {
         threads: split.threads,
@@ -328,7 +328,7 @@ struct TileContext<'a> {
     index: &'a GridIndex,
     tiles: &'a Tiles,
     /// The whole set's box.
-    domain: [f64; 4],
+    domain: Rect,
     /// Halo width (coordinate units).
     halo: f64,
 }
@@ -427,12 +427,7 @@ impl TileContext<'_> {
     ) -> Result<TileOutput, Error> {
         let started = Instant::now();
         let own = self.tiles.bounds(t);
-        let loaded_box = [
-            (own[0] - self.halo).max(self.domain[0]),
-            (own[1] - self.halo).max(self.domain[1]),
-            (own[2] + self.halo).min(self.domain[2]),
-            (own[3] + self.halo).min(self.domain[3]),
-        ];
+        let loaded_box = own.grown(self.halo, self.halo).intersection(self.domain);
         let mut gather = Gather {
             pts: self.pts,
             b: loaded_box,
@@ -478,7 +473,7 @@ impl TileContext<'_> {
     fn keep(
         &self,
         t: usize,
-        loaded_box: &[f64; 4],
+        loaded_box: &Rect,
         coords: &[Point],
         ids: &[u32],
         mesh: &TileMesh,
@@ -543,7 +538,7 @@ fn grow_tile(
     if coords.len() < 3 {
         return Ok(None);
     }
-    let bbox = crate::input::bounding_box(coords);
+    let bbox = Rect::of_points(coords);
     let mut buffer = std::mem::take(&mut buffers.triangles);
     let built = GridIndex::build(coords, ids, bbox, &mut buffer);
     let local_index = built.index;

@@ -16,48 +16,17 @@
 
 use crate::error::Error;
 use crate::finality::final_triangle;
+pub use crate::geometry::Rect;
 use crate::input::{scale, PointSet};
 use crate::options::RunOptions;
 use crate::predicates::Point;
 use crate::triangulation::Triangulation;
 
-/// A closed axis-aligned rectangle `[min[0], max[0]] × [min[1], max[1]]`.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Rect {
-    /// Lower-left corner.
-    pub min: [f64; 2],
-    /// Upper-right corner.
-    pub max: [f64; 2],
-}
-
-impl Rect {
-    /// The rectangle with the given corners.
-    pub fn new(min: [f64; 2], max: [f64; 2]) -> Rect {
-        Rect { min, max }
-    }
-
-    /// The bounding box of `points` (`None` if empty or not finite).
-    pub fn bounding(points: &[[f64; 2]]) -> Option<Rect> {
-        let b = crate::input::bounding_box(points);
-        (b[0] <= b[2] && b[1] <= b[3] && b.iter().all(|v| v.is_finite()))
-            .then(|| Rect::new([b[0], b[1]], [b[2], b[3]]))
-    }
-
-    /// True if `p` lies in the closed rectangle.
-    pub fn contains(&self, p: [f64; 2]) -> bool {
-        p[0] >= self.min[0] && p[0] <= self.max[0] && p[1] >= self.min[1] && p[1] <= self.max[1]
-    }
-
-    fn as_box(&self) -> [f64; 4] {
-        [self.min[0], self.min[1], self.max[0], self.max[1]]
-    }
-}
-
 /// True if the triangle `(a, b, c)` (CCW) is surely final: its closed circumdisk, clipped to
 /// `domain`, lies inside `loaded`. Conservative: `false` when the float enclosure cannot show
 /// it. All inputs must be in the same units as the predicates use (see [`PointSet`]).
 pub fn is_final(a: Point, b: Point, c: Point, loaded: &Rect, domain: &Rect) -> bool {
-    final_triangle(a, b, c, &loaded.as_box(), &domain.as_box())
+    final_triangle(a, b, c, loaded, domain)
 }
 
 /// Where the growth of a region starts.
@@ -135,12 +104,10 @@ pub fn triangulate_region(
     };
     let triangulation = crate::pipeline::run(set, &RunOptions::default(), seed)?;
     let sc = |r: &Rect| {
-        [
-            scale(r.min[0], e),
-            scale(r.min[1], e),
-            scale(r.max[0], e),
-            scale(r.max[1], e),
-        ]
+        Rect::new(
+            [scale(r.min[0], e), scale(r.min[1], e)],
+            [scale(r.max[0], e), scale(r.max[1], e)],
+        )
     };
     let (region_box, domain_box) = (sc(region), sc(domain));
     let is_final = triangulation
