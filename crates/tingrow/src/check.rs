@@ -215,10 +215,44 @@ pub fn check(points: &[[f64; 2]], triangles: &[[u32; 3]]) -> CheckReport {
     if !report.is_valid() {
         return report;
     }
-    let n = points.len();
     let pts = rescaled(points);
+    let (location, reps) = locations(&pts);
+    let distinct = reps.len();
+    report.distinct_points = distinct;
+    check_orientation(&pts, triangles, &mut report);
+    let used_by = check_locations_used(triangles, &location, &reps, &mut report);
+    let boundary = check_edges(&pts, triangles, &location, &mut report);
 
-    // Distinct locations.
+    // Boundary against the hull (as location pairs).
+    let hull = hull_locations(&pts, &reps);
+    report.hull_points = hull.len();
+    let collinear = hull.is_empty();
+    let loc_rep = |l: u32| {
+        if used_by[l as usize] != u32::MAX {
+            used_by[l as usize]
+        } else {
+            reps[l as usize]
+        }
+    };
+    check_boundary(boundary, &hull, loc_rep, &mut report);
+    let expected = if collinear || distinct < 3 {
+        0
+    } else {
+        2 * distinct - hull.len() - 2
+    };
+    if triangles.len() != expected {
+        report.add(Problem::TriangleCount {
+            expected,
+            found: triangles.len(),
+        });
+    }
+    report
+}
+
+/// The distinct locations: `location[i]` numbers point `i`'s location (in lexicographic
+/// order), `reps[l]` is the first point (in that order) at location `l`.
+fn locations(pts: &[[f64; 2]]) -> (Vec<u32>, Vec<u32>) {
+    let n = pts.len();
     let mut order: Vec<u32> = (0..n as u32).collect();
     order.sort_unstable_by(|&a, &b| {
         let (p, q) = (pts[a as usize], pts[b as usize]);
@@ -232,11 +266,11 @@ pub fn check(points: &[[f64; 2]], triangles: &[[u32; 3]]) -> CheckReport {
         }
         location[i as usize] = (reps.len() - 1) as u32;
     }
-    drop(order);
-    let distinct = reps.len();
-    report.distinct_points = distinct;
+    (location, reps)
+}
 
-    // Orientation.
+/// Every triangle counter-clockwise, none degenerate.
+fn check_orientation(pts: &[[f64; 2]], triangles: &[[u32; 3]], report: &mut CheckReport) {
     for (t, tri) in triangles.iter().enumerate() {
         let o = orient(
             pts[tri[0] as usize],
@@ -249,9 +283,17 @@ pub fn check(points: &[[f64; 2]], triangles: &[[u32; 3]]) -> CheckReport {
             report.add(Problem::Degenerate { triangle: t });
         }
     }
+}
 
-    // Every location used by exactly one index.
-    let mut used_by = vec![u32::MAX; distinct];
+/// Every location used by exactly one index, and by some triangle. Returns the index that
+/// uses each location (`u32::MAX` for none).
+fn check_locations_used(
+    triangles: &[[u32; 3]],
+    location: &[u32],
+    reps: &[u32],
+    report: &mut CheckReport,
+) -> Vec<u32> {
+    let mut used_by = vec![u32::MAX; reps.len()];
     for tri in triangles {
         for &v in tri {
             let l = location[v as usize] as usize;
@@ -272,12 +314,20 @@ pub fn check(points: &[[f64; 2]], triangles: &[[u32; 3]]) -> CheckReport {
             report.add(Problem::MissingPoint { index: reps[l] });
         }
     }
+    used_by
+}
 
-    // Every half-edge under its undirected key (smaller vertex first), with its direction and
-    // triangle, as `[lo, hi, triangle << 1 | backward]` (12 bytes); one sort, then each
-    // undirected edge is a run of equal keys: one entry is a boundary edge, two of opposite
-    // directions are an interior edge (tested for local Delaunay on the spot), anything else
-    // repeats.
+/// Every half-edge under its undirected key (smaller vertex first), with its direction and
+/// triangle, as `[lo, hi, triangle << 1 | backward]` (12 bytes); one sort, then each
+/// undirected edge is a run of equal keys: one entry is a boundary edge, two of opposite
+/// directions are an interior edge (tested for local Delaunay on the spot), anything else
+/// repeats. Returns the boundary edges as location pairs.
+fn check_edges(
+    pts: &[[f64; 2]],
+    triangles: &[[u32; 3]],
+    location: &[u32],
+    report: &mut CheckReport,
+) -> Vec<(u32, u32)> {
     let key = |e: &[u32; 3]| ((e[0] as u64) << 32) | e[1] as u64;
     let mut edges: Vec<[u32; 3]> = Vec::with_capacity(3 * triangles.len());
     for (t, tri) in triangles.iter().enumerate() {
@@ -335,69 +385,62 @@ pub fn check(points: &[[f64; 2]], triangles: &[[u32; 3]]) -> CheckReport {
         }
         i = j;
     }
-    drop(edges);
+    boundary
+}
 
-    // Boundary against the hull (as location pairs).
-    let hull = hull_locations(&pts, &reps);
-    report.hull_points = hull.len();
-    let collinear = hull.is_empty();
-    let mut expected_boundary: Vec<(u32, u32)> = Vec::new();
-    if !collinear {
-        for k in 0..hull.len() {
-            expected_boundary.push((hull[k], hull[(k + 1) % hull.len()]));
-        }
-    }
+/// The boundary edges (location pairs) against the hull's edges (`hull`: its locations, CCW;
+/// empty when collinear); `loc_rep` names a location by a point index for the report.
+fn check_boundary(
+    mut boundary: Vec<(u32, u32)>,
+    hull: &[u32],
+    loc_rep: impl Fn(u32) -> u32,
+    report: &mut CheckReport,
+) {
+    let mut expected_boundary: Vec<(u32, u32)> = (0..hull.len())
+        .map(|k| (hull[k], hull[(k + 1) % hull.len()]))
+        .collect();
     expected_boundary.sort_unstable();
     boundary.sort_unstable();
     boundary.dedup();
-    let loc_rep = |l: u32| {
-        if used_by[l as usize] != u32::MAX {
-            used_by[l as usize]
+    let (mut i, mut j) = (0, 0);
+    while i < boundary.len() || j < expected_boundary.len() {
+        if j == expected_boundary.len()
+            || (i < boundary.len() && boundary[i] < expected_boundary[j])
+        {
+            report.add(Problem::NotHullEdge {
+                from: loc_rep(boundary[i].0),
+                to: loc_rep(boundary[i].1),
+            });
+            i += 1;
+        } else if i == boundary.len() || expected_boundary[j] < boundary[i] {
+            report.add(Problem::MissingHullEdge {
+                from: loc_rep(expected_boundary[j].0),
+                to: loc_rep(expected_boundary[j].1),
+            });
+            j += 1;
         } else {
-            reps[l as usize]
-        }
-    };
-    {
-        let (mut i, mut j) = (0, 0);
-        while i < boundary.len() || j < expected_boundary.len() {
-            if j == expected_boundary.len()
-                || (i < boundary.len() && boundary[i] < expected_boundary[j])
-            {
-                report.add(Problem::NotHullEdge {
-                    from: loc_rep(boundary[i].0),
-                    to: loc_rep(boundary[i].1),
-                });
-                i += 1;
-            } else if i == boundary.len() || expected_boundary[j] < boundary[i] {
-                report.add(Problem::MissingHullEdge {
-                    from: loc_rep(expected_boundary[j].0),
-                    to: loc_rep(expected_boundary[j].1),
-                });
-                j += 1;
-            } else {
-                i += 1;
-                j += 1;
-            }
+            i += 1;
+            j += 1;
         }
     }
-
-    let expected = if collinear || distinct < 3 {
-        0
-    } else {
-        2 * distinct - hull.len() - 2
-    };
-    if triangles.len() != expected {
-        report.add(Problem::TriangleCount {
-            expected,
-            found: triangles.len(),
-        });
-    }
-    report
 }
 
+/// Highest set bit a rescaled coordinate may have: `2^100`, so the degree-4 terms of the
+/// incircle determinant stay below about `2^400`, far from overflow (`2^1024`).
+///
+/// The same range as the engines' working copy ([`crate::input`]); written here again on
+/// purpose: the validator shares no code with what it validates.
+const TOP_BIT_MAX: i32 = 100;
+/// Lowest set bit a rescaled coordinate may have: `2^−200`, so the degree-4 terms stay above
+/// about `2^−800`, far from underflow (`2^−1074`).
+const BOTTOM_BIT_MIN: i32 = -200;
+/// Largest power-of-two step of one multiplication: `2^1000` is finite, so every partial
+/// product of a rescaling is exact.
+const STEP_MAX: i32 = 1000;
+
 /// Multiplies all coordinates by one power of two (exact) so that their highest set bit is at
-/// most 2^100 and their lowest at least 2^−200 when the spread allows, keeping the degree-4
-/// predicate terms clear of overflow and underflow.
+/// most [`TOP_BIT_MAX`] and their lowest at least [`BOTTOM_BIT_MIN`] when the spread allows,
+/// keeping the degree-4 predicate terms clear of overflow and underflow.
 fn rescaled(points: &[[f64; 2]]) -> Vec<[f64; 2]> {
     let (mut top, mut bottom) = (i32::MIN, i32::MAX);
     for &v in points.iter().flatten() {
@@ -415,14 +458,18 @@ fn rescaled(points: &[[f64; 2]]) -> Vec<[f64; 2]> {
         }
     }
     // One zero (`-0.0 + 0.0 == +0.0`), so sorting by `total_cmp` groups equal locations.
-    if top == i32::MIN || (top <= 100 && bottom >= -200) {
+    if top == i32::MIN || (top <= TOP_BIT_MAX && bottom >= BOTTOM_BIT_MIN) {
         return points.iter().map(|p| [p[0] + 0.0, p[1] + 0.0]).collect();
     }
-    let e = if top > 100 { 100 - top } else { -200 - bottom };
+    let e = if top > TOP_BIT_MAX {
+        TOP_BIT_MAX - top
+    } else {
+        BOTTOM_BIT_MIN - bottom
+    };
     let mul = |v: f64| {
         let (mut v, mut k) = (v, e);
         while k != 0 {
-            let s = k.clamp(-1000, 1000);
+            let s = k.clamp(-STEP_MAX, STEP_MAX);
             v *= 2f64.powi(s);
             k -= s;
         }

@@ -133,6 +133,43 @@ pub fn contours(
     triangles: &[u32],
     levels: &[f64],
 ) -> Result<Vec<ContourLine>, Error> {
+    check_tin(xy, z, triangles)?;
+    let mut levels: Vec<f64> = levels.iter().copied().filter(|l| l.is_finite()).collect();
+    levels.sort_by(f64::total_cmp);
+    levels.dedup();
+    if levels.is_empty() {
+        return Ok(Vec::new());
+    }
+    let (ends, segments) = segments(xy, z, triangles, &levels);
+    let tin = Crossings { xy, z, ends };
+    // Group by level (counting sort), then chain each level's segments.
+    let mut count = vec![0usize; levels.len() + 1];
+    for s in &segments {
+        count[s.level as usize + 1] += 1;
+    }
+    for i in 1..count.len() {
+        count[i] += count[i - 1];
+    }
+    let mut order = vec![0u32; segments.len()];
+    let mut fill = count.clone();
+    for (i, s) in segments.iter().enumerate() {
+        order[fill[s.level as usize]] = i as u32;
+        fill[s.level as usize] += 1;
+    }
+    let mut lines = Vec::new();
+    let mut chains = Chains::default();
+    for (li, &level) in levels.iter().enumerate() {
+        let group: Vec<Segment> = order[count[li]..count[li + 1]]
+            .iter()
+            .map(|&s| segments[s as usize])
+            .collect();
+        chains.chain(&tin, level, &group, &mut lines);
+    }
+    Ok(lines)
+}
+
+/// The checks of the input: one finite z per point, every triangle vertex a point.
+fn check_tin(xy: &[[f64; 2]], z: &[f64], triangles: &[u32]) -> Result<(), Error> {
     if z.len() != xy.len() {
         return Err(Error::LengthMismatch {
             points: xy.len(),
@@ -148,14 +185,18 @@ pub fn contours(
             vertex: triangles[pos],
         });
     }
-    let mut levels: Vec<f64> = levels.iter().copied().filter(|l| l.is_finite()).collect();
-    levels.sort_by(f64::total_cmp);
-    levels.dedup();
-    if levels.is_empty() {
-        return Ok(Vec::new());
-    }
+    Ok(())
+}
 
-    // Edge ids: one per undirected edge, with its endpoints.
+/// The segments of every (sorted, distinct) level in every triangle, each from the edge the
+/// level enters by to the edge it leaves by (higher ground on the right), and the endpoints of
+/// each crossed edge (edge ids: one per undirected edge).
+fn segments(
+    xy: &[[f64; 2]],
+    z: &[f64],
+    triangles: &[u32],
+    levels: &[f64],
+) -> (Vec<[u32; 2]>, Vec<Segment>) {
     let mut edge_of: FxHashMap<(u32, u32), u32> = FxHashMap::default();
     edge_of.reserve(triangles.len());
     let mut ends: Vec<[u32; 2]> = Vec::new();
@@ -207,24 +248,23 @@ pub fn contours(
             });
         }
     }
+    (ends, segments)
+}
 
-    // Group by level (counting sort), then chain each level's segments.
-    let mut count = vec![0usize; levels.len() + 1];
-    for s in &segments {
-        count[s.level as usize + 1] += 1;
-    }
-    for i in 1..count.len() {
-        count[i] += count[i - 1];
-    }
-    let mut order = vec![0u32; segments.len()];
-    let mut fill = count.clone();
-    for (i, s) in segments.iter().enumerate() {
-        order[fill[s.level as usize]] = i as u32;
-        fill[s.level as usize] += 1;
-    }
+/// Where levels cross the TIN's edges.
+struct Crossings<'a> {
+    xy: &'a [[f64; 2]],
+    z: &'a [f64],
+    /// Endpoints of each crossed edge.
+    ends: Vec<[u32; 2]>,
+}
 
-    let point = |e: u32, level: f64| -> [f64; 2] {
-        let [a, b] = ends[e as usize];
+impl Crossings<'_> {
+    /// The point where `level` crosses edge `e` (its upper vertex itself when that is on the
+    /// level), clamped to the edge.
+    fn point(&self, e: u32, level: f64) -> [f64; 2] {
+        let (xy, z) = (self.xy, self.z);
+        let [a, b] = self.ends[e as usize];
         let (p, q) = if z[a as usize] < level {
             (a, b)
         } else {
@@ -241,82 +281,100 @@ pub fn contours(
             v.clamp(pp[k].min(pq[k]), pp[k].max(pq[k]))
         };
         [lerp(0), lerp(1)]
-    };
+    }
+}
 
-    let mut lines = Vec::new();
-    let mut starting: FxHashMap<u32, u32> = FxHashMap::default();
-    let mut ending: FxHashMap<u32, ()> = FxHashMap::default();
-    let mut used: Vec<bool> = Vec::new();
-    for (li, &level) in levels.iter().enumerate() {
-        let group = &order[count[li]..count[li + 1]];
+/// The chaining of one level's segments into maximal lines (scratch reused level to level).
+#[derive(Default)]
+struct Chains {
+    /// The segment starting at each edge, and the edges some segment ends at.
+    starting: FxHashMap<u32, u32>,
+    ending: FxHashMap<u32, ()>,
+    used: Vec<bool>,
+}
+
+impl Chains {
+    /// Joins the segments `group` of `level` through shared edges and appends the lines (of at
+    /// least two points): open lines first, from a boundary edge, then the closed ones.
+    fn chain(
+        &mut self,
+        tin: &Crossings<'_>,
+        level: f64,
+        group: &[Segment],
+        lines: &mut Vec<ContourLine>,
+    ) {
         if group.is_empty() {
-            continue;
+            return;
         }
-        starting.clear();
-        ending.clear();
-        used.clear();
-        used.resize(group.len(), false);
-        for (k, &s) in group.iter().enumerate() {
-            let s = segments[s as usize];
-            starting.insert(s.from, k as u32);
-            ending.insert(s.to, ());
+        self.starting.clear();
+        self.ending.clear();
+        self.used.clear();
+        self.used.resize(group.len(), false);
+        for (k, s) in group.iter().enumerate() {
+            self.starting.insert(s.from, k as u32);
+            self.ending.insert(s.to, ());
         }
-        let trace = |k0: usize, used: &mut Vec<bool>| -> ContourLine {
-            let mut points: Vec<[f64; 2]> = Vec::new();
-            let push = |p: [f64; 2], points: &mut Vec<[f64; 2]>| {
-                if points.last() != Some(&p) {
-                    points.push(p);
-                }
-            };
-            let first = segments[group[k0] as usize].from;
-            push(point(first, level), &mut points);
-            let mut k = k0;
-            let closed = loop {
-                used[k] = true;
-                let s = segments[group[k] as usize];
-                match starting.get(&s.to) {
-                    Some(&next) if next as usize == k0 => break true, // back at the start
-                    Some(&next) if !used[next as usize] => {
-                        push(point(s.to, level), &mut points);
-                        k = next as usize;
-                    }
-                    // A boundary edge, or (only in a mesh that is not a consistently oriented
-                    // 2-manifold) an edge whose other segment is taken already.
-                    _ => {
-                        push(point(s.to, level), &mut points);
-                        break false;
-                    }
-                }
-            };
-            if closed && points.len() > 1 && points.first() == points.last() {
-                points.pop();
-            }
-            ContourLine {
-                level,
-                points,
-                closed,
-            }
-        };
         // Open lines start on a boundary edge (no segment ends there); what remains is cycles.
         for k in 0..group.len() {
-            let s = segments[group[k] as usize];
-            if !used[k] && !ending.contains_key(&s.from) {
-                let line = trace(k, &mut used);
+            if !self.used[k] && !self.ending.contains_key(&group[k].from) {
+                let line = self.trace(tin, level, group, k);
                 if line.points.len() >= 2 {
                     lines.push(line);
                 }
             }
         }
         for k in 0..group.len() {
-            if !used[k] {
-                let line = trace(k, &mut used);
+            if !self.used[k] {
+                let line = self.trace(tin, level, group, k);
                 if line.points.len() >= 2 {
                     lines.push(line);
                 }
             }
         }
     }
-    Ok(lines)
+
+    /// The line through segment `k0` onward, until it closes or reaches the boundary.
+    fn trace(
+        &mut self,
+        tin: &Crossings<'_>,
+        level: f64,
+        group: &[Segment],
+        k0: usize,
+    ) -> ContourLine {
+        let mut points: Vec<[f64; 2]> = Vec::new();
+        let push = |p: [f64; 2], points: &mut Vec<[f64; 2]>| {
+            if points.last() != Some(&p) {
+                points.push(p);
+            }
+        };
+        push(tin.point(group[k0].from, level), &mut points);
+        let mut k = k0;
+        let closed = loop {
+            self.used[k] = true;
+            let s = group[k];
+            match self.starting.get(&s.to) {
+                Some(&next) if next as usize == k0 => break true, // back at the start
+                Some(&next) if !self.used[next as usize] => {
+                    push(tin.point(s.to, level), &mut points);
+                    k = next as usize;
+                }
+                // A boundary edge, or (only in a mesh that is not a consistently oriented
+                // 2-manifold) an edge whose other segment is taken already.
+                _ => {
+                    push(tin.point(s.to, level), &mut points);
+                    break false;
+                }
+            }
+        };
+        if closed && points.len() > 1 && points.first() == points.last() {
+            points.pop();
+        }
+        ContourLine {
+            level,
+            points,
+            closed,
+        }
+    }
 }
 
 #[cfg(test)]

@@ -40,17 +40,22 @@ impl Rect {
 
     /// The exact bounding box of `points` (empty, `min = +∞`, `max = −∞`, for no points).
     pub(crate) fn of_points(points: &[Point]) -> Rect {
-        let mut b = Rect::new(
-            [f64::INFINITY, f64::INFINITY],
-            [f64::NEG_INFINITY, f64::NEG_INFINITY],
-        );
-        for p in points {
-            b.min[0] = b.min[0].min(p[0]);
-            b.min[1] = b.min[1].min(p[1]);
-            b.max[0] = b.max[0].max(p[0]);
-            b.max[1] = b.max[1].max(p[1]);
-        }
-        b
+        points.iter().fold(Rect::EMPTY, |b, &p| b.including(p))
+    }
+
+    /// The box of nothing (`min = +∞`, `max = −∞`).
+    pub(crate) const EMPTY: Rect = Rect {
+        min: [f64::INFINITY, f64::INFINITY],
+        max: [f64::NEG_INFINITY, f64::NEG_INFINITY],
+    };
+
+    /// The smallest box holding this one and `p`.
+    #[inline(always)]
+    pub(crate) fn including(self, p: Point) -> Rect {
+        Rect::new(
+            [self.min[0].min(p[0]), self.min[1].min(p[1])],
+            [self.max[0].max(p[0]), self.max[1].max(p[1])],
+        )
     }
 
     /// The whole plane.

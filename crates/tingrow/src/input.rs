@@ -22,8 +22,17 @@ pub const MAX_SPREAD_BITS: u32 = 300;
 /// the hull sentinel, and a triangulation of `n` points has at most `2n − 5` triangles.
 pub const MAX_POINTS: usize = ((u32::MAX as usize) - 1 + 15) / 6;
 
+/// Highest set bit a working coordinate may have (`H + m ≤ 100` in the module docs): degree-4
+/// products stay below about `2^400`.
 const TOP_LIMIT: i32 = 100;
+/// Lowest set bit a working coordinate may have (`L + m ≥ −200`): degree-4 products stay above
+/// about `2^−800`.
 const BOTTOM_LIMIT: i32 = -200;
+/// The fast pass's smallest nonzero magnitude, `2^(BOTTOM_LIMIT + 53)`: a double at least this
+/// large has its lowest set bit at or above `2^(BOTTOM_LIMIT + 1)` (53 significand bits).
+const FAST_SMALLEST_EXP: i32 = BOTTOM_LIMIT + 53;
+/// Largest power-of-two step of one multiplication in [`scale`]: `2^1000` is finite.
+const STEP_MAX: i32 = 1000;
 
 /// A validated, rescaled, owned copy of the input points (and z, when given), ready to be
 /// triangulated. Building one is the only step that reads the caller's memory.
@@ -53,8 +62,9 @@ impl PointSet {
         }
         let mut coords = Vec::with_capacity(n);
         // Fast pass: the largest magnitude and the smallest nonzero one. Inside
-        // [2^-147, 2^100] every lowest set bit is at least 2^(-147-52) ≥ 2^-200 and every
-        // highest at most 2^100, so no rescaling is needed and the exact bit range is skipped.
+        // [2^FAST_SMALLEST_EXP, 2^TOP_LIMIT] every lowest set bit is at least 2^(-147-52) ≥
+        // 2^BOTTOM_LIMIT and every highest at most 2^TOP_LIMIT, so no rescaling is needed and the
+        // exact bit range is skipped.
         let (mut largest, mut smallest) = (0.0f64, f64::INFINITY);
         for i in 0..n {
             let p = point(i);
@@ -73,8 +83,8 @@ impl PointSet {
             }
             coords.push(p);
         }
-        let in_range =
-            largest <= 2f64.powi(100) && (smallest == f64::INFINITY || smallest >= 2f64.powi(-147));
+        let in_range = largest <= 2f64.powi(TOP_LIMIT)
+            && (smallest == f64::INFINITY || smallest >= 2f64.powi(FAST_SMALLEST_EXP));
         let scale_exponent = if in_range {
             0
         } else {
@@ -149,7 +159,7 @@ pub(crate) fn scale(v: f64, e: i32) -> f64 {
     let mut v = v;
     let mut e = e;
     while e != 0 {
-        let step = e.clamp(-1000, 1000);
+        let step = e.clamp(-STEP_MAX, STEP_MAX);
         v *= f64::powi(2.0, step);
         e -= step;
     }

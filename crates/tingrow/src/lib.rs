@@ -32,6 +32,9 @@
 //! The paper's own algorithms A, B and C are available for its experiment
 //! ([`Algorithm::PaperA`], …); they produce the same triangles, slowly.
 
+// No function of the core over 120 lines (the threshold is in clippy.toml).
+#![warn(clippy::too_many_lines)]
+
 mod builder;
 mod check;
 mod contour;

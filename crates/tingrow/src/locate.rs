@@ -28,6 +28,7 @@
 
 use std::borrow::Cow;
 
+use crate::geometry::Rect;
 use crate::input::{scale, PointSet};
 use crate::predicates::{orient2d, Point};
 use crate::triangulation::Triangulation;
@@ -41,8 +42,8 @@ pub struct Locator<'a> {
     pub(crate) halfedges: &'a [u32],
     /// Power of two applied to the points (and to each query).
     scale_exponent: i32,
-    /// Box of the (scaled) points: `[xmin, ymin, xmax, ymax]`.
-    bbox: [f64; 4],
+    /// Box of the (scaled) triangle vertices.
+    bbox: Rect,
     grid: StartGrid,
 }
 
@@ -94,21 +95,9 @@ impl<'a> Locator<'a> {
     ) -> Locator<'a> {
         assert_eq!(triangles.len(), halfedges.len(), "one twin per half-edge");
         let (points, scale_exponent) = working_points(points);
-        let mut bbox = [
-            f64::INFINITY,
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-            f64::NEG_INFINITY,
-        ];
-        for &v in triangles {
-            let p = points[v as usize];
-            bbox = [
-                bbox[0].min(p[0]),
-                bbox[1].min(p[1]),
-                bbox[2].max(p[0]),
-                bbox[3].max(p[1]),
-            ];
-        }
+        let bbox = triangles
+            .iter()
+            .fold(Rect::EMPTY, |b, &v| b.including(points[v as usize]));
         let grid = build_grid(&points, triangles, bbox);
         Locator {
             points,
@@ -175,11 +164,7 @@ impl<'a> Locator<'a> {
 
     pub(crate) fn locate_working(&self, q: Point, hint: Option<u32>) -> Option<Location> {
         // Outside the box (or NaN): outside the hull, no predicate needed.
-        if !(q[0] >= self.bbox[0]
-            && q[0] <= self.bbox[2]
-            && q[1] >= self.bbox[1]
-            && q[1] <= self.bbox[3])
-        {
+        if !self.bbox.contains(q) {
             return None;
         }
         if self.triangles.is_empty() {
@@ -310,9 +295,9 @@ fn working_points(points: &[[f64; 2]]) -> (Cow<'_, [Point]>, i32) {
     }
 }
 
-fn build_grid(points: &[Point], triangles: &[u32], bbox: [f64; 4]) -> StartGrid {
+fn build_grid(points: &[Point], triangles: &[u32], bbox: Rect) -> StartGrid {
     let m = triangles.len() / 3;
-    let (w, h) = (bbox[2] - bbox[0], bbox[3] - bbox[1]);
+    let (w, h) = (bbox.width(), bbox.height());
     let cells = (m / 2).clamp(1, 1 << 26) as f64;
     let (cols, rows) = if m == 0 || !(w > 0.0 && h > 0.0) || !(w * h).is_finite() {
         (1, 1)
@@ -325,8 +310,8 @@ fn build_grid(points: &[Point], triangles: &[u32], bbox: [f64; 4]) -> StartGrid 
     let mut grid = StartGrid {
         cols,
         rows,
-        x0: bbox[0],
-        y0: bbox[1],
+        x0: bbox.min[0],
+        y0: bbox.min[1],
         inv_w: if w > 0.0 { cols as f64 / w } else { 0.0 },
         inv_h: if h > 0.0 { rows as f64 / h } else { 0.0 },
         start: vec![NONE; cols * rows],

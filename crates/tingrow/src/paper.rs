@@ -154,6 +154,46 @@ impl Pending {
     }
 }
 
+/// The count limit and the caller's control, checked after every triangle.
+struct Progress<'a> {
+    limit: usize,
+    next_check: usize,
+    control: &'a dyn Control,
+}
+
+impl Progress<'_> {
+    /// `made` triangles so far: more than the limit is [`Error::TriangleLimit`]; every
+    /// [`CONTROL_EVERY`] triangles the control may cancel.
+    fn made(&mut self, made: usize) -> Result<(), Error> {
+        if made > self.limit {
+            return Err(Error::TriangleLimit { limit: self.limit });
+        }
+        if made >= self.next_check {
+            self.next_check += CONTROL_EVERY;
+            if !self.control.keep_going(made as u64, self.limit as u64) {
+                return Err(Error::Cancelled);
+            }
+        }
+        Ok(())
+    }
+}
+
+/// What a run made: triangles, the pending list's peak (the paper's k), closed points.
+struct Made {
+    triangles: Vec<u32>,
+    peak: u64,
+    closed_points: u64,
+}
+
+impl Variant {
+    fn internal(self, invariant: Invariant) -> Error {
+        Error::Internal {
+            algorithm: self.algorithm(),
+            invariant,
+        }
+    }
+}
+
 /// Runs one of the algorithms on the distinct working points `pts` with CCW hull `hull`;
 /// `expected` is `2V − H − 2`.
 pub(crate) fn run(
@@ -164,11 +204,6 @@ pub(crate) fn run(
     control: &dyn Control,
 ) -> Result<PaperOutput, Error> {
     let n = pts.len();
-    let limit = expected;
-    let internal = |invariant: Invariant| Error::Internal {
-        algorithm: variant.algorithm(),
-        invariant,
-    };
     let mut run = Run {
         pts,
         preds: Predicates::default(),
@@ -178,102 +213,190 @@ pub(crate) fn run(
         next_check: EVALUATIONS_PER_CHECK,
         cancelled: false,
     };
-    let all: Vec<u32> = (0..n as u32).collect();
-    let mut triangles: Vec<u32> = Vec::new();
-    let mut next_check = CONTROL_EVERY;
-    let mut check = |made: usize| -> Result<(), Error> {
-        if made > limit {
-            return Err(Error::TriangleLimit { limit });
-        }
-        if made >= next_check {
-            next_check += CONTROL_EVERY;
-            if !control.keep_going(made as u64, limit as u64) {
-                return Err(Error::Cancelled);
-            }
-        }
-        Ok(())
+    let mut progress = Progress {
+        limit: expected,
+        next_check: CONTROL_EVERY,
+        control,
     };
+    let all: Vec<u32> = (0..n as u32).collect();
+    let made = match variant {
+        Variant::A => grow_a(&mut run, &all, hull, &mut progress)?,
+        Variant::B | Variant::C => grow_bc(variant, &mut run, &all, hull, &mut progress)?,
+    };
+    let halfedges = checked_twins(&made.triangles, n, expected).map_err(|i| variant.internal(i))?;
+    Ok(PaperOutput {
+        triangles: made.triangles,
+        halfedges,
+        counters: GrowthCounters {
+            pending_peak: made.peak,
+            points_evaluated: run.evaluated,
+            closed_points: made.closed_points,
+            searches: run.searches,
+            predicates: run.preds.counts,
+            ..GrowthCounters::default()
+        },
+    })
+}
 
-    if variant == Variant::A {
-        let (p, q) = start_edge_a(&run, &all);
-        if !start_edge_is_delaunay(&mut run, &all, hull, p, q) {
-            return Err(internal(Invariant::StartEdge { a: p, b: q }));
-        }
+/// Algorithm A: from the nearest-neighbour start edge, both new edges always queued, new
+/// triangles looked up in the triangle list.
+fn grow_a(
+    run: &mut Run<'_>,
+    all: &[u32],
+    hull: &[u32],
+    progress: &mut Progress<'_>,
+) -> Result<Made, Error> {
+    let (p, q) = start_edge_a(run, all);
+    if !start_edge_is_delaunay(run, all, hull, p, q) {
+        return Err(Variant::A.internal(Invariant::StartEdge { a: p, b: q }));
+    }
+    if run.cancelled {
+        return Err(Error::Cancelled);
+    }
+    let mut triangles: Vec<u32> = Vec::new();
+    let mut queue: VecDeque<(u32, u32)> = VecDeque::from([(p, q), (q, p)]);
+    let mut peak = 2u64;
+    while let Some((i, j)) = queue.pop_front() {
+        let k = run.third_point(i, j, all);
         if run.cancelled {
             return Err(Error::Cancelled);
         }
-        let mut queue: VecDeque<(u32, u32)> = VecDeque::from([(p, q), (q, p)]);
-        let mut peak = 2u64;
-        while let Some((i, j)) = queue.pop_front() {
-            let k = run.third_point(i, j, &all);
-            if run.cancelled {
-                return Err(Error::Cancelled);
-            }
-            if k == NONE {
-                continue;
-            }
-            // Linear search of the triangle list, as in the paper's experiment.
-            let duplicate = triangles.chunks_exact(3).any(|t| {
-                (t[0] == i && t[1] == j && t[2] == k)
-                    || (t[0] == j && t[1] == k && t[2] == i)
-                    || (t[0] == k && t[1] == i && t[2] == j)
-            });
-            if duplicate {
-                continue;
-            }
-            triangles.extend_from_slice(&[i, j, k]);
-            check(triangles.len() / 3)?;
-            queue.push_back((k, j));
-            queue.push_back((i, k));
-            peak = peak.max(queue.len() as u64);
+        if k == NONE {
+            continue;
         }
-        let halfedges = checked_twins(&triangles, n, expected).map_err(internal)?;
-        return Ok(PaperOutput {
-            triangles,
-            halfedges,
-            counters: GrowthCounters {
-                pending_peak: peak,
-                points_evaluated: run.evaluated,
-                searches: run.searches,
-                predicates: run.preds.counts,
-                ..GrowthCounters::default()
-            },
+        // Linear search of the triangle list, as in the paper's experiment.
+        let duplicate = triangles.chunks_exact(3).any(|t| {
+            (t[0] == i && t[1] == j && t[2] == k)
+                || (t[0] == j && t[1] == k && t[2] == i)
+                || (t[0] == k && t[1] == i && t[2] == j)
         });
+        if duplicate {
+            continue;
+        }
+        triangles.extend_from_slice(&[i, j, k]);
+        progress.made(triangles.len() / 3)?;
+        queue.push_back((k, j));
+        queue.push_back((i, k));
+        peak = peak.max(queue.len() as u64);
+    }
+    Ok(Made {
+        triangles,
+        peak,
+        closed_points: 0,
+    })
+}
+
+/// Algorithm C's state beyond B: the candidate set with removal, queued-edge counts, and the
+/// priority point.
+struct Closing {
+    alive: Vec<u32>,
+    /// Position of each point in `alive`, or `NONE` once closed.
+    slot: Vec<u32>,
+    count: Vec<u32>,
+    has_triangle: Vec<bool>,
+    closed_points: u64,
+    priority: u32,
+}
+
+impl Closing {
+    fn new(n: usize) -> Closing {
+        Closing {
+            alive: (0..n as u32).collect(),
+            slot: (0..n as u32).collect(),
+            count: vec![0; n],
+            has_triangle: vec![false; n],
+            closed_points: 0,
+            priority: NONE,
+        }
     }
 
-    // B and C.
+    /// Queues the new edge `e = u → v` by the priority-point rule (`older`: its endpoint on
+    /// the base edge).
+    fn queue(&mut self, pending: &mut Pending, u: u32, v: u32, older: u32) {
+        let e = edge_key(u, v);
+        self.count[u as usize] += 1;
+        self.count[v as usize] += 1;
+        if self.priority != NONE {
+            if u == self.priority || v == self.priority {
+                pending.push_front(e);
+            } else {
+                pending.push_back(e);
+            }
+        } else {
+            self.priority = older;
+            let mine: Vec<u64> = pending
+                .queue
+                .iter()
+                .copied()
+                .filter(|&q| {
+                    pending.contains(q) && ((q >> 32) as u32 == older || q as u32 == older)
+                })
+                .collect();
+            for q in mine.into_iter().rev() {
+                pending.push_front(q);
+            }
+            pending.push_front(e);
+        }
+    }
+
+    /// Removes the points of the new triangle that are closed from the candidate set.
+    fn close(&mut self, tri: [u32; 3]) {
+        for v in tri {
+            if self.has_triangle[v as usize]
+                && self.count[v as usize] == 0
+                && self.slot[v as usize] != NONE
+            {
+                let s = self.slot[v as usize] as usize;
+                let last = *self.alive.last().expect("alive point");
+                self.alive.swap_remove(s);
+                if last != v {
+                    self.slot[last as usize] = s as u32;
+                }
+                self.slot[v as usize] = NONE;
+                self.closed_points += 1;
+            }
+        }
+        if self.priority != NONE && self.slot[self.priority as usize] == NONE {
+            self.priority = NONE;
+        }
+    }
+}
+
+/// Algorithms B and C: from the hull edge `H0 → H1` by the §2.1 rule; C also closes points and
+/// orders by the priority point.
+fn grow_bc(
+    variant: Variant,
+    run: &mut Run<'_>,
+    all: &[u32],
+    hull: &[u32],
+    progress: &mut Progress<'_>,
+) -> Result<Made, Error> {
     let mut hull_next: FxHashMap<u32, u32> = FxHashMap::default();
     for k in 0..hull.len() {
         hull_next.insert(hull[k], hull[(k + 1) % hull.len()]);
     }
     let is_hull_edge = |u: u32, v: u32| hull_next.get(&u) == Some(&v);
     let mut pending = Pending::default();
-    // C only: candidate set with removal, queued-edge counts, and the priority point.
-    let mut alive: Vec<u32> = all.clone();
-    let mut slot: Vec<u32> = all.clone();
-    let mut count = vec![0u32; if variant == Variant::C { n } else { 0 }];
-    let mut has_triangle = vec![false; if variant == Variant::C { n } else { 0 }];
-    let mut closed_points = 0u64;
-    let mut priority = NONE;
-
+    let mut closing = (variant == Variant::C).then(|| Closing::new(all.len()));
+    let mut triangles: Vec<u32> = Vec::new();
     // The base edge i → j is expanded on its left.
     let (mut i, mut j) = (hull[0], hull[1]);
     loop {
-        let candidates: &[u32] = if variant == Variant::C { &alive } else { &all };
+        let candidates: &[u32] = closing.as_ref().map_or(all, |c| &c.alive);
         let k = run.third_point(i, j, candidates);
         if run.cancelled {
             return Err(Error::Cancelled);
         }
         if k == NONE {
             // Only a hull edge has no point on its left, and hull edges are never queued.
-            return Err(internal(Invariant::NoThirdPoint { a: i, b: j }));
+            return Err(variant.internal(Invariant::NoThirdPoint { a: i, b: j }));
         }
         triangles.extend_from_slice(&[i, j, k]);
-        check(triangles.len() / 3)?;
-        if variant == Variant::C {
+        progress.made(triangles.len() / 3)?;
+        if let Some(c) = &mut closing {
             // The base edge left the queue when it was popped.
             for v in [i, j, k] {
-                has_triangle[v as usize] = true;
+                c.has_triangle[v as usize] = true;
             }
         }
         let mut queued: [Option<(u32, u32, u32)>; 2] = [None, None];
@@ -282,85 +405,34 @@ pub(crate) fn run(
                 continue;
             }
             if pending.remove(edge_key(v, u)) {
-                if variant == Variant::C {
-                    count[u as usize] -= 1;
-                    count[v as usize] -= 1;
+                if let Some(c) = &mut closing {
+                    c.count[u as usize] -= 1;
+                    c.count[v as usize] -= 1;
                 }
                 continue;
             }
             queued[slot_no] = Some((u, v, older));
         }
         for (u, v, older) in queued.into_iter().flatten() {
-            let e = edge_key(u, v);
-            if variant == Variant::C {
-                count[u as usize] += 1;
-                count[v as usize] += 1;
-                if priority != NONE {
-                    if u == priority || v == priority {
-                        pending.push_front(e);
-                    } else {
-                        pending.push_back(e);
-                    }
-                } else {
-                    priority = older;
-                    let mine: Vec<u64> = pending
-                        .queue
-                        .iter()
-                        .copied()
-                        .filter(|&q| {
-                            pending.contains(q) && ((q >> 32) as u32 == older || q as u32 == older)
-                        })
-                        .collect();
-                    for q in mine.into_iter().rev() {
-                        pending.push_front(q);
-                    }
-                    pending.push_front(e);
-                }
-            } else {
-                pending.push_back(e);
+            match &mut closing {
+                Some(c) => c.queue(&mut pending, u, v, older),
+                None => pending.push_back(edge_key(u, v)),
             }
         }
-        if variant == Variant::C {
-            for v in [i, j, k] {
-                if has_triangle[v as usize] && count[v as usize] == 0 && slot[v as usize] != NONE {
-                    let s = slot[v as usize] as usize;
-                    let last = *alive.last().expect("alive point");
-                    alive.swap_remove(s);
-                    if last != v {
-                        slot[last as usize] = s as u32;
-                    }
-                    slot[v as usize] = NONE;
-                    closed_points += 1;
-                }
-            }
-            if priority != NONE && slot[priority as usize] == NONE {
-                priority = NONE;
-            }
+        if let Some(c) = &mut closing {
+            c.close([i, j, k]);
         }
-        match pending.pop() {
-            Some(e) => {
-                i = (e >> 32) as u32;
-                j = e as u32;
-                if variant == Variant::C {
-                    count[i as usize] -= 1;
-                    count[j as usize] -= 1;
-                }
-            }
-            None => break,
+        let Some(e) = pending.pop() else { break };
+        (i, j) = ((e >> 32) as u32, e as u32);
+        if let Some(c) = &mut closing {
+            c.count[i as usize] -= 1;
+            c.count[j as usize] -= 1;
         }
     }
-    let halfedges = checked_twins(&triangles, n, expected).map_err(internal)?;
-    Ok(PaperOutput {
+    Ok(Made {
         triangles,
-        halfedges,
-        counters: GrowthCounters {
-            pending_peak: pending.peak,
-            points_evaluated: run.evaluated,
-            closed_points,
-            searches: run.searches,
-            predicates: run.preds.counts,
-            ..GrowthCounters::default()
-        },
+        peak: pending.peak,
+        closed_points: closing.map_or(0, |c| c.closed_points),
     })
 }
 
