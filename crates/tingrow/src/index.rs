@@ -632,7 +632,7 @@ impl GridIndex {
     }
 
     /// Live points in the whole index.
-    #[allow(dead_code)]
+    #[cfg(test)]
     pub fn live_points(&self) -> u32 {
         self.nodes[0].live
     }
@@ -915,12 +915,6 @@ impl GridIndex {
             + self.starts.capacity() * 4
             + self.live.capacity()
             + self.children.capacity() * 4
-    }
-
-    /// Number of leaf cells (for statistics).
-    #[allow(dead_code)]
-    pub fn cell_count(&self) -> usize {
-        self.live.len()
     }
 }
 

@@ -381,20 +381,23 @@ fn count_check(algorithm: Algorithm, made: usize, expected: usize) -> Result<(),
 /// Builds with debug assertions (and the test suite, through the `self-check` feature) validate
 /// every result exactly before returning it: a wrong mesh is a bug, reported as
 /// [`Error::Internal`], never returned.
-#[allow(unused_variables)]
+#[cfg(any(debug_assertions, feature = "self-check"))]
 fn self_check(coords: &[Point], triangles: &[u32], algorithm: Algorithm) -> Result<(), Error> {
-    #[cfg(any(debug_assertions, feature = "self-check"))]
-    {
-        let report = crate::check::check_flat(coords, triangles);
-        if !report.is_valid() {
-            return Err(Error::Internal {
-                algorithm,
-                invariant: Invariant::NotDelaunay {
-                    problems: report.problems.len(),
-                },
-            });
-        }
+    let report = crate::check::check_flat(coords, triangles);
+    if !report.is_valid() {
+        return Err(Error::Internal {
+            algorithm,
+            invariant: Invariant::NotDelaunay {
+                problems: report.problems.len(),
+            },
+        });
     }
+    Ok(())
+}
+
+/// Release builds without the `self-check` feature trust the engines' own checks.
+#[cfg(not(any(debug_assertions, feature = "self-check")))]
+fn self_check(_: &[Point], _: &[u32], _: Algorithm) -> Result<(), Error> {
     Ok(())
 }
 
