@@ -26,12 +26,12 @@
 use rustc_hash::FxHashMap;
 use std::collections::VecDeque;
 
-use crate::error::Error;
-use crate::index::{BestFirstVisitor, CellVisitor, Frontier, GridIndex, NONE};
-use crate::predicates::{
-    box_may_reach_left, surely_obtuse_at, CircumDisk, Point, PredicateCounts, Predicates, U,
-};
-use crate::Control;
+use crate::error::{Error, Invariant};
+use crate::geometry::{Disk, Rect};
+use crate::index::{BestFirstVisitor, CellVisitor, Frontier, GridIndex};
+use crate::mesh::{next_halfedge, prev_halfedge, NONE};
+use crate::predicates::{surely_obtuse_at, Point, PredicateCounts, Predicates, U};
+use crate::{Algorithm, Control};
 
 pub(crate) const HAS_TRIANGLE: u8 = 0x80;
 pub(crate) const CLOSED: u8 = 0x40;
@@ -54,30 +54,13 @@ const DIRECT_SECOND_S: f64 = 8.0 * S0;
 /// How often (in triangles) the engine calls its [`Control`].
 pub(crate) const CONTROL_EVERY: usize = 1 << 16;
 
-#[inline(always)]
-pub(crate) fn next_halfedge(e: u32) -> u32 {
-    if e % 3 == 2 {
-        e - 2
-    } else {
-        e + 1
+/// The broken invariant of an expanded edge `a → b` with no point on its left (working ids;
+/// the pipeline maps them to input indices).
+fn no_third_point(a: u32, b: u32) -> Error {
+    Error::Internal {
+        algorithm: Algorithm::Growth,
+        invariant: Invariant::NoThirdPoint { a, b },
     }
-}
-
-#[inline(always)]
-pub(crate) fn prev_halfedge(e: u32) -> u32 {
-    if e % 3 == 0 {
-        e + 2
-    } else {
-        e - 1
-    }
-}
-
-/// Queue discipline (the priority-point rule is the default; FIFO is the paper's B order).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(crate) enum Discipline {
-    Priority,
-    #[allow(dead_code)]
-    Fifo,
 }
 
 /// Counters of one growth run.
@@ -89,15 +72,47 @@ pub(crate) struct GrowthCounters {
     pub search_rounds: u64,
     pub searches: u64,
     pub closed_points: u64,
-    pub stale_pops: u64,
     pub predicates: PredicateCounts,
+}
+
+impl GrowthCounters {
+    /// Adds the search work of another run (of a tile, or of the final pass): sums, and the
+    /// larger `pending_peak`. `closed_points` is left alone: the points a tile closes are not
+    /// closed for the whole set.
+    pub fn add_work(&mut self, other: &GrowthCounters) {
+        self.points_evaluated += other.points_evaluated;
+        self.cells_visited += other.cells_visited;
+        self.searches += other.searches;
+        self.search_rounds += other.search_rounds;
+        self.predicates.add(&other.predicates);
+        self.pending_peak = self.pending_peak.max(other.pending_peak);
+    }
+}
+
+/// What an engine is built from.
+pub(crate) struct Setup<'a> {
+    /// The working points (ids are positions).
+    pub pts: &'a [Point],
+    /// Their index (closed points are removed from it as the growth goes).
+    pub index: GridIndex,
+    /// The CCW convex hull (working ids); the growth starts from `hull[0] → hull[1]`.
+    pub hull: &'a [u32],
+    /// The exact triangle count `2V − H − 2`: one more triangle is [`Error::TriangleLimit`].
+    pub limit: usize,
+    /// Becomes the output triangle array (lending one with enough capacity avoids a second
+    /// allocation of the largest array); the starting mesh for [`Engine::with_mesh`].
+    pub triangles: Vec<u32>,
+    /// Becomes the output half-edges; the starting mesh's twins for [`Engine::with_mesh`].
+    pub halfedges: Vec<u32>,
 }
 
 /// The growth engine over working points `pts` (ids are positions).
 pub(crate) struct Engine<'a> {
     pts: &'a [Point],
     index: GridIndex,
-    root_box: [f64; 4],
+    root_box: Rect,
+    /// The hull edge [`Engine::run`] starts from.
+    start: [u32; 2],
     state: Vec<u8>,
     overflow: FxHashMap<u32, u32>,
     hull_next: FxHashMap<u32, u32>,
@@ -111,7 +126,6 @@ pub(crate) struct Engine<'a> {
     pending_count: u64,
     queue: VecDeque<u32>,
     priority: u32,
-    discipline: Discipline,
     limit: usize,
     preds: Predicates,
     /// The best-first search's queue, reused from search to search.
@@ -125,43 +139,26 @@ pub(crate) struct Engine<'a> {
 }
 
 impl<'a> Engine<'a> {
-    /// `hull`: CCW hull (working ids); `triangle_limit`: the exact triangle count expected.
-    /// `buffer` becomes the output triangle array (its contents are discarded; lending a
-    /// buffer with enough capacity avoids a second allocation of the largest array).
-    pub fn new(
-        pts: &'a [Point],
-        index: GridIndex,
-        hull: &[u32],
-        triangle_limit: usize,
-        discipline: Discipline,
-        buffer: Vec<u32>,
-    ) -> Self {
-        Self::new_reusing(
+    /// An engine with no triangles yet (`setup.triangles` and `setup.halfedges` are lent
+    /// arrays: their contents are discarded). Call [`Engine::run`] or [`Engine::seed_edge`].
+    pub fn new(mut setup: Setup<'a>) -> Self {
+        setup.triangles.clear();
+        setup.halfedges.clear();
+        Self::from_setup(setup)
+    }
+
+    /// The engine over `setup`, its arrays reserved to the limit and kept as they are.
+    fn from_setup(setup: Setup<'a>) -> Self {
+        let Setup {
             pts,
             index,
             hull,
-            triangle_limit,
-            discipline,
-            buffer,
-            Vec::new(),
-        )
-    }
-
-    /// [`Engine::new`], also lending the array that becomes the output half-edges (its
-    /// contents are discarded).
-    pub fn new_reusing(
-        pts: &'a [Point],
-        index: GridIndex,
-        hull: &[u32],
-        triangle_limit: usize,
-        discipline: Discipline,
-        mut buffer: Vec<u32>,
-        mut halfedges: Vec<u32>,
-    ) -> Self {
-        buffer.clear();
-        buffer.reserve(3 * triangle_limit);
-        halfedges.clear();
-        halfedges.reserve(3 * triangle_limit);
+            limit,
+            mut triangles,
+            mut halfedges,
+        } = setup;
+        triangles.reserve((3 * limit).saturating_sub(triangles.len()));
+        halfedges.reserve((3 * limit).saturating_sub(halfedges.len()));
         let mut state = vec![0u8; pts.len()];
         let mut hull_next = FxHashMap::default();
         hull_next.reserve(hull.len());
@@ -175,18 +172,18 @@ impl<'a> Engine<'a> {
             pts,
             index,
             root_box,
+            start: [hull[0], hull[1]],
             state,
             overflow: FxHashMap::default(),
             hull_next,
-            triangles: buffer,
+            triangles,
             halfedges,
             out: vec![NONE; pts.len()],
             extra: FxHashMap::default(),
             pending_count: 0,
             queue: VecDeque::new(),
             priority: NONE,
-            discipline,
-            limit: triangle_limit,
+            limit,
             preds: Predicates::default(),
             frontier: Frontier::default(),
             budget: u64::MAX,
@@ -196,13 +193,13 @@ impl<'a> Engine<'a> {
     }
 
     /// Grows the whole triangulation from the hull edge `hull[0] → hull[1]`.
-    pub fn run(&mut self, hull: &[u32], control: &dyn Control) -> Result<(), Error> {
-        let (a, b) = (hull[0], hull[1]);
+    pub fn run(&mut self, control: &dyn Control) -> Result<(), Error> {
+        let [a, b] = self.start;
         let k = self.find_third(a, b);
         if k == NONE {
             // The hull has three or more non-collinear points, so its first edge has a point on
             // its left: this cannot happen with exact predicates.
-            return Err(Error::TriangleLimit { limit: self.limit });
+            return Err(no_third_point(a, b));
         }
         self.make_triangle(a, b, k, NONE)?;
         self.grow(control)
@@ -230,7 +227,7 @@ impl<'a> Engine<'a> {
             k => (a, b, k),
         };
         if k == NONE {
-            return Err(Error::TriangleLimit { limit: self.limit });
+            return Err(no_third_point(a, b));
         }
         let t = self.triangles.len() as u32;
         self.make_triangle(a, b, k, NONE)?;
@@ -253,31 +250,17 @@ impl<'a> Engine<'a> {
         Ok(())
     }
 
-    /// Starts from an existing partial mesh: `triangles` (working ids, 3 per triangle, CCW, all
-    /// of them triangles of the final triangulation) with their twin relation `halfedges`
-    /// (`NONE` where the neighbour is not in the mesh). Every twin-less non-hull half-edge
-    /// becomes pending, and points whose fan is complete are closed (in bulk: the index's live
-    /// counts are rebuilt once). Call [`Engine::grow`] next.
-    pub fn with_mesh(
-        pts: &'a [Point],
-        index: GridIndex,
-        hull: &[u32],
-        triangle_limit: usize,
-        discipline: Discipline,
-        mut triangles: Vec<u32>,
-        mut halfedges: Vec<u32>,
-    ) -> Result<Self, Error> {
-        if triangles.len() / 3 > triangle_limit {
-            return Err(Error::TriangleLimit {
-                limit: triangle_limit,
-            });
+    /// Starts from an existing partial mesh: `setup.triangles` (working ids, 3 per triangle,
+    /// CCW, all of them triangles of the final triangulation) with their twin relation
+    /// `setup.halfedges` (`NONE` where the neighbour is not in the mesh). Every twin-less
+    /// non-hull half-edge becomes pending, and points whose fan is complete are closed (in
+    /// bulk: the index's live counts are rebuilt once). Call [`Engine::grow`] next (or
+    /// [`Engine::run`] when the mesh is empty).
+    pub fn with_mesh(setup: Setup<'a>) -> Result<Self, Error> {
+        if setup.triangles.len() / 3 > setup.limit {
+            return Err(Error::TriangleLimit { limit: setup.limit });
         }
-        let mut engine = Engine::new(pts, index, hull, 0, discipline, Vec::new());
-        engine.limit = triangle_limit;
-        triangles.reserve((3 * triangle_limit).saturating_sub(triangles.len()));
-        halfedges.reserve((3 * triangle_limit).saturating_sub(halfedges.len()));
-        engine.triangles = triangles;
-        engine.halfedges = halfedges;
+        let mut engine = Engine::from_setup(setup);
         for &v in &engine.triangles {
             engine.state[v as usize] |= HAS_TRIANGLE;
         }
@@ -329,7 +312,7 @@ impl<'a> Engine<'a> {
         let mut next_check = CONTROL_EVERY;
         while let Some(h) = self.queue.pop_front() {
             if self.halfedges[h as usize] != NONE {
-                self.counters.stale_pops += 1;
+                // Matched after it was queued (the queue deletes lazily).
                 continue;
             }
             // Existing half-edge x → y; the new triangle lies left of y → x.
@@ -337,7 +320,7 @@ impl<'a> Engine<'a> {
             let y = self.triangles[next_halfedge(h) as usize];
             let k = self.find_third(y, x);
             if k == NONE {
-                return Err(Error::TriangleLimit { limit: self.limit });
+                return Err(no_third_point(y, x));
             }
             self.make_triangle(y, x, k, h)?;
             if self.counters.points_evaluated
@@ -487,24 +470,21 @@ impl<'a> Engine<'a> {
         self.halfedges[f as usize] = e;
     }
 
+    /// Queues the new pending edge `e = u → v` of triangle `t` by the priority-point rule
+    /// (module docs); `older` is its endpoint on the base edge.
     fn enqueue(&mut self, e: u32, u: u32, v: u32, older: u32, t: u32) {
-        match self.discipline {
-            Discipline::Fifo => self.queue.push_back(e),
-            Discipline::Priority => {
-                if self.priority != NONE {
-                    if u == self.priority || v == self.priority {
-                        self.queue.push_front(e);
-                    } else {
-                        self.queue.push_back(e);
-                    }
-                } else {
-                    self.priority = older;
-                    if let Some(other) = self.other_boundary_edge(older, t, e) {
-                        self.queue.push_front(other);
-                    }
-                    self.queue.push_front(e);
-                }
+        if self.priority != NONE {
+            if u == self.priority || v == self.priority {
+                self.queue.push_front(e);
+            } else {
+                self.queue.push_back(e);
             }
+        } else {
+            self.priority = older;
+            if let Some(other) = self.other_boundary_edge(older, t, e) {
+                self.queue.push_front(other);
+            }
+            self.queue.push_front(e);
         }
     }
 
@@ -634,7 +614,7 @@ impl<'a> Engine<'a> {
                     break;
                 }
                 !search.best_hi.is_finite()
-            } else if contains(&query, &self.root_box) {
+            } else if query.contains_rect(&self.root_box) {
                 break;
             } else {
                 false
@@ -645,17 +625,17 @@ impl<'a> Engine<'a> {
                 // inside its circle, so that circle's box covers the search of any later best
                 // as well.
                 let region = search.region_box();
-                if contains(&query, &region) {
+                if query.contains_rect(&region) {
                     break;
                 }
-                query = if begun { union(query, region) } else { region };
+                query = if begun { query.union(region) } else { region };
             } else {
                 s = if search.best != NONE {
                     search.best_hi
                 } else {
                     4.0 * s
                 };
-                query = union(query, search.pencil_box(s));
+                query = query.union(search.pencil_box(s));
             }
             rounds += 1;
             // A second round whose circle is not much larger than the first is scanned
@@ -701,31 +681,6 @@ impl<'a> Engine<'a> {
     }
 }
 
-#[inline(always)]
-fn contains(outer: &[f64; 4], inner: &[f64; 4]) -> bool {
-    outer[0] <= inner[0] && outer[1] <= inner[1] && outer[2] >= inner[2] && outer[3] >= inner[3]
-}
-
-#[inline(always)]
-fn union(p: [f64; 4], q: [f64; 4]) -> [f64; 4] {
-    [
-        p[0].min(q[0]),
-        p[1].min(q[1]),
-        p[2].max(q[2]),
-        p[3].max(q[3]),
-    ]
-}
-
-#[inline(always)]
-fn intersect(p: [f64; 4], q: [f64; 4]) -> [f64; 4] {
-    [
-        p[0].max(q[0]),
-        p[1].max(q[1]),
-        p[2].min(q[2]),
-        p[3].min(q[3]),
-    ]
-}
-
 /// The third-point search of one base edge, as an index visitor.
 ///
 /// Float quantities are computed from the rounded midpoint `m̃` and normal `ñ`; every bound
@@ -752,13 +707,13 @@ struct ThirdPoint<'s> {
     big_m: f64,
     best: u32,
     best_pt: Point,
-    /// Float `s` of the best candidate and a proven upper bound of its exact `s`
-    /// (`+∞` when the float bound failed and only exact comparisons are valid).
-    best_s: f64,
+    /// Proven bounds of the best candidate's exact `s` (`±∞` when the float bound failed and
+    /// only exact comparisons are valid).
     best_hi: f64,
     best_lo: f64,
-    /// Pruning disk of the pencil circle `best_hi` (centre, squared-distance threshold).
-    disk: Option<(f64, f64, f64)>,
+    /// Pruning disk: the pencil circle `best_hi` (or the best candidate's circumdisk when the
+    /// float bound on `s` failed).
+    disk: Option<Disk>,
     preds: &'s mut Predicates,
     evaluated: u64,
 }
@@ -793,7 +748,6 @@ impl<'s> ThirdPoint<'s> {
             big_m: mx.abs().max(my.abs()),
             best: NONE,
             best_pt: [0.0, 0.0],
-            best_s: f64::INFINITY,
             best_hi: f64::INFINITY,
             best_lo: f64::NEG_INFINITY,
             disk: None,
@@ -805,7 +759,7 @@ impl<'s> ThirdPoint<'s> {
     /// A box containing the part left of `a → b` of the exact pencil circle with parameter
     /// `s ≥ 0`: the bounding box of `a`, `b` and those of the circle's four axis-extreme points
     /// that are not clearly right of the edge, widened well past the rounding of `m̃`, `ñ`.
-    fn pencil_box(&self, s: f64) -> [f64; 4] {
+    fn pencil_box(&self, s: f64) -> Rect {
         let cx = self.mx + s * self.nx;
         let cy = self.my + s * self.ny;
         let r = (4.0 * self.l4 * (0.25 + s * s)).sqrt();
@@ -813,39 +767,31 @@ impl<'s> ThirdPoint<'s> {
         let slack = 1e-6 * r * len;
         let left = |qx: f64, qy: f64| (qx - self.mx) * self.nx + (qy - self.my) * self.ny > -slack;
         let (pa, pb) = (self.pa, self.pb);
-        let mut bx = [
-            pa[0].min(pb[0]),
-            pa[1].min(pb[1]),
-            pa[0].max(pb[0]),
-            pa[1].max(pb[1]),
-        ];
+        let mut bx = Rect::new(
+            [pa[0].min(pb[0]), pa[1].min(pb[1])],
+            [pa[0].max(pb[0]), pa[1].max(pb[1])],
+        );
         if left(cx - r, cy) {
-            bx[0] = bx[0].min(cx - r);
+            bx.min[0] = bx.min[0].min(cx - r);
         }
         if left(cx + r, cy) {
-            bx[2] = bx[2].max(cx + r);
+            bx.max[0] = bx.max[0].max(cx + r);
         }
         if left(cx, cy - r) {
-            bx[1] = bx[1].min(cy - r);
+            bx.min[1] = bx.min[1].min(cy - r);
         }
         if left(cx, cy + r) {
-            bx[3] = bx[3].max(cy + r);
+            bx.max[1] = bx.max[1].max(cy + r);
         }
         let margin = 1e-9 * (r + len) + 8.0 * U * (self.big_m + s.abs() * self.n1 + r);
-        [
-            bx[0] - margin,
-            bx[1] - margin,
-            bx[2] + margin,
-            bx[3] + margin,
-        ]
+        bx.grown(margin, margin)
     }
 
     /// Examines a candidate point.
     #[inline(always)]
     fn consider(&mut self, i: u32, p: Point) {
-        if let Some((cx, cy, r2)) = self.disk {
-            let (ex, ey) = (p[0] - cx, p[1] - cy);
-            if ex * ex + ey * ey > r2 * (1.0 + 32.0 * U) {
+        if let Some(disk) = &self.disk {
+            if disk.surely_excludes(p) {
                 return; // surely outside the best candidate's pencil circle
             }
         }
@@ -888,40 +834,39 @@ impl<'s> ThirdPoint<'s> {
     fn set_best(&mut self, i: u32, p: Point, sp: f64, e: f64) {
         self.best = i;
         self.best_pt = p;
-        self.best_s = sp;
         if e.is_finite() {
             self.best_hi = sp + e;
             self.best_lo = sp - e;
+            // The pencil circle `best_hi`: centre `m + s·n`, radius `|ab|·√(1/4 + s²)`,
+            // computed from the rounded `m̃`, `ñ`; the margin covers their rounding and that of
+            // the centre (as in `pencil_box`), the factor `1 + 1e-9` that of the radius.
             let cx = self.mx + self.best_hi * self.nx;
             let cy = self.my + self.best_hi * self.ny;
             let r2 = 4.0 * self.l4 * (0.25 + self.best_hi * self.best_hi);
             let margin = 1e-9 * r2.sqrt() + 8.0 * U * (self.big_m + self.best_hi.abs() * self.n1);
             let r = r2.sqrt() * (1.0 + 1e-9) + margin;
-            self.disk = Some((cx, cy, r * r));
+            self.disk = Some(Disk::with_radius(cx, cy, r, r - r2.sqrt()));
         } else {
             self.best_hi = f64::INFINITY;
             self.best_lo = f64::NEG_INFINITY;
-            self.disk = CircumDisk::enclosing(self.pa, self.pb, p).map(|d| (d.cx, d.cy, d.reject));
+            // The circumdisk's own enclosure, its threshold widened once more by `1 + 32u` (as
+            // the pruning has always done; the widening only keeps more points).
+            self.disk = Disk::enclosing(self.pa, self.pb, p).map(|d| Disk {
+                reject: d.reject * (1.0 + 32.0 * U),
+                ..d
+            });
         }
     }
 
     /// A box holding every point that could still beat the best candidate (from its rigorous
     /// circumdisk; used only when the float bound on `s` failed).
-    fn region_box(&self) -> [f64; 4] {
-        let mut bb = [
-            f64::NEG_INFINITY,
-            f64::NEG_INFINITY,
-            f64::INFINITY,
-            f64::INFINITY,
-        ];
-        if let Some(d) = CircumDisk::enclosing(self.pa, self.pb, self.best_pt) {
-            bb = intersect(bb, d.left_part_box(self.pa, self.pb));
+    fn region_box(&self) -> Rect {
+        let mut bb = Rect::PLANE;
+        if let Some(d) = Disk::enclosing(self.pa, self.pb, self.best_pt) {
+            bb = bb.intersection(d.left_part_box(self.pa, self.pb));
         }
         if surely_obtuse_at(self.pa, self.pb, self.best_pt) {
-            bb = intersect(
-                bb,
-                CircumDisk::diametral(self.pa, self.pb).left_part_box(self.pa, self.pb),
-            );
+            bb = bb.intersection(Disk::diametral(self.pa, self.pb).left_part_box(self.pa, self.pb));
         }
         bb
     }
@@ -929,7 +874,7 @@ impl<'s> ThirdPoint<'s> {
 
 impl CellVisitor for ThirdPoint<'_> {
     #[inline(always)]
-    fn may_meet(&self, bx: &[f64; 4]) -> bool {
+    fn may_meet(&self, bx: &Rect) -> bool {
         BestFirstVisitor::may_meet(self, bx)
     }
 
@@ -952,9 +897,9 @@ impl BestFirstVisitor for ThirdPoint<'_> {
     /// with `A_lo = min Ã − 2e_num > 0` and `D_hi = max D̃ + 2e_dn`, every point left of the
     /// edge (`D > 0`) has `s = A/(2D) ≥ A_lo/(2 D_hi)`, and the quotient is rounded down.
     #[inline(always)]
-    fn lower_bound(&self, bx: &[f64; 4]) -> f64 {
-        let (x0, x1) = (bx[0] - self.mx, bx[2] - self.mx);
-        let (y0, y1) = (bx[1] - self.my, bx[3] - self.my);
+    fn lower_bound(&self, bx: &Rect) -> f64 {
+        let (x0, x1) = (bx.min[0] - self.mx, bx.max[0] - self.mx);
+        let (y0, y1) = (bx.min[1] - self.my, bx.max[1] - self.my);
         let d1 = x0.abs().max(x1.abs()) + y0.abs().max(y1.abs());
         let e_dn = 4.0 * U * self.n1 * (self.big_m + 2.0 * d1);
         let d_hi = (x0 * self.nx).max(x1 * self.nx) + (y0 * self.ny).max(y1 * self.ny) + 2.0 * e_dn;
@@ -978,17 +923,13 @@ impl BestFirstVisitor for ThirdPoint<'_> {
 
     /// The box may hold a point left of the edge inside the best candidate's pruning disk.
     #[inline(always)]
-    fn may_meet(&self, bx: &[f64; 4]) -> bool {
-        if !box_may_reach_left(self.pa, self.pb, bx) {
+    fn may_meet(&self, bx: &Rect) -> bool {
+        if !bx.may_reach_left_of(self.pa, self.pb) {
             return false;
         }
-        match self.disk {
+        match &self.disk {
             None => true,
-            Some((cx, cy, r2)) => {
-                let dx = (bx[0] - cx).max(cx - bx[2]).max(0.0);
-                let dy = (bx[1] - cy).max(cy - bx[3]).max(0.0);
-                dx * dx + dy * dy <= r2 * (1.0 + 32.0 * U)
-            }
+            Some(disk) => disk.may_meet(bx),
         }
     }
 
