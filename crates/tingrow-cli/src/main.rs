@@ -6,6 +6,7 @@ mod commands;
 mod context;
 mod error;
 mod input;
+mod options;
 mod progress;
 mod render;
 

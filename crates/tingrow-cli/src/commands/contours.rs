@@ -13,6 +13,7 @@ use crate::commands::triangulate::{drop_long_edges, parse_crs, print_stats, tria
 use crate::context::{seconds, thousands, Context};
 use crate::error::{CliError, CliResult};
 use crate::input::{load_inputs, PointOptions};
+use crate::options::{check_max_edge, TinOptions};
 
 const EXAMPLES: &str = "\
 Examples:
@@ -60,9 +61,8 @@ pub struct Args {
     #[command(flatten)]
     pub points: PointOptions,
 
-    /// Which z a repeated (x, y) keeps: the first or last in file order, or the highest or lowest z.
-    #[arg(long, value_name = "POLICY", default_value = "first", value_parser = PossibleValuesParser::new(["first", "last", "highest", "lowest"]))]
-    pub duplicates: String,
+    #[command(flatten)]
+    pub tin: TinOptions,
 
     /// Drop triangles with an edge longer than L (in x/y units) first.
     #[arg(long, value_name = "L")]
@@ -75,10 +75,6 @@ pub struct Args {
     /// Print the run's statistics to stdout (to stderr with `-o -`): json.
     #[arg(long, value_name = "FORMAT", value_parser = PossibleValuesParser::new(["json"]))]
     pub stats: Option<String>,
-
-    /// Threads for the triangulation (0 = all cores, the default).
-    #[arg(long, value_name = "N", default_value_t = 0)]
-    pub threads: usize,
 }
 
 pub fn run(ctx: &Context, args: &Args) -> CliResult {
@@ -115,21 +111,8 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
             args.base
         )));
     }
-    if let Some(l) = args.max_edge {
-        if !(l.is_finite() && l > 0.0) {
-            return Err(CliError::new(format!(
-                "--max-edge: {l} is not a positive length"
-            )));
-        }
-    }
-    let build = Build {
-        algorithm: tingrow::Algorithm::Growth,
-        duplicates: args
-            .duplicates
-            .parse()
-            .map_err(|e| CliError::new(format!("--duplicates: {e}")))?,
-        threads: args.threads,
-    };
+    check_max_edge(args.max_edge)?;
+    let build = Build::growth(&args.tin);
     let mut input = load_inputs(ctx, &args.inputs, &args.points)?;
     if let Some(code) = args.crs {
         input.cloud.crs = Some(tingrow_io::Crs::from_epsg(code));

@@ -5,15 +5,15 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use clap::builder::PossibleValuesParser;
 use tingrow::raster::max_edge_mask;
-use tingrow::{Duplicates, Interpolator, Locator, Method, RasterGrid};
+use tingrow::{Interpolator, Locator, Method, RasterGrid};
 use tingrow_io::{Crs, PointCloud, RasterSpec};
 
 use crate::commands::triangulate::{triangulate, Build};
 use crate::context::{seconds, thousands, Context};
 use crate::error::{CliError, CliResult};
 use crate::input::{load, PointOptions};
+use crate::options::{check_max_edge, named, TinOptions};
 
 const EXAMPLES: &str = "\
 Examples:
@@ -43,8 +43,9 @@ pub struct Args {
     pub resolution: f64,
 
     /// Interpolation: linear (in the triangle), natural (Sibson natural neighbours), nearest (vertex).
-    #[arg(long, value_name = "METHOD", default_value = "linear", value_parser = PossibleValuesParser::new(["linear", "natural", "nearest"]))]
-    pub method: String,
+    #[arg(long, value_name = "METHOD", default_value_t = Method::Linear,
+          value_parser = named(&Method::ALL, Method::name))]
+    pub method: Method,
 
     /// Extent instead of the data's box: xmin,ymin,xmax,ymax (snapped outward to the resolution).
     #[arg(
@@ -71,13 +72,9 @@ pub struct Args {
     #[command(flatten)]
     pub points: PointOptions,
 
-    /// Which z a repeated (x, y) keeps: the first or last in file order, or the highest or lowest z.
-    #[arg(long, value_name = "POLICY", default_value = "first", value_parser = PossibleValuesParser::new(["first", "last", "highest", "lowest"]))]
-    pub duplicates: String,
-
-    /// Threads for triangulation and interpolation (0 = all cores, the default).
-    #[arg(long, value_name = "N", default_value_t = 0)]
-    pub threads: usize,
+    /// (`--threads` also sets the threads of the interpolation.)
+    #[command(flatten)]
+    pub tin: TinOptions,
 }
 
 /// Loads the points of the raster (one input for now; several inputs plug in here).
@@ -116,10 +113,7 @@ fn check_output(output: &Path) -> Result<(), CliError> {
 
 pub fn run(ctx: &Context, args: &Args) -> CliResult {
     check_output(&args.output)?;
-    let method: Method = args
-        .method
-        .parse()
-        .map_err(|e| CliError::new(format!("--method: {e}")))?;
+    let method = args.method;
     let bounds = match args.bounds.len() {
         0 => None,
         4 => Some([
@@ -134,13 +128,7 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
             )))
         }
     };
-    if let Some(l) = args.max_edge {
-        if !(l.is_finite() && l > 0.0) {
-            return Err(CliError::new(format!(
-                "--max-edge: {l} is not a positive length"
-            )));
-        }
-    }
+    check_max_edge(args.max_edge)?;
     if !(args.resolution.is_finite() && args.resolution > 0.0) {
         return Err(CliError::new(format!(
             "--resolution: {} is not a positive cell size",
@@ -153,10 +141,6 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
         ));
     }
     let crs_option = args.crs.as_deref().map(parse_crs).transpose()?;
-    let duplicates: Duplicates = args
-        .duplicates
-        .parse()
-        .map_err(|e| CliError::new(format!("--duplicates: {e}")))?;
 
     let (cloud, t_read) = load_points(ctx, args)?;
     if !cloud.has_z {
@@ -165,11 +149,7 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
             args.input.display()
         )));
     }
-    let build = Build {
-        algorithm: tingrow::Algorithm::Growth,
-        duplicates,
-        threads: args.threads,
-    };
+    let build = Build::growth(&args.tin);
     if cloud.len() < 3 {
         // No box to speak of: the triangulation's own error says why.
         triangulate(ctx, &args.input, &cloud, &build)?;
@@ -204,7 +184,7 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
         method,
         args.nodata,
         crs,
-        args.threads,
+        args.tin.threads,
     )?;
     let t_raster = t.elapsed().as_secs_f64();
 

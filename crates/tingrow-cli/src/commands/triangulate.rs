@@ -13,6 +13,7 @@ use tingrow_io::{MeshFormat, MeshRef, PointCloud};
 use crate::context::{seconds, thousands, Context};
 use crate::error::{CliError, CliResult};
 use crate::input::{load_inputs, Input, PointOptions};
+use crate::options::{check_max_edge, named, TinOptions};
 
 const EXAMPLES: &str = "\
 Examples:
@@ -57,17 +58,17 @@ pub struct Args {
     #[command(flatten)]
     pub points: PointOptions,
 
-    /// Which z a repeated (x, y) keeps: the first or last in file order, or the highest or lowest z.
-    #[arg(long, value_name = "POLICY", default_value = "first", value_parser = PossibleValuesParser::new(["first", "last", "highest", "lowest"]))]
-    pub duplicates: String,
+    #[command(flatten)]
+    pub tin: TinOptions,
 
     /// Drop triangles with an edge longer than L (in x/y units) to follow a concave boundary.
     #[arg(long, value_name = "L")]
     pub max_edge: Option<f64>,
 
     /// Triangulation algorithm: growth (production engine) or the paper's paper-a, paper-b, paper-c.
-    #[arg(long, value_name = "NAME", default_value = "growth", value_parser = PossibleValuesParser::new(["growth", "paper-a", "paper-b", "paper-c"]))]
-    pub algorithm: String,
+    #[arg(long, value_name = "NAME", default_value_t = Algorithm::Growth,
+          value_parser = named(&Algorithm::ALL, Algorithm::name))]
+    pub algorithm: Algorithm,
 
     /// The CRS of the points, as EPSG:n (instead of the one the files name, or when they name none).
     #[arg(long, value_name = "EPSG:N", value_parser = parse_crs)]
@@ -76,10 +77,6 @@ pub struct Args {
     /// Print the run's statistics to stdout (to stderr with `-o -`): json.
     #[arg(long, value_name = "FORMAT", value_parser = PossibleValuesParser::new(["json"]))]
     pub stats: Option<String>,
-
-    /// Threads for the production engine (0 = all cores, the default).
-    #[arg(long, value_name = "N", default_value_t = 0)]
-    pub threads: usize,
 }
 
 /// Options of one triangulation, as the commands that triangulate share them.
@@ -87,6 +84,21 @@ pub struct Build {
     pub algorithm: Algorithm,
     pub duplicates: Duplicates,
     pub threads: usize,
+}
+
+impl Build {
+    /// The production engine with the shared TIN options.
+    pub fn growth(tin: &TinOptions) -> Build {
+        Build::new(Algorithm::Growth, tin)
+    }
+
+    pub fn new(algorithm: Algorithm, tin: &TinOptions) -> Build {
+        Build {
+            algorithm,
+            duplicates: tin.duplicates,
+            threads: tin.threads,
+        }
+    }
 }
 
 /// Triangulates `cloud` with a progress bar; returns the triangulation and its seconds.
@@ -188,24 +200,8 @@ pub fn mesh_format(output: &Path, format: Option<&str>) -> Result<MeshFormat, Cl
 pub fn run(ctx: &Context, args: &Args) -> CliResult {
     let format = mesh_format(&args.output, args.format.as_deref())?;
     tingrow_io::check_output_path(&args.output)?;
-    if let Some(l) = args.max_edge {
-        if !(l.is_finite() && l > 0.0) {
-            return Err(CliError::new(format!(
-                "--max-edge: {l} is not a positive length"
-            )));
-        }
-    }
-    let build = Build {
-        algorithm: args
-            .algorithm
-            .parse()
-            .map_err(|e| CliError::new(format!("--algorithm: {e}")))?,
-        duplicates: args
-            .duplicates
-            .parse()
-            .map_err(|e| CliError::new(format!("--duplicates: {e}")))?,
-        threads: args.threads,
-    };
+    check_max_edge(args.max_edge)?;
+    let build = Build::new(args.algorithm, &args.tin);
     let Input {
         mut cloud,
         triangles: given,
@@ -251,138 +247,81 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
     let t_write = t.elapsed().as_secs_f64();
 
     let dropped = all.len() / 3 - triangles.len() / 3;
-    let Some(tri) = tri.as_ref() else {
-        let mut line = format!(
-            "{label} -> {}: mesh input, {} vertices, {} triangles kept as they are",
-            written
-                .paths
-                .iter()
-                .map(|p| p.display().to_string())
-                .collect::<Vec<_>>()
-                .join(" + "),
-            thousands(cloud.len() as u64),
-            thousands(triangles.len() as u64 / 3)
-        );
-        if args.max_edge.is_some() {
+    let outputs: Vec<String> = written
+        .paths
+        .iter()
+        .map(|p| p.display().to_string())
+        .collect();
+    let mut value = json!({
+        "inputs": args.inputs.iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),
+        "outputs": outputs,
+        "format": format.name(),
+        "triangles_written": triangles.len() / 3,
+        "triangles_dropped_by_max_edge": dropped,
+    });
+    let mut line = format!("{label} -> {}: ", outputs.join(" + "));
+    let times = match tri.as_ref() {
+        None => {
             line.push_str(&format!(
-                " ({} dropped by --max-edge)",
-                thousands(dropped as u64)
+                "mesh input, {} vertices, {} triangles kept as they are",
+                thousands(cloud.len() as u64),
+                thousands(triangles.len() as u64 / 3)
             ));
+            extend(
+                &mut value,
+                json!({
+                    "mesh_input": true,
+                    "vertices": cloud.len(),
+                    "seconds": {"read": t_read, "write": t_write},
+                }),
+            );
+            format!("read {}, write {}", seconds(t_read), seconds(t_write))
         }
-        match &cloud.crs {
-            Some(crs) => line.push_str(&format!(", CRS {crs}")),
-            None => line.push_str(", no CRS"),
+        Some(tri) => {
+            let s = &tri.stats;
+            line.push_str(&format!("{} points, ", thousands(cloud.len() as u64)));
+            if cloud.source.filtered_out > 0 {
+                line.truncate(line.len() - 2);
+                line.push_str(&format!(
+                    " ({} not in class {}), ",
+                    thousands(cloud.source.filtered_out),
+                    args.points.classes.join(",")
+                ));
+            }
+            if s.duplicates > 0 {
+                line.push_str(&format!(
+                    "{} duplicate xy merged (kept {}), ",
+                    thousands(s.duplicates as u64),
+                    build.duplicates.name()
+                ));
+            }
+            line.push_str(&format!(
+                "{} triangles",
+                thousands(triangles.len() as u64 / 3)
+            ));
+            extend(&mut value, run_stats(s));
+            extend(
+                &mut value,
+                json!({
+                    "input": label,
+                    "duplicate_policy": build.duplicates.name(),
+                    "points_in_file": cloud.source.points_in_file,
+                    "points": cloud.len(),
+                    "filtered_out": cloud.source.filtered_out,
+                    "max_edge": args.max_edge,
+                    "crs": cloud.crs.as_ref().map(|c| json!({"epsg": c.epsg, "name": c.name})),
+                    "seconds": {"read": t_read, "triangulate": t_tri, "write": t_write},
+                }),
+            );
+            format!(
+                "read {}, {} {}, write {}",
+                seconds(t_read),
+                s.algorithm.name(),
+                seconds(t_tri),
+                seconds(t_write)
+            )
         }
-        line.push_str(&format!(
-            "; read {}, write {}",
-            seconds(t_read),
-            seconds(t_write)
-        ));
-        if args.stats.is_some() {
-            let value = json!({
-                "inputs": args.inputs.iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),
-                "outputs": written.paths.iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),
-                "format": format.name(),
-                "mesh_input": true,
-                "vertices": cloud.len(),
-                "triangles_written": triangles.len() / 3,
-                "triangles_dropped_by_max_edge": dropped,
-                "seconds": {"read": t_read, "write": t_write},
-            });
-            print_stats(&args.output, &value);
-        }
-        ctx.summary(&line);
-        return Ok(0);
     };
-    let s = &tri.stats;
-    if args.stats.is_some() {
-        let value = json!({
-            "input": label,
-            "inputs": args.inputs.iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),
-            "outputs": written.paths.iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),
-            "format": format.name(),
-            "algorithm": s.algorithm.name(),
-            "duplicate_policy": build.duplicates.name(),
-            "points_in_file": cloud.source.points_in_file,
-            "points": cloud.len(),
-            "filtered_out": cloud.source.filtered_out,
-            "vertices": s.vertices,
-            "duplicates": s.duplicates,
-            "hull_vertices": s.hull_vertices,
-            "triangles": s.triangles,
-            "triangles_written": triangles.len() / 3,
-            "triangles_dropped_by_max_edge": dropped,
-            "max_edge": args.max_edge,
-            "crs": cloud.crs.as_ref().map(|c| json!({"epsg": c.epsg, "name": c.name})),
-            "pending_peak": s.pending_peak,
-            "points_evaluated": s.points_evaluated,
-            "cells_visited": s.cells_visited,
-            "searches": s.searches,
-            "closed_points": s.closed_points,
-            "predicates": {
-                "orient": s.predicates.orient,
-                "orient_exact": s.predicates.orient_exact,
-                "incircle": s.predicates.incircle,
-                "incircle_exact": s.predicates.incircle_exact,
-            },
-            "engine_bytes": s.engine_bytes,
-            "parallel": s.parallel.as_ref().map(|p| json!({
-                "threads": p.threads,
-                "tiles": p.tiles,
-                "tile_triangles": p.tile_triangles,
-                "final_pass_triangles": p.final_pass_triangles,
-                "loaded_points": p.loaded_points,
-                "tile_triangles_made": p.tile_triangles_made,
-                "tile_seconds": p.tile_seconds,
-                "stitch_seconds": p.stitch_seconds,
-                "final_pass_seconds": p.final_pass_seconds,
-                "tile_prep_seconds": p.tile_prep_seconds,
-                "tile_growth_seconds": p.tile_growth_seconds,
-                "tile_keep_seconds": p.tile_keep_seconds,
-                "tile_merge_seconds": p.tile_merge_seconds,
-            })),
-            "seconds": {
-                "read": t_read,
-                "triangulate": t_tri,
-                "index": s.seconds.index,
-                "hull": s.seconds.hull,
-                "growth": s.seconds.growth,
-                "output": s.seconds.output,
-                "write": t_write,
-            },
-        });
-        print_stats(&args.output, &value);
-    }
-    let mut line = format!(
-        "{} -> {}: {} points, ",
-        label,
-        written
-            .paths
-            .iter()
-            .map(|p| p.display().to_string())
-            .collect::<Vec<_>>()
-            .join(" + "),
-        thousands(cloud.len() as u64)
-    );
-    if cloud.source.filtered_out > 0 {
-        line.truncate(line.len() - 2);
-        line.push_str(&format!(
-            " ({} not in class {}), ",
-            thousands(cloud.source.filtered_out),
-            join(&args.points.classes)
-        ));
-    }
-    if s.duplicates > 0 {
-        line.push_str(&format!(
-            "{} duplicate xy merged (kept {}), ",
-            thousands(s.duplicates as u64),
-            build.duplicates.name()
-        ));
-    }
-    line.push_str(&format!(
-        "{} triangles",
-        thousands(triangles.len() as u64 / 3)
-    ));
     if args.max_edge.is_some() {
         line.push_str(&format!(
             " ({} dropped by --max-edge)",
@@ -393,19 +332,74 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
         Some(crs) => line.push_str(&format!(", CRS {crs}")),
         None => line.push_str(", no CRS"),
     }
-    line.push_str(&format!(
-        "; read {}, {} {}, write {}",
-        seconds(t_read),
-        s.algorithm.name(),
-        seconds(t_tri),
-        seconds(t_write)
-    ));
+    line.push_str(&format!("; {times}"));
+    if args.stats.is_some() {
+        print_stats(&args.output, &value);
+    }
     ctx.summary(&line);
     Ok(0)
 }
 
-fn join(v: &[String]) -> String {
-    v.join(",")
+/// The core's statistics of a run, as `--stats json` reports them.
+fn run_stats(s: &tingrow::Stats) -> serde_json::Value {
+    json!({
+        "algorithm": s.algorithm.name(),
+        "vertices": s.vertices,
+        "duplicates": s.duplicates,
+        "hull_vertices": s.hull_vertices,
+        "triangles": s.triangles,
+        "pending_peak": s.pending_peak,
+        "points_evaluated": s.points_evaluated,
+        "cells_visited": s.cells_visited,
+        "searches": s.searches,
+        "closed_points": s.closed_points,
+        "predicates": {
+            "orient": s.predicates.orient,
+            "orient_exact": s.predicates.orient_exact,
+            "incircle": s.predicates.incircle,
+            "incircle_exact": s.predicates.incircle_exact,
+        },
+        "engine_bytes": s.engine_bytes,
+        "parallel": s.parallel.as_ref().map(|p| json!({
+            "threads": p.threads,
+            "tiles": p.tiles,
+            "tile_triangles": p.tile_triangles,
+            "final_pass_triangles": p.final_pass_triangles,
+            "loaded_points": p.loaded_points,
+            "tile_triangles_made": p.tile_triangles_made,
+            "tile_seconds": p.tile_seconds,
+            "stitch_seconds": p.stitch_seconds,
+            "final_pass_seconds": p.final_pass_seconds,
+            "tile_prep_seconds": p.tile_prep_seconds,
+            "tile_growth_seconds": p.tile_growth_seconds,
+            "tile_keep_seconds": p.tile_keep_seconds,
+            "tile_merge_seconds": p.tile_merge_seconds,
+        })),
+        "seconds": {
+            "index": s.seconds.index,
+            "hull": s.seconds.hull,
+            "growth": s.seconds.growth,
+            "output": s.seconds.output,
+        },
+    })
+}
+
+/// Adds the members of `more` to the object `value`, merging objects present in both (the
+/// `seconds` of the core's phases and of the command's own).
+fn extend(value: &mut serde_json::Value, more: serde_json::Value) {
+    let (serde_json::Value::Object(to), serde_json::Value::Object(from)) = (value, more) else {
+        return;
+    };
+    for (k, v) in from {
+        match (to.get_mut(&k), v) {
+            (Some(old @ serde_json::Value::Object(_)), v @ serde_json::Value::Object(_)) => {
+                extend(old, v)
+            }
+            (_, v) => {
+                to.insert(k, v);
+            }
+        }
+    }
 }
 
 /// Prints `--stats json`: to stdout, or to stderr when the mesh itself goes to stdout.
