@@ -246,6 +246,96 @@ fn quiet_silences_the_summary_and_stats_json_goes_to_stdout() {
     assert!(v["seconds"]["triangulate"].as_f64().expect("t") > 0.0);
 }
 
+/// Checks that `json` carries every field of the core's record `schema` with the same nesting
+/// and kind of value (`parallel` may be null: a one-thread run has none).
+fn assert_has_record(json: &serde_json::Value, schema: &tingrow::StatRecord, path: &str) {
+    use tingrow::StatValue;
+    for (name, want) in &schema.0 {
+        let got = &json[name];
+        let ok = match want {
+            StatValue::Text(_) => got.is_string(),
+            StatValue::Count(_) => got.is_u64(),
+            StatValue::Integer(_) => got.is_i64(),
+            StatValue::Seconds(_) => got.is_number(),
+            StatValue::Absent => true,
+            StatValue::Record(r) => {
+                if !(got.is_null() && name == "parallel") {
+                    assert!(got.is_object(), "{path}{name} is not an object: {got}");
+                    assert_has_record(got, r, &format!("{path}{name}."));
+                }
+                true
+            }
+        };
+        assert!(
+            ok,
+            "--stats json: {path}{name} is {got}, the core has {want:?}"
+        );
+    }
+}
+
+#[test]
+fn stats_json_has_every_field_of_the_core_stats() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let pts = dir.path().join("pts.ply");
+    let out = dir.path().join("tin.ply");
+    // Enough points for the multi-core engine, so that `parallel` is reported too.
+    let n = tingrow::PARALLEL_MIN_POINTS + 1000;
+    tingrow(&[
+        "generate",
+        "--distribution",
+        "uniform",
+        "--n",
+        &n.to_string(),
+        "-o",
+        s(&pts),
+        "-q",
+    ])
+    .ok();
+    let schema = tingrow::Stats::schema();
+    for threads in ["1", "2"] {
+        let run = tingrow(&[
+            "triangulate",
+            s(&pts),
+            "-o",
+            s(&out),
+            "--stats",
+            "json",
+            "--threads",
+            threads,
+            "-q",
+        ])
+        .ok();
+        let v: serde_json::Value = serde_json::from_str(&run.stdout).expect("stats are JSON");
+        assert_has_record(&v, &schema, "");
+        assert_eq!(v["parallel"].is_null(), threads == "1", "{}", v["parallel"]);
+        // The command's own members, as they were before the stats came from the core's record.
+        for key in [
+            "input",
+            "inputs",
+            "outputs",
+            "format",
+            "duplicate_policy",
+            "points_in_file",
+            "points",
+            "filtered_out",
+            "triangles_written",
+            "triangles_dropped_by_max_edge",
+            "max_edge",
+            "crs",
+        ] {
+            assert!(v.get(key).is_some(), "--stats json has no {key}");
+        }
+        for key in ["read", "triangulate", "write"] {
+            assert!(
+                v["seconds"][key].is_number(),
+                "--stats json has no seconds.{key}"
+            );
+        }
+        assert_eq!(v["triangles"], v["triangles_written"]);
+        assert_eq!(v["input_points"], n);
+    }
+}
+
 #[test]
 fn duplicate_policies_choose_the_z_of_a_repeated_point() {
     let dir = tempfile::tempdir().expect("tempdir");

@@ -57,7 +57,7 @@ pub use input::{PointSet, MAX_POINTS, MAX_SPREAD_BITS};
 pub use interpolate::{Interpolator, Method};
 pub use locate::{Location, Locator};
 pub use raster::{GridError, RasterGrid, MAX_CELLS};
-pub use stats::{ParallelStats, PhaseTimes, Stats};
+pub use stats::{ParallelStats, PhaseTimes, StatFieldError, StatRecord, StatValue, Stats};
 pub use triangulation::{
     triangulate, Algorithm, Duplicates, Triangulation, TriangulationBuilder, UnknownName,
     PARALLEL_MIN_POINTS,

@@ -123,3 +123,358 @@ impl PredicateCounts {
         self.incircle_exact += other.incircle_exact;
     }
 }
+
+/// One value of a statistics record: how the faces (the CLI's `--stats json`, Python's
+/// `Stats.as_dict()`) carry a [`Stats`] field.
+#[derive(Clone, Debug, PartialEq)]
+pub enum StatValue {
+    /// A name (the algorithm).
+    Text(String),
+    /// A count (`usize` and `u64` fields).
+    Count(u64),
+    /// A signed integer (the scale exponent).
+    Integer(i64),
+    /// Seconds.
+    Seconds(f64),
+    /// A group of fields (`predicates`, `seconds`, `parallel`).
+    Record(StatRecord),
+    /// An absent optional group (`parallel` on one thread).
+    Absent,
+}
+
+/// Named values in the order of the struct's fields: [`Stats::to_record`] makes one and
+/// [`Stats::from_record`] reads one back. The record types below are the one place the field
+/// names of [`Stats`] are written out: the CLI's JSON and Python's dict and attributes are made
+/// from records, and the faces' tests compare their keys (and `_core.pyi`) with
+/// [`Stats::schema`].
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct StatRecord(pub Vec<(String, StatValue)>);
+
+impl StatRecord {
+    /// The value of field `name`.
+    pub fn get(&self, name: &str) -> Option<&StatValue> {
+        self.0.iter().find(|(n, _)| n == name).map(|(_, v)| v)
+    }
+
+    /// The field names, in order.
+    pub fn names(&self) -> impl Iterator<Item = &str> {
+        self.0.iter().map(|(n, _)| n.as_str())
+    }
+
+    /// Field `name` read as a `T`; the error names the field (`parallel.threads` for a field
+    /// of a nested record).
+    fn field<T: StatField>(&self, name: &str) -> Result<T, StatFieldError> {
+        let value = self.get(name).ok_or_else(|| StatFieldError {
+            field: name.to_string(),
+        })?;
+        T::from_value(value).map_err(|e| StatFieldError {
+            field: if e.field.is_empty() {
+                name.to_string()
+            } else {
+                format!("{name}.{}", e.field)
+            },
+        })
+    }
+}
+
+/// A record that [`Stats::from_record`] cannot read: `field` (a dotted path for a field of a
+/// nested record) is missing or has the wrong kind of value.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct StatFieldError {
+    /// The field's name.
+    pub field: String,
+}
+
+impl std::fmt::Display for StatFieldError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "stats field '{}' is missing or of the wrong kind",
+            self.field
+        )
+    }
+}
+
+impl std::error::Error for StatFieldError {}
+
+/// A type a [`Stats`] field can have.
+trait StatField: Sized {
+    fn to_value(&self) -> StatValue;
+    /// The value read back; an error with an empty `field` for a value of the wrong kind.
+    fn from_value(v: &StatValue) -> Result<Self, StatFieldError>;
+}
+
+fn wrong_kind<T>() -> Result<T, StatFieldError> {
+    Err(StatFieldError {
+        field: String::new(),
+    })
+}
+
+/// Record types: the destructuring in `to_value` and the struct literal in `from_value` name
+/// every field, so the compiler refuses a field added to the struct but not to its record.
+macro_rules! record_type {
+    ($ty:ident { $($field:ident),* $(,)? }) => {
+        impl StatField for $ty {
+            fn to_value(&self) -> StatValue {
+                let $ty { $($field),* } = self;
+                StatValue::Record(StatRecord(vec![
+                    $((stringify!($field).to_string(), StatField::to_value($field))),*
+                ]))
+            }
+            fn from_value(v: &StatValue) -> Result<Self, StatFieldError> {
+                let StatValue::Record(r) = v else {
+                    return wrong_kind();
+                };
+                Ok($ty { $($field: r.field(stringify!($field))?),* })
+            }
+        }
+    };
+}
+
+impl StatField for u64 {
+    fn to_value(&self) -> StatValue {
+        StatValue::Count(*self)
+    }
+    fn from_value(v: &StatValue) -> Result<Self, StatFieldError> {
+        match *v {
+            StatValue::Count(c) => Ok(c),
+            _ => wrong_kind(),
+        }
+    }
+}
+
+impl StatField for usize {
+    fn to_value(&self) -> StatValue {
+        StatValue::Count(*self as u64)
+    }
+    fn from_value(v: &StatValue) -> Result<Self, StatFieldError> {
+        usize::try_from(u64::from_value(v)?).or_else(|_| wrong_kind())
+    }
+}
+
+impl StatField for i32 {
+    fn to_value(&self) -> StatValue {
+        StatValue::Integer(i64::from(*self))
+    }
+    fn from_value(v: &StatValue) -> Result<Self, StatFieldError> {
+        let wide = match *v {
+            StatValue::Integer(i) => i,
+            StatValue::Count(c) => i64::try_from(c).or_else(|_| wrong_kind())?,
+            _ => return wrong_kind(),
+        };
+        i32::try_from(wide).or_else(|_| wrong_kind())
+    }
+}
+
+impl StatField for f64 {
+    fn to_value(&self) -> StatValue {
+        StatValue::Seconds(*self)
+    }
+    fn from_value(v: &StatValue) -> Result<Self, StatFieldError> {
+        match *v {
+            StatValue::Seconds(s) => Ok(s),
+            StatValue::Count(c) => Ok(c as f64),
+            StatValue::Integer(i) => Ok(i as f64),
+            _ => wrong_kind(),
+        }
+    }
+}
+
+impl StatField for Algorithm {
+    fn to_value(&self) -> StatValue {
+        StatValue::Text(self.name().to_string())
+    }
+    fn from_value(v: &StatValue) -> Result<Self, StatFieldError> {
+        match v {
+            StatValue::Text(t) => t.parse().or_else(|_| wrong_kind()),
+            _ => wrong_kind(),
+        }
+    }
+}
+
+impl<T: StatField> StatField for Option<T> {
+    fn to_value(&self) -> StatValue {
+        match self {
+            Some(v) => v.to_value(),
+            None => StatValue::Absent,
+        }
+    }
+    fn from_value(v: &StatValue) -> Result<Self, StatFieldError> {
+        match v {
+            StatValue::Absent => Ok(None),
+            v => T::from_value(v).map(Some),
+        }
+    }
+}
+
+record_type!(PhaseTimes {
+    index,
+    hull,
+    growth,
+    output
+});
+record_type!(PredicateCounts {
+    orient,
+    orient_exact,
+    incircle,
+    incircle_exact
+});
+record_type!(ParallelStats {
+    threads,
+    tiles,
+    tile_triangles,
+    final_pass_triangles,
+    loaded_points,
+    tile_triangles_made,
+    tile_seconds,
+    stitch_seconds,
+    final_pass_seconds,
+    tile_prep_seconds,
+    tile_growth_seconds,
+    tile_keep_seconds,
+    tile_merge_seconds,
+});
+record_type!(Stats {
+    algorithm,
+    input_points,
+    vertices,
+    duplicates,
+    hull_vertices,
+    triangles,
+    pending_peak,
+    points_evaluated,
+    cells_visited,
+    searches,
+    search_rounds,
+    closed_points,
+    predicates,
+    scale_exponent,
+    engine_bytes,
+    seconds,
+    parallel,
+});
+
+impl Stats {
+    /// Every field by name, in declaration order; `predicates`, `seconds` and `parallel` are
+    /// nested records (`parallel` is [`StatValue::Absent`] on one thread).
+    pub fn to_record(&self) -> StatRecord {
+        let StatValue::Record(r) = self.to_value() else {
+            unreachable!("the value of a record type is a record")
+        };
+        r
+    }
+
+    /// The statistics of a record made by [`Stats::to_record`]. Fields not in [`Stats`] are
+    /// ignored; a count is accepted where seconds or an integer are expected.
+    pub fn from_record(r: &StatRecord) -> Result<Stats, StatFieldError> {
+        Stats::from_value(&StatValue::Record(r.clone()))
+    }
+
+    /// The names and kinds of every field: the record of statistics with every optional group
+    /// present. The faces' tests compare their keys with it.
+    pub fn schema() -> StatRecord {
+        Stats {
+            parallel: Some(ParallelStats::default()),
+            ..Stats::default()
+        }
+        .to_record()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Statistics whose every field has a value of its own.
+    fn distinct() -> Stats {
+        Stats {
+            algorithm: Algorithm::PaperB,
+            input_points: 1,
+            vertices: 2,
+            duplicates: 3,
+            hull_vertices: 4,
+            triangles: 5,
+            pending_peak: 6,
+            points_evaluated: 7,
+            cells_visited: 8,
+            searches: 9,
+            search_rounds: 10,
+            closed_points: 11,
+            predicates: PredicateCounts {
+                orient: 12,
+                orient_exact: 13,
+                incircle: 14,
+                incircle_exact: 15,
+            },
+            scale_exponent: -16,
+            engine_bytes: 17,
+            seconds: PhaseTimes {
+                index: 0.5,
+                hull: 0.25,
+                growth: 0.125,
+                output: 0.0625,
+            },
+            parallel: Some(ParallelStats {
+                threads: 18,
+                tiles: 19,
+                tile_triangles: 20,
+                final_pass_triangles: 21,
+                loaded_points: 22,
+                tile_triangles_made: 23,
+                tile_seconds: 1.5,
+                stitch_seconds: 2.5,
+                final_pass_seconds: 3.5,
+                tile_prep_seconds: 4.5,
+                tile_growth_seconds: 5.5,
+                tile_keep_seconds: 6.5,
+                tile_merge_seconds: 7.5,
+            }),
+        }
+    }
+
+    #[test]
+    fn record_round_trip() {
+        for s in [distinct(), Stats::default()] {
+            assert_eq!(Stats::from_record(&s.to_record()).unwrap(), s);
+        }
+        // Every value lands in its own field (no two fields swapped).
+        let r = distinct().to_record();
+        assert_eq!(r.get("search_rounds"), Some(&StatValue::Count(10)));
+        assert_eq!(r.get("scale_exponent"), Some(&StatValue::Integer(-16)));
+        assert_eq!(r.get("algorithm"), Some(&StatValue::Text("paper-b".into())));
+    }
+
+    #[test]
+    fn schema_has_every_group() {
+        let schema = Stats::schema();
+        let group = |name: &str| match schema.get(name) {
+            Some(StatValue::Record(r)) => r.names().map(String::from).collect::<Vec<_>>(),
+            other => panic!("{name}: {other:?}"),
+        };
+        assert_eq!(
+            group("predicates"),
+            ["orient", "orient_exact", "incircle", "incircle_exact"]
+        );
+        assert_eq!(group("seconds"), ["index", "hull", "growth", "output"]);
+        assert_eq!(group("parallel").len(), 13);
+        assert_eq!(schema.names().count(), 17);
+    }
+
+    #[test]
+    fn bad_records_name_the_field() {
+        let mut r = distinct().to_record();
+        r.0.retain(|(n, _)| n != "searches");
+        assert_eq!(Stats::from_record(&r).unwrap_err().field, "searches");
+        let mut r = distinct().to_record();
+        for (n, v) in &mut r.0 {
+            if n == "parallel" {
+                let StatValue::Record(p) = v else { panic!() };
+                p.0[0].1 = StatValue::Text("x".into());
+            }
+        }
+        assert_eq!(
+            Stats::from_record(&r).unwrap_err().field,
+            "parallel.threads"
+        );
+    }
+}

@@ -340,48 +340,29 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
     Ok(0)
 }
 
-/// The core's statistics of a run, as `--stats json` reports them.
-fn run_stats(s: &tingrow::Stats) -> serde_json::Value {
-    json!({
-        "algorithm": s.algorithm.name(),
-        "vertices": s.vertices,
-        "duplicates": s.duplicates,
-        "hull_vertices": s.hull_vertices,
-        "triangles": s.triangles,
-        "pending_peak": s.pending_peak,
-        "points_evaluated": s.points_evaluated,
-        "cells_visited": s.cells_visited,
-        "searches": s.searches,
-        "closed_points": s.closed_points,
-        "predicates": {
-            "orient": s.predicates.orient,
-            "orient_exact": s.predicates.orient_exact,
-            "incircle": s.predicates.incircle,
-            "incircle_exact": s.predicates.incircle_exact,
-        },
-        "engine_bytes": s.engine_bytes,
-        "parallel": s.parallel.as_ref().map(|p| json!({
-            "threads": p.threads,
-            "tiles": p.tiles,
-            "tile_triangles": p.tile_triangles,
-            "final_pass_triangles": p.final_pass_triangles,
-            "loaded_points": p.loaded_points,
-            "tile_triangles_made": p.tile_triangles_made,
-            "tile_seconds": p.tile_seconds,
-            "stitch_seconds": p.stitch_seconds,
-            "final_pass_seconds": p.final_pass_seconds,
-            "tile_prep_seconds": p.tile_prep_seconds,
-            "tile_growth_seconds": p.tile_growth_seconds,
-            "tile_keep_seconds": p.tile_keep_seconds,
-            "tile_merge_seconds": p.tile_merge_seconds,
-        })),
-        "seconds": {
-            "index": s.seconds.index,
-            "hull": s.seconds.hull,
-            "growth": s.seconds.growth,
-            "output": s.seconds.output,
-        },
-    })
+/// The core's statistics of a run, as `--stats json` reports them: every field of
+/// [`tingrow::Stats`] by the name the core's record gives it.
+pub fn run_stats(s: &tingrow::Stats) -> serde_json::Value {
+    record_json(&s.to_record())
+}
+
+fn record_json(r: &tingrow::StatRecord) -> serde_json::Value {
+    use tingrow::StatValue;
+    let object =
+        r.0.iter()
+            .map(|(name, v)| {
+                let v = match v {
+                    StatValue::Text(t) => json!(t),
+                    StatValue::Count(c) => json!(c),
+                    StatValue::Integer(i) => json!(i),
+                    StatValue::Seconds(s) => json!(s),
+                    StatValue::Record(r) => record_json(r),
+                    StatValue::Absent => serde_json::Value::Null,
+                };
+                (name.clone(), v)
+            })
+            .collect();
+    serde_json::Value::Object(object)
 }
 
 /// Adds the members of `more` to the object `value`, merging objects present in both (the
