@@ -17,6 +17,7 @@ mod interp;
 mod points;
 mod read;
 mod spatial;
+mod stats;
 mod triangulation;
 
 #[pymodule]
@@ -26,9 +27,10 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(check::check, m)?)?;
     m.add_function(wrap_pyfunction!(points::points_array_py, m)?)?;
     m.add_function(wrap_pyfunction!(triangulation::rebuild_triangulation, m)?)?;
-    m.add_function(wrap_pyfunction!(triangulation::rebuild_stats, m)?)?;
+    m.add_function(wrap_pyfunction!(stats::rebuild_stats, m)?)?;
     m.add_class::<triangulation::Triangulation>()?;
-    m.add_class::<triangulation::Stats>()?;
+    m.add_class::<stats::Stats>()?;
+    m.add_function(wrap_pyfunction!(stats::stats_schema, m)?)?;
     m.add_class::<check::CheckReport>()?;
     m.add_class::<check::Problem>()?;
     m.add_function(wrap_pyfunction!(read::read_points, m)?)?;

@@ -15,195 +15,7 @@ use pyo3::types::{PyDict, PySlice};
 use crate::control::{CancelToken, PyControl};
 use crate::errors;
 use crate::points::{self, PointsArray};
-
-/// Counters and timings of one run (see the Rust `tingrow::Stats`).
-#[pyclass(frozen, get_all, module = "tingrow")]
-pub struct Stats {
-    /// The algorithm that ran: "growth", "paper-a", "paper-b" or "paper-c".
-    algorithm: String,
-    /// Points given, duplicates included.
-    input_points: usize,
-    /// Distinct points, i.e. vertices.
-    vertices: usize,
-    /// Input points merged into another point with the same (x, y).
-    duplicates: usize,
-    /// Hull vertices, collinear boundary points included.
-    hull_vertices: usize,
-    /// Triangles made.
-    triangles: usize,
-    /// Longest pending-edge list during growth (the paper's k).
-    pending_peak: u64,
-    /// Candidate points examined by third-point searches.
-    points_evaluated: u64,
-    /// Index cells scanned by third-point searches.
-    cells_visited: u64,
-    /// Third-point searches made.
-    searches: u64,
-    /// Search rounds over all searches.
-    search_rounds: u64,
-    /// Points closed during growth.
-    closed_points: u64,
-    /// Power of two the coordinates were scaled by (0 for ordinary inputs).
-    scale_exponent: i32,
-    /// Bytes of the index and engine structures at their peak.
-    engine_bytes: usize,
-    /// Predicate calls: {"orient", "orient_exact", "incircle", "incircle_exact"}.
-    predicates: Py<PyDict>,
-    /// Wall-clock seconds per phase: {"index", "hull", "growth", "output"}.
-    seconds: Py<PyDict>,
-    /// How the multi-core engine split the work (None for one thread): {"threads", "tiles",
-    /// "tile_triangles", "final_pass_triangles", "loaded_points", "tile_triangles_made",
-    /// "tile_seconds", "stitch_seconds", "final_pass_seconds", "tile_prep_seconds",
-    /// "tile_growth_seconds", "tile_keep_seconds", "tile_merge_seconds"}.
-    parallel: Option<Py<PyDict>>,
-}
-
-#[pymethods]
-impl Stats {
-    /// Share of predicate calls that needed the exact stage.
-    fn exact_share(&self, py: Python<'_>) -> PyResult<f64> {
-        let p = self.predicates.bind(py);
-        let get = |k: &str| -> PyResult<u64> {
-            match p.get_item(k)? {
-                Some(v) => v.extract(),
-                None => Ok(0),
-            }
-        };
-        let calls = get("orient")? + get("incircle")?;
-        let exact = get("orient_exact")? + get("incircle_exact")?;
-        Ok(if calls == 0 {
-            0.0
-        } else {
-            exact as f64 / calls as f64
-        })
-    }
-
-    /// All counters as a plain dict (nested dicts for `predicates` and `seconds`).
-    fn as_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let d = PyDict::new(py);
-        d.set_item("algorithm", &self.algorithm)?;
-        d.set_item("input_points", self.input_points)?;
-        d.set_item("vertices", self.vertices)?;
-        d.set_item("duplicates", self.duplicates)?;
-        d.set_item("hull_vertices", self.hull_vertices)?;
-        d.set_item("triangles", self.triangles)?;
-        d.set_item("pending_peak", self.pending_peak)?;
-        d.set_item("points_evaluated", self.points_evaluated)?;
-        d.set_item("cells_visited", self.cells_visited)?;
-        d.set_item("searches", self.searches)?;
-        d.set_item("search_rounds", self.search_rounds)?;
-        d.set_item("closed_points", self.closed_points)?;
-        d.set_item("scale_exponent", self.scale_exponent)?;
-        d.set_item("engine_bytes", self.engine_bytes)?;
-        d.set_item("predicates", self.predicates.bind(py).copy()?)?;
-        d.set_item("seconds", self.seconds.bind(py).copy()?)?;
-        match &self.parallel {
-            Some(p) => d.set_item("parallel", p.bind(py).copy()?)?,
-            None => d.set_item("parallel", py.None())?,
-        }
-        Ok(d)
-    }
-
-    fn __reduce__<'py>(
-        &self,
-        py: Python<'py>,
-    ) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyDict>,))> {
-        let rebuild = py.import("tingrow._core")?.getattr("_rebuild_stats")?;
-        Ok((rebuild, (self.as_dict(py)?,)))
-    }
-
-    fn __repr__(&self) -> String {
-        format!(
-            "Stats(algorithm='{}', input_points={}, vertices={}, duplicates={}, hull_vertices={}, triangles={})",
-            self.algorithm, self.input_points, self.vertices, self.duplicates, self.hull_vertices, self.triangles
-        )
-    }
-}
-
-impl Stats {
-    fn from_dict(d: &Bound<'_, PyDict>) -> PyResult<Stats> {
-        let get = |k: &str| -> PyResult<Bound<'_, PyAny>> {
-            d.get_item(k)?
-                .ok_or_else(|| pyo3::exceptions::PyKeyError::new_err(k.to_string()))
-        };
-        let dict =
-            |k: &str| -> PyResult<Py<PyDict>> { Ok(get(k)?.cast::<PyDict>()?.copy()?.unbind()) };
-        Ok(Stats {
-            algorithm: get("algorithm")?.extract()?,
-            input_points: get("input_points")?.extract()?,
-            vertices: get("vertices")?.extract()?,
-            duplicates: get("duplicates")?.extract()?,
-            hull_vertices: get("hull_vertices")?.extract()?,
-            triangles: get("triangles")?.extract()?,
-            pending_peak: get("pending_peak")?.extract()?,
-            points_evaluated: get("points_evaluated")?.extract()?,
-            cells_visited: get("cells_visited")?.extract()?,
-            searches: get("searches")?.extract()?,
-            search_rounds: get("search_rounds")?.extract()?,
-            closed_points: get("closed_points")?.extract()?,
-            scale_exponent: get("scale_exponent")?.extract()?,
-            engine_bytes: get("engine_bytes")?.extract()?,
-            predicates: dict("predicates")?,
-            seconds: dict("seconds")?,
-            parallel: match d.get_item("parallel")? {
-                Some(v) if !v.is_none() => Some(v.cast::<PyDict>()?.copy()?.unbind()),
-                _ => None,
-            },
-        })
-    }
-
-    fn new(py: Python<'_>, s: &tingrow::Stats) -> PyResult<Stats> {
-        let predicates = PyDict::new(py);
-        predicates.set_item("orient", s.predicates.orient)?;
-        predicates.set_item("orient_exact", s.predicates.orient_exact)?;
-        predicates.set_item("incircle", s.predicates.incircle)?;
-        predicates.set_item("incircle_exact", s.predicates.incircle_exact)?;
-        let seconds = PyDict::new(py);
-        seconds.set_item("index", s.seconds.index)?;
-        seconds.set_item("hull", s.seconds.hull)?;
-        seconds.set_item("growth", s.seconds.growth)?;
-        seconds.set_item("output", s.seconds.output)?;
-        let parallel = match &s.parallel {
-            None => None,
-            Some(p) => {
-                let d = PyDict::new(py);
-                d.set_item("threads", p.threads)?;
-                d.set_item("tiles", p.tiles)?;
-                d.set_item("tile_triangles", p.tile_triangles)?;
-                d.set_item("final_pass_triangles", p.final_pass_triangles)?;
-                d.set_item("loaded_points", p.loaded_points)?;
-                d.set_item("tile_triangles_made", p.tile_triangles_made)?;
-                d.set_item("tile_seconds", p.tile_seconds)?;
-                d.set_item("stitch_seconds", p.stitch_seconds)?;
-                d.set_item("final_pass_seconds", p.final_pass_seconds)?;
-                d.set_item("tile_prep_seconds", p.tile_prep_seconds)?;
-                d.set_item("tile_growth_seconds", p.tile_growth_seconds)?;
-                d.set_item("tile_keep_seconds", p.tile_keep_seconds)?;
-                d.set_item("tile_merge_seconds", p.tile_merge_seconds)?;
-                Some(d.unbind())
-            }
-        };
-        Ok(Stats {
-            algorithm: s.algorithm.name().to_string(),
-            input_points: s.input_points,
-            vertices: s.vertices,
-            duplicates: s.duplicates,
-            hull_vertices: s.hull_vertices,
-            triangles: s.triangles,
-            pending_peak: s.pending_peak,
-            points_evaluated: s.points_evaluated,
-            cells_visited: s.cells_visited,
-            searches: s.searches,
-            search_rounds: s.search_rounds,
-            closed_points: s.closed_points,
-            scale_exponent: s.scale_exponent,
-            engine_bytes: s.engine_bytes,
-            predicates: predicates.unbind(),
-            seconds: seconds.unbind(),
-            parallel,
-        })
-    }
-}
+use crate::stats::Stats;
 
 /// A Delaunay triangulation in the indices of the input array. See `_core.pyi`.
 #[pyclass(frozen, module = "tingrow")]
@@ -380,7 +192,7 @@ impl Triangulation {
     }
 
     fn __repr__(&self) -> String {
-        let s = self.stats.get();
+        let s = self.stats.get().inner();
         format!(
             "Triangulation({} points, {} vertices, {} triangles, algorithm='{}')",
             s.input_points, s.vertices, s.triangles, s.algorithm
@@ -456,7 +268,7 @@ pub fn wrap(
             .into_pyarray(py)
             .into_any()
             .unbind(),
-        stats: Py::new(py, Stats::new(py, &stats)?)?,
+        stats: Py::new(py, Stats::new(stats))?,
         neighbors: PyOnceLock::new(),
     })
 }
@@ -482,13 +294,6 @@ pub fn rebuild_triangulation(
         stats: Py::new(py, Stats::from_dict(stats)?)?,
         neighbors: PyOnceLock::new(),
     })
-}
-
-/// Unpickling of a `Stats`.
-#[pyfunction]
-#[pyo3(name = "_rebuild_stats")]
-pub fn rebuild_stats(stats: &Bound<'_, PyDict>) -> PyResult<Stats> {
-    Stats::from_dict(stats)
 }
 
 /// Parsed options of a call.

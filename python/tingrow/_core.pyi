@@ -155,12 +155,12 @@ class Stats:
     """Search rounds (query boxes) over all searches."""
     closed_points: int
     """Points closed (and removed from the candidate set) during growth."""
+    predicates: dict[str, int]
+    """Predicate calls: ``orient``, ``orient_exact``, ``incircle``, ``incircle_exact``."""
     scale_exponent: int
     """Power of two the coordinates were multiplied by internally (0 for ordinary inputs)."""
     engine_bytes: int
     """Bytes of the index and engine structures at their peak (outside points and output)."""
-    predicates: dict[str, int]
-    """Predicate calls: ``orient``, ``orient_exact``, ``incircle``, ``incircle_exact``."""
     seconds: dict[str, float]
     """Wall-clock seconds per phase: ``index``, ``hull``, ``growth``, ``output``."""
     parallel: dict[str, float] | None
@@ -174,7 +174,7 @@ class Stats:
     def exact_share(self) -> float:
         """Share of predicate calls that needed the exact stage."""
     def as_dict(self) -> dict[str, object]:
-        """All counters as a plain dict."""
+        """All counters as a plain dict, in the order above (nested dicts for the groups)."""
 
 class Triangulation:
     """A Delaunay triangulation, in the indices of the input array.
