@@ -19,6 +19,7 @@ mod report;
 mod scale;
 mod scale_child;
 mod scale_report;
+mod table;
 mod validate;
 
 use std::collections::BTreeMap;
@@ -29,7 +30,7 @@ use std::time::{Duration, Instant};
 use clap::{Parser, Subcommand};
 
 use measure::Sample;
-use points::{size_label, Input};
+use points::Input;
 use validate::Verdict;
 
 #[derive(Parser)]
@@ -331,32 +332,5 @@ fn engine_command(key: &str, me: &Path, cgal: Option<&Path>, points: &Path) -> C
         let mut c = Command::new(me);
         c.arg("child").arg(key).arg(points);
         c
-    }
-}
-
-/// Median of a non-empty list.
-pub fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    let m = v.len() / 2;
-    if v.len() % 2 == 1 {
-        v[m]
-    } else {
-        0.5 * (v[m - 1] + v[m])
-    }
-}
-
-/// For labels like "uniform 1M".
-pub fn label_n(n: usize) -> String {
-    size_label(n)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn median_of_odd_and_even_lists() {
-        assert_eq!(median(vec![3.0, 1.0, 2.0]), 2.0);
-        assert_eq!(median(vec![4.0, 1.0, 3.0, 2.0]), 2.5);
     }
 }

@@ -9,8 +9,10 @@ use std::path::Path;
 use std::process::Command;
 use std::time::Duration;
 
-use crate::points::Input;
-use crate::{label_n, median, Engine, InputResult};
+use crate::measure::Sample;
+use crate::points::{size_label as label_n, Input};
+use crate::table::{load_average, median, Table};
+use crate::{Engine, InputResult};
 
 /// Start marker of this section.
 pub const START: &str = "<!-- bench-rust:start -->";
@@ -36,12 +38,6 @@ pub struct Environment {
     pub command: String,
 }
 
-fn load_average() -> String {
-    std::fs::read_to_string("/proc/loadavg")
-        .map(|s| s.split_whitespace().take(3).collect::<Vec<_>>().join(" "))
-        .unwrap_or_default()
-}
-
 fn output(cmd: &str, args: &[&str], dir: &Path) -> Option<String> {
     let out = Command::new(cmd)
         .args(args)
@@ -53,21 +49,21 @@ fn output(cmd: &str, args: &[&str], dir: &Path) -> Option<String> {
         .then(|| String::from_utf8_lossy(&out.stdout).trim().to_string())
 }
 
-/// The version of `name` in the workspace's Cargo.lock (the one this binary was built with).
+/// The version of `name` in the workspace's Cargo.lock (the one this binary was built with),
+/// read with a TOML parser: the lock file's `[[package]]` tables.
 fn locked_version(root: &Path, name: &str) -> String {
     let lock = std::fs::read_to_string(root.join("Cargo.lock")).unwrap_or_default();
-    let mut lines = lock.lines();
-    while let Some(l) = lines.next() {
-        if l.trim() == format!("name = \"{name}\"") {
-            if let Some(v) = lines
-                .next()
-                .and_then(|v| v.trim().strip_prefix("version = "))
-            {
-                return v.trim_matches('"').to_string();
-            }
-        }
-    }
-    "?".into()
+    let Ok(lock) = lock.parse::<toml::Table>() else {
+        return "?".into();
+    };
+    lock.get("package")
+        .and_then(|p| p.as_array())
+        .into_iter()
+        .flatten()
+        .filter_map(|p| p.as_table())
+        .find(|p| p.get("name").and_then(|n| n.as_str()) == Some(name))
+        .and_then(|p| p.get("version")?.as_str().map(String::from))
+        .unwrap_or_else(|| "?".into())
 }
 
 impl Environment {
@@ -196,27 +192,55 @@ fn fastest_peer(run: &Run, r: &InputResult) -> Option<(f64, &'static str)> {
         .min_by(|a, b| a.0.total_cmp(&b.0))
 }
 
-fn header(out: &mut String, first: &[&str], engines: &[Engine], last: &[&str]) {
-    let mut cols: Vec<String> = first.iter().map(|s| s.to_string()).collect();
-    cols.extend(engines.iter().map(|e| e.label.clone()));
-    cols.extend(last.iter().map(|s| s.to_string()));
-    let _ = writeln!(out, "| {} |", cols.join(" | "));
-    let _ = writeln!(
-        out,
-        "|{}|",
-        cols.iter()
-            .enumerate()
-            .map(|(i, _)| if i == 0 { "---" } else { "---:" })
-            .collect::<Vec<_>>()
-            .join("|")
-    );
+/// A table with a column per engine between the `first` and `last` columns.
+fn engine_table(first: &[&str], engines: &[Engine], last: &[&str]) -> Table {
+    Table::new(
+        first
+            .iter()
+            .map(|s| s.to_string())
+            .chain(engines.iter().map(|e| e.label.clone()))
+            .chain(last.iter().map(|s| s.to_string())),
+    )
+}
+
+/// One cell per engine: `cell` of its samples, or "failed" if it has none.
+fn engine_cells(
+    run: &Run,
+    r: &InputResult,
+    cell: impl Fn(&Engine, &[Sample]) -> String,
+) -> Vec<String> {
+    run.engines
+        .iter()
+        .map(|e| match r.samples.get(e.key).filter(|v| !v.is_empty()) {
+            Some(v) => cell(e, v),
+            None => "failed".into(),
+        })
+        .collect()
 }
 
 /// The Markdown section, markers included.
 pub fn section(run: &Run) -> String {
-    let env = run.env;
     let mut s = String::new();
     let _ = writeln!(s, "{START}");
+    s.push_str(&preamble(run));
+    s.push_str(&inputs_table(run));
+    s.push_str(&time_table(run));
+    s.push_str(&raw_table(run));
+    s.push_str(&cpu_table(run));
+    s.push_str(&memory_table(run));
+    if run.validated {
+        s.push_str(&validity_table(run));
+    }
+    s.push_str(&linear_table(run));
+    s.push_str(&counters_table(run));
+    let _ = writeln!(s, "{END}");
+    s
+}
+
+/// The title, the machine, the engines and the method.
+fn preamble(run: &Run) -> String {
+    let env = run.env;
+    let mut s = String::new();
     if run.quick {
         let _ = writeln!(s, "## Rust peers — SMOKE RUN (`--quick`: small inputs, 1 repetition; not a measurement)\n");
     } else {
@@ -286,43 +310,47 @@ pub fn section(run: &Run) -> String {
         );
     }
     s.push('\n');
+    s
+}
 
-    // Inputs.
-    let _ = writeln!(
-        s,
-        "### Inputs (generators of `tingrow-gen`, with their seeds)\n"
-    );
-    let _ = writeln!(s, "| input | points | distinct | made by |");
-    let _ = writeln!(s, "|---|---:|---:|---|");
+fn inputs_table(run: &Run) -> String {
+    let mut t = Table::new(["input", "points", "distinct", "made by"]).left(&[3]);
     for (input, r) in run.results {
-        let _ = writeln!(
-            s,
-            "| {} | {} | {} | {} |",
-            input.name, r.n, r.distinct, input.recipe
-        );
+        t.row([
+            input.name.clone(),
+            r.n.to_string(),
+            r.distinct.to_string(),
+            input.recipe.clone(),
+        ]);
     }
-    s.push('\n');
+    format!(
+        "### Inputs (generators of `tingrow-gen`, with their seeds)\n\n{}\n",
+        t.render()
+    )
+}
 
-    // Time.
-    let _ = writeln!(
-        s,
-        "### Time: ns per point (median), and ratio to the fastest peer\n"
-    );
-    header(
-        &mut s,
+fn time_table(run: &Run) -> String {
+    let mut t = engine_table(
         &["input", "points"],
         run.engines,
         &["fastest peer", "tingrow ÷ fastest peer"],
     );
+    let label = |k: &str| {
+        run.engines
+            .iter()
+            .find(|e| e.key == k)
+            .map(|e| e.label.clone())
+            .unwrap_or_default()
+    };
     for (input, r) in run.results {
         let fastest = fastest_peer(run, r);
-        let mut row = vec![input.name.clone(), r.n.to_string()];
         let best_overall = run
             .engines
             .iter()
             .filter_map(|e| med_seconds(r, e.key))
             .min_by(f64::total_cmp)
             .unwrap_or(f64::NAN);
+        let mut row = vec![input.name.clone(), r.n.to_string()];
         for e in run.engines {
             row.push(match (med_seconds(r, e.key), fastest) {
                 (Some(t), Some((f, _))) => {
@@ -338,200 +366,183 @@ pub fn section(run: &Run) -> String {
                 _ => "failed".into(),
             });
         }
-        let label = |k: &str| {
-            run.engines
-                .iter()
-                .find(|e| e.key == k)
-                .map(|e| e.label.clone())
-                .unwrap_or_default()
-        };
         row.push(fastest.map(|(_, k)| label(k)).unwrap_or_else(|| "—".into()));
         row.push(match (med_seconds(r, "tingrow"), fastest) {
             (Some(t), Some((f, _))) => format!("{:.2}", t / f),
             _ => "—".into(),
         });
-        let _ = writeln!(s, "| {} |", row.join(" | "));
+        t.row(row);
     }
-    let _ = writeln!(s, "\nBold: the fastest engine on that input. Ratios below 1 are faster than the fastest peer.\n");
+    format!(
+        "### Time: ns per point (median), and ratio to the fastest peer\n\n{}\n\
+         Bold: the fastest engine on that input. Ratios below 1 are faster than the fastest peer.\n\n",
+        t.render()
+    )
+}
 
-    // Raw medians.
-    let _ = writeln!(
-        s,
-        "### Raw medians: seconds per call (min–max over the repetitions)\n"
-    );
-    header(&mut s, &["input", "reps"], run.engines, &[]);
+fn raw_table(run: &Run) -> String {
+    let mut t = engine_table(&["input", "reps"], run.engines, &[]);
     for (input, r) in run.results {
         let mut row = vec![input.name.clone(), r.reps.to_string()];
-        for e in run.engines {
-            row.push(match r.samples.get(e.key).filter(|v| !v.is_empty()) {
-                Some(v) => {
-                    let t: Vec<f64> = v.iter().map(|x| x.seconds).collect();
-                    let (lo, hi) = t
-                        .iter()
-                        .fold((f64::INFINITY, 0f64), |(a, b), &x| (a.min(x), b.max(x)));
-                    format!("{:.4} ({:.4}–{:.4})", median(t), lo, hi)
-                }
-                None => "failed".into(),
-            });
-        }
-        let _ = writeln!(s, "| {} |", row.join(" | "));
+        row.extend(engine_cells(run, r, |_, v| {
+            let t: Vec<f64> = v.iter().map(|x| x.seconds).collect();
+            let (lo, hi) = t
+                .iter()
+                .fold((f64::INFINITY, 0f64), |(a, b), &x| (a.min(x), b.max(x)));
+            format!("{:.4} ({:.4}–{:.4})", median(t), lo, hi)
+        }));
+        t.row(row);
     }
-    s.push('\n');
+    format!(
+        "### Raw medians: seconds per call (min–max over the repetitions)\n\n{}\n",
+        t.render()
+    )
+}
 
-    // CPU time.
-    let _ = writeln!(
-        s,
-        "### CPU time of the call: ns per point (median), and wall ÷ CPU of the same runs\n"
-    );
-    header(
-        &mut s,
-        &["input"],
-        run.engines,
-        &["tingrow ÷ fastest peer, CPU"],
-    );
+fn cpu_table(run: &Run) -> String {
+    let mut t = engine_table(&["input"], run.engines, &["tingrow ÷ fastest peer, CPU"]);
     for (input, r) in run.results {
-        let mut row = vec![input.name.clone()];
         let fastest_cpu = run
             .engines
             .iter()
             .filter(|e| e.peer)
             .filter_map(|e| med_cpu(r, e.key))
             .min_by(f64::total_cmp);
-        let ratio = match (med_cpu(r, "tingrow"), fastest_cpu) {
+        let mut row = vec![input.name.clone()];
+        row.extend(engine_cells(run, r, |_, v| {
+            let cpu = median(v.iter().map(|x| x.cpu_seconds).collect());
+            let wall = median(v.iter().map(|x| x.seconds).collect());
+            if cpu > 0.0 {
+                format!("{:.0} ({:.2})", cpu * 1e9 / r.n as f64, wall / cpu)
+            } else {
+                "—".into()
+            }
+        }));
+        row.push(match (med_cpu(r, "tingrow"), fastest_cpu) {
             (Some(t), Some(f)) => format!("{:.2}", t / f),
             _ => "—".into(),
-        };
-        for e in run.engines {
-            row.push(match r.samples.get(e.key).filter(|v| !v.is_empty()) {
-                Some(v) => {
-                    let cpu = median(v.iter().map(|x| x.cpu_seconds).collect());
-                    let wall = median(v.iter().map(|x| x.seconds).collect());
-                    if cpu > 0.0 {
-                        format!("{:.0} ({:.2})", cpu * 1e9 / r.n as f64, wall / cpu)
-                    } else {
-                        "—".into()
-                    }
-                }
-                None => "failed".into(),
-            });
-        }
-        row.push(ratio);
-        let _ = writeln!(s, "| {} |", row.join(" | "));
+        });
+        t.row(row);
     }
-    let _ = writeln!(
-        s,
-        "\nRead by the parent around the call from `/proc/<pid>/task/*/schedstat` (nanoseconds on a CPU, all threads). \
+    format!(
+        "### CPU time of the call: ns per point (median), and wall ÷ CPU of the same runs\n\n{}\n\
+         Read by the parent around the call from `/proc/<pid>/task/*/schedstat` (nanoseconds on a CPU, all threads). \
          A wall ÷ CPU ratio well \
          above 1 means the engine waited for a core taken by other work on the machine; the CPU time is then the \
-         better guide, though cache and memory-bandwidth contention still inflate both.\n"
-    );
+         better guide, though cache and memory-bandwidth contention still inflate both.\n\n",
+        t.render()
+    )
+}
 
-    // Memory.
+fn memory_table(run: &Run) -> String {
     let all_reset = run
         .results
         .iter()
         .all(|(_, r)| r.samples.values().flatten().all(|x| x.peak_reset));
-    let _ = writeln!(
-        s,
-        "### Peak memory: bytes per point beyond the loaded input, output included (median)\n"
-    );
-    header(&mut s, &["input"], run.engines, &[]);
+    let mut t = engine_table(&["input"], run.engines, &[]);
+    for (input, r) in run.results {
+        let mut row = vec![input.name.clone()];
+        row.extend(engine_cells(run, r, |_, v| {
+            format!(
+                "{:.0}",
+                median(v.iter().map(|x| x.peak_bytes as f64 / r.n as f64).collect())
+            )
+        }));
+        t.row(row);
+    }
+    format!(
+        "### Peak memory: bytes per point beyond the loaded input, output included (median)\n\n{}\n\
+         The core's target is at most 80 B/pt. The loaded input itself (16 B/pt) is not counted; an engine's own \
+         copy of it is.{}\n\n",
+        t.render(),
+        if all_reset { "" } else { " (The peak counter could not be reset on some runs: their peak includes loading.)" }
+    )
+}
+
+fn validity_table(run: &Run) -> String {
+    let mut t = engine_table(&["input"], run.engines, &[]);
     for (input, r) in run.results {
         let mut row = vec![input.name.clone()];
         for e in run.engines {
-            row.push(match r.samples.get(e.key).filter(|v| !v.is_empty()) {
-                Some(v) => format!(
-                    "{:.0}",
-                    median(v.iter().map(|x| x.peak_bytes as f64 / r.n as f64).collect())
-                ),
-                None => "failed".into(),
+            row.push(match (r.verdicts.get(e.key), r.errors.get(e.key)) {
+                (_, Some(err)) => format!("**failed**: {}", err.replace('|', "/")),
+                (Some(v), None) => v.summary.clone(),
+                (None, None) => "—".into(),
             });
         }
-        let _ = writeln!(s, "| {} |", row.join(" | "));
+        t.row(row);
     }
-    let _ = writeln!(
-        s,
-        "\nThe core's target is at most 80 B/pt. The loaded input itself (16 B/pt) is not counted; an engine's own \
-         copy of it is.{}\n",
-        if all_reset { "" } else { " (The peak counter could not be reset on some runs: their peak includes loading.)" }
-    );
+    format!(
+        "### Validity of the output (`tingrow::check`)\n\n{}\n",
+        t.render()
+    )
+}
 
-    // Validity.
-    if run.validated {
-        let _ = writeln!(s, "### Validity of the output (`tingrow::check`)\n");
-        header(&mut s, &["input"], run.engines, &[]);
-        for (input, r) in run.results {
-            let mut row = vec![input.name.clone()];
-            for e in run.engines {
-                row.push(match (r.verdicts.get(e.key), r.errors.get(e.key)) {
-                    (_, Some(err)) => format!("**failed**: {}", err.replace('|', "/")),
-                    (Some(v), None) => v.summary.clone(),
-                    (None, None) => "—".into(),
-                });
-            }
-            let _ = writeln!(s, "| {} |", row.join(" | "));
-        }
-        s.push('\n');
-    }
-
-    // Linear cost.
+fn linear_table(run: &Run) -> String {
     let uniform: Vec<&(Input, InputResult)> =
         run.results.iter().filter(|(i, _)| i.uniform).collect();
-    if uniform.len() >= 2 {
-        let _ = writeln!(s, "### Linear cost: ns per point on uniform points\n");
-        let mut cols = vec!["engine".to_string()];
-        cols.extend(uniform.iter().map(|(_, r)| label_n(r.n)));
-        cols.push(format!(
-            "{} ÷ {}",
-            label_n(uniform.last().unwrap().1.n),
-            label_n(uniform[0].1.n)
-        ));
-        let _ = writeln!(s, "| {} |", cols.join(" | "));
-        let _ = writeln!(s, "|---|{}", "---:|".repeat(cols.len() - 1));
-        type Pick = fn(&InputResult, &str) -> Option<f64>;
-        let kinds: [(&str, Pick); 2] = [("wall", med_seconds), ("CPU", med_cpu)];
-        for (kind, pick) in kinds {
-            for e in run.engines {
-                let ns: Vec<Option<f64>> = uniform
-                    .iter()
-                    .map(|(_, r)| pick(r, e.key).map(|t| t * 1e9 / r.n as f64))
-                    .collect();
-                let mut row = vec![format!("{} ({kind})", e.label)];
-                row.extend(ns.iter().map(|v| {
-                    v.map(|x| format!("{x:.0}"))
-                        .unwrap_or_else(|| "failed".into())
-                }));
-                row.push(
-                    match (ns.first().copied().flatten(), ns.last().copied().flatten()) {
-                        (Some(a), Some(b)) => format!("{:.2}", b / a),
-                        _ => "—".into(),
-                    },
-                );
-                let _ = writeln!(s, "| {} |", row.join(" | "));
-            }
-        }
-        s.push('\n');
+    let (Some(first), Some(last)) = (uniform.first(), uniform.last()) else {
+        return String::new();
+    };
+    if uniform.len() < 2 {
+        return String::new();
     }
+    let mut t = Table::new(
+        std::iter::once("engine".to_string())
+            .chain(uniform.iter().map(|(_, r)| label_n(r.n)))
+            .chain([format!("{} ÷ {}", label_n(last.1.n), label_n(first.1.n))]),
+    );
+    type Pick = fn(&InputResult, &str) -> Option<f64>;
+    let kinds: [(&str, Pick); 2] = [("wall", med_seconds), ("CPU", med_cpu)];
+    for (kind, pick) in kinds {
+        for e in run.engines {
+            let ns: Vec<Option<f64>> = uniform
+                .iter()
+                .map(|(_, r)| pick(r, e.key).map(|t| t * 1e9 / r.n as f64))
+                .collect();
+            let mut row = vec![format!("{} ({kind})", e.label)];
+            row.extend(ns.iter().map(|v| {
+                v.map(|x| format!("{x:.0}"))
+                    .unwrap_or_else(|| "failed".into())
+            }));
+            row.push(
+                match (ns.first().copied().flatten(), ns.last().copied().flatten()) {
+                    (Some(a), Some(b)) => format!("{:.2}", b / a),
+                    _ => "—".into(),
+                },
+            );
+            t.row(row);
+        }
+    }
+    format!(
+        "### Linear cost: ns per point on uniform points\n\n{}\n",
+        t.render()
+    )
+}
 
-    // tingrow internals.
-    let _ = writeln!(
-        s,
-        "### tingrow's own counters (the run with the median time)\n"
-    );
-    let _ = writeln!(
-        s,
-        "| input | index s | hull s | growth s | output s | cells / triangle | points evaluated / triangle | exact share | engine B/pt |"
-    );
-    let _ = writeln!(s, "|---|---:|---:|---:|---:|---:|---:|---:|---:|");
+fn counters_table(run: &Run) -> String {
+    let mut t = Table::new([
+        "input",
+        "index s",
+        "hull s",
+        "growth s",
+        "output s",
+        "cells / triangle",
+        "points evaluated / triangle",
+        "exact share",
+        "engine B/pt",
+    ]);
     for (input, r) in run.results {
         let Some(v) = r.samples.get("tingrow").filter(|v| !v.is_empty()) else {
             continue;
         };
         let m = median(v.iter().map(|x| x.seconds).collect());
-        let pick = v
+        let Some(pick) = v
             .iter()
             .min_by(|a, b| (a.seconds - m).abs().total_cmp(&(b.seconds - m).abs()))
-            .unwrap();
+        else {
+            continue;
+        };
         let get = |k: &str| {
             pick.extras
                 .iter()
@@ -539,27 +550,30 @@ pub fn section(run: &Run) -> String {
                 .map(|(_, b)| b.clone())
                 .unwrap_or_else(|| "?".into())
         };
-        let secs = |v: String| v.parse::<f64>().map(|x| format!("{x:.3}")).unwrap_or(v);
+        let secs = |k: &str| {
+            let v = get(k);
+            v.parse::<f64>().map(|x| format!("{x:.3}")).unwrap_or(v)
+        };
         let share = get("exact_share")
             .parse::<f64>()
             .map(|x| format!("{:.3}%", 100.0 * x))
             .unwrap_or_else(|_| "?".into());
-        let _ = writeln!(
-            s,
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {} |",
-            input.name,
-            secs(get("index")),
-            secs(get("hull")),
-            secs(get("growth")),
-            secs(get("output")),
+        t.row([
+            input.name.clone(),
+            secs("index"),
+            secs("hull"),
+            secs("growth"),
+            secs("output"),
             get("cells_per_tri"),
             get("evals_per_tri"),
             share,
-            get("engine_bytes_per_pt")
-        );
+            get("engine_bytes_per_pt"),
+        ]);
     }
-    let _ = writeln!(s, "{END}");
-    s
+    format!(
+        "### tingrow's own counters (the run with the median time)\n\n{}",
+        t.render()
+    )
 }
 
 /// Replaces (or appends) this section in `path`, leaving the rest of the file as it was.
@@ -589,6 +603,14 @@ pub fn write_marked(path: &Path, section: &str, start: &str, end: &str) -> std::
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn locked_versions_come_from_the_lock_file() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+        let spade = locked_version(&root, "spade");
+        assert!(spade.starts_with("2."), "{spade}");
+        assert_eq!(locked_version(&root, "no-such-crate"), "?");
+    }
 
     #[test]
     fn write_section_replaces_only_its_own_part() {

@@ -24,6 +24,7 @@ use std::time::{Duration, Instant};
 use crate::measure::{self, Sample};
 use crate::scale_child::{self, fingerprint, mem_available, Mode, Run, SetSpec};
 use crate::scale_report;
+use crate::table::load_average;
 
 /// Options of `tingrow-bench scale`.
 #[derive(clap::Args, Debug, Clone)]
@@ -274,13 +275,6 @@ fn wait_quiet(args: &ScaleArgs, part: &'static str, limit: u64, rec: &mut Record
         "{part}: starting after {waited:.0} s; load average {}",
         load_average()
     ));
-}
-
-/// `/proc/loadavg`'s three averages.
-pub fn load_average() -> String {
-    std::fs::read_to_string("/proc/loadavg")
-        .map(|s| s.split_whitespace().take(3).collect::<Vec<_>>().join(" "))
-        .unwrap_or_default()
 }
 
 fn log(msg: &str) {
@@ -642,14 +636,5 @@ fn size_part(args: &ScaleArgs, me: &Path, timeout: Duration, rec: &mut Record) {
                 rec.big.push(r);
             }
         }
-    }
-}
-
-/// Median of a non-empty list (NaN for an empty one).
-pub fn median(v: Vec<f64>) -> f64 {
-    if v.is_empty() {
-        f64::NAN
-    } else {
-        crate::median(v)
     }
 }

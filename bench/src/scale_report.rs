@@ -9,8 +9,9 @@ use std::time::Duration;
 
 use crate::points::size_label;
 use crate::report::Environment;
-use crate::scale::{median, ChildRun, Record, SpeedupConfig, DEFAULT_TILES_PER_THREAD};
+use crate::scale::{ChildRun, Record, SpeedupConfig, DEFAULT_TILES_PER_THREAD};
 use crate::scale_child::{Kind, Mode, Run};
+use crate::table::{median, Table};
 
 /// Start marker of this section.
 pub const START: &str = "<!-- bench-scale:start -->";
@@ -259,66 +260,72 @@ fn model(sp: &crate::scale::Speedup) -> Vec<ModelRow> {
 
 fn verdicts(s: &mut String, rec: &Record) {
     let _ = writeln!(s, "### Targets of issue 5\n");
-    let _ = writeln!(s, "| target | measured | |");
-    let _ = writeln!(s, "|---|---|---|");
+    let mut t = Table::new(["target", "measured", ""]).left(&[1, 2]);
     if let Some(sp) = &rec.speedup {
         if let (Some(one), Some(two)) = (one_thread(sp), default_two(sp)) {
             let t1 = med(&one.runs, Run::total);
             let t2 = med(&two.runs, Run::total);
             let c1 = med(&one.runs, |r| r.cpu);
             let c2 = med(&two.runs, |r| r.cpu);
-            let _ = writeln!(
-                s,
-                "| two threads ≥ {SPEEDUP_TARGET}× one thread, {} uniform, medians of {} interleaved runs | {:.2}× \
-                 ({:.3} s → {:.3} s; CPU {:.3} s → {:.3} s) | {} |",
-                size_label(sp.set.n),
-                one.runs.len().min(two.runs.len()),
-                t1 / t2,
-                t1,
-                t2,
-                c1,
-                c2,
-                yes_no(t1 / t2 >= SPEEDUP_TARGET)
-            );
+            t.row([
+                format!(
+                    "two threads ≥ {SPEEDUP_TARGET}× one thread, {} uniform, medians of {} \
+                     interleaved runs",
+                    size_label(sp.set.n),
+                    one.runs.len().min(two.runs.len())
+                ),
+                format!(
+                    "{:.2}× ({t1:.3} s → {t2:.3} s; CPU {c1:.3} s → {c2:.3} s)",
+                    t1 / t2
+                ),
+                yes_no(t1 / t2 >= SPEEDUP_TARGET).to_string(),
+            ]);
             if !sp.pairs.is_empty() {
                 let (ceiling, slowdown) = pair_ceiling(sp, t1);
-                let _ = writeln!(
-                    s,
-                    "| (no target) this machine's ceiling: two single-threaded calls at once, one per core, \
-                     {} runs | {:.2}× the work of one call per unit of time (each call {:.2}× slower than alone); the \
-                     engine reaches {:.0}% of it | |",
-                    sp.pairs.len(),
-                    ceiling,
-                    slowdown,
-                    100.0 * (t1 / t2) / ceiling
-                );
+                t.row([
+                    format!(
+                        "(no target) this machine's ceiling: two single-threaded calls at once, one \
+                         per core, {} runs",
+                        sp.pairs.len()
+                    ),
+                    format!(
+                        "{ceiling:.2}× the work of one call per unit of time (each call \
+                         {slowdown:.2}× slower than alone); the engine reaches {:.0}% of it",
+                        100.0 * (t1 / t2) / ceiling
+                    ),
+                    String::new(),
+                ]);
             }
             let serial = med(&two.runs, Run::serial) / t1;
             let no_copy = med(&two.runs, |r| r.serial() - r.copy) / t1;
-            let _ = writeln!(
-                s,
-                "| serial part under about {:.0}% (working copy, index with duplicate merging, hull, stitching, final \
-                 pass, output ÷ one-thread time) | {} ({} without the working copy) | {} |",
-                100.0 * SERIAL_TARGET,
-                pct(serial),
-                pct(no_copy),
-                yes_no(serial <= SERIAL_TARGET)
-            );
+            t.row([
+                format!(
+                    "serial part under about {:.0}% (working copy, index with duplicate merging, \
+                     hull, stitching, final pass, output ÷ one-thread time)",
+                    100.0 * SERIAL_TARGET
+                ),
+                format!(
+                    "{} ({} without the working copy)",
+                    pct(serial),
+                    pct(no_copy)
+                ),
+                yes_no(serial <= SERIAL_TARGET).to_string(),
+            ]);
             let differing: usize = sp.configs.iter().map(|c| c.differing).sum();
             let runs: usize = sp.configs.iter().map(|c| c.runs.len()).sum();
-            let _ = writeln!(
-                s,
-                "| same triangle set for every thread and tile count ({} runs of {} settings, fingerprint against the \
-                 validated one-thread result) | {} | {} |",
-                runs,
-                sp.configs.len(),
+            t.row([
+                format!(
+                    "same triangle set for every thread and tile count ({runs} runs of {} \
+                     settings, fingerprint against the validated one-thread result)",
+                    sp.configs.len()
+                ),
                 if differing == 0 {
                     "all identical".to_string()
                 } else {
                     format!("**{differing} differ**")
                 },
-                yes_no(differing == 0 && sp.reference_check.0)
-            );
+                yes_no(differing == 0 && sp.reference_check.0).to_string(),
+            ]);
         }
     }
     if let Some(row) = rec
@@ -328,14 +335,23 @@ fn verdicts(s: &mut String, rec: &Record) {
         .map(|r| r.sample.peak_bytes as f64 / r.set.n as f64)
         .reduce(f64::max)
     {
-        let _ = writeln!(
-            s,
-            "| (no target) two threads' peak memory, {} uniform, against the core's {BYTES_TARGET:.0} B/pt | {:.1} B/pt (largest of {} runs) | {} |",
-            size_label(rec.args.speedup_n),
-            row,
-            rec.memory.iter().filter(|r| r.mode.threads == 2).count(),
-            if row <= BYTES_TARGET { "within" } else { "above" }
-        );
+        t.row([
+            format!(
+                "(no target) two threads' peak memory, {} uniform, against the core's \
+                 {BYTES_TARGET:.0} B/pt",
+                size_label(rec.args.speedup_n)
+            ),
+            format!(
+                "{row:.1} B/pt (largest of {} runs)",
+                rec.memory.iter().filter(|r| r.mode.threads == 2).count()
+            ),
+            if row <= BYTES_TARGET {
+                "within"
+            } else {
+                "above"
+            }
+            .to_string(),
+        ]);
     }
     for kind in [Kind::Uniform, Kind::Lidar] {
         for big in rec
@@ -345,55 +361,63 @@ fn verdicts(s: &mut String, rec: &Record) {
         {
             let name = big.set.name();
             let bpp = big.sample.peak_bytes as f64 / big.set.n as f64;
-            let _ = writeln!(
-                s,
-                "| {name}: peak memory ≤ {BYTES_TARGET:.0} B/pt (peak RSS − RSS after load), one thread | {bpp:.1} B/pt | {} |",
-                yes_no(bpp <= BYTES_TARGET)
-            );
+            t.row([
+                format!(
+                    "{name}: peak memory ≤ {BYTES_TARGET:.0} B/pt (peak RSS − RSS after load), one \
+                     thread"
+                ),
+                format!("{bpp:.1} B/pt"),
+                yes_no(bpp <= BYTES_TARGET).to_string(),
+            ]);
             if let Some(r) = small_ratio(rec, big) {
-                let _ = writeln!(
-                    s,
-                    "| {name}: ns/pt ≤ {GROWTH_TARGET}× that at {}, one thread | {:.0} vs {:.0} ns/pt: {:.2}× (CPU: {:.2}×) | {} |",
-                    size_label(r.small_n),
-                    r.big_ns,
-                    r.small_ns,
-                    r.big_ns / r.small_ns,
-                    r.big_cpu_ns / r.small_cpu_ns,
-                    yes_no(r.big_ns / r.small_ns <= GROWTH_TARGET)
-                );
+                t.row([
+                    format!(
+                        "{name}: ns/pt ≤ {GROWTH_TARGET}× that at {}, one thread",
+                        size_label(r.small_n)
+                    ),
+                    format!(
+                        "{:.0} vs {:.0} ns/pt: {:.2}× (CPU: {:.2}×)",
+                        r.big_ns,
+                        r.small_ns,
+                        r.big_ns / r.small_ns,
+                        r.big_cpu_ns / r.small_cpu_ns
+                    ),
+                    yes_no(r.big_ns / r.small_ns <= GROWTH_TARGET).to_string(),
+                ]);
             }
             let (ok, text) = validation_text(big);
-            let _ = writeln!(
-                s,
-                "| {name}: validated (`tingrow::check`) | {text} | {} |",
-                yes_no(ok)
-            );
+            t.row([
+                format!("{name}: validated (`tingrow::check`)"),
+                text,
+                yes_no(ok).to_string(),
+            ]);
             if let Some(two) = rec
                 .big
                 .iter()
                 .find(|r| r.set == big.set && r.mode.threads == 2)
             {
                 let same = two.hash().is_some() && two.hash() == big.hash();
-                let _ = writeln!(
-                    s,
-                    "| {name}: two threads give the same triangle set | {} | {} |",
+                t.row([
+                    format!("{name}: two threads give the same triangle set"),
                     if same {
                         "identical (fingerprint)"
                     } else {
                         "**different**"
-                    },
-                    yes_no(same)
-                );
+                    }
+                    .to_string(),
+                    yes_no(same).to_string(),
+                ]);
             }
         }
     }
     for sk in &rec.skipped {
-        let _ = writeln!(
-            s,
-            "| {} | not run: {} | **not measured** |",
-            sk.what, sk.why
-        );
+        t.row([
+            sk.what.to_string(),
+            format!("not run: {}", sk.why),
+            "**not measured**".to_string(),
+        ]);
     }
+    s.push_str(&t.render());
     s.push('\n');
 }
 
@@ -508,14 +532,21 @@ fn speedup_section(s: &mut String, rec: &Record, sp: &crate::scale::Speedup) {
     );
     let Some(one) = one_thread(sp) else { return };
     let t1 = med(&one.runs, Run::total);
-    let _ = writeln!(
-        s,
-        "| setting | tiles | runs | time s, median (min–max) | ns/pt | CPU s | CPU ÷ time | speed-up vs 1 thread (medians) | speed-up, fastest runs | final-pass share of triangles | halo redundancy | same triangles |"
-    );
-    let _ = writeln!(
-        s,
-        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|"
-    );
+    let mut table = Table::new([
+        "setting",
+        "tiles",
+        "runs",
+        "time s, median (min–max)",
+        "ns/pt",
+        "CPU s",
+        "CPU ÷ time",
+        "speed-up vs 1 thread (medians)",
+        "speed-up, fastest runs",
+        "final-pass share of triangles",
+        "halo redundancy",
+        "same triangles",
+    ])
+    .left(&[11]);
     let t1_best = range(&one.runs, Run::total).0;
     for c in &sp.configs {
         if c.runs.is_empty() {
@@ -525,41 +556,60 @@ fn speedup_section(s: &mut String, rec: &Record, sp: &crate::scale::Speedup) {
         let (lo, hi) = range(&c.runs, Run::total);
         let cpu = med(&c.runs, |r| r.cpu);
         let split = split_of(c);
-        let _ = writeln!(
-            s,
-            "| {}{} | {} | {} | {:.3} ({:.3}–{:.3}) | {:.0} | {:.3} | {:.2} | {:.2}× | {:.2}× | {} | {} | {} |",
-            c.mode.label(),
-            if c.main || c.mode.threads == 1 { "" } else { " (sweep)" },
-            split.as_ref().map_or("—".into(), |p| p.tiles.to_string()),
-            c.runs.len(),
-            t,
-            lo,
-            hi,
-            t * 1e9 / n,
-            cpu,
-            cpu / t,
-            t1 / t,
-            t1_best / lo,
-            split.as_ref().map_or("—".into(), |p| pct(p.final_share)),
-            split.as_ref().map_or("—".into(), |p| pct(p.halo)),
-            if c.differing == 0 { "yes" } else { "**no**" }
-        );
+        table.row([
+            format!(
+                "{}{}",
+                c.mode.label(),
+                if c.main || c.mode.threads == 1 {
+                    ""
+                } else {
+                    " (sweep)"
+                }
+            ),
+            split
+                .as_ref()
+                .map_or("—".into(), |p| p.tiles.to_string())
+                .to_string(),
+            c.runs.len().to_string(),
+            format!("{:.3} ({:.3}–{:.3})", t, lo, hi),
+            format!("{:.0}", t * 1e9 / n),
+            format!("{:.3}", cpu),
+            format!("{:.2}", cpu / t),
+            format!("{:.2}×", t1 / t),
+            format!("{:.2}×", t1_best / lo),
+            split
+                .as_ref()
+                .map_or("—".into(), |p| pct(p.final_share))
+                .to_string(),
+            split
+                .as_ref()
+                .map_or("—".into(), |p| pct(p.halo))
+                .to_string(),
+            if c.differing == 0 { "yes" } else { "**no**" }.to_string(),
+        ]);
     }
     if !sp.pairs.is_empty() {
-        let (ceiling, slowdown) = pair_ceiling(sp, t1);
+        let (ceiling, _) = pair_ceiling(sp, t1);
         let wall = median(sp.pairs.iter().map(|p| p.wall).collect());
         let cpu = median(sp.pairs.iter().map(|p| p.cpu).collect());
-        let _ = writeln!(
-            s,
-            "| 2 × 1 thread at once (machine ceiling) | — | {} | {:.3} for both | {:.0} per call | {:.3} | {:.2} | \
-             {:.2}× (throughput) | — | — | — | — |",
-            sp.pairs.len(),
-            wall,
-            wall * 1e9 / n / 2.0,
-            cpu,
-            cpu / wall,
-            ceiling
-        );
+        table.row([
+            "2 × 1 thread at once (machine ceiling)".to_string(),
+            "—".to_string(),
+            sp.pairs.len().to_string(),
+            format!("{:.3} for both", wall),
+            format!("{:.0} per call", wall * 1e9 / n / 2.0),
+            format!("{:.3}", cpu),
+            format!("{:.2}", cpu / wall),
+            format!("{:.2}× (throughput)", ceiling),
+            "—".to_string(),
+            "—".to_string(),
+            "—".to_string(),
+            "—".to_string(),
+        ]);
+    }
+    s.push_str(&table.render());
+    if !sp.pairs.is_empty() {
+        let (ceiling, slowdown) = pair_ceiling(sp, t1);
         let _ = writeln!(
             s,
             "\n*Machine ceiling*: in the same rounds, two complete single-threaded calls on the same points run at \
@@ -582,11 +632,18 @@ fn speedup_section(s: &mut String, rec: &Record, sp: &crate::scale::Speedup) {
         s,
         "#### Where the time goes (medians, seconds; serial parts run on one thread)\n"
     );
-    let _ = writeln!(
-        s,
-        "| setting | working copy | index + duplicate merging | hull | growth (1 thread) / tile phase (parallel) | stitching | final pass | output | serial sum | serial ÷ 1-thread time |"
-    );
-    let _ = writeln!(s, "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+    let mut t = Table::new([
+        "setting",
+        "working copy",
+        "index + duplicate merging",
+        "hull",
+        "growth (1 thread) / tile phase (parallel)",
+        "stitching",
+        "final pass",
+        "output",
+        "serial sum",
+        "serial ÷ 1-thread time",
+    ]);
     for c in &sp.configs {
         if c.runs.is_empty() || !(c.main || c.mode.threads == 1) {
             continue;
@@ -597,9 +654,7 @@ fn speedup_section(s: &mut String, rec: &Record, sp: &crate::scale::Speedup) {
             med(&c.runs, tile_s)
         };
         let serial = med(&c.runs, Run::serial);
-        let _ = writeln!(
-            s,
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+        t.row([
             c.mode.label(),
             secs(med(&c.runs, |r| r.copy)),
             secs(med(&c.runs, |r| r.stats.seconds.index)),
@@ -609,17 +664,20 @@ fn speedup_section(s: &mut String, rec: &Record, sp: &crate::scale::Speedup) {
                 "—".into()
             } else {
                 secs(med(&c.runs, stitch_s))
-            },
+            }
+            .to_string(),
             if c.mode.threads == 1 {
                 "—".into()
             } else {
                 secs(med(&c.runs, final_s))
-            },
+            }
+            .to_string(),
             secs(med(&c.runs, |r| r.stats.seconds.output)),
             secs(serial),
-            pct(serial / t1)
-        );
+            pct(serial / t1),
+        ]);
     }
+    s.push_str(&t.render());
     let _ = writeln!(
         s,
         "\nThe single-threaded row's serial sum leaves out its growth (which is the part the tiles share). \
@@ -632,38 +690,45 @@ fn speedup_section(s: &mut String, rec: &Record, sp: &crate::scale::Speedup) {
         s,
         "#### Tile count: what the split costs (two threads, medians)\n"
     );
-    let _ = writeln!(
-        s,
-        "| tiles per thread | tiles | final-pass triangles | final-pass share | halo redundancy | tile phase s | tile work, CPU s | 2 × tile phase s | tile work, CPU ns per loaded point | stitching s | final pass s | runs |"
-    );
-    let _ = writeln!(
-        s,
-        "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
-    );
+    let mut t = Table::new([
+        "tiles per thread",
+        "tiles",
+        "final-pass triangles",
+        "final-pass share",
+        "halo redundancy",
+        "tile phase s",
+        "tile work, CPU s",
+        "2 × tile phase s",
+        "tile work, CPU ns per loaded point",
+        "stitching s",
+        "final pass s",
+        "runs",
+    ])
+    .all_right();
     for c in two_thread_configs(sp) {
         let Some(split) = split_of(c) else { continue };
         let loaded = c.runs[0].stats.parallel.map_or(0, |p| p.loaded_points) as f64;
         let work = med(&c.runs, tile_cpu);
-        let _ = writeln!(
-            s,
-            "| {} | {} | {} | {} | {} | {:.3} | {:.3} | {:.3} | {:.0} | {:.3} | {:.4} | {} |",
-            c.mode.tiles_per_thread,
-            split.tiles,
+        t.row([
+            c.mode.tiles_per_thread.to_string(),
+            split.tiles.to_string(),
             c.runs[0]
                 .stats
                 .parallel
-                .map_or(0, |p| p.final_pass_triangles),
+                .map_or(0, |p| p.final_pass_triangles)
+                .to_string(),
             pct(split.final_share),
             pct(split.halo),
-            med(&c.runs, tile_s),
-            work,
-            2.0 * med(&c.runs, tile_s),
-            work * 1e9 / loaded,
-            med(&c.runs, stitch_s),
-            med(&c.runs, final_s),
-            c.runs.len()
-        );
+            format!("{:.3}", med(&c.runs, tile_s)),
+            format!("{:.3}", work),
+            format!("{:.3}", 2.0 * med(&c.runs, tile_s)),
+            format!("{:.0}", work * 1e9 / loaded),
+            format!("{:.3}", med(&c.runs, stitch_s)),
+            format!("{:.4}", med(&c.runs, final_s)),
+            c.runs.len().to_string(),
+        ]);
     }
+    s.push_str(&t.render());
     let _ = writeln!(
         s,
         "\n*Tile work, CPU*: the process's CPU time over the call minus the wall time of its serial parts, i.e. \
@@ -678,12 +743,16 @@ fn speedup_section(s: &mut String, rec: &Record, sp: &crate::scale::Speedup) {
         s,
         "#### What the tile threads did (thread-seconds summed over tiles, medians)\n"
     );
-    let _ = writeln!(
-        s,
-        "| setting | loading + own index + hull | growth | choosing final triangles | hand-over | sum | sum ÷ one thread's growth ({:.3} s) | sum ÷ 2 against the tile phase |",
-        one_growth
-    );
-    let _ = writeln!(s, "|---|---:|---:|---:|---:|---:|---:|---:|");
+    let mut t = Table::new([
+        "setting",
+        "loading + own index + hull",
+        "growth",
+        "choosing final triangles",
+        "hand-over",
+        "sum",
+        &format!("sum ÷ one thread's growth ({:.3} s)", one_growth),
+        "sum ÷ 2 against the tile phase",
+    ]);
     for c in two_thread_configs(sp) {
         let part = |f: fn(&tingrow::ParallelStats) -> f64| {
             med(&c.runs, |r| r.stats.parallel.as_ref().map_or(f64::NAN, f))
@@ -693,20 +762,18 @@ fn speedup_section(s: &mut String, rec: &Record, sp: &crate::scale::Speedup) {
         let keep = part(|p| p.tile_keep_seconds);
         let merge = part(|p| p.tile_merge_seconds);
         let sum = prep + growth + keep + merge;
-        let _ = writeln!(
-            s,
-            "| {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.2} | {:.3} / {:.3} |",
+        t.row([
             c.mode.label(),
-            prep,
-            growth,
-            keep,
-            merge,
-            sum,
-            sum / one_growth,
-            sum / 2.0,
-            med(&c.runs, tile_s)
-        );
+            format!("{:.3}", prep),
+            format!("{:.3}", growth),
+            format!("{:.3}", keep),
+            format!("{:.3}", merge),
+            format!("{:.3}", sum),
+            format!("{:.2}", sum / one_growth),
+            format!("{:.3} / {:.3}", sum / 2.0, med(&c.runs, tile_s)),
+        ]);
     }
+    s.push_str(&t.render());
     let _ = writeln!(
         s,
         "\nEach tile loads its points with their halo from the global index, builds its own index and hull \
@@ -746,36 +813,49 @@ fn speedup_section(s: &mut String, rec: &Record, sp: &crate::scale::Speedup) {
             rows[0].fixed,
             pct(s2)
         );
-        let _ = writeln!(
-            s,
-            "| cores p | tiles | measured at | h | φ | S0 s | St s | F s | W core-s | T(p) s | speed-up | serial share of T(p) | speed-up, W = 2 × tile phase | Amdahl with s | limit p → ∞ |"
-        );
-        let _ = writeln!(
-            s,
-            "|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
-        );
+        let mut t = Table::new([
+            "cores p",
+            "tiles",
+            "measured at",
+            "h",
+            "φ",
+            "S0 s",
+            "St s",
+            "F s",
+            "W core-s",
+            "T(p) s",
+            "speed-up",
+            "serial share of T(p)",
+            "speed-up, W = 2 × tile phase",
+            "Amdahl with s",
+            "limit p → ∞",
+        ])
+        .all_right()
+        .left(&[2]);
         for r in &rows {
             let serial = r.fixed + r.stitch + r.final_pass;
-            let _ = writeln!(
-                s,
-                "| {} | {} | 2 threads × {} tiles/thread | {} | {} | {:.3} | {:.3} | {:.4} | {:.3} | {:.3} | {:.2}× | {} | {:.2}× | {:.2}× | {:.1}× |",
-                r.cores,
-                r.tiles,
-                DEFAULT_TILES_PER_THREAD * r.cores / 2,
+            t.row([
+                r.cores.to_string(),
+                r.tiles.to_string(),
+                format!(
+                    "2 threads × {} tiles/thread",
+                    DEFAULT_TILES_PER_THREAD * r.cores / 2
+                ),
                 pct(r.halo),
                 pct(r.final_share),
-                r.fixed,
-                r.stitch,
-                r.final_pass,
-                r.work,
-                r.time,
-                t1 / r.time,
+                format!("{:.3}", r.fixed),
+                format!("{:.3}", r.stitch),
+                format!("{:.4}", r.final_pass),
+                format!("{:.3}", r.work),
+                format!("{:.3}", r.time),
+                format!("{:.2}×", t1 / r.time),
                 pct(serial / r.time),
-                t1 / r.time_wall,
-                r.amdahl,
-                t1 / serial
-            );
+                format!("{:.2}×", t1 / r.time_wall),
+                format!("{:.2}×", r.amdahl),
+                format!("{:.1}×", t1 / serial),
+            ]);
         }
+        s.push_str(&t.render());
         let _ = writeln!(
             s,
             "\nThe p = 2 row applies the model to the two-core measurement (with `W = 2 × tile phase` it gives back \
@@ -798,11 +878,13 @@ fn memory_section(s: &mut String, rec: &Record) {
          parent reads its `VmRSS`, resets the peak (`clear_refs`), lets it run the call, and reads `VmHWM` with the \
          result alive: *peak RSS − RSS after load*, the working copy and the output included. Runs interleaved.\n"
     );
-    let _ = writeln!(
-        s,
-        "| setting | runs | peak B/pt, median (min–max) | time s, median | CPU s, median |"
-    );
-    let _ = writeln!(s, "|---|---:|---:|---:|---:|");
+    let mut t = Table::new([
+        "setting",
+        "runs",
+        "peak B/pt, median (min–max)",
+        "time s, median",
+        "CPU s, median",
+    ]);
     for threads in [1, 2] {
         let runs: Vec<&ChildRun> = rec
             .memory
@@ -819,18 +901,18 @@ fn memory_section(s: &mut String, rec: &Record) {
         let (lo, hi) = b
             .iter()
             .fold((f64::INFINITY, 0f64), |(a, c), &x| (a.min(x), c.max(x)));
-        let _ = writeln!(
-            s,
-            "| {} | {} | {:.1} ({:.1}–{:.1}) | {:.3} | {:.3} |",
+        t.row([
             runs[0].mode.label(),
-            runs.len(),
-            median(b),
-            lo,
-            hi,
-            median(runs.iter().map(|r| r.sample.seconds).collect()),
-            median(runs.iter().map(|r| r.get("cpu")).collect())
-        );
+            runs.len().to_string(),
+            format!("{:.1} ({:.1}–{:.1})", median(b), lo, hi),
+            format!(
+                "{:.3}",
+                median(runs.iter().map(|r| r.sample.seconds).collect())
+            ),
+            format!("{:.3}", median(runs.iter().map(|r| r.get("cpu")).collect())),
+        ]);
     }
+    s.push_str(&t.render());
     s.push('\n');
 }
 
@@ -857,39 +939,48 @@ fn size_section(s: &mut String, rec: &Record) {
         size_label(a.big_n)
     );
     // Inputs.
-    let _ = writeln!(
-        s,
-        "| set | points | distinct | duplicates merged | made by |"
-    );
-    let _ = writeln!(s, "|---|---:|---:|---:|---|");
+    let mut t =
+        Table::new(["set", "points", "distinct", "duplicates merged", "made by"]).left(&[4]);
     let mut seen = Vec::new();
     for r in rec.small.iter().chain(rec.big.iter()) {
         if seen.contains(&r.set) {
             continue;
         }
         seen.push(r.set);
-        let _ = writeln!(
-            s,
-            "| {} | {} | {} | {} | {} |",
+        t.row([
             r.set.name(),
-            r.set.n,
-            r.extras.get("vertices").map_or("?", String::as_str),
-            r.extras.get("duplicates").map_or("?", String::as_str),
-            r.set.recipe()
-        );
+            r.set.n.to_string(),
+            r.extras
+                .get("vertices")
+                .map_or("?", String::as_str)
+                .to_string(),
+            r.extras
+                .get("duplicates")
+                .map_or("?", String::as_str)
+                .to_string(),
+            r.set.recipe(),
+        ]);
     }
+    s.push_str(&t.render());
     s.push('\n');
 
-    let _ = writeln!(
-        s,
-        "| set | setting | runs | working copy s | index s | hull s | growth s | output s | time s | ns/pt | CPU ns/pt | ns/pt ÷ {} | CPU ÷ {} | peak B/pt |",
-        size_label(a.small_n),
-        size_label(a.small_n)
-    );
-    let _ = writeln!(
-        s,
-        "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
-    );
+    let mut t = Table::new([
+        "set",
+        "setting",
+        "runs",
+        "working copy s",
+        "index s",
+        "hull s",
+        "growth s",
+        "output s",
+        "time s",
+        "ns/pt",
+        "CPU ns/pt",
+        &format!("ns/pt ÷ {}", size_label(a.small_n)),
+        &format!("CPU ÷ {}", size_label(a.small_n)),
+        "peak B/pt",
+    ])
+    .left(&[1]);
     let mut groups: Vec<(crate::scale_child::SetSpec, Mode)> = Vec::new();
     for r in rec.small.iter().chain(rec.big.iter()) {
         if !groups.contains(&(r.set, r.mode)) {
@@ -918,25 +1009,24 @@ fn size_section(s: &mut String, rec: &Record) {
         } else {
             ("1 (reference)".into(), "1 (reference)".into())
         };
-        let _ = writeln!(
-            s,
-            "| {} | {} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.0} | {:.0} | {} | {} | {:.1} |",
+        t.row([
             set.name(),
             mode.label(),
-            runs.len(),
-            m(&|r| r.get("copy")),
-            m(&|r| r.get("index")),
-            m(&|r| r.get("hull")),
-            m(&|r| r.get("growth")),
-            m(&|r| r.get("output")),
-            m(&|r| r.sample.seconds),
-            ns,
-            cpu_ns,
-            ratio,
-            cpu_ratio,
-            m(&|r| r.sample.peak_bytes as f64 / n)
-        );
+            runs.len().to_string(),
+            format!("{:.3}", m(&|r| r.get("copy"))),
+            format!("{:.3}", m(&|r| r.get("index"))),
+            format!("{:.3}", m(&|r| r.get("hull"))),
+            format!("{:.3}", m(&|r| r.get("growth"))),
+            format!("{:.3}", m(&|r| r.get("output"))),
+            format!("{:.3}", m(&|r| r.sample.seconds)),
+            format!("{:.0}", ns),
+            format!("{:.0}", cpu_ns),
+            ratio.to_string(),
+            cpu_ratio.to_string(),
+            format!("{:.1}", m(&|r| r.sample.peak_bytes as f64 / n)),
+        ]);
     }
+    s.push_str(&t.render());
     let _ = writeln!(
         s,
         "\nMedians over the runs. The core's budget is {BYTES_TARGET:.0} B/pt and {GROWTH_TARGET}× the {}-point \
@@ -946,11 +1036,8 @@ fn size_section(s: &mut String, rec: &Record) {
     );
 
     // Validity and identity.
-    let _ = writeln!(
-        s,
-        "| set | setting | checked | same triangles as one thread |"
-    );
-    let _ = writeln!(s, "|---|---|---|---|");
+    let mut t =
+        Table::new(["set", "setting", "checked", "same triangles as one thread"]).left(&[1, 2, 3]);
     for r in rec.small.iter().chain(rec.big.iter()) {
         if r.validation.is_none() && r.fingerprint.is_none() {
             continue;
@@ -971,15 +1058,14 @@ fn size_section(s: &mut String, rec: &Record) {
         } else {
             "fingerprint only".into()
         };
-        let _ = writeln!(
-            s,
-            "| {} | {} | {} | {} |",
+        t.row([
             r.set.name(),
             r.mode.label(),
-            checked,
-            same
-        );
+            checked.to_string(),
+            same.to_string(),
+        ]);
     }
+    s.push_str(&t.render());
     s.push('\n');
     for sk in &rec.skipped {
         let _ = writeln!(s, "- Not run: {} ({}).", sk.what, sk.why);
