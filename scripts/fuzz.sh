@@ -2,8 +2,8 @@
 # `make fuzz`: a long randomized run of the core, outside `make test`: "no panic, and the
 # validator passes" (or the right typed error), plus permutation invariance, the brute-force
 # oracle on tiny sets and all four algorithms alike on small ones
-# (fuzz/fuzz_targets/triangulate.rs, which includes the checks of crates/tingrow/tests/common/
-# by path).
+# (fuzz/fuzz_targets/triangulate.rs: the check of the test kit, crates/tingrow-testkit,
+# which the test suite uses too). Every crash found so far is fixed and replayed by `make test`.
 #
 #   FUZZ_SECONDS  total time in seconds (default 600)
 #   FUZZ_FORK     libFuzzer fork jobs; with it set, crashes are recorded and the run goes on
@@ -16,7 +16,7 @@
 # With a nightly toolchain it runs cargo-fuzz (installed if absent): working corpus in
 # fuzz/corpus/triangulate (not committed), read-only inputs from fuzz/corpus-min (the committed
 # minimised corpus), fuzz/seeds and fuzz/regressions (every earlier crash, named after its
-# bug); new crashes go to fuzz/artifacts/triangulate. Without nightly it runs the same check
+# bug, all fixed); new crashes go to fuzz/artifacts/triangulate. Without nightly it runs the same check
 # over random byte strings as a long proptest run (crates/tingrow/tests/fuzz_bytes.rs).
 #
 # `make test` replays fuzz/regressions and fuzz/corpus-min through the same check

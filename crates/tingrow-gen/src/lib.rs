@@ -446,10 +446,6 @@ fn gcd(a: i64, b: i64) -> i64 {
     }
 }
 
-/// Decoding fuzzer bytes into small point sets with degenerate structure (used by the
-/// cargo-fuzz target in `fuzz/` and by the regression tests of the core crate).
-pub mod bytes;
-
 /// Structured and degenerate families by name (contours, scan lines, corridors, clipped tiles,
 /// circles, nearly collinear rows, ...).
 pub mod shapes;

@@ -1,6 +1,5 @@
-//! The check the fuzz target runs on every input, shared with the test suite (the fuzz target
-//! includes this file, `oracle.rs` and `props.rs` by path): decode the bytes into a small
-//! point set with degenerate structure (`tingrow_gen::bytes`), then
+//! The check the fuzz target runs on every input, shared with the test suite: decode the
+//! bytes into a small point set with degenerate structure ([`crate::bytes`]), then
 //!
 //! * the engine returns the predicted typed error, or a triangulation with every property of
 //!   `props::assert_triangulation` (validator, twins, hull, duplicates, 2V − H − 2,
@@ -9,11 +8,10 @@
 //! * on sets of at most 16 distinct points, the brute-force oracle gives the same triangles;
 //! * on sets of at most 64 points, the other three algorithms give the same triangles (the
 //!   decoder picks each of the four equally often as the fully checked one).
-#![allow(dead_code)]
 
-use super::{oracle, props};
+use crate::bytes::{decode, FuzzCase};
+use crate::{oracle, props};
 use tingrow::{Algorithm, Duplicates};
-use tingrow_gen::bytes::{decode, FuzzCase};
 
 /// Decodes and checks one fuzz input (panics on any violated property).
 pub fn check_bytes(data: &[u8]) {

@@ -1,10 +1,22 @@
-//! Shared helpers of the integration tests: the independent oracle, the property checks, the
-//! point-set families, the spade reference and the fixture loader.
-#![allow(dead_code)]
+//! The test kit of tingrow (not published): what the core's integration tests
+//! (`crates/tingrow/tests`) and the cargo-fuzz target (`fuzz/`) check triangulations with.
+//!
+//! * [`oracle`]: an independent perturbed-Delaunay rule and brute-force triangulation (only
+//!   `robust` and std), and an exact power-of-two rescaling;
+//! * [`props`]: the properties every triangulation a test makes must have, and the typed error
+//!   bad input must give;
+//! * [`sets`]: the point-set families of the property tests and their proptest strategies
+//!   (feature `proptest`, on by default; the fuzz target does without);
+//! * [`bytes`] and [`fuzz_case`]: the fuzz input decoder and the check of one fuzz case, which
+//!   `make test` also replays over `fuzz/regressions` and `fuzz/corpus-min`;
+//! * below: spade's triangles as a reference on general position, and the fixture readers of
+//!   the repository's `data/`.
 
+pub mod bytes;
 pub mod fuzz_case;
 pub mod oracle;
 pub mod props;
+#[cfg(feature = "proptest")]
 pub mod sets;
 
 use std::collections::BTreeSet;

@@ -13,9 +13,7 @@
 //!
 //! Also here: the brute-force triangulation (every CCW triangle whose perturbed circle holds no
 //! other point) and an exact power-of-two rescaling so that `robust` stays exact for
-//! coordinates near 1e±300. This file uses only `robust` and std, so the fuzz target includes
-//! it too.
-#![allow(dead_code)]
+//! coordinates near 1e±300. This module uses only `robust` and std.
 
 use std::collections::BTreeSet;
 

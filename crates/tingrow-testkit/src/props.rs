@@ -1,5 +1,5 @@
 //! The properties every triangulation the tests make must have, checked independently of the
-//! engine (exact predicates called directly, the perturbed rule from [`super::oracle`]):
+//! engine (exact predicates called directly, the perturbed rule from [`crate::oracle`]):
 //!
 //! * the exact validator `tingrow::check` passes;
 //! * `halfedges` is exactly the twin relation of `triangles` (a half-edge has `NONE` iff its
@@ -16,12 +16,11 @@
 //! * `stats` agree with the output.
 //!
 //! Bad input must give the right typed error: [`expected_error`] predicts it from the input
-//! alone. This file uses only tingrow, robust and std, so the fuzz target includes it too.
-#![allow(dead_code)]
+//! alone. This module uses only tingrow, robust and std.
 
 use std::collections::{BTreeMap, BTreeSet, HashMap};
 
-use super::oracle::{self, coord_tri, CoordTri, P};
+use crate::oracle::{self, coord_tri, CoordTri, P};
 use tingrow::{Algorithm, Duplicates, Error, Triangulation, MAX_SPREAD_BITS, NONE};
 
 /// Coordinate triangle set of a flat triangle list over `points`.

@@ -1,7 +1,6 @@
 //! The point-set families the property tests draw from, built on `tingrow-gen` (deterministic:
 //! a family, a size and a seed name a set, so a failing case is reproducible from its
 //! printed parameters), and their proptest strategies.
-#![allow(dead_code)]
 
 use proptest::prelude::*;
 use tingrow_gen as gen;

@@ -2,14 +2,12 @@
 //! runs at scales from 1e−60 to 1e3 along one random lattice direction, the same direction
 //! again many orders of magnitude larger, a few points off the line, duplicates
 //! (`tingrow_gen::collinear_across_scales`). All four algorithms must give a triangulation that
-//! passes every check of `common::props` (the exact validator, twins, hull, 2V − H − 2,
+//! passes every check of `tingrow_testkit::props` (the exact validator, twins, hull, 2V − H − 2,
 //! perturbed Delaunay), and the same triangles, under every duplicate policy.
 
-mod common;
-
-use common::{props, sets};
 use proptest::prelude::*;
 use tingrow::{Algorithm, Duplicates};
+use tingrow_testkit::{props, sets};
 
 fn all_four_agree(n: usize, seed: u64, policy: Duplicates) {
     let pts = tingrow_gen::collinear_across_scales(n, seed);

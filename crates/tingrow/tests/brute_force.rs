@@ -1,4 +1,4 @@
-//! The engine against the brute-force oracle of `common::oracle` on small sets (n ≤ 30): the
+//! The engine against the brute-force oracle of `tingrow_testkit::oracle` on small sets (n ≤ 30): the
 //! perturbed-Delaunay triangulation enumerated as every triangle whose perturbed circle holds
 //! no other point. The triangle sets must be identical, on general and on heavily degenerate
 //! sets (small grids, cocircular sets, collinear runs, duplicates, extreme scales).
@@ -7,15 +7,13 @@
 //! exact integer determinants (and against a concrete numeric ε), and its output against spade
 //! on general-position sets.
 
-mod common;
-
 use std::collections::{BTreeMap, BTreeSet};
 
-use common::oracle::{self, CoordTri};
-use common::{props, sets};
 use proptest::prelude::*;
 use tingrow::{Algorithm, Duplicates};
 use tingrow_gen as gen;
+use tingrow_testkit::oracle::{self, CoordTri};
+use tingrow_testkit::{props, sets};
 
 /// `det[[x, y, w, 1]]` over four rows, exactly (i128, small integer inputs).
 fn det4(rows: [[i128; 4]; 4]) -> i128 {
@@ -134,7 +132,7 @@ proptest! {
             _ => gen::circle(n, seed),
         };
         let want = oracle::brute_force_triangles(&pts);
-        prop_assert_eq!(&want, &common::spade_triangles(&pts), "oracle vs spade");
+        prop_assert_eq!(&want, &tingrow_testkit::spade_triangles(&pts), "oracle vs spade");
         matches_oracle(&pts);
     }
 

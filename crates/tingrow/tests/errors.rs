@@ -3,16 +3,14 @@
 //! past the supported limit, missing or mismatched z, cancellation. Each error's `kind()` is
 //! its documented name and its message is one line.
 
-mod common;
-
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
-use common::{props, sets};
 use proptest::prelude::*;
 use tingrow::{
     Algorithm, Control, Duplicates, Error, PointSet, Triangulation, MAX_POINTS, MAX_SPREAD_BITS,
 };
 use tingrow_gen as gen;
+use tingrow_testkit::{props, sets};
 
 fn err(points: &[[f64; 2]]) -> Error {
     tingrow::triangulate(points).expect_err("must be refused")

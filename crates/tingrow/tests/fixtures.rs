@@ -2,10 +2,8 @@
 //! validly with the counts the README states (computed there independently, with exact integer
 //! arithmetic). A missing or unreadable fixture fails the test; nothing is skipped.
 
-mod common;
-
-use common::{props, read_csv, read_json_points, readme_counts};
 use tingrow::{Algorithm, Duplicates};
+use tingrow_testkit::{props, read_csv, read_json_points, readme_counts};
 
 /// Checks one fixture under `algorithms` against its README row; returns the points.
 fn fixture(csv: &str, readme_key: &str, algorithms: &[Algorithm]) -> Vec<[f64; 2]> {
@@ -160,7 +158,7 @@ fn lidar_delft_sample_under_every_policy() {
 /// README states) and bounding box (within one quantum: the header stores rounded bounds).
 #[test]
 fn lidar_laz_header_matches_its_csv() {
-    let path = common::data_path("lidar_delft_small/small.laz");
+    let path = tingrow_testkit::data_path("lidar_delft_small/small.laz");
     let bytes =
         std::fs::read(&path).unwrap_or_else(|e| panic!("{} is missing: {e}", path.display()));
     assert!(bytes.len() > 375, "LAS header too short");

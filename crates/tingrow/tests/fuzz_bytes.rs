@@ -1,12 +1,10 @@
-//! The fuzz target's check (`common::fuzz_case`) inside the test suite: on random byte
+//! The fuzz target's check (`tingrow_testkit::fuzz_case`) inside the test suite: on random byte
 //! strings (proptest, 256 cases), on the fuzz seeds, and — ignored by default — as a long
 //! run for `scripts/fuzz.sh` when cargo-fuzz cannot run (`TINGROW_FUZZ_SECONDS`).
 
-mod common;
-
-use common::{fuzz_case, sets};
 use proptest::prelude::*;
 use proptest::test_runner::{RngAlgorithm, TestRng, TestRunner};
+use tingrow_testkit::{fuzz_case, sets};
 
 fn bytes() -> impl Strategy<Value = Vec<u8>> {
     prop::collection::vec(any::<u8>(), 0..600)
@@ -29,7 +27,7 @@ fn fuzz_seeds_pass_the_fuzz_check() {
     for entry in std::fs::read_dir(&dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display())) {
         let path = entry.unwrap().path();
         let data = std::fs::read(&path).unwrap();
-        let case = tingrow_gen::bytes::decode(&data);
+        let case = tingrow_testkit::bytes::decode(&data);
         assert!(
             case.points.len() >= 3,
             "{}: seed decodes to {} points",

@@ -1,14 +1,12 @@
 //! Replays the committed fuzz corpus through the fuzz target's own check
-//! (`common::fuzz_case::check_bytes`, the file `fuzz/fuzz_targets/triangulate.rs` includes):
+//! (`tingrow_testkit::fuzz_case::check_bytes`, the file `fuzz/fuzz_targets/triangulate.rs` includes):
 //! every input that ever crashed the target (`fuzz/regressions/`, named after the bug) and a
 //! corpus minimised with `cargo fuzz cmin` (`fuzz/corpus-min/`, a few hundred small inputs that
 //! keep the coverage of long fuzz runs). So `make test` fails when an earlier crash comes back,
 //! without nightly or cargo-fuzz. `fuzz/seeds/` are replayed by `tests/fuzz_bytes.rs`.
 
-mod common;
-
-use common::fuzz_case;
 use std::path::{Path, PathBuf};
+use tingrow_testkit::fuzz_case;
 
 /// The files of `fuzz/<dir>`, sorted; panics (fails) if the folder is missing or has fewer
 /// than `at_least` files: a missing corpus never passes silently.

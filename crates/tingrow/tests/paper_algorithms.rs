@@ -1,13 +1,11 @@
 //! The paper's algorithms `paper-a`, `paper-b`, `paper-c` (brute-force third-point search,
 //! O(n²): small sets only) give exactly the triangles of `growth`, with every property of
-//! `common::props`, on every family — grids and cocircular sets included.
+//! `tingrow_testkit::props`, on every family — grids and cocircular sets included.
 
-mod common;
-
-use common::{props, sets};
 use proptest::prelude::*;
 use tingrow::{Algorithm, Duplicates};
 use tingrow_gen as gen;
+use tingrow_testkit::{props, sets};
 
 const PAPER: [Algorithm; 3] = [Algorithm::PaperA, Algorithm::PaperB, Algorithm::PaperC];
 

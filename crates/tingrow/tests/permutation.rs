@@ -2,13 +2,11 @@
 //! triples (the perturbation ranks points by coordinates, never by input index), on every
 //! family, degenerate ones included, and for every algorithm.
 
-mod common;
-
-use common::props;
-use common::sets;
 use proptest::prelude::*;
 use tingrow::{Algorithm, Duplicates};
 use tingrow_gen as gen;
+use tingrow_testkit::props;
+use tingrow_testkit::sets;
 
 fn same_in_any_order(
     points: &[[f64; 2]],
@@ -41,12 +39,12 @@ fn same_in_any_order(
             let hull_a: std::collections::BTreeSet<[u64; 2]> = a
                 .hull
                 .iter()
-                .map(|&v| common::oracle::coord_key(points[v as usize]))
+                .map(|&v| tingrow_testkit::oracle::coord_key(points[v as usize]))
                 .collect();
             let hull_b: std::collections::BTreeSet<[u64; 2]> = b
                 .hull
                 .iter()
-                .map(|&v| common::oracle::coord_key(shuffled[v as usize]))
+                .map(|&v| tingrow_testkit::oracle::coord_key(shuffled[v as usize]))
                 .collect();
             assert_eq!(
                 hull_a, hull_b,

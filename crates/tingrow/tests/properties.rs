@@ -1,16 +1,14 @@
 //! Property tests of the production engine over every point-set family (proptest, 256+ cases
 //! each, up to 2000 points): every case passes the exact validator and all the independent
-//! checks of `common::props` (twin relation, hull, duplicate policy, 2V − H − 2, perturbed
+//! checks of `tingrow_testkit::props` (twin relation, hull, duplicate policy, 2V − H − 2, perturbed
 //! Delaunay). The duplicate policy is drawn per case (every policy on every case in the
 //! duplicates test); the other policies and the z-free run must give the same mesh up to the
 //! choice of representatives.
 
-mod common;
-
-use common::props;
-use common::sets::{self, Kind};
 use proptest::prelude::*;
 use tingrow::{Algorithm, Duplicates};
+use tingrow_testkit::props;
+use tingrow_testkit::sets::{self, Kind};
 
 /// Triangulates one generated set with z under `policies` (the first one fully checked, the
 /// others checked against it) and without z.

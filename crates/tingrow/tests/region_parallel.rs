@@ -8,16 +8,14 @@
 //!   every point-set family — with more threads than cores, with tiles so small that most
 //!   triangles are left to the final pass, and with clustered data that leaves tiles empty.
 
-mod common;
-
-use common::oracle::CoordTri;
-use common::props;
-use common::sets::{self, Kind};
 use proptest::prelude::*;
 use std::collections::BTreeSet;
 use tingrow::region::{is_final, triangulate_region, Rect, Seed};
 use tingrow::{Error, Triangulation};
 use tingrow_gen as gen;
+use tingrow_testkit::oracle::CoordTri;
+use tingrow_testkit::props;
+use tingrow_testkit::sets::{self, Kind};
 
 fn full_set(points: &[[f64; 2]]) -> BTreeSet<CoordTri> {
     let tri = tingrow::triangulate(points).expect("full triangulation");
@@ -82,7 +80,7 @@ fn tile_finals(points: &[[f64; 2]], k: usize, halo: f64) -> (Vec<BTreeSet<CoordT
                         && low[1] >= own_lo[1]
                         && low[1] < own[3];
                     if inside {
-                        finals.insert(common::oracle::coord_tri(v[0], v[1], v[2]));
+                        finals.insert(tingrow_testkit::oracle::coord_tri(v[0], v[1], v[2]));
                     }
                 }
             }

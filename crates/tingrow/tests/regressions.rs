@@ -3,10 +3,8 @@
 //! each test says what broke and what fixed it. The raw fuzz inputs are in `fuzz/regressions/`
 //! too, which `tests/fuzz_corpus.rs` replays through the fuzz target's own checks.
 
-mod common;
-
-use common::props;
 use tingrow::{Algorithm, Duplicates};
+use tingrow_testkit::props;
 
 /// Every algorithm under every duplicate policy gives a triangulation that passes every check
 /// of `props::checked` (exact validator, twins, hull, 2V − H − 2, perturbed Delaunay), and all
@@ -130,8 +128,8 @@ fn paper_a_start_edge_through_a_collinear_point() {
     );
 }
 
-// Issue 13: paper-a returned invalid meshes (or `TriangleLimit`) on near-collinear runs across
-// scales. Root cause in every one of them: the float nearest neighbour of working point 0 had
+// Issue 13 (fixed): paper-a returned invalid meshes (or `TriangleLimit`) on near-collinear runs
+// across scales. Root cause in every one of them: the float nearest neighbour of working point 0 had
 // another point exactly on the open segment between them (the rounded squared distances tie or
 // misorder at these spreads), and the start-edge check could not see a point on the segment
 // when both sides had points. Fixed by the exact nearest neighbour (`predicates::cmp_dist2`).
@@ -139,7 +137,7 @@ fn paper_a_start_edge_through_a_collinear_point() {
 // decoded, all duplicate policies.
 
 /// Fuzz input `crash-0ce43c29f6c1e05a3154e7151097ed534e337487` (base64 `fwUsampqampqnAaf/f9b/ykqDw==`, also
-/// `fuzz/regressions/paper_a_diagonal_run_at_1e_68_with_points_at_1e_41_and_1e_95`): a run of 11 along (1, −1)·5.3e−69, points at 1e−41 and 1e−95 on the same diagonal: 17 triangles where 27 exist, points missing.
+/// `fuzz/regressions/paper_a_diagonal_run_at_1e_68_with_points_at_1e_41_and_1e_95`): a run of 11 along (1, −1)·5.3e−69, points at 1e−41 and 1e−95 on the same diagonal: paper-a made 17 triangles where 27 exist, points missing (fixed).
 #[test]
 fn paper_a_diagonal_run_at_1e_68_with_points_at_1e_41_and_1e_95() {
     let pts = [
@@ -167,7 +165,7 @@ fn paper_a_diagonal_run_at_1e_68_with_points_at_1e_41_and_1e_95() {
 }
 
 /// Fuzz input `crash-1c18c70b9a6e3ebc8679ccd1f47805240674ce4e` (base64 `//VUC4eHyVQ=`, also
-/// `fuzz/regressions/paper_a_run_at_1e_27_and_a_point_at_scale_1`): a run of 8 along (3.46e−28, −9.23e−28)·k and (6/7, −16/7) on nearly the same line: 13 triangles where 11 exist, four edges used twice.
+/// `fuzz/regressions/paper_a_run_at_1e_27_and_a_point_at_scale_1`): a run of 8 along (3.46e−28, −9.23e−28)·k and (6/7, −16/7) on nearly the same line: paper-a made 13 triangles where 11 exist, four edges used twice (fixed).
 #[test]
 fn paper_a_run_at_1e_27_and_a_point_at_scale_1() {
     let pts = [
@@ -186,7 +184,7 @@ fn paper_a_run_at_1e_27_and_a_point_at_scale_1() {
 }
 
 /// Fuzz input `crash-4170bf0e0d73363e4b7a0f9db6fe733027f286fc` (base64 `HwUUCwDbZQEAQACzAAAAAAAAAAMAAAAE`, also
-/// `fuzz/regressions/paper_a_run_at_1e_27_and_1e_40_with_duplicates`): duplicates of (0, 0), a point of a run at 1e−27 and one at 1e−40 on the line through (3, −8): `TriangleLimit { limit: 7 }`.
+/// `fuzz/regressions/paper_a_run_at_1e_27_and_1e_40_with_duplicates`): duplicates of (0, 0), a point of a run at 1e−27 and one at 1e−40 on the line through (3, −8): paper-a stopped with `TriangleLimit { limit: 7 }` (fixed).
 #[test]
 fn paper_a_run_at_1e_27_and_1e_40_with_duplicates() {
     let pts = [
@@ -204,7 +202,7 @@ fn paper_a_run_at_1e_27_and_1e_40_with_duplicates() {
 }
 
 /// Fuzz input `crash-4d2bc0761be2cc8faf2289fd411ea753a259ea73` (base64 `ngU/BgFgpBsAAAAAAAEMAKoDBw==`, also
-/// `fuzz/regressions/paper_a_nearest_neighbour_tie_through_the_origin`): 5 points on and near y = −x at scales 1e1 and 1e−40: `TriangleLimit { limit: 5 }`.
+/// `fuzz/regressions/paper_a_nearest_neighbour_tie_through_the_origin`): 5 points on and near y = −x at scales 1e1 and 1e−40: paper-a stopped with `TriangleLimit { limit: 5 }` (fixed).
 #[test]
 fn paper_a_nearest_neighbour_tie_through_the_origin() {
     let pts = [
@@ -219,7 +217,7 @@ fn paper_a_nearest_neighbour_tie_through_the_origin() {
 }
 
 /// Fuzz input `crash-cdaa744edb26961c30f9259c5ef5fba6655a5b9d` (base64 `nV3USd0DATZlOwAAAAA=`, also
-/// `fuzz/regressions/paper_a_run_at_1e_27_with_a_cluster_at_1e_81`): a run of 14 along (1, −4)·8.1e−28, (2, −8), and a cluster at 1e−81: 36 triangles where 40 exist.
+/// `fuzz/regressions/paper_a_run_at_1e_27_with_a_cluster_at_1e_81`): a run of 14 along (1, −4)·8.1e−28, (2, −8), and a cluster at 1e−81: paper-a made 36 triangles where 40 exist (fixed).
 #[test]
 fn paper_a_run_at_1e_27_with_a_cluster_at_1e_81() {
     let pts = [
@@ -256,7 +254,7 @@ fn paper_a_run_at_1e_27_with_a_cluster_at_1e_81() {
 }
 
 /// Fuzz input `crash-e14f3823cbe71539cd9039a532e8c81fe33c15fe` (base64 `P/0tBH4EBJoOyGQKhCi9KA==`, also
-/// `fuzz/regressions/paper_a_runs_at_1e_68_and_1e_52_with_a_point_at_1e_38`): runs at 1e−68 and 1e−52 and a point at 1e−38 along (1, −4): 25 triangles where 27 exist.
+/// `fuzz/regressions/paper_a_runs_at_1e_68_and_1e_52_with_a_point_at_1e_38`): runs at 1e−68 and 1e−52 and a point at 1e−38 along (1, −4): paper-a made 25 triangles where 27 exist (fixed).
 #[test]
 fn paper_a_runs_at_1e_68_and_1e_52_with_a_point_at_1e_38() {
     let pts = [

@@ -2,11 +2,9 @@
 //! predicate sign, so the triangulation by index must be identical — at any exponent the
 //! doubles allow, down to subnormal coordinates and up to ~1e+308.
 
-mod common;
-
-use common::{oracle, props, sets};
 use proptest::prelude::*;
 use tingrow::{Algorithm, Duplicates};
+use tingrow_testkit::{oracle, props, sets};
 
 const NORMAL_RANGE: &[sets::Kind] = &[
     sets::Kind::Uniform,

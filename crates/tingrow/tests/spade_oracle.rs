@@ -3,21 +3,19 @@
 //! that the set *is* in general position for the test's purpose (no interior edge with an
 //! exactly cocircular quad), so a comparison is never silently vacuous.
 
-mod common;
-
-use common::{props, sets};
 use proptest::prelude::*;
 use tingrow::{Algorithm, Duplicates};
+use tingrow_testkit::{props, sets};
 
 fn same_as_spade(pts: &[[f64; 2]], ctx: &str) {
     let tri = props::checked(pts, None, Duplicates::First, Algorithm::Growth)
         .unwrap_or_else(|| panic!("{ctx}: no triangulation"));
     assert!(
-        common::strictly_delaunay(pts, &tri),
+        tingrow_testkit::strictly_delaunay(pts, &tri),
         "{ctx}: set has an exactly cocircular interior quad; not general position"
     );
     let ours = props::coord_triangles(pts, &tri.triangles);
-    let theirs = common::spade_triangles(pts);
+    let theirs = tingrow_testkit::spade_triangles(pts);
     assert_eq!(
         ours.len(),
         theirs.len(),
