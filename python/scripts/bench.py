@@ -21,13 +21,14 @@ import datetime
 import json
 import os
 import pathlib
-import platform
 import statistics
 import subprocess
 import sys
 import time
 
 import numpy as np
+
+import benchkit
 
 REPO = pathlib.Path(__file__).resolve().parents[2]
 LIDAR = REPO / "data" / "lidar_delft_small" / "small_xyz.csv"
@@ -126,13 +127,6 @@ def blas_info():
     return found
 
 
-def rss_kib(pid, field):
-    for line in pathlib.Path(f"/proc/{pid}/status").read_text().splitlines():
-        if line.startswith(field + ":"):
-            return int(line.split()[1])
-    raise RuntimeError(f"no {field} in /proc/{pid}/status")
-
-
 def worker_memory(library, dataset):
     """Child side of a memory measurement: load, wait, run once, wait (see the module doc)."""
     base = load(dataset)
@@ -147,30 +141,9 @@ def worker_memory(library, dataset):
 
 
 def measure_memory(library, dataset, env):
-    child = subprocess.Popen(
-        [sys.executable, __file__, "memory-worker", library, dataset],
-        stdin=subprocess.PIPE,
-        stdout=subprocess.PIPE,
-        text=True,
-        env=env,
-    )
-    try:
-        assert child.stdout.readline().strip() == "loaded"
-        before = rss_kib(child.pid, "VmRSS")
-        pathlib.Path(f"/proc/{child.pid}/clear_refs").write_text("5")
-        child.stdin.write("go\n")
-        child.stdin.flush()
-        assert child.stdout.readline().startswith("done")
-        peak = rss_kib(child.pid, "VmHWM")
-        child.stdin.write("exit\n")
-        child.stdin.flush()
-    finally:
-        child.wait(timeout=600)
+    _, extra = benchkit.run_worker([sys.executable, __file__, "memory-worker", library, dataset], env, 600)
     n = len(load(dataset)) if DATASETS[dataset] is None else DATASETS[dataset]
-    return max(0, peak - before) * 1024 / n
-
-
-# --- orchestration --------------------------------------------------------------------------
+    return extra / n
 
 
 def environments():
@@ -191,19 +164,7 @@ def time_in_worker(libraries, dataset, env, budget):
 
 
 def versions():
-    import importlib.metadata as md
-
-    names = ["tingrow", "numpy", "scipy", "triangle", "startinpy"]
-    return {name: md.version(name) for name in names}
-
-
-def machine():
-    model = "unknown CPU"
-    for line in pathlib.Path("/proc/cpuinfo").read_text().splitlines():
-        if line.startswith("model name"):
-            model = line.split(":", 1)[1].strip()
-            break
-    return f"{model}, {os.cpu_count()} cores, {platform.system()} {platform.release()}, Python {platform.python_version()}"
+    return benchkit.versions(["tingrow", "numpy", "scipy", "triangle", "startinpy"])
 
 
 def table(results, memory, blas, args):
@@ -212,7 +173,7 @@ def table(results, memory, blas, args):
         START,
         "## Python peers (`make bench-python`)",
         "",
-        f"Measured {datetime.date.today().isoformat()} on {machine()}; the machine is shared "
+        f"Measured {datetime.date.today().isoformat()} on {benchkit.machine()}; the machine is shared "
         "and noisy, so read ratios, not absolute times.",
         f"Versions: tingrow {v['tingrow']}, numpy {v['numpy']}, scipy {v['scipy']}, "
         f"triangle {v['triangle']}, startinpy {v['startinpy']}.",
@@ -259,16 +220,7 @@ def table(results, memory, blas, args):
 
 
 def write_section(section, path):
-    text = path.read_text(encoding="utf-8") if path.exists() else ""
-    if START in text and END in text:
-        head, rest = text.split(START, 1)
-        tail = rest.split(END, 1)[1]
-        new = head + section.rstrip("\n") + tail
-    else:
-        new = (text.rstrip("\n") + "\n\n" if text else "") + section
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(new, encoding="utf-8")
-    tmp.replace(path)
+    benchkit.write_section(section, path, START, END)
 
 
 def main_run(args):

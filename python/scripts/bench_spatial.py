@@ -18,13 +18,13 @@ import argparse
 import datetime
 import os
 import pathlib
-import platform
 import statistics
-import subprocess
 import sys
 import time
 
 import numpy as np
+
+import benchkit
 
 REPO = pathlib.Path(__file__).resolve().parents[2]
 START, END = "<!-- bench-spatial:start -->", "<!-- bench-spatial:end -->"
@@ -62,50 +62,15 @@ def worker(cls, library, n):
     sys.stdin.readline()
 
 
-def rss_kib(pid, field):
-    for line in pathlib.Path(f"/proc/{pid}/status").read_text().splitlines():
-        if line.startswith(field + ":"):
-            return int(line.split()[1])
-    raise RuntimeError(f"no {field} in /proc/{pid}/status")
-
-
 def measure(cls, library, n):
     env = dict(os.environ, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1")
-    child = subprocess.Popen(
-        [sys.executable, __file__, "worker", cls, library, str(n)],
-        stdin=subprocess.PIPE,
-        stdout=subprocess.PIPE,
-        text=True,
-        env=env,
-    )
-    try:
-        assert child.stdout.readline().strip() == "loaded"
-        before = rss_kib(child.pid, "VmRSS")
-        pathlib.Path(f"/proc/{child.pid}/clear_refs").write_text("5")
-        child.stdin.write("go\n")
-        child.stdin.flush()
-        _, seconds, total, size = child.stdout.readline().split()
-        peak = rss_kib(child.pid, "VmHWM")
-        child.stdin.write("exit\n")
-        child.stdin.flush()
-    finally:
-        child.wait(timeout=900)
-    return float(seconds), max(0, peak - before) * 1024 / n, int(size), float(total)
+    done, extra = benchkit.run_worker([sys.executable, __file__, "worker", cls, library, str(n)], env, 900)
+    _, seconds, total, size = done.split()
+    return float(seconds), extra / n, int(size), float(total)
 
 
 def versions():
-    import importlib.metadata as md
-
-    return {name: md.version(name) for name in ("tingrow", "numpy", "scipy")}
-
-
-def machine():
-    model = "unknown CPU"
-    for line in pathlib.Path("/proc/cpuinfo").read_text().splitlines():
-        if line.startswith("model name"):
-            model = line.split(":", 1)[1].strip()
-            break
-    return f"{model}, {os.cpu_count()} cores, {platform.system()} {platform.release()}, Python {platform.python_version()}"
+    return benchkit.versions(("tingrow", "numpy", "scipy"))
 
 
 def run(args):
@@ -128,7 +93,7 @@ def run(args):
     lines = [
         f"Measured {datetime.date.today().isoformat()} by `make bench-spatial` "
         f"(`python/scripts/bench_spatial.py run --points {args.points} --repeat {args.repeat}`) on "
-        f"{machine()}; tingrow {ver['tingrow']}, scipy {ver['scipy']}, numpy {ver['numpy']}. "
+        f"{benchkit.machine()}; tingrow {ver['tingrow']}, scipy {ver['scipy']}, numpy {ver['numpy']}. "
         f"{args.points:,} uniform random points (seed 20161), one thread (tingrow's default; "
         "Qhull has no other). Each number is the median of "
         f"{args.repeat} runs, each in its own process, the four kinds interleaved; the machine "
@@ -172,11 +137,7 @@ def run(args):
     section = "\n".join(lines)
     print(section)
     if args.write:
-        path = REPO / "BENCHMARKS.md"
-        text = path.read_text(encoding="utf-8")
-        head, rest = text.split(START, 1)
-        _, tail = rest.split(END, 1)
-        path.write_text(head + START + "\n" + section + "\n" + END + tail, encoding="utf-8")
+        benchkit.write_section(START + "\n" + section + "\n" + END, REPO / "BENCHMARKS.md", START, END)
 
 
 def main():

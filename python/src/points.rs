@@ -231,3 +231,17 @@ pub fn points_array_py<'py>(
 ) -> PyResult<Bound<'py, PyUntypedArray>> {
     Ok(points_array(obj, argument)?.array)
 }
+
+/// `u32` ids as `int32`, in place (`u32::MAX`, the sentinel [`tingrow::NONE`], becomes −1).
+/// Callers guarantee every other value is below 2^31. The one conversion of output ids for
+/// NumPy (triangulation arrays, the Voronoi dual, hulls).
+pub fn ids_to_i32(v: Vec<u32>) -> Vec<i32> {
+    // Same size and alignment: the standard library reuses the allocation.
+    v.into_iter().map(|x| x as i32).collect()
+}
+
+/// `u32` ids as a NumPy `int32` array (see [`ids_to_i32`]).
+pub fn ids_array(py: Python<'_>, v: Vec<u32>) -> Bound<'_, numpy::PyArray1<i32>> {
+    use numpy::IntoPyArray;
+    ndarray::Array1::from_vec(ids_to_i32(v)).into_pyarray(py)
+}

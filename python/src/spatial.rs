@@ -25,9 +25,9 @@ use pyo3::types::{PyDict, PyList};
 use tingrow::predicates::{incircle, orient2d, Point};
 
 use crate::errors;
-use crate::points;
+use crate::points::{self, ids_array, ids_to_i32};
 
-const NONE: u32 = u32::MAX;
+use tingrow::NONE;
 /// Unit roundoff of `f64` (2⁻⁵³).
 const U: f64 = f64::EPSILON * 0.5;
 
@@ -294,12 +294,6 @@ fn dual(coords: &[Point], tris: &[u32], halfedges: &[u32]) -> Dual {
     }
 }
 
-fn ids(v: Vec<u32>) -> Vec<i32> {
-    v.into_iter()
-        .map(|x| if x == NONE { -1 } else { x as i32 })
-        .collect()
-}
-
 /// `tingrow._core._voronoi(points, triangles, halfedges)`: the exact dual of a triangulation
 /// of `points` (see the module docs), as a dict of NumPy arrays: `triangle_vertex` (m,),
 /// `vertices` (k, 2), `vertex_error` (k,), `ridge_points` (r, 2), `ridge_vertices` (r, 2, −1
@@ -339,10 +333,7 @@ pub fn voronoi<'py>(
     let rv: Vec<u32> = d.ridge_vertices.into_iter().flatten().collect();
     let shape_err = |e: ndarray::ShapeError| errors::bad_argument(e.to_string());
     let out = PyDict::new(py);
-    out.set_item(
-        "triangle_vertex",
-        Array1::from_vec(ids(d.group)).into_pyarray(py),
-    )?;
+    out.set_item("triangle_vertex", ids_array(py, d.group))?;
     out.set_item(
         "vertices",
         Array2::from_shape_vec((k, 2), flat)
@@ -352,25 +343,19 @@ pub fn voronoi<'py>(
     out.set_item("vertex_error", Array1::from_vec(error).into_pyarray(py))?;
     out.set_item(
         "ridge_points",
-        Array2::from_shape_vec((r, 2), ids(rp))
+        Array2::from_shape_vec((r, 2), ids_to_i32(rp))
             .map_err(shape_err)?
             .into_pyarray(py),
     )?;
     out.set_item(
         "ridge_vertices",
-        Array2::from_shape_vec((r, 2), ids(rv))
+        Array2::from_shape_vec((r, 2), ids_to_i32(rv))
             .map_err(shape_err)?
             .into_pyarray(py),
     )?;
-    out.set_item(
-        "region_start",
-        Array1::from_vec(ids(d.region_start)).into_pyarray(py),
-    )?;
-    out.set_item(
-        "region_end",
-        Array1::from_vec(ids(d.region_end)).into_pyarray(py),
-    )?;
-    out.set_item("region", Array1::from_vec(ids(d.region)).into_pyarray(py))?;
+    out.set_item("region_start", ids_array(py, d.region_start))?;
+    out.set_item("region_end", ids_array(py, d.region_end))?;
+    out.set_item("region", ids_array(py, d.region))?;
     Ok(out)
 }
 
@@ -560,13 +545,13 @@ pub fn convex_hull<'py>(
         .detach(|| exact_hull(set.working_coords(), exclude))
         .map_err(|e| errors::triangulation_error(py, &e))?;
     let out = PyDict::new(py);
-    out.set_item("boundary", Array1::from_vec(ids(boundary)).into_pyarray(py))?;
+    out.set_item("boundary", ids_array(py, boundary))?;
     out.set_item("corner", Array1::from_vec(corner).into_pyarray(py))?;
     let k = duplicates.len();
     let flat: Vec<u32> = duplicates.into_iter().flatten().collect();
     out.set_item(
         "duplicates",
-        Array2::from_shape_vec((k, 2), ids(flat))
+        Array2::from_shape_vec((k, 2), ids_to_i32(flat))
             .map_err(|e| errors::bad_argument(e.to_string()))?
             .into_pyarray(py),
     )?;
@@ -745,7 +730,7 @@ pub fn furthest_site<'py>(
         .map_err(|e| errors::bad_argument(e.to_string()))?
         .into_pyarray(py)
         .into_any();
-    let halfedges = Array1::from_vec(ids(twins)).into_pyarray(py).into_any();
+    let halfedges = ids_array(py, twins).into_any();
     Ok((triangles, halfedges))
 }
 

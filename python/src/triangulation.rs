@@ -14,7 +14,7 @@ use pyo3::types::{PyDict, PySlice};
 
 use crate::control::{CancelToken, PyControl};
 use crate::errors;
-use crate::points::{self, PointsArray};
+use crate::points::{self, ids_to_i32, PointsArray};
 use crate::stats::Stats;
 
 /// A Delaunay triangulation in the indices of the input array. See `_core.pyi`.
@@ -214,13 +214,6 @@ fn neighbors_of<T: Copy + Into<i64>>(halfedges: ArrayView1<'_, T>) -> Array2<i32
         }
     }
     out
-}
-
-/// `u32` ids as `int32`, in place (`u32::MAX`, the sentinel, becomes −1). Callers guarantee
-/// every other value is below 2^31.
-fn ids_to_i32(v: Vec<u32>) -> Vec<i32> {
-    // Same size and alignment: the standard library reuses the allocation.
-    v.into_iter().map(|x| x as i32).collect()
 }
 
 fn halfedges_array(py: Python<'_>, halfedges: Vec<u32>) -> Py<PyAny> {

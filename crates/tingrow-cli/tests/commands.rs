@@ -7,7 +7,7 @@ mod common;
 use std::collections::BTreeSet;
 use std::path::Path;
 
-use common::{s, sample, tingrow, tingrow_in, workspace};
+use common::{s, sample, stats_json, tingrow, tingrow_in, workspace};
 
 fn canonical(triangles: &[u32], xy: &[[f64; 2]]) -> BTreeSet<[(u64, u64); 3]> {
     // Triangles as coordinate triples, rotation-normalised: comparable across vertex orders.
@@ -293,19 +293,7 @@ fn stats_json_has_every_field_of_the_core_stats() {
     .ok();
     let schema = tingrow::Stats::schema();
     for threads in ["1", "2"] {
-        let run = tingrow(&[
-            "triangulate",
-            s(&pts),
-            "-o",
-            s(&out),
-            "--stats",
-            "json",
-            "--threads",
-            threads,
-            "-q",
-        ])
-        .ok();
-        let v: serde_json::Value = serde_json::from_str(&run.stdout).expect("stats are JSON");
+        let v = stats_json(&["triangulate", s(&pts), "-o", s(&out), "--threads", threads]);
         assert_has_record(&v, &schema, "");
         assert_eq!(v["parallel"].is_null(), threads == "1", "{}", v["parallel"]);
         // The command's own members, as they were before the stats came from the core's record.

@@ -5,11 +5,33 @@
 
 mod common;
 
-use common::{interop, listing, s, sample, tingrow};
+use std::path::Path;
+
+use common::{interop, listing, s, sample, stats_json, tingrow};
 
 fn triangles_of(stats: &str) -> u64 {
     let v: serde_json::Value = serde_json::from_str(stats).expect("stats json");
     v["triangles_written"].as_u64().expect("count")
+}
+
+/// The options of the ground TIN the README shows: class ground, lowest z, edges up to 2 m.
+const GROUND: [&str; 6] = [
+    "--class",
+    "ground",
+    "--duplicates",
+    "lowest",
+    "--max-edge",
+    "2",
+];
+
+/// `tingrow COMMAND INPUT <GROUND> ARGS...`, which must succeed.
+fn ground(command: &str, input: &Path, args: &[&str]) -> common::Run {
+    let all: Vec<&str> = [command, s(input)]
+        .into_iter()
+        .chain(GROUND)
+        .chain(args.iter().copied())
+        .collect();
+    tingrow(&all).ok()
 }
 
 #[test]
@@ -17,36 +39,13 @@ fn geopackage_tin_is_read_by_gdal_and_sqlite_and_round_trips() {
     let dir = tempfile::tempdir().expect("tempdir");
     let laz = sample("lidar_delft_small/small.laz");
     let p = |n: &str| dir.path().join(n);
-    let run = tingrow(&[
+    let run = ground(
         "triangulate",
-        s(&laz),
-        "--class",
-        "ground",
-        "--duplicates",
-        "lowest",
-        "--max-edge",
-        "2",
-        "-o",
-        s(&p("dtm.gpkg")),
-        "--stats",
-        "json",
-    ])
-    .ok();
+        &laz,
+        &["-o", s(&p("dtm.gpkg")), "--stats", "json"],
+    );
     let n = triangles_of(&run.stdout);
-    tingrow(&[
-        "triangulate",
-        s(&laz),
-        "--class",
-        "ground",
-        "--duplicates",
-        "lowest",
-        "--max-edge",
-        "2",
-        "-o",
-        s(&p("dtm.geojson")),
-        "-q",
-    ])
-    .ok();
+    ground("triangulate", &laz, &["-o", s(&p("dtm.geojson")), "-q"]);
     interop(
         "check_gpkg.py",
         &[
@@ -218,21 +217,8 @@ fn contours_match_matplotlib_tricontour_on_the_same_triangles() {
     // The TIN once, as a PLY; the contours from that mesh (its triangles as they are) and
     // straight from the points, which must be the same lines. z is in mm, so a base of
     // 0.0005 keeps every vertex off the levels.
-    tingrow(&[
-        "triangulate",
-        s(&laz),
-        "--class",
-        "ground",
-        "--duplicates",
-        "lowest",
-        "--max-edge",
-        "2",
-        "-o",
-        s(&p("dtm.ply")),
-        "-q",
-    ])
-    .ok();
-    let run = tingrow(&[
+    ground("triangulate", &laz, &["-o", s(&p("dtm.ply")), "-q"]);
+    let v = stats_json(&[
         "contours",
         s(&p("dtm.ply")),
         "--interval",
@@ -241,11 +227,7 @@ fn contours_match_matplotlib_tricontour_on_the_same_triangles() {
         "0.0005",
         "-o",
         s(&p("c.gpkg")),
-        "--stats",
-        "json",
-    ])
-    .ok();
-    let v: serde_json::Value = serde_json::from_str(&run.stdout).expect("json");
+    ]);
     let lines = v["lines"].as_u64().expect("lines");
     assert!(
         lines > 50 && v["closed_lines"].as_u64().expect("closed") > 10,
@@ -265,24 +247,19 @@ fn contours_match_matplotlib_tricontour_on_the_same_triangles() {
             "7415",
         ],
     );
-    tingrow(&[
+    ground(
         "contours",
-        s(&laz),
-        "--class",
-        "ground",
-        "--duplicates",
-        "lowest",
-        "--max-edge",
-        "2",
-        "--interval",
-        "0.1",
-        "--base",
-        "0.0005",
-        "-o",
-        s(&p("c.geojson")),
-        "-q",
-    ])
-    .ok();
+        &laz,
+        &[
+            "--interval",
+            "0.1",
+            "--base",
+            "0.0005",
+            "-o",
+            s(&p("c.geojson")),
+            "-q",
+        ],
+    );
     interop(
         "check_contours.py",
         &[s(&p("c.geojson")), s(&p("dtm.ply")), "0.1", "0.0005"],
@@ -469,49 +446,24 @@ fn csv_quoting_cloudcompare_headers_and_class_names() {
         "//X,Y,Z,Intensity,Classification\n0,0,1,10,2\n4,0,2,11,2\n0,3,3,12,2\n4,3,4,13,6\n2,1,5,14,2\n",
     )
     .expect("write");
-    let by_name = tingrow(&[
-        "triangulate",
-        s(&p("cc.txt")),
-        "--class",
-        "ground",
-        "-o",
-        s(&p("g1.csv")),
-        "--stats",
-        "json",
-    ])
-    .ok();
-    let by_code = tingrow(&[
-        "triangulate",
-        s(&p("cc.txt")),
-        "--class",
-        "2",
-        "-o",
-        s(&p("g2.csv")),
-        "--stats",
-        "json",
-    ])
-    .ok();
-    let a: serde_json::Value = serde_json::from_str(&by_name.stdout).expect("json");
-    let b: serde_json::Value = serde_json::from_str(&by_code.stdout).expect("json");
-    assert_eq!(a["points"], 4);
-    assert_eq!(a["points"], b["points"]);
+    let class_points = |class: &str, out: &str| {
+        stats_json(&[
+            "triangulate",
+            s(&p("cc.txt")),
+            "--class",
+            class,
+            "-o",
+            s(&p(out)),
+        ])["points"]
+            .clone()
+    };
+    assert_eq!(class_points("ground", "g1.csv"), 4);
+    assert_eq!(class_points("2", "g2.csv"), 4);
     assert_eq!(
         std::fs::read(p("g1.csv")).unwrap(),
         std::fs::read(p("g2.csv")).unwrap()
     );
-    let both = tingrow(&[
-        "triangulate",
-        s(&p("cc.txt")),
-        "--class",
-        "ground,building",
-        "-o",
-        s(&p("g3.csv")),
-        "--stats",
-        "json",
-    ])
-    .ok();
-    let c: serde_json::Value = serde_json::from_str(&both.stdout).expect("json");
-    assert_eq!(c["points"], 5);
+    assert_eq!(class_points("ground,building", "g3.csv"), 5);
     tingrow(&[
         "triangulate",
         s(&p("cc.txt")),

@@ -89,6 +89,18 @@ pub fn tingrow(args: &[&str]) -> Run {
     )
 }
 
+/// Runs a command with `--stats json -q` added, which must succeed; its statistics.
+pub fn stats_json(args: &[&str]) -> serde_json::Value {
+    let args: Vec<&str> = args
+        .iter()
+        .copied()
+        .chain(["--stats", "json", "-q"])
+        .collect();
+    let run = tingrow(&args).ok();
+    serde_json::from_str(&run.stdout)
+        .unwrap_or_else(|e| panic!("--stats json is not JSON ({e}):\n{}", run.stdout))
+}
+
 pub fn tingrow_in(dir: &Path, args: &[&str]) -> Run {
     Run::from(
         Command::new(bin())
