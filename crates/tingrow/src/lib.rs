@@ -72,5 +72,5 @@ pub use mesh::NONE;
 pub use options::{Algorithm, Duplicates, UnknownName};
 pub use pipeline::PARALLEL_MIN_POINTS;
 pub use raster::{GridError, RasterGrid, MAX_CELLS};
-pub use stats::{ParallelStats, PhaseTimes, Stats};
+pub use stats::{ParallelStats, PhaseTimes, StatFieldError, StatRecord, StatValue, Stats};
 pub use triangulation::Triangulation;
