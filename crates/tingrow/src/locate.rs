@@ -187,20 +187,19 @@ impl<'a> Locator<'a> {
         }
         // The hint (the previous query's triangle) is a good start only near q: raster-ordered
         // queries walk a step from it, random ones would walk O(√n) steps. It is used when its
-        // first vertex is in q's grid cell or a neighbouring one, else the grid's start.
-        let cell = self.grid.cell_of(q);
+        // first vertex is within two grid cells of q each way (a float test: only the start
+        // depends on it, and the walk is exact from any start), else the grid's start.
         let start = match hint {
             Some(t)
                 if (t as usize) < self.num_triangles() && {
                     let v = self.points[self.triangles[3 * t as usize] as usize];
-                    let c = self.grid.cell_of(v);
-                    let cols = self.grid.cols;
-                    (c % cols).abs_diff(cell % cols) <= 1 && (c / cols).abs_diff(cell / cols) <= 1
+                    ((v[0] - q[0]) * self.grid.inv_w).abs() <= 2.0
+                        && ((v[1] - q[1]) * self.grid.inv_h).abs() <= 2.0
                 } =>
             {
                 t
             }
-            _ => self.grid.start[cell],
+            _ => self.grid.start[self.grid.cell_of(q)],
         };
         match self.walk(q, start) {
             Walk::Found(l) => Some(l),
