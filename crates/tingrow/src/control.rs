@@ -3,7 +3,7 @@
 /// Progress reporting and cancellation for long runs.
 ///
 /// The engines call [`Control::keep_going`] every 65 536 triangles or so, from the thread that
-/// runs them. Returning `false` stops the run with [`Error::Cancelled`].
+/// runs them. Returning `false` stops the run with [`Error::Cancelled`](crate::Error::Cancelled).
 pub trait Control: Sync {
     /// `done` of about `total` units of work are finished; return `false` to cancel.
     fn keep_going(&self, done: u64, total: u64) -> bool;
