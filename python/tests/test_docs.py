@@ -121,6 +121,8 @@ def test_stub_class_members_exist():
             elif isinstance(member, ast.AnnAssign) and isinstance(member.target, ast.Name):
                 if issubclass(cls, BaseException):
                     continue  # exception fields are instance attributes set when raised
+                if cls is tingrow._core.Stats:
+                    continue  # made from the core's record per instance: test_stats_schema.py
                 assert hasattr(cls, member.target.id), f"{node.name}.{member.target.id}"
 
 

@@ -562,6 +562,11 @@ def _rebuild_triangulation(
 def _rebuild_stats(stats: dict[str, object]) -> Stats:
     """Unpickles a :class:`Stats`."""
 
+def _stats_schema() -> dict[str, object]:
+    """The fields of :class:`Stats` in order, nested groups as dicts, every optional group
+    present (the Rust ``Stats::schema``). For the tests that compare ``Stats`` and this stub
+    with the one definition."""
+
 def _voronoi(
     points: npt.ArrayLike, triangles: npt.NDArray[np.int32], halfedges: npt.NDArray[np.int32]
 ) -> dict[str, npt.NDArray[np.generic]]:
