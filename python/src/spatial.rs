@@ -87,7 +87,7 @@ fn read_triangles(array: &Bound<'_, PyAny>, n: usize) -> PyResult<Vec<u32>> {
 /// Computed relative to `a`: with `x1 = bx − ax`, `y1 = by − ay`, `x2 = cx − ax`,
 /// `y2 = cy − ay`, `d = x1·y2 − y1·x2`, `l1 = x1² + y1²`, `l2 = x2² + y2²`, the centre is
 /// `a + (y2·l1 − y1·l2, x1·l2 − x2·l1) / 2d`. Error analysis (standard model, `u = 2⁻⁵³`, the
-/// same as the core's `CircumDisk::enclosing`): the differences carry relative error `u`, the
+/// same as the core's `geometry::Disk::enclosing`): the differences carry relative error `u`, the
 /// lengths `4u`, the numerators absolute error below `16u·(|y2·l1| + |y1·l2|)` (resp.) and `d`
 /// below `ed = 8u·(|x1·y2| + |y1·x2|)`. When `|d| > 4·ed`, each offset coordinate is off by at
 /// most `(eN + (|N| + eN)·ed/(|d| − ed)) / (2(|d| − ed)) + 4u·|o|`; adding `a` rounds once more
