@@ -54,31 +54,51 @@ fn scale(v: f64, e: i32) -> f64 {
     v
 }
 
+/// The ids of `array` (int32, −1 for none) as `u32` ([`NONE`] for −1), each checked below `n`.
+/// One pass that the compiler vectorises: `−1 as u32` is `NONE` already, and the range check is
+/// a branch-free fold.
 fn read_ids(array: &Bound<'_, PyAny>, what: &str, n: usize) -> PyResult<Vec<u32>> {
-    let a = array.cast::<PyArray1<i32>>()?.try_readonly()?;
-    let view = a.as_array();
-    let mut out = Vec::with_capacity(view.len());
-    for &v in view.iter() {
-        if v < -1 || (v >= 0 && v as usize >= n) {
-            return Err(errors::bad_argument(format!("{what}: id {v} out of range")));
-        }
-        out.push(if v < 0 { NONE } else { v as u32 });
-    }
-    Ok(out)
+    read_checked(array, what, n, -1)
 }
 
+/// The triangles (m, 3) int32 as flat `u32` point ids, each checked below `n`.
 fn read_triangles(array: &Bound<'_, PyAny>, n: usize) -> PyResult<Vec<u32>> {
     let a = array.cast::<PyArray2<i32>>()?.try_readonly()?;
     let view = a.as_array();
-    let mut out = Vec::with_capacity(view.len());
-    for &v in view.iter() {
-        if v < 0 || v as usize >= n {
-            return Err(errors::bad_argument(format!(
-                "triangles: index {v} out of range"
-            )));
+    checked_ids(view.iter().copied(), view.len(), "triangles", n, 0)
+}
+
+fn read_checked(array: &Bound<'_, PyAny>, what: &str, n: usize, low: i32) -> PyResult<Vec<u32>> {
+    let a = array.cast::<PyArray1<i32>>()?.try_readonly()?;
+    match a.as_slice() {
+        Ok(s) => checked_ids(s.iter().copied(), s.len(), what, n, low),
+        Err(_) => {
+            let view = a.as_array();
+            checked_ids(view.iter().copied(), view.len(), what, n, low)
         }
-        out.push(v as u32);
     }
+}
+
+fn checked_ids(
+    values: impl Iterator<Item = i32> + Clone,
+    len: usize,
+    what: &str,
+    n: usize,
+    low: i32,
+) -> PyResult<Vec<u32>> {
+    let high = i64::try_from(n).unwrap_or(i64::MAX);
+    let bad = values
+        .clone()
+        .fold(false, |bad, v| bad | (v < low) | (i64::from(v) >= high));
+    if bad {
+        let v = values
+            .clone()
+            .find(|&v| v < low || i64::from(v) >= high)
+            .unwrap_or_default();
+        return Err(errors::bad_argument(format!("{what}: id {v} out of range")));
+    }
+    let mut out = Vec::with_capacity(len);
+    out.extend(values.map(|v| v as u32));
     Ok(out)
 }
 
@@ -246,8 +266,11 @@ fn dual(coords: &[Point], tris: &[u32], halfedges: &[u32]) -> Dual {
     bounds.truncate(k);
     let (vertices, error) = (centres, bounds);
     // 4. Ridges: edges between different groups; boundary edges are infinite ridges.
-    let mut ridge_points = Vec::new();
-    let mut ridge_vertices = Vec::new();
+    // Every edge once: the interior ones by their larger half-edge, the boundary ones alone.
+    let boundary_edges = halfedges.iter().filter(|&&t| t == NONE).count();
+    let edges = (tris.len() + boundary_edges) / 2;
+    let mut ridge_points = Vec::with_capacity(edges);
+    let mut ridge_vertices = Vec::with_capacity(edges);
     for e in 0..tris.len() {
         let twin = halfedges[e];
         let ends = [tris[e], tris[next(e)]];
@@ -355,15 +378,16 @@ pub fn voronoi<'py>(
     drop((set, tris, twins));
     let k = d.vertices.len();
     let back = -exponent;
-    let flat: Vec<f64> = d
-        .vertices
-        .iter()
-        .flat_map(|v| [scale(v[0], back), scale(v[1], back)])
-        .collect();
-    let error: Vec<f64> = d.error.iter().map(|&e| scale(e, back)).collect();
+    // Back to input units in place (an exact power of two), then flattened without a copy.
+    let mut flat: Vec<f64> = d.vertices.into_flattened();
+    let mut error = d.error;
+    if back != 0 {
+        flat.iter_mut().for_each(|v| *v = scale(*v, back));
+        error.iter_mut().for_each(|e| *e = scale(*e, back));
+    }
     let r = d.ridge_points.len();
-    let rp: Vec<u32> = d.ridge_points.into_iter().flatten().collect();
-    let rv: Vec<u32> = d.ridge_vertices.into_iter().flatten().collect();
+    let rp: Vec<u32> = d.ridge_points.into_flattened();
+    let rv: Vec<u32> = d.ridge_vertices.into_flattened();
     let shape_err = |e: ndarray::ShapeError| errors::bad_argument(e.to_string());
     let out = PyDict::new(py);
     out.set_item("triangle_vertex", ids_array(py, d.group))?;
@@ -447,6 +471,46 @@ pub fn id_lists<'py>(
     PyList::new(py, lists)
 }
 
+/// Whether `q` is strictly left of every edge of the closed polygon `poly` (exact). Such a
+/// point is strictly inside the convex hull of `poly`'s vertices whatever their order: seen
+/// from `q`, every edge then turns counter-clockwise by an angle in (0, π), so the polygon
+/// winds around `q` at least once, which a point outside the hull of the vertices cannot see.
+fn inside_all(poly: &[Point], q: Point) -> bool {
+    let m = poly.len();
+    (0..m).all(|k| orient2d(poly[k], poly[(k + 1) % m], q) > 0.0)
+}
+
+/// An axis-aligned box (`[x0, y0, x1, y1]`, closed) of points that [`inside_all`] accepts, so
+/// the Akl–Toussaint filter can drop most points with four comparisons instead of eight exact
+/// orientations. `ext` are the extreme points W, SW, S, SE, E, NE, N, NW; the first candidate
+/// box lies between them. Proof of the shortcut: the set accepted by `inside_all` is an
+/// intersection of open half-planes, hence convex, so if the box's four corners (float
+/// numbers, tested exactly) are accepted, every point of the box is. A candidate whose corners
+/// are not all accepted is shrunk about its centre (to 99%, 95%, 90%, 75%, then 50% of its
+/// size); if none passes there is no box, and only the exact test runs.
+fn inner_box(octagon: &[Point], ext: [Point; 8]) -> Option<[f64; 4]> {
+    let [w, sw, s, se, e, ne, nn, nw] = ext;
+    let x0 = w[0].max(sw[0]).max(nw[0]);
+    let x1 = e[0].min(se[0]).min(ne[0]);
+    let y0 = s[1].max(sw[1]).max(se[1]);
+    let y1 = nn[1].min(nw[1]).min(ne[1]);
+    let (cx, cy) = (0.5 * x0 + 0.5 * x1, 0.5 * y0 + 0.5 * y1);
+    let (hx, hy) = (0.5 * x1 - 0.5 * x0, 0.5 * y1 - 0.5 * y0);
+    if !(hx > 0.0 && hy > 0.0) {
+        return None;
+    }
+    for f in [1.0, 0.99, 0.95, 0.9, 0.75, 0.5] {
+        let (x0, x1, y0, y1) = (cx - f * hx, cx + f * hx, cy - f * hy, cy + f * hy);
+        if [[x0, y0], [x1, y0], [x1, y1], [x0, y1]]
+            .iter()
+            .all(|&c| inside_all(octagon, c))
+        {
+            return Some([x0, y0, x1, y1]);
+        }
+    }
+    None
+}
+
 /// The exact convex hull of `coords` (without point `exclude`, if given): every boundary
 /// point counter-clockwise from the lexicographically smallest (collinear ones included,
 /// exact duplicates once, by their smallest index), whether each is a corner, and the
@@ -465,24 +529,19 @@ fn exact_hull(
 ) -> Result<(Vec<u32>, Vec<bool>, Vec<[u32; 2]>), tingrow::Error> {
     let n = coords.len();
     let keep = |i: usize| Some(i) != exclude;
-    let mut ext = [usize::MAX; 8];
-    let key = |i: usize, k: usize| -> f64 {
-        let [x, y] = coords[i];
-        match k {
-            0 => -x,
-            1 => -x - y,
-            2 => -y,
-            3 => x - y,
-            4 => x,
-            5 => x + y,
-            6 => y,
-            _ => y - x,
-        }
-    };
-    for i in (0..n).filter(|&i| keep(i)) {
-        for (k, e) in ext.iter_mut().enumerate() {
-            if *e == usize::MAX || key(i, k) > key(*e, k) {
-                *e = i;
+    // The extreme points in the 8 directions W, SW, S, SE, E, NE, N, NW (the keys are
+    // rounded, so an "extreme" may be nearly so: the filter below is correct for any input
+    // points listed in this order, see `inside_all`).
+    let keys = |[x, y]: Point| [-x, -x - y, -y, x - y, x, x + y, y, y - x];
+    let first = (0..n).find(|&i| keep(i));
+    let mut ext = [first.unwrap_or(usize::MAX); 8];
+    let mut best = first.map_or([f64::NEG_INFINITY; 8], |i| keys(coords[i]));
+    for (i, &q) in coords.iter().enumerate() {
+        let keys = keys(q);
+        for k in 0..8 {
+            if keys[k] > best[k] && keep(i) {
+                ext[k] = i;
+                best[k] = keys[k];
             }
         }
     }
@@ -494,13 +553,21 @@ fn exact_hull(
         }
     }
     let filter = octagon.len() >= 3;
+    let inner = if filter {
+        inner_box(&octagon, ext.map(|e| coords[e]))
+    } else {
+        None
+    };
     let mut cand: Vec<u32> = (0..n)
         .filter(|&i| keep(i))
         .filter(|&i| {
-            !filter
-                || (0..octagon.len()).any(|k| {
-                    orient2d(octagon[k], octagon[(k + 1) % octagon.len()], coords[i]) <= 0.0
-                })
+            let [x, y] = coords[i];
+            if let Some([x0, y0, x1, y1]) = inner {
+                if x >= x0 && x <= x1 && y >= y0 && y <= y1 {
+                    return false; // strictly inside the octagon (see `inner_box`)
+                }
+            }
+            !filter || !inside_all(&octagon, coords[i])
         })
         .map(|i| i as u32)
         .collect();

@@ -173,6 +173,13 @@ def _neighbors_of(halfedges):
     return np.ascontiguousarray(np.where(twin >= 0, twin // 3, -1), dtype=np.intc)
 
 
+def _bounds(points64):
+    """scipy's ``min_bound`` and ``max_bound``, column by column (NumPy's ``min(axis=0)`` over
+    an (n, 2) array is several times slower than two contiguous-stride reductions)."""
+    x, y = points64[:, 0], points64[:, 1]
+    return np.array([x.min(), y.min()]), np.array([x.max(), y.max()])
+
+
 def _hull(points64, exclude=None):
     """The exact hull: (boundary CCW with collinear points, corner mask, duplicate pairs)."""
     h = _core._convex_hull(points64, exclude)
@@ -305,8 +312,7 @@ class Delaunay(_Incremental, scipy.spatial.Delaunay):
         self._points = points64
         self.ndim = 2
         self.npoints = n
-        self.min_bound = points64.min(axis=0)
-        self.max_bound = points64.max(axis=0)
+        self.min_bound, self.max_bound = _bounds(points64)
         self.simplices = simplices
         self.neighbors = neighbors
         self.nsimplex = simplices.shape[0]
@@ -410,8 +416,7 @@ class Voronoi(_Incremental, scipy.spatial.Voronoi):
         self._points = points64
         self.ndim = 2
         self.npoints = n
-        self.min_bound = points64.min(axis=0)
-        self.max_bound = points64.max(axis=0)
+        self.min_bound, self.max_bound = _bounds(points64)
         self.vertices = dual["vertices"]
         self.vertex_error = dual["vertex_error"]
         self.ridge_points = np.ascontiguousarray(dual["ridge_points"], dtype=np.intc)
@@ -540,8 +545,7 @@ class ConvexHull(_Incremental, scipy.spatial.ConvexHull):
         self._points = points64
         self.ndim = 2
         self.npoints = n
-        self.min_bound = points64.min(axis=0)
-        self.max_bound = points64.max(axis=0)
+        self.min_bound, self.max_bound = _bounds(points64)
         self._vertices = vertices
         self.simplices = simplices
         self.neighbors = np.ascontiguousarray(neighbors, dtype=np.intc)
