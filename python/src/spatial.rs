@@ -102,47 +102,15 @@ fn checked_ids(
     Ok(out)
 }
 
-/// The circumcentre of the CCW triangle `(a, b, c)` and a bound on its error.
-///
-/// Computed relative to `a`: with `x1 = bx − ax`, `y1 = by − ay`, `x2 = cx − ax`,
-/// `y2 = cy − ay`, `d = x1·y2 − y1·x2`, `l1 = x1² + y1²`, `l2 = x2² + y2²`, the centre is
-/// `a + (y2·l1 − y1·l2, x1·l2 − x2·l1) / 2d`. Error analysis (standard model, `u = 2⁻⁵³`, the
-/// same as the core's `geometry::Disk::enclosing`): the differences carry relative error `u`, the
-/// lengths `4u`, the numerators absolute error below `16u·(|y2·l1| + |y1·l2|)` (resp.) and `d`
-/// below `ed = 8u·(|x1·y2| + |y1·x2|)`. When `|d| > 4·ed`, each offset coordinate is off by at
-/// most `(eN + (|N| + eN)·ed/(|d| − ed)) / (2(|d| − ed)) + 4u·|o|`; adding `a` rounds once more
-/// (`2u·(|cx| + |cy|)` covers both axes). The returned bound is the Euclidean distance bound
-/// `2·(eox + eoy) + ecentre`, inflated by `1 + 16u` for the rounding of the bound itself.
-/// Flatter triangles get the bound +∞ (the centre is still computed, from the same formula).
+/// The circumcentre of the CCW triangle `(a, b, c)` and a bound on its error: the core's one
+/// construction ([`tingrow::circumcentre`], whose doc has the error analysis), its bound
+/// inflated by `1 + 16u` for the rounding of the bound itself. Flat triangles get the bound
+/// +∞ (the centre is still computed, from the same formula).
 fn circumcentre(a: Point, b: Point, c: Point) -> (Point, f64) {
-    let x1 = b[0] - a[0];
-    let y1 = b[1] - a[1];
-    let x2 = c[0] - a[0];
-    let y2 = c[1] - a[1];
-    let d = x1 * y2 - y1 * x2;
-    let ed = 8.0 * U * ((x1 * y2).abs() + (y1 * x2).abs());
-    let l1 = x1 * x1 + y1 * y1;
-    let l2 = x2 * x2 + y2 * y2;
-    let nx = y2 * l1 - y1 * l2;
-    let ny = x1 * l2 - x2 * l1;
-    let inv = 0.5 / d;
-    let ox = nx * inv;
-    let oy = ny * inv;
-    let cx = a[0] + ox;
-    let cy = a[1] + oy;
-    let certain = d.abs().partial_cmp(&(4.0 * ed)) == Some(std::cmp::Ordering::Greater);
-    if !certain {
-        return ([cx, cy], f64::INFINITY);
-    }
-    let enx = 16.0 * U * ((y2 * l1).abs() + (y1 * l2).abs());
-    let eny = 16.0 * U * ((x1 * l2).abs() + (x2 * l1).abs());
-    let dd = d.abs() - ed;
-    let eox = (enx + (nx.abs() + enx) * ed / dd) / (2.0 * dd) + 4.0 * U * ox.abs();
-    let eoy = (eny + (ny.abs() + eny) * ed / dd) / (2.0 * dd) + 4.0 * U * oy.abs();
-    let e_centre = 2.0 * U * (cx.abs() + cy.abs());
-    let bound = (2.0 * (eox + eoy) + e_centre) * (1.0 + 16.0 * U);
+    let cc = tingrow::circumcentre(a, b, c);
+    let bound = cc.error * (1.0 + 16.0 * U);
     (
-        [cx, cy],
+        cc.centre,
         if bound.is_finite() {
             bound
         } else {

@@ -139,6 +139,74 @@ impl Rect {
     }
 }
 
+/// A circumcentre computed in floating point, with a proven bound on its error.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Circumcentre {
+    /// The computed centre `a + o` (for a flat triangle still the value of the formula).
+    pub centre: [f64; 2],
+    /// The computed offset `o` of the centre from the triangle's first vertex `a`.
+    pub offset: [f64; 2],
+    /// A bound on the distance between `centre` and the exact circumcentre; `+∞` when the
+    /// triangle is too flat for a float bound (the sign of its determinant is not certain).
+    pub error: f64,
+}
+
+/// The circumcentre of the triangle `(a, b, c)`: the one construction of circle centres, for
+/// the search's disks ([`Disk::enclosing`]), the Voronoi vertices of the Python package and the
+/// natural-neighbour weights.
+///
+/// Computed relative to `a`. Error analysis (u = 2⁻⁵³; all bounds are applied to computed
+/// magnitudes and inflated well past the first-order constants so that the rounding of the
+/// bounds themselves is covered): with `X1 = bx − ax`, … the differences carry relative error
+/// `u`; the lifted lengths `L = X² + Y²` carry `4u`; the numerators `Nx = Y2·L1 − Y1·L2`,
+/// `Ny = X1·L2 − X2·L1` have absolute error below `8u·(|Y2·L1| + |Y1·L2|)` (resp.), taken here
+/// as `16u·…`; the determinant `D = X1·Y2 − Y1·X2` has absolute error
+/// `eD ≤ 4u·(|X1·Y2| + |Y1·X2|)`, taken as `8u·…`. When `|D| > 4·eD` the centre offset
+/// `o = N / 2D` is off by at most `(eN + |N|·eD/(|D| − eD)) / (2(|D| − eD)) + 4u|o|` per axis
+/// (`eox`, `eoy`), and adding `a` rounds once more (`2u·(|cx| + |cy|)` covers both axes): the
+/// returned `error` is `2·(eox + eoy) + 2u·(|cx| + |cy|)` (the Euclidean distance is at most
+/// the sum of the two axes' errors; the factor 2 leaves room for the rounding of this sum).
+/// Otherwise (or on overflow) the error is `+∞`.
+#[inline(always)]
+pub fn circumcentre(a: Point, b: Point, c: Point) -> Circumcentre {
+    let x1 = b[0] - a[0];
+    let y1 = b[1] - a[1];
+    let x2 = c[0] - a[0];
+    let y2 = c[1] - a[1];
+    let d = x1 * y2 - y1 * x2;
+    let ed = 8.0 * U * ((x1 * y2).abs() + (y1 * x2).abs());
+    let l1 = x1 * x1 + y1 * y1;
+    let l2 = x2 * x2 + y2 * y2;
+    let nx = y2 * l1 - y1 * l2;
+    let ny = x1 * l2 - x2 * l1;
+    let inv = 0.5 / d;
+    let ox = nx * inv;
+    let oy = ny * inv;
+    let centre = [a[0] + ox, a[1] + oy];
+    // (Written so that a NaN also gives +∞: no bound without a certain sign.)
+    let error = if d.abs().partial_cmp(&(4.0 * ed)) == Some(std::cmp::Ordering::Greater) {
+        let enx = 16.0 * U * ((y2 * l1).abs() + (y1 * l2).abs());
+        let eny = 16.0 * U * ((x1 * l2).abs() + (x2 * l1).abs());
+        let dd = d.abs() - ed;
+        let eox = (enx + (nx.abs() + enx) * ed / dd) / (2.0 * dd) + 4.0 * U * ox.abs();
+        let eoy = (eny + (ny.abs() + eny) * ed / dd) / (2.0 * dd) + 4.0 * U * oy.abs();
+        let e_centre = 2.0 * U * (centre[0].abs() + centre[1].abs());
+        let e = 2.0 * (eox + eoy) + e_centre;
+        if e.is_finite() {
+            e
+        } else {
+            f64::INFINITY
+        }
+    } else {
+        f64::INFINITY
+    };
+    Circumcentre {
+        centre,
+        offset: [ox, oy],
+        error,
+    }
+}
+
 /// A closed disk computed in floating point that surely contains a given exact closed disk
 /// (a circumdisk, the diametral disk of an edge, or a pencil circle of the third-point
 /// search): the exact disk lies within distance `radius` of the float centre `(cx, cy)`.
@@ -178,49 +246,22 @@ impl Disk {
     /// Encloses the closed circumdisk of the triangle `(a, b, c)`, or `None` when the triangle
     /// is too flat for a useful float bound (then callers must not prune with it).
     ///
-    /// Error analysis (u = 2⁻⁵³; all bounds are applied to computed magnitudes and inflated
-    /// well past the first-order constants so that the rounding of the bounds themselves is
-    /// covered): with `X1 = bx − ax`, … the differences carry relative error `u`; the lifted
-    /// lengths `L = X² + Y²` carry `4u`; the numerators `Nx = Y2·L1 − Y1·L2`,
-    /// `Ny = X1·L2 − X2·L1` have absolute error below `8u·(|Y2·L1| + |Y1·L2|)` (resp.), taken
-    /// here as `16u·…`; the determinant `D = X1·Y2 − Y1·X2` has absolute error
-    /// `eD ≤ 4u·(|X1·Y2| + |Y1·X2|)`, taken as `8u·…`. When `|D| > 4·eD` the centre offset
-    /// `o = N / 2D` is off by at most `(eN + |N|·eD/(|D| − eD)) / (2(|D| − eD)) + 4u|o|` per
-    /// axis; the true disk then lies inside the disk about the computed centre whose radius is
-    /// `|o| + 2·(eox + eoy) + (rounding of a + o)`, multiplied by `1 + 16u`.
+    /// With the centre `a + o` of [`circumcentre`] and its error bound `E`, the true disk lies
+    /// inside the disk about the computed centre whose radius is `|o| + E`, computed as
+    /// `(|o|·(1 + 4u) + E)·(1 + 16u)` to cover the rounding of the radius itself.
     pub fn enclosing(a: Point, b: Point, c: Point) -> Option<Disk> {
-        let x1 = b[0] - a[0];
-        let y1 = b[1] - a[1];
-        let x2 = c[0] - a[0];
-        let y2 = c[1] - a[1];
-        let d = x1 * y2 - y1 * x2;
-        let ed = 8.0 * U * ((x1 * y2).abs() + (y1 * x2).abs());
-        // (Written so that a NaN also returns: no bound without a certain sign.)
-        if d.abs().partial_cmp(&(4.0 * ed)) != Some(std::cmp::Ordering::Greater) {
+        let cc = circumcentre(a, b, c);
+        if !cc.error.is_finite() {
             return None;
         }
-        let l1 = x1 * x1 + y1 * y1;
-        let l2 = x2 * x2 + y2 * y2;
-        let nx = y2 * l1 - y1 * l2;
-        let ny = x1 * l2 - x2 * l1;
-        let enx = 16.0 * U * ((y2 * l1).abs() + (y1 * l2).abs());
-        let eny = 16.0 * U * ((x1 * l2).abs() + (x2 * l1).abs());
-        let inv = 0.5 / d;
-        let ox = nx * inv;
-        let oy = ny * inv;
-        let dd = d.abs() - ed;
-        let eox = (enx + (nx.abs() + enx) * ed / dd) / (2.0 * dd) + 4.0 * U * ox.abs();
-        let eoy = (eny + (ny.abs() + eny) * ed / dd) / (2.0 * dd) + 4.0 * U * oy.abs();
-        let cx = a[0] + ox;
-        let cy = a[1] + oy;
-        let e_center = 2.0 * U * (cx.abs() + cy.abs());
+        let [ox, oy] = cc.offset;
         let r = (ox * ox + oy * oy).sqrt() * (1.0 + 4.0 * U);
-        let radius = (r + 2.0 * (eox + eoy) + e_center) * (1.0 + 16.0 * U);
+        let radius = (r + cc.error) * (1.0 + 16.0 * U);
         if !radius.is_finite() {
             return None;
         }
         let slack = radius - (ox * ox + oy * oy).sqrt() * (1.0 - 4.0 * U);
-        Some(Disk::with_radius(cx, cy, radius, slack))
+        Some(Disk::with_radius(cc.centre[0], cc.centre[1], radius, slack))
     }
 
     /// The disk with diameter `ab`, enlarged to cover rounding (used as a bound on the part of

@@ -65,6 +65,7 @@ pub use check::{check, check_flat, check_subset, CheckReport, Problem};
 pub use contour::{contour_levels, contours, ContourLine};
 pub use control::{Control, NoControl};
 pub use error::{Error, Invariant};
+pub use geometry::{circumcentre, Circumcentre};
 pub use input::{PointSet, MAX_POINTS, MAX_SPREAD_BITS};
 pub use interpolate::{Interpolator, Method};
 pub use locate::{Location, Locator};
