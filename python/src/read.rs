@@ -9,7 +9,7 @@ use std::path::PathBuf;
 use ndarray::{Array1, Array2};
 use numpy::IntoPyArray;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyString};
+use pyo3::types::{PyDict, PyList, PyString, PyTuple};
 
 use crate::control::{CancelToken, PyControl};
 use crate::errors;
@@ -123,11 +123,29 @@ fn read_options(
         let mut codes = Vec::new();
         for item in classes.try_iter()? {
             let item = item?;
+            if let Ok(name) = item.cast::<PyString>() {
+                let name = name.to_str()?;
+                match tingrow_io::class_code(name) {
+                    Some(c) => codes.push(c),
+                    None => {
+                        return Err(errors::bad_argument(format!(
+                            "classes: unknown class '{}' (a code 0-255 or a name: {})",
+                            tingrow_io::shorten(name),
+                            tingrow_io::CLASS_NAMES
+                                .iter()
+                                .map(|(n, _)| *n)
+                                .collect::<Vec<_>>()
+                                .join(", ")
+                        )))
+                    }
+                }
+                continue;
+            }
             match item.extract::<i64>() {
                 Ok(c) if (0..=255).contains(&c) => codes.push(c as u8),
                 _ => {
                     return Err(errors::bad_argument(format!(
-                        "classes: classification codes are integers 0 to 255, got {}",
+                        "classes: classification codes are integers 0 to 255 or ASPRS names, got {}",
                         item.repr()?
                     )))
                 }
@@ -189,17 +207,36 @@ fn source_dict<'py>(py: Python<'py>, s: &tingrow_io::SourceInfo) -> PyResult<Bou
     Ok(d)
 }
 
-/// Reads a LAS/LAZ, CSV/TXT/XYZ or PLY point file with tingrow's Rust readers into a
-/// `PointCloud` (xy, z, classification, intensity, crs). `classes` keeps only those LAS
-/// classification codes; `format` overrides the extension; `delimiter`, `header` and
-/// `columns` (0-based indices or header names) are for text files. Raises `FileNotFoundError`
-/// or `ReadError` (with `kind`, `path`, `location`).
+/// `path` of `read_points`: one path, or a list or tuple of them (read in that order).
+fn paths_of(path: &Bound<'_, PyAny>) -> PyResult<Vec<PathBuf>> {
+    if path.is_instance_of::<PyList>() || path.is_instance_of::<PyTuple>() {
+        let paths: Vec<PathBuf> = path
+            .try_iter()?
+            .map(|p| p.and_then(|p| p.extract::<PathBuf>()))
+            .collect::<PyResult<_>>()?;
+        if paths.is_empty() {
+            return Err(errors::bad_argument(
+                "path: give a file or a non-empty list of files",
+            ));
+        }
+        return Ok(paths);
+    }
+    Ok(vec![path.extract::<PathBuf>()?])
+}
+
+/// Reads LAS/LAZ, CSV/TXT/XYZ or PLY point files with tingrow's Rust readers into a
+/// `PointCloud` (xy, z, classification, intensity, crs). `path` is a file or a list of files,
+/// read in that order and concatenated as the CLI does with several INPUTs
+/// (`tingrow_io::read_points_many`). `classes` keeps only those LAS classes (codes or ASPRS
+/// names); `format` overrides the extension; `delimiter`, `header` and `columns` (0-based
+/// indices or header names) are for text files. Raises `FileNotFoundError` or `ReadError`
+/// (with `kind`, `path`, `location`).
 #[pyfunction]
 #[pyo3(signature = (path, *, classes = None, format = None, delimiter = None, header = None, columns = None, check_header = true, progress = None, cancel = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn read_points(
     py: Python<'_>,
-    path: PathBuf,
+    path: &Bound<'_, PyAny>,
     classes: Option<Bound<'_, PyAny>>,
     format: Option<&str>,
     delimiter: Option<&str>,
@@ -209,6 +246,7 @@ pub fn read_points(
     progress: Option<Bound<'_, PyAny>>,
     cancel: Option<Bound<'_, CancelToken>>,
 ) -> PyResult<PointCloud> {
+    let paths = paths_of(path)?;
     let options = read_options(
         classes.as_ref(),
         format,
@@ -228,7 +266,7 @@ pub fn read_points(
         progress.map(Bound::unbind),
     )?;
     let result = control.run(py, || {
-        tingrow_io::read_points_with(&path, &options, &control)
+        tingrow_io::read_points_many(&paths, &options, &control)
     });
     if let Some(e) = control.take_error() {
         return Err(e);

@@ -442,7 +442,8 @@ class ReadError(OSError):
     """A point file could not be read (a missing file raises ``FileNotFoundError`` instead).
 
     ``kind`` is the reader's error kind: "parse", "corrupt", "truncated", "unsupported",
-    "non-finite", "unknown-format", "invalid-option" or "io". ``path`` is the file,
+    "non-finite", "unknown-format", "invalid-option", "mixed-inputs" (several files that do not
+    go together) or "io". ``path`` is the file,
     ``location`` the place in it ("line 3", "point 40") or None, ``line`` the 1-based line
     of a text file or None. The message is one line: ``FILE: [PLACE: ]what is wrong``.
 
@@ -497,9 +498,9 @@ class PointCloud:
     def __len__(self) -> int: ...
 
 def read_points(
-    path: Union[str, os.PathLike[str]],
+    path: Union[str, os.PathLike[str], Sequence[Union[str, os.PathLike[str]]]],
     *,
-    classes: Optional[Iterable[int]] = None,
+    classes: Optional[Iterable[Union[int, str]]] = None,
     format: Optional[str] = None,
     delimiter: Optional[str] = None,
     header: Optional[bool] = None,
@@ -508,7 +509,7 @@ def read_points(
     progress: Optional[Callable[[int, int], object]] = None,
     cancel: Optional[CancelToken] = None,
 ) -> PointCloud:
-    """Reads a point file with tingrow's Rust readers (the ones the ``tingrow`` CLI uses).
+    """Reads point files with tingrow's Rust readers (the ones the ``tingrow`` CLI uses).
 
     Formats: LAS and LAZ 1.0-1.4 (point formats 0-10, LASzip), delimited text (CSV, TXT,
     XYZ, PTS: delimiter and header detected) and PLY (ASCII and binary). The format comes
@@ -518,9 +519,14 @@ def read_points(
     Parameters
     ----------
     path
-        The file.
+        The file, or a list (or tuple) of files: read in that order, points concatenated
+        in that order, as the CLI reads several INPUTs. A file without a CRS takes the
+        others'; two different CRSs, or files with and without z, raise ``ReadError`` of
+        kind "mixed-inputs". Exact duplicates across files stay (``triangulate``'s
+        ``duplicates`` policy merges them, in this order).
     classes
-        Keep only points with these classification codes (e.g. ``[2]`` for ground).
+        Keep only points of these classes: codes or ASPRS LAS 1.4 names in kebab case
+        (e.g. ``[2]`` or ``["ground"]``; ``"low-vegetation"``, ``"building"``, ...).
     format
         ``"las"``, ``"laz"``, ``"csv"`` (also ``"txt"``, ``"xyz"``), ``"ply"``.
     delimiter, header
@@ -550,6 +556,10 @@ def read_points(
     >>> tri = tingrow.triangulate(cloud.xyz)
     >>> len(tri.triangles)
     4
+    >>> more = path.with_name("more.csv")
+    >>> _ = more.write_text("x,y,z\n2,4,6\n")
+    >>> len(tingrow.read_points([path, more]))
+    6
     """
 
 def _points_array(obj: npt.ArrayLike, argument: str = "points") -> npt.NDArray[np.generic]:

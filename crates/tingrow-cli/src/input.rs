@@ -3,11 +3,11 @@
 //! the order given, points concatenated in that order; an INPUT that is a mesh file gives its
 //! triangles as they are (a trimmed TIN).
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Instant;
 
 use clap::Args;
-use tingrow_io::{Column, Crs, PointCloud, PointFormat, ReadOptions};
+use tingrow_io::{Column, PointCloud, PointFormat, ReadOptions};
 
 use crate::context::Context;
 use crate::error::CliError;
@@ -130,19 +130,33 @@ pub struct Input {
     pub seconds: f64,
 }
 
-/// Reads the INPUTs in the order given, with a progress bar: point files are concatenated in
-/// that order; mesh files (PLY with faces, OBJ, OFF, GeoJSON, node/ele, GeoPackage `tin`)
-/// give their vertices and triangles as they are. Mixing point and mesh files, two different
-/// CRSs, or files with and without z is refused.
+/// The one loading step of every command that reads points. Reads the INPUTs in the order
+/// given, each with a progress bar: point files are concatenated in that order
+/// ([`tingrow_io::concatenate`], the same rules as `tingrow.read_points` with a list); mesh
+/// files (PLY with faces, OBJ, OFF, GeoJSON, node/ele, GeoPackage `tin`) give their vertices
+/// and triangles as they are. Mixing point and mesh files, two different CRSs, or files with
+/// and without z is refused; so is a `--class` filter that leaves no point.
 pub fn load_inputs(
     ctx: &Context,
     paths: &[PathBuf],
     options: &PointOptions,
 ) -> Result<Input, CliError> {
+    load(ctx, paths, options, false)
+}
+
+/// [`load_inputs`]; `as_meshes` reads every INPUT as a mesh (`info --mesh`: a PLY without
+/// faces gives its vertices and no triangles).
+pub fn load(
+    ctx: &Context,
+    paths: &[PathBuf],
+    options: &PointOptions,
+    as_meshes: bool,
+) -> Result<Input, CliError> {
+    assert!(!paths.is_empty(), "clap requires an INPUT");
     let t = Instant::now();
     let mut kinds = Vec::with_capacity(paths.len());
     for p in paths {
-        kinds.push(tingrow_io::is_mesh_file(p)?);
+        kinds.push(as_meshes || tingrow_io::is_mesh_file(p)?);
     }
     let label = paths
         .iter()
@@ -158,7 +172,7 @@ pub fn load_inputs(
             points.display()
         )));
     }
-    let meshes = kinds.first() == Some(&true);
+    let meshes = kinds[0];
     let mut parts: Vec<(PathBuf, PointCloud)> = Vec::with_capacity(paths.len());
     let mut triangles: Vec<u32> = Vec::new();
     if meshes {
@@ -195,21 +209,26 @@ pub fn load_inputs(
             parts.push((p.clone(), cloud));
         }
     } else {
-        for p in paths {
-            let (cloud, _) = load(ctx, p, options)?;
+        let read_options = options.read_options()?;
+        for (i, p) in paths.iter().enumerate() {
+            let label = if paths.len() == 1 {
+                "reading".to_string()
+            } else {
+                format!("reading {}/{}", i + 1, paths.len())
+            };
+            let progress = ctx.progress(&label);
+            let cloud = tingrow_io::read_points_with(p, &read_options, &progress)?;
+            progress.finish();
             parts.push((p.clone(), cloud));
         }
     }
-    let cloud = concatenate(parts)?;
-    if cloud.is_empty() && !options.classes.is_empty() && paths.len() > 1 {
+    let cloud = tingrow_io::concatenate(parts)?;
+    if cloud.is_empty() && !options.classes.is_empty() {
         return Err(CliError::new(format!(
-            "{label}: no point has class {}",
-            options
-                .classes
-                .iter()
-                .map(|c| c.to_string())
-                .collect::<Vec<_>>()
-                .join(" or "),
+            "{label}: no point has class {} ({} points in the {})",
+            options.classes.join(" or "),
+            cloud.source.points_in_file,
+            if paths.len() == 1 { "file" } else { "files" }
         )));
     }
     Ok(Input {
@@ -219,96 +238,4 @@ pub fn load_inputs(
         first: paths[0].clone(),
         seconds: t.elapsed().as_secs_f64(),
     })
-}
-
-/// True if two CRSs name the same system (by EPSG code when both have one, else by WKT).
-fn same_crs(a: &Crs, b: &Crs) -> bool {
-    match (a.epsg, b.epsg) {
-        (Some(x), Some(y)) => x == y,
-        _ => a.wkt == b.wkt && a.name == b.name,
-    }
-}
-
-/// Concatenates clouds in order; a file without a CRS takes the others' CRS.
-fn concatenate(parts: Vec<(PathBuf, PointCloud)>) -> Result<PointCloud, CliError> {
-    let mut it = parts.into_iter();
-    let (first_path, mut out) = it.next().expect("at least one INPUT");
-    let mut crs_from = first_path.clone();
-    for (path, c) in it {
-        match (&out.crs, &c.crs) {
-            (Some(a), Some(b)) if !same_crs(a, b) => {
-                return Err(CliError::new(format!(
-                    "mixed CRSs: {} has {a}, {} has {b}; give inputs in one CRS",
-                    crs_from.display(),
-                    path.display()
-                )))
-            }
-            (None, Some(_)) => {
-                out.crs = c.crs.clone();
-                crs_from = path.clone();
-            }
-            _ => {}
-        }
-        if out.has_z != c.has_z {
-            let (with, without) = if out.has_z {
-                (&first_path, &path)
-            } else {
-                (&path, &first_path)
-            };
-            return Err(CliError::new(format!(
-                "{} has z and {} has none: give inputs that all have z or all lack it",
-                with.display(),
-                without.display()
-            )));
-        }
-        let n0 = out.len();
-        out.xy.extend_from_slice(&c.xy);
-        out.z.extend_from_slice(&c.z);
-        out.classification = match (out.classification.take(), c.classification) {
-            (Some(mut a), Some(b)) => {
-                a.extend_from_slice(&b);
-                Some(a)
-            }
-            _ => None,
-        };
-        out.intensity = match (out.intensity.take(), c.intensity) {
-            (Some(mut a), Some(b)) => {
-                a.extend_from_slice(&b);
-                Some(a)
-            }
-            _ => None,
-        };
-        debug_assert_eq!(out.len(), n0 + c.xy.len());
-        out.source.points_in_file += c.source.points_in_file;
-        out.source.filtered_out += c.source.filtered_out;
-        out.source.skipped_lines += c.source.skipped_lines;
-    }
-    Ok(out)
-}
-
-/// Reads a point file with a progress bar; returns the cloud and the seconds it took.
-pub fn load(
-    ctx: &Context,
-    path: &Path,
-    options: &PointOptions,
-) -> Result<(PointCloud, f64), CliError> {
-    let read_options = options.read_options()?;
-    let t = Instant::now();
-    let progress = ctx.progress("reading");
-    let cloud = tingrow_io::read_points_with(path, &read_options, &progress)?;
-    progress.finish();
-    if cloud.is_empty() && !options.classes.is_empty() {
-        return Err(CliError::new(format!(
-            "{}: no point has class {} ({} points in the file)",
-            path.display(),
-            options
-                .classes
-                .iter()
-                .map(|c| c.to_string())
-                .collect::<Vec<_>>()
-                .join(" or "),
-            cloud.source.points_in_file
-        )));
-    }
-    Ok((cloud, t.elapsed().as_secs_f64()))
 }

@@ -33,11 +33,15 @@ pub enum IoErrorKind {
     InvalidOption,
     /// The caller's [`tingrow::Control`] asked to stop.
     Cancelled,
+    /// Several inputs that do not go together: different CRSs, some with z and some
+    /// without, or point files mixed with mesh files.
+    MixedInputs,
 }
 
 impl IoErrorKind {
     /// Stable machine-readable name: `not-found`, `io`, `unknown-format`, `parse`, `non-finite`,
-    /// `corrupt`, `truncated`, `unsupported`, `output-path`, `invalid-option`, `cancelled`.
+    /// `corrupt`, `truncated`, `unsupported`, `output-path`, `invalid-option`, `cancelled`,
+    /// `mixed-inputs`.
     pub fn name(self) -> &'static str {
         match self {
             IoErrorKind::NotFound => "not-found",
@@ -51,6 +55,7 @@ impl IoErrorKind {
             IoErrorKind::OutputPath => "output-path",
             IoErrorKind::InvalidOption => "invalid-option",
             IoErrorKind::Cancelled => "cancelled",
+            IoErrorKind::MixedInputs => "mixed-inputs",
         }
     }
 }

@@ -69,7 +69,8 @@ pub use mesh::{
 };
 pub use output::{check_output_path, is_stdout, write_file_atomically};
 pub use points::{
-    read_points, read_points_with, Column, PointCloud, PointFormat, ReadOptions, SourceInfo,
+    concatenate, read_points, read_points_many, read_points_with, Column, PointCloud, PointFormat,
+    ReadOptions, SourceInfo,
 };
 
 use std::path::Path;

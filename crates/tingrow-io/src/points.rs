@@ -2,7 +2,7 @@
 //! dispatches to the format readers and applies the options every format shares (class
 //! filter); it never triangulates.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use tingrow::{Control, NoControl};
 
@@ -386,6 +386,122 @@ pub fn read_points_with(
         }
     }
     Ok(cloud)
+}
+
+/// Reads several point files in the order given and concatenates their points in that order
+/// ([`concatenate`]): what every command that reads points does with its INPUTs, and what
+/// `tingrow.read_points` does with a list. `control` sees each file's progress in turn.
+///
+/// ```
+/// use tingrow_io::{read_points_many, ReadOptions};
+/// # fn main() -> Result<(), tingrow_io::IoError> {
+/// # let dir = tempfile::tempdir().unwrap();
+/// let (a, b) = (dir.path().join("a.csv"), dir.path().join("b.csv"));
+/// std::fs::write(&a, "x,y,z\n0,0,1\n1,0,2\n").unwrap();
+/// std::fs::write(&b, "x,y,z\n0,1,3\n").unwrap();
+/// let cloud = read_points_many(&[&a, &b], &ReadOptions::default(), &tingrow::NoControl)?;
+/// assert_eq!(cloud.xy, vec![[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]);
+/// assert_eq!(cloud.source.points_in_file, 3);
+/// # Ok(()) }
+/// ```
+pub fn read_points_many<P: AsRef<Path>>(
+    paths: &[P],
+    options: &ReadOptions,
+    control: &dyn Control,
+) -> Result<PointCloud, IoError> {
+    let mut parts = Vec::with_capacity(paths.len());
+    for p in paths {
+        let p = p.as_ref();
+        parts.push((p.to_path_buf(), read_points_with(p, options, control)?));
+    }
+    concatenate(parts)
+}
+
+/// True if two CRSs name the same system: by EPSG code when both have one, else by WKT and
+/// name.
+fn same_crs(a: &Crs, b: &Crs) -> bool {
+    match (a.epsg, b.epsg) {
+        (Some(x), Some(y)) => x == y,
+        _ => a.wkt == b.wkt && a.name == b.name,
+    }
+}
+
+/// Concatenates the clouds of several inputs in the order given (the path is each one's file,
+/// for errors). A file without a CRS takes the others'; two different CRSs, or files with and
+/// without z, are refused with an error of kind [`IoErrorKind::MixedInputs`] about the later
+/// file. Classification and intensity are kept only when every input has them; the
+/// [`SourceInfo`] counts are summed, and its format, LAS version and point format are kept
+/// where all inputs agree (else `None`).
+///
+/// # Panics
+/// If `parts` is empty.
+pub fn concatenate(parts: Vec<(PathBuf, PointCloud)>) -> Result<PointCloud, IoError> {
+    let mut it = parts.into_iter();
+    let (first_path, mut out) = it.next().expect("at least one input");
+    let mut crs_from = first_path.clone();
+    for (path, c) in it {
+        match (&out.crs, &c.crs) {
+            (Some(a), Some(b)) if !same_crs(a, b) => {
+                return Err(IoError::new(
+                    IoErrorKind::MixedInputs,
+                    &path,
+                    format!(
+                        "mixed CRSs: this file has {b}, {} has {a}; give inputs in one CRS",
+                        crs_from.display()
+                    ),
+                ))
+            }
+            (None, Some(_)) => {
+                out.crs = c.crs.clone();
+                crs_from = path.clone();
+            }
+            _ => {}
+        }
+        if out.has_z != c.has_z {
+            let (this, first) = if c.has_z {
+                ("has z", "has none")
+            } else {
+                ("has no z", "has z")
+            };
+            return Err(IoError::new(
+                IoErrorKind::MixedInputs,
+                &path,
+                format!(
+                    "this file {this} and {} {first}: give inputs that all have z or all lack it",
+                    first_path.display()
+                ),
+            ));
+        }
+        out.xy.extend_from_slice(&c.xy);
+        out.z.extend_from_slice(&c.z);
+        out.classification = match (out.classification.take(), c.classification) {
+            (Some(mut a), Some(b)) => {
+                a.extend_from_slice(&b);
+                Some(a)
+            }
+            _ => None,
+        };
+        out.intensity = match (out.intensity.take(), c.intensity) {
+            (Some(mut a), Some(b)) => {
+                a.extend_from_slice(&b);
+                Some(a)
+            }
+            _ => None,
+        };
+        if out.source.format != c.source.format {
+            out.source.format = None;
+        }
+        if out.source.las_version != c.source.las_version {
+            out.source.las_version = None;
+        }
+        if out.source.las_point_format != c.source.las_point_format {
+            out.source.las_point_format = None;
+        }
+        out.source.points_in_file += c.source.points_in_file;
+        out.source.filtered_out += c.source.filtered_out;
+        out.source.skipped_lines += c.source.skipped_lines;
+    }
+    Ok(out)
 }
 
 pub(crate) fn unknown_extension(path: &Path, known: &str) -> IoError {

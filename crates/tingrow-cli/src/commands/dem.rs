@@ -1,18 +1,21 @@
-//! `tingrow dem INPUT -o dem.tif --resolution R`: triangulate the points and write a float32
-//! GeoTIFF of the surface interpolated at every cell centre (linear, natural neighbour or
-//! nearest), row block by row block.
+//! `tingrow dem INPUT... -o dem.tif --resolution R`: triangulate the points and write a
+//! float32 GeoTIFF of the surface interpolated at every cell centre (linear, natural neighbour
+//! or nearest), row block by row block. A mesh INPUT (a TIN, possibly trimmed) is rasterised
+//! as it is: its triangles must be triangles of the Delaunay triangulation of its vertices,
+//! and cells outside them get nodata.
 
+use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use tingrow::raster::max_edge_mask;
-use tingrow::{Interpolator, Locator, Method, RasterGrid};
-use tingrow_io::{Crs, PointCloud, RasterSpec};
+use tingrow::{Interpolator, Locator, Method, RasterGrid, Triangulation};
+use tingrow_io::{Crs, RasterSpec};
 
-use crate::commands::triangulate::{triangulate, Build};
+use crate::commands::triangulate::{parse_crs, triangulate, Build};
 use crate::context::{seconds, thousands, Context};
 use crate::error::{CliError, CliResult};
-use crate::input::{load, PointOptions};
+use crate::input::{load_inputs, Input, PointOptions};
 use crate::options::{check_max_edge, named, TinOptions};
 
 const EXAMPLES: &str = "\
@@ -20,10 +23,14 @@ Examples:
   tingrow dem tile.laz --class 2 --duplicates lowest --resolution 0.5 -o dtm.tif
   tingrow dem tile.laz --resolution 1 --method natural --max-edge 5 -o dtm.tif
   tingrow dem points.csv --resolution 2 --bounds 1000,2000,1500,2600 --crs EPSG:28992 -o dem.tif
+  tingrow dem a.laz b.laz --class ground --resolution 1 -o dtm.tif     (the points of both)
+  tingrow dem dtm.ply --resolution 0.5 -o dtm.tif     (a TIN as it is, e.g. one trimmed by --max-edge)
 
 The raster covers the data's box (or --bounds) snapped outward to multiples of the
 resolution (GDAL's -tap); rows are north-up; each cell holds the value at its centre.
 Cells outside the convex hull, or in triangles dropped by --max-edge, get the nodata value.
+A mesh INPUT must be (part of) the Delaunay triangulation of its vertices, as tingrow writes
+it; cells outside its triangles get the nodata value.
 Output: single-band float32 GeoTIFF, DEFLATE-compressed strips, CRS as GeoKeys, nodata in
 GDAL_NODATA; BigTIFF when the file could pass 4 GiB. At most 2^32 cells.";
 
@@ -31,8 +38,9 @@ GDAL_NODATA; BigTIFF when the file could pass 4 GiB. At most 2^32 cells.";
 #[derive(clap::Args)]
 #[command(after_help = EXAMPLES)]
 pub struct Args {
-    /// Point file: .las, .laz, .csv, .txt, .xyz, .ply (z is the value interpolated).
-    pub input: PathBuf,
+    /// Point files (.las, .laz, .csv, .txt, .xyz, .ply; z is the value interpolated), read in this order; or mesh files (a Delaunay TIN, possibly trimmed), used as they are.
+    #[arg(required = true, num_args = 1.., value_name = "INPUT")]
+    pub inputs: Vec<PathBuf>,
 
     /// GeoTIFF to write (.tif or .tiff).
     #[arg(short, long, value_name = "FILE")]
@@ -65,9 +73,9 @@ pub struct Args {
     #[arg(long, value_name = "L")]
     pub max_edge: Option<f64>,
 
-    /// CRS of the raster, e.g. EPSG:28992 (default: the input's).
-    #[arg(long, value_name = "EPSG:N")]
-    pub crs: Option<String>,
+    /// CRS of the raster, as EPSG:n (instead of the one the files name, or when they name none).
+    #[arg(long, value_name = "EPSG:N", value_parser = parse_crs)]
+    pub crs: Option<u32>,
 
     #[command(flatten)]
     pub points: PointOptions,
@@ -75,25 +83,6 @@ pub struct Args {
     /// (`--threads` also sets the threads of the interpolation.)
     #[command(flatten)]
     pub tin: TinOptions,
-}
-
-/// Loads the points of the raster (one input for now; several inputs plug in here).
-fn load_points(ctx: &Context, args: &Args) -> Result<(PointCloud, f64), CliError> {
-    load(ctx, &args.input, &args.points)
-}
-
-fn parse_crs(s: &str) -> Result<Crs, CliError> {
-    let code = s
-        .strip_prefix("EPSG:")
-        .or_else(|| s.strip_prefix("epsg:"))
-        .and_then(|c| c.parse::<u32>().ok())
-        .filter(|&c| c > 0);
-    code.map(Crs::from_epsg).ok_or_else(|| {
-        CliError::new(format!(
-            "--crs: '{}' is not an EPSG code like EPSG:28992",
-            s.chars().take(64).collect::<String>()
-        ))
-    })
 }
 
 fn check_output(output: &Path) -> Result<(), CliError> {
@@ -140,19 +129,24 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
             "--nodata: give a number (NaN cannot mark cells in every reader)",
         ));
     }
-    let crs_option = args.crs.as_deref().map(parse_crs).transpose()?;
+    let crs_option = args.crs.map(Crs::from_epsg);
 
-    let (cloud, t_read) = load_points(ctx, args)?;
+    let Input {
+        cloud,
+        triangles: given,
+        label,
+        first,
+        seconds: t_read,
+    } = load_inputs(ctx, &args.inputs, &args.points)?;
     if !cloud.has_z {
         return Err(CliError::new(format!(
-            "{}: the points have no z to make a DEM of",
-            args.input.display()
+            "{label}: the points have no z to make a DEM of"
         )));
     }
     let build = Build::growth(&args.tin);
     if cloud.len() < 3 {
         // No box to speak of: the triangulation's own error says why.
-        triangulate(ctx, &args.input, &cloud, &build)?;
+        triangulate(ctx, &first, &cloud, &build)?;
     }
     // The extent (and the cell limit) is known from the points alone: refuse before building.
     let data_box = bbox(&cloud.xy);
@@ -162,16 +156,24 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
             | tingrow::GridError::BoundsOutsideData { .. } => "--bounds: ",
             _ => "",
         };
-        CliError::new(format!("{}: {flag}{e}", args.input.display()))
+        CliError::new(format!("{label}: {flag}{e}"))
     })?;
-    let (tri, t_tri) = triangulate(ctx, &args.input, &cloud, &build)?;
+    let (tri, t_tri) = triangulate(ctx, &first, &cloud, &build)?;
     let t = Instant::now();
-    let keep = args
-        .max_edge
-        .map(|l| max_edge_mask(&cloud.xy, &tri.triangles, l));
+    // A mesh INPUT: only its own triangles carry values.
+    let mut keep = given
+        .as_deref()
+        .map(|g| mesh_mask(&label, &cloud.xy, g, &tri))
+        .transpose()?;
+    if let Some(l) = args.max_edge {
+        let short = max_edge_mask(&cloud.xy, &tri.triangles, l);
+        keep = Some(match keep {
+            Some(k) => k.iter().zip(&short).map(|(a, b)| *a && *b).collect(),
+            None => short,
+        });
+    }
     let locator = Locator::new(&cloud.xy, &tri);
-    let mut interp =
-        Interpolator::new(locator, &cloud.z).map_err(|e| CliError::core(&args.input, e))?;
+    let mut interp = Interpolator::new(locator, &cloud.z).map_err(|e| CliError::core(&first, e))?;
     if let Some(keep) = &keep {
         interp = interp.with_keep(keep);
     }
@@ -189,18 +191,24 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
     let t_raster = t.elapsed().as_secs_f64();
 
     let mut line = format!(
-        "{} -> {}: {} points, {} triangles",
-        args.input.display(),
+        "{label} -> {}: {} {}, {} triangles",
         args.output.display(),
         thousands(cloud.len() as u64),
+        if given.is_some() {
+            "mesh vertices"
+        } else {
+            "points"
+        },
         thousands(tri.num_triangles() as u64),
     );
     if let Some(keep) = &keep {
         let dropped = keep.iter().filter(|k| !**k).count();
-        line.push_str(&format!(
-            " ({} dropped by --max-edge)",
-            thousands(dropped as u64)
-        ));
+        let why = match (given.is_some(), args.max_edge.is_some()) {
+            (true, false) => "not in the mesh",
+            (false, _) => "dropped by --max-edge",
+            (true, true) => "not in the mesh or dropped by --max-edge",
+        };
+        line.push_str(&format!(" ({} {why})", thousands(dropped as u64)));
     }
     line.push_str(&format!(
         ", {} × {} cells of {} ({}), {} nodata",
@@ -222,6 +230,70 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
     ));
     ctx.summary(&line);
     Ok(0)
+}
+
+/// For a mesh INPUT: which triangles of `tri`, the Delaunay triangulation of the mesh's
+/// vertices `xy`, are triangles of the mesh (`given`, 3 indices each). The locator needs the
+/// whole convex triangulation; the mesh's own triangles are then a mask over it, as exact as
+/// the triangulation. A mesh triangle that is not a Delaunay triangle of the vertices (a mesh
+/// made some other way) is refused: the raster would not be that mesh's surface.
+fn mesh_mask(
+    label: &str,
+    xy: &[[f64; 2]],
+    given: &[u32],
+    tri: &Triangulation,
+) -> Result<Vec<bool>, CliError> {
+    // Vertices at one location are one vertex (the triangulation keeps one of them).
+    let mut first_at: HashMap<(u64, u64), u32> = HashMap::with_capacity(xy.len());
+    let canonical: Vec<u32> = xy
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let key = ((p[0] + 0.0).to_bits(), (p[1] + 0.0).to_bits());
+            *first_at.entry(key).or_insert(i as u32)
+        })
+        .collect();
+    let key = |t: &[u32]| {
+        let mut k = [
+            canonical[t[0] as usize],
+            canonical[t[1] as usize],
+            canonical[t[2] as usize],
+        ];
+        k.sort_unstable();
+        k
+    };
+    let index: HashMap<[u32; 3], usize> = tri
+        .triangles
+        .chunks_exact(3)
+        .enumerate()
+        .map(|(i, t)| (key(t), i))
+        .collect();
+    let mut keep = vec![false; tri.triangles.len() / 3];
+    let mut foreign = given
+        .chunks_exact(3)
+        .enumerate()
+        .filter(|(_, t)| match index.get(&key(t)) {
+            Some(&i) => {
+                keep[i] = true;
+                false
+            }
+            None => true,
+        })
+        .map(|(f, _)| f);
+    if let Some(f) = foreign.next() {
+        let more = foreign.count();
+        return Err(CliError::new(format!(
+            "{label}: mesh triangle {f}{} is not a triangle of the Delaunay triangulation of \
+             the mesh's vertices; dem rasterises Delaunay TINs (possibly trimmed), such as \
+             tingrow writes (`tingrow check --subset` tells)",
+            if more > 0 {
+                format!(" (and {more} more)")
+            } else {
+                String::new()
+            }
+        )));
+    }
+    Ok(keep)
 }
 
 /// Writes the GeoTIFF of `grid`, interpolated by `interp`, strip by strip; returns the number

@@ -15,7 +15,7 @@ use tingrow::{Algorithm, Triangulation};
 
 use crate::context::{thousands, Context};
 use crate::error::{CliError, CliResult};
-use crate::input::{load, PointOptions};
+use crate::input::{load_inputs, PointOptions};
 
 const EXAMPLES: &str = "\
 Examples:
@@ -42,9 +42,9 @@ pub struct Args {
     )]
     pub n: Vec<usize>,
 
-    /// Take random subsets of this point file instead of generating uniform points.
-    #[arg(long, value_name = "FILE")]
-    pub input: Option<PathBuf>,
+    /// Take random subsets of the points of these files (read in this order) instead of generating uniform points.
+    #[arg(long, value_name = "FILE", num_args = 1..)]
+    pub input: Vec<PathBuf>,
 
     #[command(flatten)]
     pub points: PointOptions,
@@ -233,12 +233,13 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
     if args.repeat == 0 {
         return Err(CliError::new("--repeat: must be at least 1"));
     }
-    let cloud = match &args.input {
-        Some(path) => Some(load(ctx, path, &args.points)?.0),
-        None => None,
+    let input = match args.input.is_empty() {
+        false => Some(load_inputs(ctx, &args.input, &args.points)?),
+        true => None,
     };
-    let source = match &args.input {
-        Some(p) => format!("random subsets of {}", p.display()),
+    let cloud = input.as_ref().map(|i| &i.cloud);
+    let source = match &input {
+        Some(i) => format!("random subsets of {}", i.label),
         None => format!(
             "uniform random points in the unit square (seed {})",
             args.seed

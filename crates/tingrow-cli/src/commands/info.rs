@@ -1,32 +1,34 @@
-//! `tingrow info FILE`: what a point or mesh file holds (like `lasinfo` or `pdal info`):
-//! format, point count, bounding box, z range, classes and CRS. It reads every point.
+//! `tingrow info INPUT...`: what point or mesh files hold (like `lasinfo` or `pdal info`):
+//! format, point count, bounding box, z range, classes and CRS. It reads every point. Several
+//! INPUTs are described together, as the other commands would read them (concatenated in the
+//! order given, one CRS).
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;
-use std::time::Instant;
 
 use clap::builder::PossibleValuesParser;
 use serde_json::json;
-use tingrow_io::{MeshFormat, PointFormat};
 
 use crate::context::{seconds, thousands, Context};
 use crate::error::{CliError, CliResult};
-use crate::input::{load, PointOptions};
+use crate::input::{load, Input, PointOptions};
 
 const EXAMPLES: &str = "\
 Examples:
   tingrow info tile.laz
   tingrow info points.csv --format json
-  tingrow info tin.ply --mesh                 (vertices and triangles of a mesh file)";
+  tingrow info tin.ply                        (vertices and triangles of a mesh file)
+  tingrow info a.laz b.laz                    (both together, as triangulate reads them)";
 
 /// Options of `info`.
 #[derive(clap::Args)]
 #[command(after_help = EXAMPLES)]
 pub struct Args {
-    /// A point file (.las, .laz, .csv, .txt, .xyz, .ply) or, with --mesh, a mesh file.
-    pub file: PathBuf,
+    /// Point files (.las, .laz, .csv, .txt, .xyz, .ply) or mesh files (PLY with faces, .obj, .off, .geojson, .node/.ele, .gpkg).
+    #[arg(required = true, num_args = 1.., value_name = "INPUT")]
+    pub files: Vec<PathBuf>,
 
-    /// Read FILE as a mesh (.ply, .obj, .off, .geojson, .node/.ele).
+    /// Read every INPUT as a mesh (a PLY without faces: its vertices).
     #[arg(long)]
     pub mesh: bool,
 
@@ -39,18 +41,22 @@ pub struct Args {
 }
 
 pub fn run(ctx: &Context, args: &Args) -> CliResult {
-    let t = Instant::now();
-    if args.mesh
-        || (MeshFormat::from_path(&args.file).is_some()
-            && PointFormat::from_path(&args.file).is_none())
-    {
-        let mesh = tingrow_io::read_mesh(&args.file, None)?;
+    let Input {
+        cloud,
+        triangles,
+        label,
+        seconds: t_read,
+        ..
+    } = load(ctx, &args.files, &args.points, args.mesh)?;
+    let files: Vec<String> = args.files.iter().map(|p| p.display().to_string()).collect();
+    if let Some(triangles) = triangles {
         let value = json!({
-            "file": args.file.display().to_string(),
-            "vertices": mesh.xy.len(),
-            "triangles": mesh.num_triangles(),
-            "has_z": mesh.z.is_some(),
-            "crs": mesh.crs.as_ref().map(|c| c.to_string()),
+            "file": label,
+            "files": files,
+            "vertices": cloud.len(),
+            "triangles": triangles.len() / 3,
+            "has_z": cloud.has_z,
+            "crs": cloud.crs.as_ref().map(|c| c.to_string()),
         });
         if args.format == "json" {
             println!(
@@ -58,27 +64,23 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
                 serde_json::to_string_pretty(&value).expect("JSON of plain values")
             );
         } else {
-            println!("file        {}", args.file.display());
-            println!("vertices    {}", thousands(mesh.xy.len() as u64));
-            println!("triangles   {}", thousands(mesh.num_triangles() as u64));
+            println!("file        {label}");
+            println!("vertices    {}", thousands(cloud.len() as u64));
+            println!("triangles   {}", thousands(triangles.len() as u64 / 3));
             println!(
                 "crs         {}",
-                mesh.crs
+                cloud
+                    .crs
                     .as_ref()
                     .map(|c| c.to_string())
                     .unwrap_or_else(|| "none".into())
             );
         }
-        ctx.summary(&format!(
-            "{}: read in {}",
-            args.file.display(),
-            seconds(t.elapsed().as_secs_f64())
-        ));
+        ctx.summary(&format!("{label}: read in {}", seconds(t_read)));
         return Ok(0);
     }
-    let (cloud, t_read) = load(ctx, &args.file, &args.points)?;
     if cloud.is_empty() {
-        return Err(CliError::new(format!("{}: no points", args.file.display())));
+        return Err(CliError::new(format!("{label}: no points")));
     }
     let bb = cloud.bbox();
     let zr = cloud.z_range();
@@ -91,7 +93,8 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
     let src = &cloud.source;
     if args.format == "json" {
         let value = json!({
-            "file": args.file.display().to_string(),
+            "file": label,
+            "files": files,
             "format": src.format.map(|f| f.name()),
             "las_version": src.las_version,
             "las_point_format": src.las_point_format,
@@ -108,8 +111,11 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
             serde_json::to_string_pretty(&value).expect("JSON of plain values")
         );
     } else {
-        println!("file        {}", args.file.display());
-        let mut format = src.format.map(|f| f.name().to_string()).unwrap_or_default();
+        println!("file        {label}");
+        let mut format = src
+            .format
+            .map(|f| f.name().to_string())
+            .unwrap_or_else(|| "mixed".into());
         if let (Some(v), Some(pf)) = (&src.las_version, src.las_point_format) {
             format.push_str(&format!(" (LAS {v}, point format {pf})"));
         }
@@ -147,8 +153,7 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
         );
     }
     ctx.summary(&format!(
-        "{}: {} points read in {}",
-        args.file.display(),
+        "{label}: {} points read in {}",
         thousands(cloud.len() as u64),
         seconds(t_read)
     ));

@@ -9,7 +9,7 @@ use tingrow_io::{Crs, Mesh, MeshFormat};
 
 use crate::context::{seconds, thousands, Context};
 use crate::error::{CliError, CliResult};
-use crate::input::{load, PointOptions};
+use crate::input::{load_inputs, PointOptions};
 use crate::render::{self, encode, MeshView, Style};
 
 const EXAMPLES: &str = "\
@@ -59,9 +59,9 @@ pub struct Args {
     #[arg(long, value_name = "FORMAT")]
     pub mesh_format: Option<String>,
 
-    /// Point file for an index-CSV mesh (the triangles are rows of it).
-    #[arg(long, value_name = "FILE")]
-    pub points: Option<PathBuf>,
+    /// Point files of an index-CSV mesh (the triangles are rows of their points, read in this order).
+    #[arg(long, value_name = "FILE", num_args = 1..)]
+    pub points: Vec<PathBuf>,
 
     #[command(flatten)]
     pub input: PointOptions,
@@ -165,13 +165,13 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
     let t = Instant::now();
     let mut mesh: Mesh = tingrow_io::read_mesh(&args.mesh, format)?;
     if mesh.indices_only {
-        let Some(points) = &args.points else {
+        if args.points.is_empty() {
             return Err(CliError::new(format!(
                 "{}: an index CSV has no coordinates; give the point file with --points",
                 args.mesh.display()
             )));
-        };
-        let (cloud, _) = load(ctx, points, &args.input)?;
+        }
+        let cloud = load_inputs(ctx, &args.points, &args.input)?.cloud;
         if let Some(&bad) = mesh.triangles.iter().find(|&&v| v as usize >= cloud.len()) {
             return Err(CliError::new(format!(
                 "{}: index {bad} is out of range ({} points)",
