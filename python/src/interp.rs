@@ -280,13 +280,14 @@ pub fn write_mesh(
         None => None,
         Some(name) => Some(tingrow_io::MeshFormat::from_name(name).ok_or_else(|| {
             errors::bad_argument(format!(
-                "unknown mesh format '{name}' (expected ply, obj, off, geojson, triangle or csv)"
+                "unknown mesh format '{}' (expected ply, obj, off, geojson, triangle, csv or gpkg)",
+                tingrow_io::shorten(name)
             ))
         })?),
     };
     if format.is_none() && tingrow_io::MeshFormat::from_path(&path).is_none() {
         return Err(errors::bad_argument(format!(
-            "{}: unknown mesh extension (known: .ply .obj .off .geojson .node .csv; or give format=)",
+            "{}: unknown mesh extension (known: .ply .obj .off .geojson .node .csv .gpkg; or give format=)",
             path.display()
         )));
     }
@@ -317,7 +318,12 @@ fn parse_crs(s: &str) -> PyResult<tingrow_io::Crs> {
         return code
             .parse::<u32>()
             .map(tingrow_io::Crs::from_epsg)
-            .map_err(|_| errors::bad_argument(format!("crs: '{s}' is not EPSG:<number>")));
+            .map_err(|_| {
+                errors::bad_argument(format!(
+                    "crs: '{}' is not EPSG:<number>",
+                    tingrow_io::shorten(s)
+                ))
+            });
     }
     Ok(tingrow_io::Crs::from_wkt(s))
 }

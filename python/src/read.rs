@@ -143,12 +143,10 @@ fn read_options(
             }
             match item.extract::<i64>() {
                 Ok(c) if (0..=255).contains(&c) => codes.push(c as u8),
-                _ => {
-                    return Err(errors::bad_argument(format!(
-                        "classes: classification codes are integers 0 to 255 or ASPRS names, got {}",
-                        item.repr()?
-                    )))
-                }
+                _ => return Err(errors::bad_argument(format!(
+                    "classes: classification codes are integers 0 to 255 or ASPRS names, got {}",
+                    item.repr()?
+                ))),
             }
         }
         options = options.classes(codes);
@@ -156,7 +154,8 @@ fn read_options(
     if let Some(name) = format {
         let f = tingrow_io::PointFormat::from_name(name).ok_or_else(|| {
             errors::bad_argument(format!(
-                "format: unknown value '{name}' (expected one of: las, laz, csv, txt, xyz, ply)"
+                "format: unknown value '{}' (expected one of: las, laz, csv, txt, xyz, ply)",
+                tingrow_io::shorten(name)
             ))
         })?;
         options = options.format(f);
@@ -165,7 +164,8 @@ fn read_options(
         let bytes = d.as_bytes();
         if bytes.len() != 1 {
             return Err(errors::bad_argument(format!(
-                "delimiter must be one ASCII character, got {d:?}"
+                "delimiter must be one ASCII character, got '{}'",
+                tingrow_io::shorten(d)
             )));
         }
         options = options.delimiter(bytes[0]);
@@ -216,7 +216,7 @@ fn paths_of(path: &Bound<'_, PyAny>) -> PyResult<Vec<PathBuf>> {
             .collect::<PyResult<_>>()?;
         if paths.is_empty() {
             return Err(errors::bad_argument(
-                "path: give a file or a non-empty list of files",
+                "path: give a file or a non-empty list of files".to_string(),
             ));
         }
         return Ok(paths);

@@ -293,7 +293,7 @@ class Triangulation:
     ) -> list[os.PathLike[str]]:
         """Writes the mesh in any format ``tingrow triangulate`` writes, chosen by the
         extension or ``format``: ``ply``, ``obj``, ``off``, ``geojson``, ``triangle``
-        (``.node``/``.ele``), ``csv``. z is the points' third column when they have one;
+        (``.node``/``.ele``), ``csv``, ``gpkg`` (layer ``tin``). z is the points' third column when they have one;
         ``crs`` (``"EPSG:n"`` or WKT) is stored where the format can hold it. Written to a
         temporary file and renamed when complete; returns the paths written.
 

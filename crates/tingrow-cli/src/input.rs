@@ -69,7 +69,8 @@ impl PointOptions {
         if let Some(f) = &self.input_format {
             let format = PointFormat::from_name(f).ok_or_else(|| {
                 CliError::new(format!(
-                    "--input-format: unknown format '{f}' (expected las, laz, csv or ply)"
+                    "--input-format: unknown format '{}' (expected las, laz, csv or ply)",
+                    tingrow_io::shorten(f)
                 ))
             })?;
             o = o.format(format);
@@ -81,7 +82,8 @@ impl PointOptions {
                 s if s.len() == 1 => s.as_bytes()[0],
                 s => {
                     return Err(CliError::new(format!(
-                        "--delimiter: '{s}' is not one character (or 'tab', 'space')"
+                        "--delimiter: '{}' is not one character (or 'tab', 'space')",
+                        tingrow_io::shorten(s)
                     )))
                 }
             };
@@ -93,7 +95,8 @@ impl PointOptions {
             "no" => o = o.header(false),
             s => {
                 return Err(CliError::new(format!(
-                    "--text-header: '{s}' (expected auto, yes or no)"
+                    "--text-header: '{}' (expected auto, yes or no)",
+                    tingrow_io::shorten(s)
                 )))
             }
         }

@@ -831,7 +831,14 @@ fn generate_and_info_round_trip_every_point_format() {
         let info = tingrow(&["info", s(&p), "--format", "json", "-q"]).ok();
         let mut v: serde_json::Value = serde_json::from_str(&info.stdout).expect("json");
         assert_eq!(v["points"], 2500);
-        for k in ["file", "format", "las_version", "las_point_format", "crs"] {
+        for k in [
+            "file",
+            "files",
+            "format",
+            "las_version",
+            "las_point_format",
+            "crs",
+        ] {
             v[k] = serde_json::Value::Null;
         }
         match &reference {

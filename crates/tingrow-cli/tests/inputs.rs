@@ -36,7 +36,9 @@ fn csv(dir: &Path, name: &str, rows: &[[f64; 3]]) -> PathBuf {
 /// z a smooth function of x and y; a small deterministic generator (no test depends on it
 /// being any particular sequence).
 fn lattice_points(n: usize, seed: u64) -> Vec<[f64; 3]> {
-    let mut state = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+    let mut state = seed
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
     let mut next = || {
         state = state
             .wrapping_mul(6364136223846793005)
@@ -102,7 +104,15 @@ fn every_command_reads_several_inputs_as_their_concatenation() {
     for (inputs, out) in [(vec![sa, sb], "ab.tif"), (vec![sall], "all.tif")] {
         let mut args = owned(&["dem"]);
         args.extend(owned(&inputs));
-        args.extend(owned(&["--resolution", "10", "--method", "natural", "-o", &ps(out), "-q"]));
+        args.extend(owned(&[
+            "--resolution",
+            "10",
+            "--method",
+            "natural",
+            "-o",
+            &ps(out),
+            "-q",
+        ]));
         run(&args).ok();
     }
     assert_eq!(
@@ -152,7 +162,11 @@ fn every_command_reads_several_inputs_as_their_concatenation() {
     assert!(rows(&e2).is_some_and(|r| r.len() == 2), "{e2}");
     assert_eq!(rows(&e2), rows(&e1));
     let too_many = tingrow(&["experiment", "--input", sa, "--n", "300"]);
-    assert_eq!(too_many.code, 1, "a has only 250 points: {}", too_many.stderr);
+    assert_eq!(
+        too_many.code, 1,
+        "a has only 250 points: {}",
+        too_many.stderr
+    );
 
     // render: an index CSV over the rows of both files.
     tingrow(&[
@@ -266,21 +280,118 @@ fn inputs_that_do_not_go_together_are_refused_in_one_line() {
         "x.gpkg" => x_gpkg.as_path(),
         _ => x_geojson.as_path(),
     };
+    let long = "x".repeat(200);
     let cases: Vec<(Vec<&str>, &str)> = vec![
-        (vec!["triangulate", s(&laz), s(&rd), "-o", s(&o("x.ply"))], "mixed CRSs"),
-        (vec!["dem", s(&laz), s(&rd), "--resolution", "1", "-o", s(&o("x.tif"))], "mixed CRSs"),
-        (vec!["contours", s(&rd), s(&laz), "--interval", "1", "-o", s(&o("x.gpkg"))], "mixed CRSs"),
+        (
+            vec!["triangulate", s(&laz), s(&rd), "-o", s(&o("x.ply"))],
+            "mixed CRSs",
+        ),
+        (
+            vec![
+                "dem",
+                s(&laz),
+                s(&rd),
+                "--resolution",
+                "1",
+                "-o",
+                s(&o("x.tif")),
+            ],
+            "mixed CRSs",
+        ),
+        (
+            vec![
+                "contours",
+                s(&rd),
+                s(&laz),
+                "--interval",
+                "1",
+                "-o",
+                s(&o("x.gpkg")),
+            ],
+            "mixed CRSs",
+        ),
         (vec!["info", s(&laz), s(&rd)], "mixed CRSs"),
         (vec!["check", s(&laz), s(&rd), s(&mesh)], "mixed CRSs"),
-        (vec!["triangulate", s(&a), s(&xy_only), "-o", s(&o("x.ply"))], "has no z"),
-        (vec!["dem", s(&a), s(&mesh), "--resolution", "1", "-o", s(&o("x.tif"))], "is a mesh"),
-        (vec!["contours", s(&mesh), s(&a), "--interval", "1", "-o", s(&o("x.geojson"))], "is a mesh"),
-        (vec!["dem", s(&mesh), "--class", "ground", "--resolution", "1", "-o", s(&o("x.tif"))], "--class filters points"),
-        (vec!["dem", s(&laz), s(&laz), "--class", "snow", "--resolution", "1", "-o", s(&o("x.tif"))], "no point has class snow"),
-        (vec!["dem", s(&laz), "--class", "grund", "--resolution", "1", "-o", s(&o("x.tif"))], "unknown class 'grund'"),
+        (
+            vec!["triangulate", s(&a), s(&xy_only), "-o", s(&o("x.ply"))],
+            "has no z",
+        ),
+        (
+            vec![
+                "dem",
+                s(&a),
+                s(&mesh),
+                "--resolution",
+                "1",
+                "-o",
+                s(&o("x.tif")),
+            ],
+            "is a mesh",
+        ),
+        (
+            vec![
+                "contours",
+                s(&mesh),
+                s(&a),
+                "--interval",
+                "1",
+                "-o",
+                s(&o("x.geojson")),
+            ],
+            "is a mesh",
+        ),
+        (
+            vec![
+                "dem",
+                s(&mesh),
+                "--class",
+                "ground",
+                "--resolution",
+                "1",
+                "-o",
+                s(&o("x.tif")),
+            ],
+            "--class filters points",
+        ),
+        (
+            vec![
+                "dem",
+                s(&laz),
+                s(&laz),
+                "--class",
+                "snow",
+                "--resolution",
+                "1",
+                "-o",
+                s(&o("x.tif")),
+            ],
+            "no point has class snow",
+        ),
+        (
+            vec![
+                "dem",
+                s(&laz),
+                "--class",
+                "grund",
+                "--resolution",
+                "1",
+                "-o",
+                s(&o("x.tif")),
+            ],
+            "unknown class 'grund'",
+        ),
+        (
+            vec!["dem", s(&laz), "--resolution", "1", "-o", "-"],
+            "cannot be written to standard output",
+        ),
+        (
+            vec!["info", s(&laz), "--input-format", &long],
+            "unknown format 'xxxx",
+        ),
     ];
     for (args, needle) in cases {
         let run = tingrow(&args).fails_with(needle);
+        assert!(run.stderr.len() < 600, "a short line: {}", run.stderr);
         // The mixed CRSs error names both files and both systems.
         if needle == "mixed CRSs" {
             assert!(run.stderr.contains("EPSG:7415") && run.stderr.contains("EPSG:28992"));
@@ -361,7 +472,10 @@ fn a_trimmed_tin_as_mesh_input_rasterises_like_the_same_trim_of_the_points() {
                   property double z\nelement face 2\nproperty list uchar int vertex_indices\n\
                   end_header\n0 0 0\n4 0 1\n4 3 2\n0 3.5 3\n";
     let mut accepted = 0;
-    for (name, faces) in [("d1.ply", "3 0 1 2\n3 0 2 3\n"), ("d2.ply", "3 0 1 3\n3 1 2 3\n")] {
+    for (name, faces) in [
+        ("d1.ply", "3 0 1 2\n3 0 2 3\n"),
+        ("d2.ply", "3 0 1 3\n3 1 2 3\n"),
+    ] {
         std::fs::write(p(name), format!("{square}{faces}")).expect("write");
         let out = p(&format!("{name}.tif"));
         let dem = tingrow(&["dem", s(&p(name)), "--resolution", "1", "-o", s(&out)]);

@@ -86,6 +86,11 @@ pub struct Args {
 }
 
 fn check_output(output: &Path) -> Result<(), CliError> {
+    if tingrow_io::is_stdout(output) {
+        return Err(CliError::new(
+            "-o -: a GeoTIFF cannot be written to standard output (writing it seeks back in the file); give a .tif file name",
+        ));
+    }
     let ext = output
         .extension()
         .and_then(|e| e.to_str())

@@ -158,7 +158,10 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
     let format = match &args.mesh_format {
         Some(f) => Some(
             MeshFormat::from_name(f)
-                .ok_or_else(|| CliError::new(format!("--mesh-format: unknown format '{f}'")))?,
+                .ok_or_else(|| CliError::new(format!(
+                    "--mesh-format: unknown format '{}' (expected ply, obj, off, geojson, triangle, csv or gpkg)",
+                    tingrow_io::shorten(f)
+                )))?,
         ),
         None => None,
     };
