@@ -557,7 +557,7 @@ def read_points(
     >>> len(tri.triangles)
     4
     >>> more = path.with_name("more.csv")
-    >>> _ = more.write_text("x,y,z\n2,4,6\n")
+    >>> _ = more.write_text("x,y,z\\n2,4,6\\n")
     >>> len(tingrow.read_points([path, more]))
     6
     """
