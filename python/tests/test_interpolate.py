@@ -272,13 +272,15 @@ def test_dem_geotiff_read_by_rasterio(tmp_path):
         (["--resolution", "0.0001"], "cells allowed"),
         (["--resolution", "1", "--method", "cubic"], "cubic"),
         (["--resolution", "1", "--max-edge", "0"], "--max-edge"),
-        (["--resolution", "1", "--crs", "28992"], "--crs"),
+        (["--resolution", "1", "--crs", "RD"], "--crs"),
+        (["--resolution", "1", "--class", "grund"], "unknown class 'grund'"),
+        (["--resolution", "1", "-o", "-"], "standard output"),
     ],
 )
 def test_dem_bad_input_is_one_line_and_no_file(tmp_path, extra, message):
     laz = data_file("lidar_delft_small/small.laz")
     out = tmp_path / "dem.tif"
-    r = run_cli("dem", laz, "-o", out, *extra)
+    r = run_cli("dem", laz, *extra) if "-o" in extra else run_cli("dem", laz, "-o", out, *extra)
     assert r.returncode in (1, 2), r.stderr
     assert message in r.stderr
     if r.returncode == 1:
