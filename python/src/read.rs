@@ -143,10 +143,12 @@ fn read_options(
             }
             match item.extract::<i64>() {
                 Ok(c) if (0..=255).contains(&c) => codes.push(c as u8),
-                _ => return Err(errors::bad_argument(format!(
+                _ => {
+                    return Err(errors::bad_argument(format!(
                     "classes: classification codes are integers 0 to 255 or ASPRS names, got {}",
                     item.repr()?
-                ))),
+                )))
+                }
             }
         }
         options = options.classes(codes);
