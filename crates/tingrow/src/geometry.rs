@@ -189,6 +189,27 @@ impl Disk {
     /// axis; the true disk then lies inside the disk about the computed centre whose radius is
     /// `|o| + 2·(eox + eoy) + (rounding of a + o)`, multiplied by `1 + 16u`.
     pub fn enclosing(a: Point, b: Point, c: Point) -> Option<Disk> {
+        Disk::enclosing_with_inner(a, b, c).map(|(d, _)| d)
+    }
+
+    /// [`Disk::enclosing`] and an *inner* threshold `accept` on the computed squared distance:
+    /// a point `p` with `fl((px − cx)² + (py − cy)²) < accept` is surely strictly inside the
+    /// exact circumcircle (`incircle(a, b, c, p) > 0` for a CCW triangle).
+    ///
+    /// Proof (notation of [`Disk::enclosing`]; `C*`, `r*` the exact centre and radius, `C` the
+    /// computed centre, `o` the computed offset, `ρ = fl(√fl(ox² + oy²))`,
+    /// `E = eox + eoy + e_center`): the exact centre is within `E` of `C` (the per-axis offset
+    /// errors plus the rounding of `a + o`, which `e_center` bounds). `|C − a| ≥ |o| − e_center`
+    /// and `|o| ≥ ρ(1 − 3u)`, so `r* = |C* − a| ≥ ρ(1 − 3u) − 2E`, and `|p − C*| ≤ |p − C| + E`:
+    /// `|p − C| < σ = ρ(1 − 3u) − 3E` implies `|p − C*| < r*`. The computed squared distance
+    /// is at least `|p − C|²(1 − u)⁴` (the two differences, the squares and the sum round once
+    /// each), so `fl(d²)·(1 + 5u) < σ²` suffices. `σ` is computed with `ρ(1 − 8u)` and
+    /// `3E(1 + 8u)`, which covers its own roundings, and `accept = fl(σ²)·(1 − 32u)` covers
+    /// the rounding of the square and the factor `1 + 5u`. When `σ ≤ 0`, `accept = 0` (no
+    /// computed squared distance is below it). The function is inlined, so callers of
+    /// [`Disk::enclosing`] do not compute `accept`.
+    #[inline(always)]
+    pub fn enclosing_with_inner(a: Point, b: Point, c: Point) -> Option<(Disk, f64)> {
         let x1 = b[0] - a[0];
         let y1 = b[1] - a[1];
         let x2 = c[0] - a[0];
@@ -219,8 +240,15 @@ impl Disk {
         if !radius.is_finite() {
             return None;
         }
-        let slack = radius - (ox * ox + oy * oy).sqrt() * (1.0 - 4.0 * U);
-        Some(Disk::with_radius(cx, cy, radius, slack))
+        let rho = (ox * ox + oy * oy).sqrt();
+        let slack = radius - rho * (1.0 - 4.0 * U);
+        let sigma = rho * (1.0 - 8.0 * U) - 3.0 * (eox + eoy + e_center) * (1.0 + 8.0 * U);
+        let accept = if sigma > 0.0 {
+            sigma * sigma * (1.0 - 32.0 * U)
+        } else {
+            0.0
+        };
+        Some((Disk::with_radius(cx, cy, radius, slack), accept))
     }
 
     /// The disk with diameter `ab`, enlarged to cover rounding (used as a bound on the part of

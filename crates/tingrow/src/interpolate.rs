@@ -36,6 +36,7 @@
 use std::fmt;
 use std::str::FromStr;
 
+use crate::geometry::Disk;
 use crate::locate::{Location, Locator};
 use crate::options::UnknownName;
 use crate::predicates::{incircle, Point};
@@ -95,36 +96,217 @@ pub struct Interpolator<'a> {
     keep: Option<&'a [bool]>,
 }
 
-/// Per-thread scratch space of the cavity computations.
-#[derive(Default)]
+/// Per-thread scratch space of the cavity computations (allocated once per thread; nothing
+/// is allocated per query once the vectors have grown to the largest cavity seen).
 struct Scratch {
-    /// The cavity's triangles, in discovery order.
-    cavity: Vec<u32>,
-    /// The same as a set once the cavity is large (cocircular data), so membership stays O(1).
-    set: rustc_hash::FxHashSet<u32>,
-    stack: Vec<u32>,
-    parts: Vec<(u32, f64)>,
+    /// The cavity's triangles in discovery order (also the search's queue), each with its
+    /// circumcentre offset (from its first vertex) and, bit `i`, whether its edge `i` is on
+    /// the cavity's boundary.
+    cavity: Vec<CavityTriangle>,
+    /// Per-triangle circumdisk data and this query's membership (see [`DiskCache`]).
+    disks: DiskCache,
 }
 
-/// Cavities up to this size are searched linearly (the usual cavity has 3–8 triangles).
-const SMALL_CAVITY: usize = 32;
+#[derive(Clone, Copy)]
+struct CavityTriangle {
+    triangle: u32,
+    boundary: u8,
+    offset: Point,
+}
 
-impl Scratch {
-    fn insert(&mut self, t: u32) {
-        self.cavity.push(t);
-        if self.cavity.len() == SMALL_CAVITY + 1 {
-            self.set.extend(self.cavity.iter().copied());
-        } else if self.cavity.len() > SMALL_CAVITY {
-            self.set.insert(t);
+impl Default for Scratch {
+    fn default() -> Self {
+        Scratch {
+            cavity: Vec::new(),
+            disks: DiskCache::new(),
+        }
+    }
+}
+
+/// A small direct-mapped cache of per-triangle circumcircle data, so that the triangles a
+/// run of nearby queries tests are set up once, not once per query; it also records which
+/// triangles the current query has tested, and with what answer.
+///
+/// Each entry holds the triangle's float circumcentre *offset from its first vertex* (used
+/// by the Sibson weights) and the conservative thresholds of [`Disk::enclosing_with_inner`]
+/// (used only to skip the exact incircle when the float answer is certain). The data depend
+/// only on the triangle, never on a query, so a hit and a miss give identical answers.
+/// Membership: an entry whose `stamp` is the current query's was tested by this query and is
+/// never evicted during it; a triangle whose slot is taken by another triangle of the same
+/// query goes to the `overflow` list (a hash map once large, so cocircular data with huge
+/// cavities stay linear). 512 entries of 64 bytes: 32 KiB per thread.
+struct DiskCache {
+    entries: Box<[DiskEntry]>,
+    stamp: u32,
+    overflow: Vec<(u32, bool)>,
+    overflow_set: rustc_hash::FxHashMap<u32, bool>,
+}
+
+#[derive(Clone, Copy)]
+struct DiskEntry {
+    triangle: u32,
+    /// The query that last tested this triangle.
+    stamp: u32,
+    /// That query's answer.
+    inside: bool,
+    /// Circumcentre minus the first vertex (float formula, [`circumcentre_offset`]).
+    offset: Point,
+    /// Float centre of the enclosing disk.
+    centre: Point,
+    /// Computed squared distances above this: surely outside the closed circumdisk.
+    reject: f64,
+    /// Computed squared distances below this: surely inside the open circumdisk.
+    accept: f64,
+}
+
+const DISK_CACHE_BITS: u32 = 9;
+/// Overflow lists up to this length are searched linearly.
+const SMALL_OVERFLOW: usize = 16;
+
+impl DiskEntry {
+    const EMPTY: DiskEntry = DiskEntry {
+        triangle: NONE,
+        stamp: 0,
+        inside: false,
+        offset: [0.0; 2],
+        centre: [0.0; 2],
+        reject: f64::INFINITY,
+        accept: 0.0,
+    };
+
+    #[inline(never)]
+    fn new(t: u32, [a, b, c]: [Point; 3]) -> DiskEntry {
+        let offset = circumcentre_offset([b[0] - a[0], b[1] - a[1]], [c[0] - a[0], c[1] - a[1]]);
+        match Disk::enclosing_with_inner(a, b, c) {
+            Some((d, accept)) => DiskEntry {
+                triangle: t,
+                offset,
+                centre: [d.cx, d.cy],
+                reject: d.reject,
+                accept,
+                ..DiskEntry::EMPTY
+            },
+            // Too flat for a float bound: every test goes to the exact incircle.
+            None => DiskEntry {
+                triangle: t,
+                offset,
+                ..DiskEntry::EMPTY
+            },
         }
     }
 
-    fn contains(&self, t: u32) -> bool {
-        if self.cavity.len() > SMALL_CAVITY {
-            self.set.contains(&t)
+    /// Whether `q` is strictly inside the circumcircle of `(a, b, c)` (exact).
+    fn contains(&self, [a, b, c]: [Point; 3], q: Point) -> bool {
+        let (dx, dy) = (q[0] - self.centre[0], q[1] - self.centre[1]);
+        let d2 = dx * dx + dy * dy;
+        if d2 > self.reject {
+            false
+        } else if d2 < self.accept {
+            true
         } else {
-            self.cavity.contains(&t)
+            incircle(a, b, c, q) > 0.0
         }
+    }
+}
+
+impl DiskCache {
+    fn new() -> DiskCache {
+        DiskCache {
+            entries: vec![DiskEntry::EMPTY; 1 << DISK_CACHE_BITS].into_boxed_slice(),
+            stamp: 0,
+            overflow: Vec::new(),
+            overflow_set: Default::default(),
+        }
+    }
+
+    #[inline]
+    fn slot(t: u32) -> usize {
+        (t.wrapping_mul(0x9E37_79B1) >> (32 - DISK_CACHE_BITS)) as usize
+    }
+
+    /// Starts a query: nothing is tested yet.
+    fn begin(&mut self) {
+        if self.stamp == u32::MAX {
+            for e in self.entries.iter_mut() {
+                e.stamp = 0;
+            }
+            self.stamp = 0;
+        }
+        self.stamp += 1;
+        self.overflow.clear();
+        self.overflow_set.clear();
+    }
+
+    /// Tests triangle `t` against `q` for this query, or returns this query's earlier answer:
+    /// `(inside, Some(offset))` the first time, `(inside, None)` after. `known` skips the test
+    /// (the start triangle); `corners` gives the triangle's vertices, loaded only on a miss or
+    /// when the float thresholds cannot decide.
+    #[inline(always)]
+    fn test(
+        &mut self,
+        t: u32,
+        q: Point,
+        known: Option<bool>,
+        corners: impl Fn(u32) -> [Point; 3],
+    ) -> (bool, Option<Point>) {
+        let stamp = self.stamp;
+        let e = &mut self.entries[DiskCache::slot(t)];
+        if e.stamp == stamp {
+            if e.triangle == t {
+                return (e.inside, None);
+            }
+            // The slot belongs to another triangle of this query: keep it, list this one.
+            return self.overflow_test(t, q, known, corners(t));
+        }
+        if e.triangle != t {
+            *e = DiskEntry::new(t, corners(t));
+        }
+        let inside = match known {
+            Some(inside) => inside,
+            None => {
+                let (dx, dy) = (q[0] - e.centre[0], q[1] - e.centre[1]);
+                let d2 = dx * dx + dy * dy;
+                if d2 > e.reject {
+                    false
+                } else if d2 < e.accept {
+                    true
+                } else {
+                    let [a, b, c] = corners(t);
+                    incircle(a, b, c, q) > 0.0
+                }
+            }
+        };
+        e.stamp = stamp;
+        e.inside = inside;
+        (inside, Some(e.offset))
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn overflow_test(
+        &mut self,
+        t: u32,
+        q: Point,
+        known: Option<bool>,
+        corners: [Point; 3],
+    ) -> (bool, Option<Point>) {
+        let found = if self.overflow.len() > SMALL_OVERFLOW {
+            self.overflow_set.get(&t).copied()
+        } else {
+            self.overflow.iter().find(|o| o.0 == t).map(|o| o.1)
+        };
+        if let Some(inside) = found {
+            return (inside, None);
+        }
+        let fresh = DiskEntry::new(t, corners);
+        let inside = known.unwrap_or_else(|| fresh.contains(corners, q));
+        self.overflow.push((t, inside));
+        if self.overflow.len() == SMALL_OVERFLOW + 1 {
+            self.overflow_set.extend(self.overflow.iter().copied());
+        } else if self.overflow.len() > SMALL_OVERFLOW {
+            self.overflow_set.insert(t, inside);
+        }
+        (inside, Some(fresh.offset))
     }
 }
 
@@ -344,45 +526,86 @@ impl<'a> Interpolator<'a> {
     }
 
     /// Fills `scratch.cavity` with the triangles whose circumcircle has `q` strictly inside,
-    /// starting from `start` (which contains `q`, not at a vertex, so it is one of them).
+    /// starting from `start` (which contains `q`, not at a vertex, so it is one of them), and
+    /// `scratch.boundary` with their cavity-boundary edges.
+    ///
+    /// Each triangle next to the cavity is tested once: first against the cached float
+    /// thresholds of its circumdisk ([`Disk::enclosing_with_inner`], conservative both ways,
+    /// proof there), and only when those cannot tell, by the exact `incircle`. So the set is
+    /// exactly the one exact `incircle > 0` defines.
     fn cavity(&self, q: Point, start: u32, scratch: &mut Scratch) {
         let tris = self.locator.triangles;
         let halfedges = self.locator.halfedges;
+        let corners = |t: u32| {
+            let base = 3 * t as usize;
+            [0, 1, 2].map(|j| self.locator.point(tris[base + j]))
+        };
         scratch.cavity.clear();
-        scratch.set.clear();
-        scratch.stack.clear();
-        scratch.insert(start);
-        scratch.stack.push(start);
-        while let Some(t) = scratch.stack.pop() {
+        scratch.disks.begin();
+        let (_, offset) = scratch.disks.test(start, q, Some(true), corners);
+        scratch.cavity.push(CavityTriangle {
+            triangle: start,
+            boundary: 0,
+            offset: offset.unwrap_or_default(),
+        });
+        let mut k = 0;
+        while k < scratch.cavity.len() {
+            let t = scratch.cavity[k].triangle as usize;
+            let mut boundary = 0u8;
             for i in 0..3 {
-                let twin = halfedges[3 * t as usize + i];
+                let twin = halfedges[3 * t + i];
                 if twin == NONE {
+                    boundary |= 1 << i;
                     continue;
                 }
                 let u = twin / 3;
-                if scratch.contains(u) {
+                let (inside, first) = scratch.disks.test(u, q, None, corners);
+                if !inside {
+                    boundary |= 1 << i;
+                } else if let Some(offset) = first {
+                    scratch.cavity.push(CavityTriangle {
+                        triangle: u,
+                        boundary: 0,
+                        offset,
+                    });
+                }
+            }
+            scratch.cavity[k].boundary = boundary;
+            k += 1;
+        }
+    }
+
+    /// The straightforward cavity (no float filter, no cache): the reference the tests
+    /// compare [`Interpolator::cavity`] with.
+    #[cfg(test)]
+    fn cavity_reference(&self, q: Point, start: u32) -> Vec<u32> {
+        let tris = self.locator.triangles;
+        let halfedges = self.locator.halfedges;
+        let mut cavity = vec![start];
+        let mut stack = vec![start];
+        while let Some(t) = stack.pop() {
+            for i in 0..3 {
+                let twin = halfedges[3 * t as usize + i];
+                if twin == NONE || cavity.contains(&(twin / 3)) {
                     continue;
                 }
-                let base = 3 * u as usize;
-                let (a, b, c) = (
-                    self.locator.point(tris[base]),
-                    self.locator.point(tris[base + 1]),
-                    self.locator.point(tris[base + 2]),
-                );
-                if incircle(a, b, c, q) > 0.0 {
-                    scratch.insert(u);
-                    scratch.stack.push(u);
+                let base = 3 * (twin / 3) as usize;
+                let p = [0, 1, 2].map(|j| self.locator.point(tris[base + j]));
+                if incircle(p[0], p[1], p[2], q) > 0.0 {
+                    cavity.push(twin / 3);
+                    stack.push(twin / 3);
                 }
             }
         }
+        cavity
     }
 
     fn nearest(&self, q: Point, scratch: &Scratch) -> f64 {
         let tris = self.locator.triangles;
         let mut best: Option<u32> = None;
-        for &t in &scratch.cavity {
+        for ct in &scratch.cavity {
             for k in 0..3 {
-                let v = tris[3 * t as usize + k];
+                let v = tris[3 * ct.triangle as usize + k];
                 best = Some(match best {
                     None => v,
                     Some(b) if b == v => b,
@@ -397,12 +620,59 @@ impl<'a> Interpolator<'a> {
         best.map_or(f64::NAN, |v| self.values[v as usize])
     }
 
+    /// Sibson's interpolation from the cavity (see the module docs for the decomposition).
+    ///
+    /// For a cavity triangle with vertices `p₀, p₁, p₂` and circumcentre `C` (all relative
+    /// to `q`), the two pieces `mᵢ × C` (edge `i`, from `pᵢ` to `pᵢ₊₁`, midpoint `mᵢ`) and
+    /// `C × mᵢ₋₁` that vertex `i` gets combine to `½(pᵢ₊₁ − pᵢ₋₁) × C`; a boundary edge `i`
+    /// adds, with `c` the circumcentre of `(q, pᵢ, pᵢ₊₁)`, `½ c × pᵢ₊₁` to vertex `i` and
+    /// `½ pᵢ × c` to vertex `i + 1`. Every piece belongs to one vertex, so the value is
+    /// `Σ piece·z / Σ piece` over all pieces, without grouping them by vertex first.
     fn natural(&self, q: Point, scratch: &mut Scratch) -> f64 {
         let tris = self.locator.triangles;
+        let (mut total, mut weighted) = (0.0, 0.0);
+        for ct in &scratch.cavity {
+            let base = 3 * ct.triangle as usize;
+            let vs = [tris[base], tris[base + 1], tris[base + 2]];
+            let p = vs.map(|v| {
+                let a = self.locator.point(v);
+                [a[0] - q[0], a[1] - q[1]]
+            });
+            let o = ct.offset;
+            let cc = [p[0][0] + o[0], p[0][1] + o[1]];
+            let mut piece = [0.0; 3];
+            for i in 0..3 {
+                let (next, prev) = (p[(i + 1) % 3], p[(i + 2) % 3]);
+                piece[i] = 0.5 * cross([next[0] - prev[0], next[1] - prev[1]], cc);
+            }
+            let boundary = ct.boundary;
+            if boundary != 0 {
+                for i in 0..3 {
+                    if boundary & (1 << i) != 0 {
+                        let (pu, pv) = (p[i], p[(i + 1) % 3]);
+                        let c = circumcentre_offset(pu, pv);
+                        piece[i] += 0.5 * cross(c, pv);
+                        piece[(i + 1) % 3] += 0.5 * cross(pu, c);
+                    }
+                }
+            }
+            for i in 0..3 {
+                total += piece[i];
+                weighted += piece[i] * self.values[vs[i] as usize];
+            }
+        }
+        weighted / total
+    }
+
+    /// The straightforward Sibson value (the former implementation: pieces grouped by
+    /// vertex, circumcentres computed per query): the reference of the tests.
+    #[cfg(test)]
+    fn natural_reference(&self, q: Point, cavity: &[u32]) -> f64 {
+        let tris = self.locator.triangles;
         let halfedges = self.locator.halfedges;
-        scratch.parts.clear();
-        for idx in 0..scratch.cavity.len() {
-            let t = scratch.cavity[idx] as usize;
+        let mut parts: Vec<(u32, f64)> = Vec::new();
+        for &t in cavity {
+            let t = t as usize;
             let vs = [tris[3 * t], tris[3 * t + 1], tris[3 * t + 2]];
             let p = vs.map(|v| {
                 let p = self.locator.point(v);
@@ -416,23 +686,23 @@ impl<'a> Interpolator<'a> {
                 let mut au = cross(m, cc);
                 let mut av = cross(cc, m);
                 let twin = halfedges[3 * t + i];
-                if twin == NONE || !scratch.contains(twin / 3) {
+                if twin == NONE || !cavity.contains(&(twin / 3)) {
                     let c = circumcentre([0.0, 0.0], pu, pv);
                     au += cross(c, m) + cross([0.5 * pu[0], 0.5 * pu[1]], c);
                     av += cross(m, c) + cross(c, [0.5 * pv[0], 0.5 * pv[1]]);
                 }
-                scratch.parts.push((u, au));
-                scratch.parts.push((v, av));
+                parts.push((u, au));
+                parts.push((v, av));
             }
         }
-        scratch.parts.sort_unstable_by_key(|&(v, _)| v);
+        parts.sort_unstable_by_key(|&(v, _)| v);
         let (mut total, mut weighted) = (0.0, 0.0);
         let mut i = 0;
-        while i < scratch.parts.len() {
-            let v = scratch.parts[i].0;
+        while i < parts.len() {
+            let v = parts[i].0;
             let mut area = 0.0;
-            while i < scratch.parts.len() && scratch.parts[i].0 == v {
-                area += scratch.parts[i].1;
+            while i < parts.len() && parts[i].0 == v {
+                area += parts[i].1;
                 i += 1;
             }
             total += area;
@@ -449,17 +719,21 @@ fn cross(a: Point, b: Point) -> f64 {
 }
 
 /// Circumcentre of `(a, b, c)`, computed relative to `a`.
-#[inline]
+#[cfg(test)]
 fn circumcentre(a: Point, b: Point, c: Point) -> Point {
-    let (bx, by) = (b[0] - a[0], b[1] - a[1]);
-    let (cx, cy) = (c[0] - a[0], c[1] - a[1]);
+    let o = circumcentre_offset([b[0] - a[0], b[1] - a[1]], [c[0] - a[0], c[1] - a[1]]);
+    [a[0] + o[0], a[1] + o[1]]
+}
+
+/// Circumcentre of `(0, b, c)` (a triangle given relative to its first vertex).
+#[inline]
+fn circumcentre_offset(b: Point, c: Point) -> Point {
+    let (bx, by) = (b[0], b[1]);
+    let (cx, cy) = (c[0], c[1]);
     let d = 2.0 * (bx * cy - by * cx);
     let lb = bx * bx + by * by;
     let lc = cx * cx + cy * cy;
-    [
-        a[0] + (cy * lb - by * lc) / d,
-        a[1] + (bx * lc - cx * lb) / d,
-    ]
+    [(cy * lb - by * lc) / d, (bx * lc - cx * lb) / d]
 }
 
 /// Twice the signed area of `(a, b, c)` with a relative error below `2⁻⁴⁰` (far below in

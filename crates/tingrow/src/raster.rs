@@ -189,11 +189,43 @@ impl RasterGrid {
         assert_eq!(out.len() % w, 0);
         let rows = (out.len() / w) as u32;
         assert!(first_row as u64 + rows as u64 <= self.height as u64);
-        let mut queries = Vec::with_capacity(out.len());
-        for r in first_row..first_row + rows {
-            queries.extend((0..self.width).map(|c| self.cell_centre(c, r)));
+        if method == Method::Linear {
+            let mut queries = Vec::with_capacity(out.len());
+            for r in first_row..first_row + rows {
+                queries.extend((0..self.width).map(|c| self.cell_centre(c, r)));
+            }
+            interpolator.interpolate_into(&queries, method, threads, out);
+            return;
         }
-        interpolator.interpolate_into(&queries, method, threads, out);
+        // Natural neighbours and nearest: the cells of a band of `BAND` rows column by column,
+        // down one column and up the next, so that consecutive queries are neighbours and
+        // the triangles around a cell are tested again (from the interpolator's per-thread
+        // circumdisk cache) by the cells below it before they are evicted. Each query's value
+        // does not depend on the order.
+        const BAND: u32 = 8;
+        let mut queries = Vec::with_capacity(out.len());
+        let mut index = Vec::with_capacity(out.len());
+        let mut r0 = first_row;
+        while r0 < first_row + rows {
+            let r1 = (r0 + BAND).min(first_row + rows);
+            for c in 0..self.width {
+                let mut push = |r: u32| {
+                    queries.push(self.cell_centre(c, r));
+                    index.push((r - first_row) as usize * w + c as usize);
+                };
+                if c % 2 == 0 {
+                    (r0..r1).for_each(&mut push);
+                } else {
+                    (r0..r1).rev().for_each(&mut push);
+                }
+            }
+            r0 = r1;
+        }
+        let mut values = vec![f64::NAN; out.len()];
+        interpolator.interpolate_into(&queries, method, threads, &mut values);
+        for (&i, &v) in index.iter().zip(&values) {
+            out[i] = v;
+        }
     }
 }
 
