@@ -381,6 +381,89 @@ mod tests {
         dx * dx + dy * dy
     }
 
+    /// Exact incircle sign of integer points (i128).
+    fn incircle_i(a: [i64; 2], b: [i64; 2], c: [i64; 2], d: [i64; 2]) -> i128 {
+        let r = |p: [i64; 2]| [(p[0] - d[0]) as i128, (p[1] - d[1]) as i128];
+        let (a, b, c) = (r(a), r(b), r(c));
+        let l = |p: [i128; 2]| p[0] * p[0] + p[1] * p[1];
+        let det2 = |p: [i128; 2], q: [i128; 2]| p[0] * q[1] - p[1] * q[0];
+        l(a) * det2(b, c) + l(b) * det2(c, a) + l(c) * det2(a, b)
+    }
+
+    #[test]
+    fn inner_threshold_never_accepts_points_on_the_circle() {
+        let on = [
+            [5, 0],
+            [4, 3],
+            [3, 4],
+            [0, 5],
+            [-3, 4],
+            [-4, -3],
+            [0, -5],
+            [3, -4],
+        ];
+        let off = [1_000_000i64, -3_000_000];
+        let f = |p: [i64; 2]| [(p[0] + off[0]) as f64, (p[1] + off[1]) as f64];
+        for &a in &on {
+            for &b in &on {
+                for &c in &on {
+                    let (fa, fb, fc) = (f(a), f(b), f(c));
+                    let o = (fb[0] - fa[0]) * (fc[1] - fa[1]) - (fb[1] - fa[1]) * (fc[0] - fa[0]);
+                    if o <= 0.0 {
+                        continue;
+                    }
+                    let (disk, accept) = Disk::enclosing_with_inner(fa, fb, fc).unwrap();
+                    for q in on.iter().map(|&q| f(q)).chain([f([0, 0]), f([1, 1])]) {
+                        let (dx, dy) = (q[0] - disk.cx, q[1] - disk.cy);
+                        let d2 = dx * dx + dy * dy;
+                        let centre = q == f([0, 0]) || q == f([1, 1]);
+                        // Points on the circle: neither accepted nor rejected; the centre
+                        // and a point near it are accepted.
+                        assert_eq!(d2 < accept, centre);
+                        assert!(!disk.surely_excludes(q));
+                    }
+                }
+            }
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(4096))]
+        /// The inner and outer thresholds of a circumdisk agree with the exact incircle
+        /// whenever they decide (integer triangles far from the origin, queries near them).
+        #[test]
+        fn circumdisk_thresholds_are_conservative_both_ways(
+            a in prop::array::uniform2(-60i64..60),
+            b in prop::array::uniform2(-60i64..60),
+            c in prop::array::uniform2(-60i64..60),
+            d in prop::array::uniform2(-120i64..120),
+            far in prop::bool::ANY,
+        ) {
+            let off = if far { [85_123_456i64, 447_654_321] } else { [0, 0] };
+            let s = |p: [i64; 2]| [p[0] + off[0], p[1] + off[1]];
+            let (a, b, c, d) = (s(a), s(b), s(c), s(d));
+            let orient = (b[0] - a[0]) as i128 * (c[1] - a[1]) as i128
+                - (b[1] - a[1]) as i128 * (c[0] - a[0]) as i128;
+            if orient == 0 {
+                return Ok(());
+            }
+            let (b, c) = if orient > 0 { (b, c) } else { (c, b) };
+            let f = |p: [i64; 2]| [p[0] as f64, p[1] as f64];
+            if let Some((disk, accept)) = Disk::enclosing_with_inner(f(a), f(b), f(c)) {
+                let q = f(d);
+                let (dx, dy) = (q[0] - disk.cx, q[1] - disk.cy);
+                let d2 = dx * dx + dy * dy;
+                let exact = incircle_i(a, b, c, d);
+                if d2 < accept {
+                    prop_assert!(exact > 0, "accepted a point not strictly inside");
+                }
+                if disk.surely_excludes(q) {
+                    prop_assert!(exact < 0, "rejected a point not strictly outside");
+                }
+            }
+        }
+    }
+
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(2048))]
         /// The box operations agree with their exact meaning on integer boxes, and the disk's

@@ -408,6 +408,27 @@ impl<'a> Interpolator<'a> {
         scratch: &mut Scratch,
     ) -> f64 {
         let q = self.locator.working(q);
+        if method == Method::Linear {
+            let Some((loc, det, accurate)) = self.locator.locate_areas(q, *hint) else {
+                return f64::NAN;
+            };
+            *hint = Some(loc.triangle);
+            let t = loc.triangle as usize;
+            if self.keep.is_none_or(|keep| keep[t]) {
+                return self.linear_from(q, loc, det, accurate);
+            }
+            // A dropped triangle: the general path finds a kept one (or none).
+            let Some(loc) = self.kept(q, loc) else {
+                return f64::NAN;
+            };
+            let tri = &self.locator.triangles[3 * loc.triangle as usize..][..3];
+            for i in 0..3 {
+                if loc.on_edge[i] && loc.on_edge[(i + 2) % 3] {
+                    return self.values[tri[i] as usize];
+                }
+            }
+            return self.linear(q, tri);
+        }
         let Some(loc) = self.locator.locate_working(q, *hint) else {
             return f64::NAN;
         };
@@ -504,6 +525,40 @@ impl<'a> Interpolator<'a> {
             }
         }
         None
+    }
+
+    /// [`Interpolator::linear`] from the walk's edge determinants: those the walk certified
+    /// accurate (relative error below `2⁻⁴⁰`, the same bound and the same float formula as
+    /// [`area2`], so the same values) are used as they are, the others recomputed by
+    /// [`area2`]. At a vertex: its value.
+    #[inline]
+    fn linear_from(&self, q: Point, loc: Location, det: [f64; 3], accurate: u8) -> f64 {
+        let t = loc.triangle as usize;
+        let tri = &self.locator.triangles[3 * t..3 * t + 3];
+        for i in 0..3 {
+            if loc.on_edge[i] && loc.on_edge[(i + 2) % 3] {
+                return self.values[tri[i] as usize];
+            }
+        }
+        let mut area = det;
+        if accurate != 0b111 {
+            for i in 0..3 {
+                if accurate & (1 << i) == 0 {
+                    let a = self.locator.point(tri[i]);
+                    let b = self.locator.point(tri[(i + 1) % 3]);
+                    area[i] = area2(a, b, q);
+                }
+            }
+        }
+        // Edge i is opposite vertex i + 2: la = area[1], lb = area[2], lc = area[0].
+        let (la, lb, lc) = (area[1], area[2], area[0]);
+        let sum = la + lb + lc;
+        let (za, zb, zc) = (
+            self.values[tri[0] as usize],
+            self.values[tri[1] as usize],
+            self.values[tri[2] as usize],
+        );
+        (la * za + lb * zb + lc * zc) / sum
     }
 
     /// Barycentric interpolation. The three sub-areas are accurate to a few ulps even in
@@ -871,5 +926,214 @@ pub(crate) fn closer(q: Point, a: Point, b: Point) -> std::cmp::Ordering {
         None => Ordering::Equal,
         Some(&c) if c > 0.0 => Ordering::Greater,
         Some(_) => Ordering::Less,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::predicates::orient2d;
+    use rand::{Rng, SeedableRng};
+
+    /// Point sets with and without cocircular quadruples, clustered and LiDAR-like, and a
+    /// lattice at multiples of 10 (the circumcircle of every square passes through integer
+    /// points of the neighbouring squares: exact ties for the queries below).
+    fn families() -> Vec<(&'static str, Vec<Point>)> {
+        let lattice: Vec<Point> = (0..12)
+            .flat_map(|i| (0..12).map(move |j| [10.0 * i as f64, 10.0 * j as f64]))
+            .collect();
+        vec![
+            ("uniform", tingrow_gen::uniform(1500, 11)),
+            ("clustered", tingrow_gen::clustered(1500, 12)),
+            ("lidar", tingrow_gen::lidar_tile(1500, 13)),
+            ("grid", tingrow_gen::grid(30, 25)),
+            ("rotated-grid", tingrow_gen::rotated_grid(25, 25, 0.3)),
+            ("lattice", lattice),
+            ("integer-circle", tingrow_gen::integer_circle(5, true)),
+            ("circle", tingrow_gen::circle(300, 14)),
+        ]
+    }
+
+    /// Raster-ordered cell centres (the cache's case), random points, vertices, edge
+    /// midpoints and, on the lattice, integer points exactly on neighbouring circumcircles.
+    fn queries(points: &[Point], tri: &Triangulation, seed: u64) -> Vec<Point> {
+        let b = Rect::of_points(points);
+        let (w, h) = (b.width(), b.height());
+        let mut q = Vec::new();
+        let n = 60;
+        for r in 0..n {
+            for c in 0..n {
+                q.push([
+                    b.min[0] + w * (c as f64 + 0.5) / n as f64,
+                    b.max[1] - h * (r as f64 + 0.5) / n as f64,
+                ]);
+            }
+        }
+        let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
+        q.extend((0..1500).map(|_| {
+            [
+                b.min[0] + w * rng.gen::<f64>(),
+                b.min[1] + h * rng.gen::<f64>(),
+            ]
+        }));
+        for t in tri.triangle_iter().take(400) {
+            let (a, c) = (points[t[0] as usize], points[t[1] as usize]);
+            q.push(a);
+            q.push([0.5 * (a[0] + c[0]), 0.5 * (a[1] + c[1])]);
+        }
+        for &p in points.iter().take(200) {
+            for d in [
+                [1.0, 7.0],
+                [7.0, 1.0],
+                [5.0, 5.0],
+                [-1.0, 7.0],
+                [7.0, -1.0],
+                [3.0, 4.0],
+            ] {
+                q.push([p[0] + d[0], p[1] + d[1]]);
+            }
+        }
+        q
+    }
+
+    use crate::geometry::Rect;
+
+    /// The rounding scale of the Sibson sum, relative to its result: `(u·Σ|operands| +
+    /// Σ e_T·|edges of T|) / |Σ piece|`, where the operand magnitudes are those of every
+    /// cross product and `e_T` bounds the error of triangle `T`'s float circumcentre (the
+    /// slack of its [`Disk::enclosing`], which covers the same formula's rounding; for
+    /// slivers, whose circumcentres are ill-conditioned, it is large).
+    fn rounding_scale(interp: &Interpolator<'_>, q: Point, scratch: &Scratch) -> f64 {
+        let tris = interp.locator.triangles;
+        let norm = |v: Point| v[0].hypot(v[1]);
+        let (mut scale, mut total) = (0.0, 0.0);
+        for ct in &scratch.cavity {
+            let base = 3 * ct.triangle as usize;
+            let abs = [0, 1, 2].map(|j| interp.locator.point(tris[base + j]));
+            let p = abs.map(|a| [a[0] - q[0], a[1] - q[1]]);
+            let cc = [p[0][0] + ct.offset[0], p[0][1] + ct.offset[1]];
+            let e_centre =
+                Disk::enclosing(abs[0], abs[1], abs[2]).map_or(f64::INFINITY, |d| d.slack);
+            for i in 0..3 {
+                let (next, prev) = (p[(i + 1) % 3], p[(i + 2) % 3]);
+                let edge = norm([next[0] - prev[0], next[1] - prev[1]]);
+                scale += 0.5
+                    * edge
+                    * (f64::EPSILON * (norm(cc) + norm(p[0]) + norm(ct.offset)) + e_centre);
+                if ct.boundary & (1 << i) != 0 {
+                    let (pu, pv) = (p[i], p[(i + 1) % 3]);
+                    let c = circumcentre_offset(pu, pv);
+                    scale += f64::EPSILON * norm(c) * (norm(pu) + norm(pv));
+                    total += 0.5 * cross(c, pv) + 0.5 * cross(pu, c);
+                }
+            }
+        }
+        scale / total.abs()
+    }
+
+    /// The fast cavity (circumdisk cache, float thresholds, one test a triangle) is exactly
+    /// the reference cavity (exact incircle only) as a set, its boundary edges are exactly
+    /// the edges to triangles outside it, and the Sibson value agrees with the former
+    /// implementation within `16·κ·max|z|` (κ the rounding scale of the sum, relative).
+    #[test]
+    fn fast_cavities_and_weights_match_the_reference() {
+        for (name, points) in families() {
+            let tri = crate::triangulate(&points).unwrap();
+            let mut rng = rand::rngs::StdRng::seed_from_u64(7);
+            let values: Vec<f64> = (0..points.len())
+                .map(|_| rng.gen_range(-50.0..50.0))
+                .collect();
+            let interp = Interpolator::new(Locator::new(&points, &tri), &values).unwrap();
+            let mut scratch = Scratch::default();
+            let mut hint = None;
+            let (mut checked, mut large) = (0, 0);
+            for q in queries(&points, &tri, 3) {
+                let q = interp.locator.working(q);
+                let Some(loc) = interp.locator.locate_working(q, hint) else {
+                    continue;
+                };
+                hint = Some(loc.triangle);
+                let at_vertex = (0..3).any(|i| loc.on_edge[i] && loc.on_edge[(i + 2) % 3]);
+                if at_vertex {
+                    continue;
+                }
+                interp.cavity(q, loc.triangle, &mut scratch);
+                let mut fast: Vec<u32> = scratch.cavity.iter().map(|c| c.triangle).collect();
+                let mut reference = interp.cavity_reference(q, loc.triangle);
+                let in_reference = |t: u32| reference.contains(&t);
+                for ct in &scratch.cavity {
+                    for i in 0..3 {
+                        let twin = tri.halfedges[3 * ct.triangle as usize + i];
+                        let outside = twin == NONE || !in_reference(twin / 3);
+                        assert_eq!(
+                            ct.boundary & (1 << i) != 0,
+                            outside,
+                            "{name}: boundary at {q:?}"
+                        );
+                    }
+                }
+                fast.sort_unstable();
+                reference.sort_unstable();
+                assert_eq!(fast, reference, "{name}: cavity of {q:?}");
+                large += usize::from(fast.len() > SMALL_OVERFLOW);
+                let v = interp.natural(q, &mut scratch);
+                let r = interp.natural_reference(q, &reference);
+                if v.is_finite() && r.is_finite() {
+                    let kappa = rounding_scale(&interp, q, &scratch);
+                    let zmax = reference
+                        .iter()
+                        .flat_map(|&t| &tri.triangles[3 * t as usize..3 * t as usize + 3])
+                        .map(|&v| values[v as usize].abs())
+                        .fold(0.0, f64::max);
+                    let bound = 16.0 * kappa * zmax;
+                    assert!(
+                        (v - r).abs() <= bound,
+                        "{name}: {v} vs {r} at {q:?} (bound {bound})"
+                    );
+                }
+                checked += 1;
+            }
+            assert!(checked > 1000, "{name}: only {checked} queries checked");
+            if name == "circle" {
+                assert!(large > 0, "the circle must exercise the large-cavity path");
+            }
+        }
+    }
+
+    /// The walk with edge determinants finds a triangle that contains the query (exactly),
+    /// flags exactly the edges the query is on, and its certified determinants are the
+    /// values `area2` computes (so `linear` is unchanged).
+    #[test]
+    fn walk_determinants_are_the_exact_locations_and_area2_values() {
+        for (name, points) in families() {
+            let tri = crate::triangulate(&points).unwrap();
+            let locator = Locator::new(&points, &tri);
+            let mut hint = None;
+            for q in queries(&points, &tri, 5) {
+                let q = locator.working(q);
+                let slow = locator.locate_working(q, None);
+                let fast = locator.locate_areas(q, hint);
+                assert_eq!(
+                    slow.is_some(),
+                    fast.is_some(),
+                    "{name}: inside/outside at {q:?}"
+                );
+                let Some((loc, det, accurate)) = fast else {
+                    continue;
+                };
+                hint = Some(loc.triangle);
+                let t = &tri.triangles[3 * loc.triangle as usize..][..3];
+                for i in 0..3 {
+                    let (a, b) = (locator.point(t[i]), locator.point(t[(i + 1) % 3]));
+                    let o = orient2d(a, b, q);
+                    assert!(o >= 0.0, "{name}: {q:?} outside the triangle found");
+                    assert_eq!(loc.on_edge[i], o == 0.0, "{name}: on-edge flag at {q:?}");
+                    if accurate & (1 << i) != 0 {
+                        let exact = if o == 0.0 { 0.0 } else { area2(a, b, q) };
+                        assert_eq!(det[i], exact, "{name}: determinant at {q:?}");
+                    }
+                }
+            }
+        }
     }
 }

@@ -4,7 +4,7 @@
 //! triangle contains `q`?" with exact [`orient2d`] signs only:
 //!
 //! * **Start**: a uniform grid over the points' box with about one cell per two triangles;
-//!   each cell remembers one triangle whose centroid lies in it (empty cells borrow the nearest
+//!   each cell remembers one triangle whose first vertex lies in it (empty cells borrow the nearest
 //!   filled cell of their row, then of their column). Built in `O(n)` time, 4 bytes a cell.
 //! * **Walk**: the visibility walk (Devillers, Pion & Teillaud, "Walking in a triangulation",
 //!   IJFCS 13(2), 2002): from the start triangle, cross any edge that has `q` strictly on its
@@ -30,7 +30,7 @@ use std::borrow::Cow;
 
 use crate::geometry::Rect;
 use crate::input::{scale, PointSet};
-use crate::predicates::{orient2d, Point};
+use crate::predicates::{orient2d, Point, U};
 use crate::triangulation::Triangulation;
 use crate::NONE;
 
@@ -95,9 +95,16 @@ impl<'a> Locator<'a> {
     ) -> Locator<'a> {
         assert_eq!(triangles.len(), halfedges.len(), "one twin per half-edge");
         let (points, scale_exponent) = working_points(points);
-        let bbox = triangles
-            .iter()
-            .fold(Rect::EMPTY, |b, &v| b.including(points[v as usize]));
+        // The box of the triangles' vertices: the points' box when every point is a vertex
+        // (a sequential scan, far cheaper than visiting the vertices in triangle order); a
+        // point that is no vertex (a duplicate, a point left out of a mesh) only makes the
+        // box larger, which changes no answer (the box only rejects queries that are surely
+        // outside, and places the start grid).
+        let bbox = if triangles.is_empty() {
+            Rect::EMPTY
+        } else {
+            Rect::of_points(&points)
+        };
         let grid = build_grid(&points, triangles, bbox);
         Locator {
             points,
@@ -170,11 +177,22 @@ impl<'a> Locator<'a> {
         if self.triangles.is_empty() {
             return None;
         }
-        // The hint (the previous query's triangle) is a good start only near q: raster-ordered
-        // queries walk a step from it, random ones would walk O(√n) steps. It is used when its
-        // first vertex is within two grid cells of q each way (a float test: only the start
-        // depends on it, and the walk is exact from any start), else the grid's start.
-        let start = match hint {
+        let start = self.start(q, hint);
+        match self.walk(q, start) {
+            Walk::Found(l) => Some(l),
+            Walk::Outside => None,
+            Walk::Cycled => self.scan(q),
+        }
+    }
+
+    /// The walk's start: the hint (the previous query's triangle) is a good start only near
+    /// q: raster-ordered queries walk a step from it, random ones would walk O(√n) steps. It
+    /// is used when its first vertex is within two grid cells of q each way (a float test:
+    /// only the start depends on it, and the walk is exact from any start), else the grid's
+    /// start.
+    #[inline]
+    fn start(&self, q: Point, hint: Option<u32>) -> u32 {
+        match hint {
             Some(t)
                 if (t as usize) < self.num_triangles() && {
                     let v = self.points[self.triangles[3 * t as usize] as usize];
@@ -185,12 +203,110 @@ impl<'a> Locator<'a> {
                 t
             }
             _ => self.grid.start[self.grid.cell_of(q)],
-        };
-        match self.walk(q, start) {
-            Walk::Found(l) => Some(l),
-            Walk::Outside => None,
-            Walk::Cycled => self.scan(q),
         }
+    }
+
+    /// Like [`Locator::locate_working`], and also the three edge determinants of the triangle
+    /// found: `det[i]` is `orient2d(vᵢ, vᵢ₊₁, q)` in floating point (twice the signed area
+    /// of `(vᵢ, vᵢ₊₁, q)`), with `accurate` bit `i` set when it is within a relative `2⁻⁴⁰`
+    /// of the true value or exactly zero (the barycentric weights of `linear`).
+    ///
+    /// The same visibility walk, with the three orientations of a triangle computed together
+    /// in floating point. A sign is taken from the float determinant only when it exceeds
+    /// Shewchuk's stage-A bound `(3u + 16u²)(|l| + |r|)` (`l`, `r` the two products; the
+    /// bound of [`crate::predicates`]), else from the exact [`orient2d`]; an exact zero
+    /// makes the determinant exactly `0`. A determinant is *accurate* when
+    /// `|det|·2⁻⁴⁰ ≥ bound` (then its relative error is below `2⁻⁴⁰`, as in
+    /// `interpolate::area2`). The walk crosses the first edge (in index order) with `q`
+    /// strictly on its other side: any such choice ends in a regular triangulation (the
+    /// acyclicity of the module docs); a walk past the step cap falls back to
+    /// [`Locator::locate_working`].
+    #[inline]
+    pub(crate) fn locate_areas(
+        &self,
+        q: Point,
+        hint: Option<u32>,
+    ) -> Option<(Location, [f64; 3], u8)> {
+        const BOUND: f64 = (3.0 + 16.0 * U) * U;
+        if !self.bbox.contains(q) || self.triangles.is_empty() {
+            return None;
+        }
+        let points: &[Point] = &self.points;
+        let (triangles, halfedges) = (self.triangles, self.halfedges);
+        let mut t = self.start(q, hint) as usize;
+        let cap = 2 * self.num_triangles() + 8;
+        for _ in 0..cap {
+            let v = [
+                points[triangles[3 * t] as usize],
+                points[triangles[3 * t + 1] as usize],
+                points[triangles[3 * t + 2] as usize],
+            ];
+            let mut det = [0.0; 3];
+            let mut accurate = 0u8;
+            let mut on_edge = [false; 3];
+            let mut next = None;
+            for i in 0..3 {
+                let (a, b) = (v[i], v[(i + 1) % 3]);
+                let l = (a[0] - q[0]) * (b[1] - q[1]);
+                let r = (a[1] - q[1]) * (b[0] - q[0]);
+                let d = l - r;
+                let bound = BOUND * (l.abs() + r.abs());
+                let sign = if d > bound {
+                    1.0
+                } else if -d > bound {
+                    -1.0
+                } else {
+                    orient2d(a, b, q)
+                };
+                if sign < 0.0 {
+                    next = Some(3 * t + i);
+                    break;
+                }
+                if sign == 0.0 {
+                    on_edge[i] = true;
+                    accurate |= 1 << i;
+                } else {
+                    det[i] = d;
+                    if d.abs() * 2f64.powi(-40) >= bound {
+                        accurate |= 1 << i;
+                    }
+                }
+            }
+            match next {
+                None => {
+                    let location = Location {
+                        triangle: t as u32,
+                        on_edge,
+                    };
+                    return Some((location, det, accurate));
+                }
+                Some(e) => {
+                    let twin = halfedges[e];
+                    if twin == NONE {
+                        return None;
+                    }
+                    t = twin as usize / 3;
+                }
+            }
+        }
+        self.locate_working(q, hint).map(|l| {
+            let t = l.triangle as usize;
+            let v = [0, 1, 2].map(|i| points[triangles[3 * t + i] as usize]);
+            let mut det = [0.0; 3];
+            for i in 0..3 {
+                if !l.on_edge[i] {
+                    det[i] = orient2d(v[i], v[(i + 1) % 3], q);
+                }
+            }
+            (
+                l,
+                det,
+                l.on_edge
+                    .iter()
+                    .enumerate()
+                    .fold(0, |m, (i, &z)| m | (u8::from(z) << i)),
+            )
+        })
     }
 
     fn walk(&self, q: Point, start: u32) -> Walk {
@@ -316,17 +432,9 @@ fn build_grid(points: &[Point], triangles: &[u32], bbox: Rect) -> StartGrid {
         start: vec![NONE; cols * rows],
     };
     for t in 0..m {
-        let (a, b, c) = (
-            points[triangles[3 * t] as usize],
-            points[triangles[3 * t + 1] as usize],
-            points[triangles[3 * t + 2] as usize],
-        );
-        // The centroid (any point near the triangle would do: it only picks a start).
-        let g = [
-            a[0] / 3.0 + b[0] / 3.0 + c[0] / 3.0,
-            a[1] / 3.0 + b[1] / 3.0 + c[1] / 3.0,
-        ];
-        let cell = grid.cell_of(g);
+        // The triangle's first vertex (any point of or near the triangle would do: it only
+        // picks a start; one vertex is a third of the memory traffic of the centroid).
+        let cell = grid.cell_of(points[triangles[3 * t] as usize]);
         if grid.start[cell] == NONE {
             grid.start[cell] = t as u32;
         }

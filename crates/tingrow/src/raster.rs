@@ -189,18 +189,11 @@ impl RasterGrid {
         assert_eq!(out.len() % w, 0);
         let rows = (out.len() / w) as u32;
         assert!(first_row as u64 + rows as u64 <= self.height as u64);
-        if method == Method::Linear {
-            let mut queries = Vec::with_capacity(out.len());
-            for r in first_row..first_row + rows {
-                queries.extend((0..self.width).map(|c| self.cell_centre(c, r)));
-            }
-            interpolator.interpolate_into(&queries, method, threads, out);
-            return;
-        }
-        // Natural neighbours and nearest: the cells of a band of `BAND` rows column by column,
-        // down one column and up the next, so that consecutive queries are neighbours and
-        // the triangles around a cell are tested again (from the interpolator's per-thread
-        // circumdisk cache) by the cells below it before they are evicted. Each query's value
+        // The cells of a band of `BAND` rows column by column, down one column and up the
+        // next, so that consecutive queries are neighbours and the triangles around a cell
+        // are used again by the cells below it while they are in the processor's caches (and,
+        // for natural neighbours, in the interpolator's per-thread circumdisk cache): each
+        // triangle is loaded about once per band instead of once per row. Each query's value
         // does not depend on the order.
         const BAND: u32 = 8;
         let mut queries = Vec::with_capacity(out.len());
