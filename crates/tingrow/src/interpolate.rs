@@ -14,18 +14,31 @@
 //!   whose circumcircle has `q` strictly inside, found by exact `incircle` signs from the
 //!   containing triangle across edges (the cavity is connected and star-shaped from `q`;
 //!   triangles with `q` exactly on their circumcircle steal no area, so leaving them out does
-//!   not change any coordinate). The Sibson coordinate of a neighbour `p` is the area `q`'s
-//!   new Voronoi cell takes from `p`'s cell, divided by the cell's area. Those areas are
-//!   computed in `f64` from circumcentres, relative to `q`: every cavity triangle `T` with
-//!   circumcentre `C` and edge `(u, v)` with midpoint `m` adds `m × C` to `u` and `C × m` to
-//!   `v`; a cavity boundary edge adds, with `c` the circumcentre of `(q, u, v)`,
-//!   `c × m + (u/2) × c` to `u` and `m × c + c × (v/2)` to `v` (shoelace pieces of the stolen
-//!   polygons, split at points that lie on the same Voronoi edge, so no neighbour order is
-//!   needed). **Accuracy**: the neighbours are exact; each weight carries the rounding of
-//!   a few circumcentres, i.e. a relative error of a few units of `2⁻⁵³` times the condition
-//!   of the circumcentres (`1 / sin` of the smallest angle of the triangles involved).
-//!   A query exactly on a hull edge gets the edge's linear interpolation (the limit of Sibson's
-//!   coordinates there); a query at a vertex gets that vertex's value.
+//!   not change any coordinate). Each triangle next to the cavity is tested once a query;
+//!   most tests are decided by the float thresholds of its circumdisk
+//!   ([`crate::geometry::Disk::enclosing_with_inner`], conservative both ways, proof there),
+//!   kept with its circumcentre in a small per-thread cache (`DiskCache`) so that nearby
+//!   queries set a triangle up once; the rest by the exact `incircle`. The set is exactly
+//!   the one `incircle > 0` defines (tested against the plain search in the unit tests).
+//!   The Sibson coordinate of a neighbour `p` is the area `q`'s new Voronoi cell takes from
+//!   `p`'s cell, divided by the cell's area. Those areas are computed in `f64` from
+//!   circumcentres, relative to `q`: every cavity triangle `T` with circumcentre `C` and edge
+//!   `(u, v)` with midpoint `m` adds `m × C` to `u` and `C × m` to `v`; a cavity boundary
+//!   edge adds, with `c` the circumcentre of `(q, u, v)`, `½ c × v` to `u` and `½ u × c` to
+//!   `v` (shoelace pieces of the stolen polygons, split at points that lie on the same
+//!   Voronoi edge, so no neighbour order is needed; each piece belongs to one neighbour, so
+//!   the value `Σ piece·z / Σ piece` needs no grouping by neighbour). **Accuracy**: the
+//!   neighbours are exact; the value carries the rounding of the circumcentres and of the
+//!   sum: an absolute error of about `(u·Σ|cross-product operands| + Σ_T e_T·|edges of T|) /
+//!   area · max|z|`, where `e_T` is the error of `T`'s float circumcentre (a few units of
+//!   `2⁻⁵³` times its size over the sine of its smallest angle, plus the rounding of its
+//!   coordinates); the unit tests hold the implementation to 16 times that scale against the
+//!   plain computation. A query exactly on a hull edge gets the edge's linear interpolation
+//!   (the limit of Sibson's coordinates there); a query at a vertex gets that vertex's value.
+//!
+//! `linear` locates with a walk that also returns the three edge determinants of the
+//! triangle found, certified to a relative `2⁻⁴⁰` (else recomputed by `area2`): the same
+//! values as before, without computing them twice.
 //!
 //! Outside the triangulation (and in triangles left out by a `keep` mask) the result is NaN.
 //! Queries can be split over threads ([`Interpolator::interpolate`]); each query's answer does
@@ -111,6 +124,8 @@ struct Scratch {
 struct CavityTriangle {
     triangle: u32,
     boundary: u8,
+    /// The edge the search entered through (its twin is in the cavity), or 3.
+    entered: u8,
     offset: Point,
 }
 
@@ -601,13 +616,18 @@ impl<'a> Interpolator<'a> {
         scratch.cavity.push(CavityTriangle {
             triangle: start,
             boundary: 0,
+            entered: 3,
             offset: offset.unwrap_or_default(),
         });
         let mut k = 0;
         while k < scratch.cavity.len() {
             let t = scratch.cavity[k].triangle as usize;
+            let entered = scratch.cavity[k].entered as usize;
             let mut boundary = 0u8;
             for i in 0..3 {
+                if i == entered {
+                    continue;
+                }
                 let twin = halfedges[3 * t + i];
                 if twin == NONE {
                     boundary |= 1 << i;
@@ -621,6 +641,7 @@ impl<'a> Interpolator<'a> {
                     scratch.cavity.push(CavityTriangle {
                         triangle: u,
                         boundary: 0,
+                        entered: (twin % 3) as u8,
                         offset,
                     });
                 }

@@ -196,29 +196,30 @@ impl RasterGrid {
         // triangle is loaded about once per band instead of once per row. Each query's value
         // does not depend on the order.
         const BAND: u32 = 8;
-        let mut queries = Vec::with_capacity(out.len());
-        let mut index = Vec::with_capacity(out.len());
-        let mut r0 = first_row;
-        while r0 < first_row + rows {
-            let r1 = (r0 + BAND).min(first_row + rows);
-            for c in 0..self.width {
-                let mut push = |r: u32| {
-                    queries.push(self.cell_centre(c, r));
-                    index.push((r - first_row) as usize * w + c as usize);
-                };
-                if c % 2 == 0 {
-                    (r0..r1).for_each(&mut push);
-                } else {
-                    (r0..r1).rev().for_each(&mut push);
+        let band_order = |emit: &mut dyn FnMut(u32, u32)| {
+            let mut r0 = first_row;
+            while r0 < first_row + rows {
+                let r1 = (r0 + BAND).min(first_row + rows);
+                for c in 0..self.width {
+                    if c % 2 == 0 {
+                        (r0..r1).for_each(|r| emit(c, r));
+                    } else {
+                        (r0..r1).rev().for_each(|r| emit(c, r));
+                    }
                 }
+                r0 = r1;
             }
-            r0 = r1;
-        }
+        };
+        let mut queries = Vec::with_capacity(out.len());
+        band_order(&mut |c, r| queries.push(self.cell_centre(c, r)));
         let mut values = vec![f64::NAN; out.len()];
         interpolator.interpolate_into(&queries, method, threads, &mut values);
-        for (&i, &v) in index.iter().zip(&values) {
-            out[i] = v;
-        }
+        drop(queries);
+        let mut k = 0;
+        band_order(&mut |c, r| {
+            out[(r - first_row) as usize * w + c as usize] = values[k];
+            k += 1;
+        });
     }
 }
 
@@ -239,6 +240,36 @@ pub fn max_edge_mask(points: &[[f64; 2]], triangles: &[u32], max_edge: f64) -> V
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Row blocks filled in band order hold, cell for cell, the value at each cell centre
+    /// (blocks that start mid-grid and end with a partial band included).
+    #[test]
+    fn filled_rows_are_the_values_at_the_cell_centres() {
+        let points = tingrow_gen::lidar_tile(2000, 21);
+        let tri = crate::triangulate(&points).unwrap();
+        let z: Vec<f64> = points.iter().map(|p| (p[0] * 0.01).sin() + p[1] * 1e-3).collect();
+        let interp =
+            Interpolator::new(crate::Locator::new(&points, &tri), &z).unwrap();
+        let b = crate::geometry::Rect::of_points(&points);
+        let grid = RasterGrid::new([b.min[0], b.min[1], b.max[0], b.max[1]], None, 7.0).unwrap();
+        for method in Method::ALL {
+            for (first, rows) in [(0, 1), (3, 13), (grid.height - 11, 11)] {
+                let mut out = vec![0.0; rows as usize * grid.width as usize];
+                grid.fill_rows(&interp, method, first, 1, &mut out);
+                for r in 0..rows {
+                    for c in 0..grid.width {
+                        let want = interp.value(grid.cell_centre(c, first + r), method);
+                        let got = out[(r * grid.width + c) as usize];
+                        assert!(
+                            got == want || (got.is_nan() && want.is_nan()),
+                            "{method} cell ({c}, {}): {got} vs {want}",
+                            first + r
+                        );
+                    }
+                }
+            }
+        }
+    }
 
     #[test]
     fn snaps_outward_like_gdal_tap() {
