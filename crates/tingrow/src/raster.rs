@@ -247,9 +247,11 @@ mod tests {
     fn filled_rows_are_the_values_at_the_cell_centres() {
         let points = tingrow_gen::lidar_tile(2000, 21);
         let tri = crate::triangulate(&points).unwrap();
-        let z: Vec<f64> = points.iter().map(|p| (p[0] * 0.01).sin() + p[1] * 1e-3).collect();
-        let interp =
-            Interpolator::new(crate::Locator::new(&points, &tri), &z).unwrap();
+        let z: Vec<f64> = points
+            .iter()
+            .map(|p| (p[0] * 0.01).sin() + p[1] * 1e-3)
+            .collect();
+        let interp = Interpolator::new(crate::Locator::new(&points, &tri), &z).unwrap();
         let b = crate::geometry::Rect::of_points(&points);
         let grid = RasterGrid::new([b.min[0], b.min[1], b.max[0], b.max[1]], None, 7.0).unwrap();
         for method in Method::ALL {
