@@ -227,7 +227,8 @@ impl DiskEntry {
 impl DiskCache {
     fn new() -> DiskCache {
         DiskCache {
-            entries: vec![DiskEntry::EMPTY; 1 << DISK_CACHE_BITS].into_boxed_slice(),
+            // Allocated by the first query that searches a cavity (`begin`).
+            entries: Box::default(),
             stamp: 0,
             overflow: Vec::new(),
             overflow_set: Default::default(),
@@ -241,6 +242,9 @@ impl DiskCache {
 
     /// Starts a query: nothing is tested yet.
     fn begin(&mut self) {
+        if self.entries.is_empty() {
+            self.entries = vec![DiskEntry::EMPTY; 1 << DISK_CACHE_BITS].into_boxed_slice();
+        }
         if self.stamp == u32::MAX {
             for e in self.entries.iter_mut() {
                 e.stamp = 0;
