@@ -550,4 +550,60 @@ mod tests {
             }
         }
     }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(4096))]
+        /// `circumcentre`'s error bound holds against the exact centre: for integer points the
+        /// centre is `a + N / 2D` with integers `N`, `D`, and the computed centre, a float
+        /// `m·2⁻ˢ`, is compared with it exactly in i128 after scaling by `2D·2ˢ` (per axis; the
+        /// sum of the axes' errors bounds the Euclidean one). Also near-flat triangles, which
+        /// must get either a valid bound or +∞.
+        #[test]
+        fn circumcentre_error_bound_holds_exactly(
+            a in prop::array::uniform2(-1000i64..1000),
+            b in prop::array::uniform2(-1000i64..1000),
+            c in prop::array::uniform2(-1000i64..1000),
+            far in prop::bool::ANY,
+        ) {
+            let off = if far { [85_123i64, -447_654] } else { [0, 0] };
+            let (a, b, c) = (
+                [a[0] + off[0], a[1] + off[1]],
+                [b[0] + off[0], b[1] + off[1]],
+                [c[0] + off[0], c[1] + off[1]],
+            );
+            let f = |p: [i64; 2]| [p[0] as f64, p[1] as f64];
+            let cc = circumcentre(f(a), f(b), f(c));
+            let (x1, y1) = ((b[0] - a[0]) as i128, (b[1] - a[1]) as i128);
+            let (x2, y2) = ((c[0] - a[0]) as i128, (c[1] - a[1]) as i128);
+            let d = x1 * y2 - y1 * x2;
+            if d == 0 {
+                prop_assert!(cc.error == f64::INFINITY || !cc.error.is_finite());
+                return Ok(());
+            }
+            if !cc.error.is_finite() {
+                return Ok(()); // no claim
+            }
+            let (l1, l2) = (x1 * x1 + y1 * y1, x2 * x2 + y2 * y2);
+            let n = [y2 * l1 - y1 * l2, x1 * l2 - x2 * l1];
+            // Per axis, a scale 2^S that makes the computed coordinate an integer (its ulp is
+            // 2^(e−52) for 2^e ≤ |c| < 2^(e+1)) while every product below fits in i128: the
+            // differences are below 2^11, so |N| < 2^34, |2D| < 2^23 and |a·2D| < 2^43.
+            let mut dev = 0.0f64;
+            for axis in 0..2 {
+                let c = cc.centre[axis];
+                prop_assume!(c == 0.0 || c.abs() >= 2f64.powi(-28));
+                let e = if c == 0.0 { 0 } else { c.abs().log2().floor() as i32 };
+                let s = 80.min(100 - e);
+                let computed = c * 2f64.powi(s);
+                prop_assert!(computed.fract() == 0.0);
+                let computed = computed as i128;
+                let ai = [a[0], a[1]][axis] as i128;
+                // (c − (a + N/2D))·2D·2^S, exactly.
+                let diff = computed * 2 * d - (ai * 2 * d + n[axis]) * (1i128 << s);
+                // |diff| / |2D·2^S|, rounded up a little (the conversions round to nearest).
+                dev += (diff.abs() as f64) / ((2 * d).abs() as f64 * 2f64.powi(s)) * (1.0 + 1e-12);
+            }
+            prop_assert!(dev <= cc.error, "deviation {dev} > bound {}", cc.error);
+        }
+    }
 }
