@@ -570,14 +570,7 @@ impl<'a> Interpolator<'a> {
             }
         }
         // Edge i is opposite vertex i + 2: la = area[1], lb = area[2], lc = area[0].
-        let (la, lb, lc) = (area[1], area[2], area[0]);
-        let sum = la + lb + lc;
-        let (za, zb, zc) = (
-            self.values[tri[0] as usize],
-            self.values[tri[1] as usize],
-            self.values[tri[2] as usize],
-        );
-        (la * za + lb * zb + lc * zc) / sum
+        self.barycentric(tri, area[1], area[2], area[0])
     }
 
     /// Barycentric interpolation. The three sub-areas are accurate to a few ulps even in
@@ -590,6 +583,12 @@ impl<'a> Interpolator<'a> {
         let la = area2(b, c, q);
         let lb = area2(c, a, q);
         let lc = area2(a, b, q);
+        self.barycentric(tri, la, lb, lc)
+    }
+
+    /// The values of `tri`'s vertices weighted by the sub-areas opposite them.
+    #[inline(always)]
+    fn barycentric(&self, tri: &[u32], la: f64, lb: f64, lc: f64) -> f64 {
         let sum = la + lb + lc;
         let (za, zb, zc) = (
             self.values[tri[0] as usize],
