@@ -168,7 +168,52 @@ struct Dual {
     region_order: Vec<u32>,
 }
 
+/// The dual of a triangulation of `coords` (input ids): [`dual_in_walk_order`] on the points
+/// renumbered in the order the triangles first use them. Triangles come in growth order, which
+/// is spatially coherent while input ids need not be (a shuffled cloud), so every per-point read
+/// and write of the dual then hits memory near the previous one; the renumbering is one pass
+/// over the triangles and one gather of the points. The result is the same, in input ids: the
+/// walk visits the points in the same order either way.
 fn dual(coords: &[Point], tris: &[u32], halfedges: &[u32]) -> Dual {
+    let n = coords.len();
+    let mut local = vec![NONE; n];
+    let mut input_of: Vec<u32> = Vec::with_capacity(n);
+    let local_tris: Vec<u32> = tris
+        .iter()
+        .map(|&v| {
+            let slot = &mut local[v as usize];
+            if *slot == NONE {
+                *slot = input_of.len() as u32;
+                input_of.push(v);
+            }
+            *slot
+        })
+        .collect();
+    let local_coords: Vec<Point> = input_of.iter().map(|&v| coords[v as usize]).collect();
+    let mut d = dual_in_walk_order(&local_coords, &local_tris, halfedges);
+    drop((local_coords, local_tris));
+    let to_input = |v: &mut u32| *v = input_of[*v as usize];
+    d.ridge_points.iter_mut().flatten().for_each(to_input);
+    let used = input_of.len();
+    let mut region_start = vec![0u32; n];
+    let mut region_end = vec![0u32; n];
+    for (l, &v) in input_of.iter().enumerate() {
+        region_start[v as usize] = d.region_start[l];
+        region_end[v as usize] = d.region_end[l];
+    }
+    d.region_start = region_start;
+    d.region_end = region_end;
+    // Every used point has a region (the walk's part of the order); the rest follow by index.
+    d.region_order.truncate(used);
+    d.region_order.iter_mut().for_each(to_input);
+    d.region_order
+        .extend((0..n as u32).filter(|&v| local[v as usize] == NONE));
+    d
+}
+
+/// The dual of a triangulation whose points are all numbered in the order the triangles use
+/// them (see [`dual`]); points in no triangle may follow.
+fn dual_in_walk_order(coords: &[Point], tris: &[u32], halfedges: &[u32]) -> Dual {
     let m = tris.len() / 3;
     let n = coords.len();
     let p = |v: u32| coords[v as usize];
