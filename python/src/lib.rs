@@ -41,6 +41,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<read::PointCloud>()?;
     m.add_class::<control::CancelToken>()?;
     m.add_function(wrap_pyfunction!(spatial::voronoi, m)?)?;
+    m.add_function(wrap_pyfunction!(spatial::voronoi_triangulation, m)?)?;
     m.add_function(wrap_pyfunction!(spatial::id_lists, m)?)?;
     m.add_function(wrap_pyfunction!(spatial::convex_hull, m)?)?;
     m.add_function(wrap_pyfunction!(spatial::orient, m)?)?;

@@ -26,6 +26,7 @@ use tingrow::predicates::{incircle, orient2d, Point};
 
 use crate::errors;
 use crate::points::{self, ids_array, ids_to_i32};
+use crate::triangulation::{parse_options, wrap, Triangulation};
 
 use tingrow::NONE;
 /// Unit roundoff of `f64` (2⁻⁵³).
@@ -389,6 +390,12 @@ pub fn voronoi<'py>(
     }
     let d = py.detach(|| dual(coords, &tris, &twins));
     drop((set, tris, twins));
+    dual_dict(py, d, exponent)
+}
+
+/// The dual as the dict of NumPy arrays [`voronoi`] returns, its coordinates scaled back from
+/// the working units by `2^-exponent` (exact).
+fn dual_dict(py: Python<'_>, d: Dual, exponent: i32) -> PyResult<Bound<'_, PyDict>> {
     let k = d.vertices.len();
     let back = -exponent;
     // Back to input units in place (an exact power of two), then flattened without a copy.
@@ -428,6 +435,48 @@ pub fn voronoi<'py>(
     out.set_item("region", ids_array(py, d.region))?;
     out.set_item("region_order", ids_array(py, d.region_order))?;
     Ok(out)
+}
+
+/// `tingrow._core._voronoi_triangulation(points, duplicates, threads)`: `tingrow.triangulate`
+/// of `points` and [`voronoi`] of the result in one call, as `(triangulation, dual)`. The same
+/// values as the two calls; it skips what the second would redo (a second working copy of the
+/// points, reading and checking the triangles back from NumPy), since the triangles come
+/// straight from the engine.
+#[pyfunction]
+#[pyo3(name = "_voronoi_triangulation")]
+pub fn voronoi_triangulation<'py>(
+    py: Python<'py>,
+    points: &Bound<'py, PyAny>,
+    duplicates: &str,
+    threads: i64,
+) -> PyResult<(Triangulation, Bound<'py, PyDict>)> {
+    let options = parse_options("growth", duplicates, threads)?;
+    let input = points::points_array(points, "points")?;
+    let set = match points::engine_input(&input, options.duplicates.needs_z())? {
+        Ok(engine_input) => engine_input.set,
+        Err(e) => return Err(errors::triangulation_error(py, &e)),
+    };
+    let exponent = set.scale_exponent();
+    let coords: Vec<Point> = set.working_coords().to_vec();
+    let built = py.detach(|| {
+        tingrow::Triangulation::builder()
+            .algorithm(options.algorithm)
+            .duplicates(options.duplicates)
+            .threads(options.threads)
+            .build_point_set(set)
+            .map(|tri| {
+                let d = dual(&coords, &tri.triangles, &tri.halfedges);
+                (tri, d)
+            })
+    });
+    drop(coords);
+    match built {
+        Ok((tri, d)) => {
+            let dict = dual_dict(py, d, exponent)?;
+            Ok((wrap(py, input.array.into_any().unbind(), tri)?, dict))
+        }
+        Err(e) => Err(errors::triangulation_error(py, &e)),
+    }
 }
 
 /// `tingrow._core._id_lists(starts, ends, flat, rows, leading_empty)`: the Python lists

@@ -594,6 +594,12 @@ def _voronoi(
     unbounded). Triangles whose four points are exactly cocircular across an edge are one
     vertex."""
 
+def _voronoi_triangulation(
+    points: npt.ArrayLike, duplicates: str, threads: int
+) -> tuple[Triangulation, dict[str, npt.NDArray[Any]]]:
+    """`triangulate(points, duplicates=..., threads=...)` and `_voronoi` of the result, in one
+    call (the same values; the triangles go straight from the engine to the dual)."""
+
 def _id_lists(
     starts: npt.NDArray[np.int32],
     ends: npt.NDArray[np.int32],

@@ -400,15 +400,16 @@ class Voronoi(_Incremental, scipy.spatial.Voronoi):
         n = points64.shape[0]
         if self.furthest_site:
             triangles, halfedges, pairs = _furthest_triangulation(points64)
+            dual = None
             representative = np.arange(n, dtype=np.int64)
             representative[pairs[:, 0]] = pairs[:, 1]
             self.triangulation = None
         else:
-            tri = _core.triangulate(points64, **self._engine)
-            triangles, halfedges = tri.triangles, tri.halfedges
+            tri, dual = _core._voronoi_triangulation(points64, **self._engine)
             representative = tri.vertex_of.astype(np.int64)
             self.triangulation = tri
-        dual = _core._voronoi(points64, triangles, halfedges)
+        if dual is None:
+            dual = _core._voronoi(points64, triangles, halfedges)
         # One region per distinct point, in the dual's walk order (scipy's order is free;
         # this one keeps the lists' shared ints near each other in memory).
         order = dual["region_order"]
