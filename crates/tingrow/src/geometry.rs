@@ -173,15 +173,14 @@ pub fn circumcentre(a: Point, b: Point, c: Point) -> Circumcentre {
     let y1 = b[1] - a[1];
     let x2 = c[0] - a[0];
     let y2 = c[1] - a[1];
+    let [ox, oy] = circumcentre_offset([x1, y1], [x2, y2]);
+    // The same subexpressions again for the bound (the compiler computes them once).
     let d = x1 * y2 - y1 * x2;
     let ed = 8.0 * U * ((x1 * y2).abs() + (y1 * x2).abs());
     let l1 = x1 * x1 + y1 * y1;
     let l2 = x2 * x2 + y2 * y2;
     let nx = y2 * l1 - y1 * l2;
     let ny = x1 * l2 - x2 * l1;
-    let inv = 0.5 / d;
-    let ox = nx * inv;
-    let oy = ny * inv;
     let centre = [a[0] + ox, a[1] + oy];
     // (Written so that a NaN also gives +∞: no bound without a certain sign.)
     let error = if d.abs().partial_cmp(&(4.0 * ed)) == Some(std::cmp::Ordering::Greater) {
@@ -205,6 +204,20 @@ pub fn circumcentre(a: Point, b: Point, c: Point) -> Circumcentre {
         offset: [ox, oy],
         error,
     }
+}
+
+/// The circumcentre's offset `o` from the first vertex of a triangle given relative to that
+/// vertex (`b − a`, `c − a`): the formula of [`circumcentre`] (`o = N / 2D`, the same
+/// operations in the same order), without its error bound, for callers that need none (the
+/// Sibson pieces of natural-neighbour interpolation, whose weights are float sums anyway).
+#[inline(always)]
+pub(crate) fn circumcentre_offset(b: Point, c: Point) -> Point {
+    let (x1, y1, x2, y2) = (b[0], b[1], c[0], c[1]);
+    let d = x1 * y2 - y1 * x2;
+    let l1 = x1 * x1 + y1 * y1;
+    let l2 = x2 * x2 + y2 * y2;
+    let inv = 0.5 / d;
+    [(y2 * l1 - y1 * l2) * inv, (x1 * l2 - x2 * l1) * inv]
 }
 
 /// A closed disk computed in floating point that surely contains a given exact closed disk

@@ -49,7 +49,7 @@
 use std::fmt;
 use std::str::FromStr;
 
-use crate::geometry::Disk;
+use crate::geometry::{circumcentre_offset, Disk};
 use crate::locate::{Location, Locator};
 use crate::options::UnknownName;
 use crate::predicates::{incircle, Point};
@@ -164,7 +164,7 @@ struct DiskEntry {
     stamp: u32,
     /// That query's answer.
     inside: bool,
-    /// Circumcentre minus the first vertex (float formula, [`circumcentre_offset`]).
+    /// Circumcentre minus the first vertex (float formula, [`crate::geometry::circumcentre_offset`]).
     offset: Point,
     /// Float centre of the enclosing disk.
     centre: Point,
@@ -757,7 +757,7 @@ impl<'a> Interpolator<'a> {
                 let p = self.locator.point(v);
                 [p[0] - q[0], p[1] - q[1]]
             });
-            let cc = circumcentre(p[0], p[1], p[2]);
+            let cc = crate::geometry::circumcentre(p[0], p[1], p[2]).centre;
             for i in 0..3 {
                 let (u, v) = (vs[i], vs[(i + 1) % 3]);
                 let (pu, pv) = (p[i], p[(i + 1) % 3]);
@@ -766,7 +766,7 @@ impl<'a> Interpolator<'a> {
                 let mut av = cross(cc, m);
                 let twin = halfedges[3 * t + i];
                 if twin == NONE || !cavity.contains(&(twin / 3)) {
-                    let c = circumcentre([0.0, 0.0], pu, pv);
+                    let c = crate::geometry::circumcentre([0.0, 0.0], pu, pv).centre;
                     au += cross(c, m) + cross([0.5 * pu[0], 0.5 * pu[1]], c);
                     av += cross(m, c) + cross(c, [0.5 * pv[0], 0.5 * pv[1]]);
                 }
@@ -795,24 +795,6 @@ impl<'a> Interpolator<'a> {
 #[inline]
 fn cross(a: Point, b: Point) -> f64 {
     a[0] * b[1] - a[1] * b[0]
-}
-
-/// Circumcentre of `(a, b, c)`, computed relative to `a`.
-#[cfg(test)]
-fn circumcentre(a: Point, b: Point, c: Point) -> Point {
-    let o = circumcentre_offset([b[0] - a[0], b[1] - a[1]], [c[0] - a[0], c[1] - a[1]]);
-    [a[0] + o[0], a[1] + o[1]]
-}
-
-/// Circumcentre of `(0, b, c)` (a triangle given relative to its first vertex).
-#[inline]
-fn circumcentre_offset(b: Point, c: Point) -> Point {
-    let (bx, by) = (b[0], b[1]);
-    let (cx, cy) = (c[0], c[1]);
-    let d = 2.0 * (bx * cy - by * cx);
-    let lb = bx * bx + by * by;
-    let lc = cx * cx + cy * cy;
-    [(cy * lb - by * lc) / d, (bx * lc - cx * lb) / d]
 }
 
 /// Twice the signed area of `(a, b, c)` with a relative error below `2⁻⁴⁰` (far below in
