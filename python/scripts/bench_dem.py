@@ -178,7 +178,13 @@ def bench_input(name, laz, resolution, repeats, tmp, skip_gdal, lines):
     lines.append(f"\n`tingrow dem --method natural` end to end is {t['dem natural']:.3f} s.")
 
 
-def bench_scipy(lines):
+def bench_scipy(lines, sample=20_000, rounds=3):
+    """1M random queries inside the hull of 1M uniform points, one thread, the same
+    `tingrow.Delaunay` for both. scipy's walk starts each query at the previous query's
+    simplex, so random queries cost it a long walk each: it is timed on `sample` of the same
+    queries (i.i.d., so the cost a query is stationary) and scaled; its first call, which also
+    does the Delaunay object's one-time work, is reported apart. CPU seconds, median of
+    `rounds` interleaved rounds."""
     from scipy.interpolate import LinearNDInterpolator
 
     import tingrow
@@ -188,19 +194,31 @@ def bench_scipy(lines):
     z = np.sin(pts[:, 0] * 7) + pts[:, 1]
     d = tingrow.Delaunay(pts, z=z)
     q = rng.random((1_000_000, 2)) * 0.98 + 0.01
-    s = time.perf_counter()
-    ours = d.triangulation.interpolate(q)
-    t_ours = time.perf_counter() - s
-    s = time.perf_counter()
-    f = LinearNDInterpolator(d, z)
-    theirs = f(q)
-    t_scipy = time.perf_counter() - s
-    agree = np.abs(ours - theirs).max()
+    s = time.process_time()
+    LinearNDInterpolator(d, z)(q[:1000])
+    t_first = time.process_time() - s
+    ours_t, theirs_t, agree = [], [], 0.0
+    for _ in range(rounds):
+        s = time.process_time()
+        ours = d.triangulation.interpolate(q)
+        ours_t.append(time.process_time() - s)
+        f = LinearNDInterpolator(d, z)
+        s = time.process_time()
+        theirs = f(q[:sample])
+        theirs_t.append((time.process_time() - s) * len(q) / sample)
+        agree = max(agree, float(np.abs(ours[:sample] - theirs).max()))
+    t_ours, t_scipy = float(np.median(ours_t)), float(np.median(theirs_t))
     import scipy
 
-    lines.append(f"\n**1M random queries** inside the hull of 1M uniform points, one thread, the same `tingrow.Delaunay`: "
-                 f"`tri.triangulation.interpolate` {t_ours:.3f} s, scipy {scipy.__version__} `LinearNDInterpolator(d, z)(q)` {t_scipy:.3f} s "
-                 f"({t_scipy / t_ours:.1f}×); values agree to {agree:.1e}.")
+    lines.append(
+        f"\n**1M random queries** inside the hull of 1M uniform points, one thread, the same "
+        f"`tingrow.Delaunay` (CPU seconds, median of {rounds} interleaved rounds): "
+        f"`tri.triangulation.interpolate(q)` {t_ours:.3f} s (the locator's grid built in the call); "
+        f"scipy {scipy.__version__} `LinearNDInterpolator(d, z)(q)` {t_scipy:.1f} s, timed on "
+        f"{sample:,} of the queries and scaled (its walk starts at the previous query's simplex, "
+        f"a long walk for each random query), after a first call on 1,000 queries that took "
+        f"{t_first:.1f} s: tingrow **{t_scipy / t_ours:.0f}×** faster; values agree to {agree:.1e}."
+    )
 
 
 def main():
