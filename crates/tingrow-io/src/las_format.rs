@@ -9,7 +9,10 @@ use std::io::{BufReader, Write};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::Path;
 
-use las::{Builder, PointDataBuilder, Reader, Transform, Vector, Version, Writer};
+use las::{
+    Builder, LazParallelism, PointDataBuilder, Reader, ReaderOptions, Transform, Vector, Version,
+    Writer,
+};
 use tingrow::Control;
 
 use crate::crs::Crs;
@@ -24,7 +27,17 @@ pub(crate) fn read(
     options: &ReadOptions,
     control: &dyn Control,
 ) -> Result<PointCloud, IoError> {
-    match catch_unwind(AssertUnwindSafe(|| read_guarded(path, options, control))) {
+    let guarded = || catch_unwind(AssertUnwindSafe(|| read_guarded(path, options, control)));
+    // LAZ chunks decode on the rayon pool the reader runs in: a pool of `threads` for a fixed
+    // count, the global one (all cores) for 0.
+    let outcome = match options.threads {
+        0 | 1 => guarded(),
+        n => match rayon::ThreadPoolBuilder::new().num_threads(n).build() {
+            Ok(pool) => pool.install(guarded),
+            Err(_) => guarded(), // no threads to be had: decode on this one
+        },
+    };
+    match outcome {
         Ok(result) => result,
         Err(payload) => {
             let msg = payload
@@ -87,8 +100,27 @@ fn read_guarded(
 ) -> Result<PointCloud, IoError> {
     let file = File::open(path).map_err(|e| IoError::from_io(path, e))?;
     let file_len = file.metadata().map(|m| m.len()).unwrap_or(0);
-    let mut reader =
-        Reader::new(BufReader::with_capacity(1 << 20, file)).map_err(|e| las_error(path, e))?;
+    let open = |file: File, parallel: bool| {
+        let laz = if parallel {
+            LazParallelism::Yes
+        } else {
+            LazParallelism::No
+        };
+        Reader::with_options(
+            BufReader::with_capacity(1 << 20, file),
+            ReaderOptions::default().with_laz_parallelism(laz),
+        )
+    };
+    let mut reader = match open(file, options.threads != 1) {
+        Ok(reader) => reader,
+        // The parallel decompressor needs the chunk table; without one, decode on one thread
+        // (and report that reader's error, if any).
+        Err(_) if options.threads != 1 => {
+            let file = File::open(path).map_err(|e| IoError::from_io(path, e))?;
+            open(file, false).map_err(|e| las_error(path, e))?
+        }
+        Err(e) => return Err(las_error(path, e)),
+    };
     let header = reader.header().clone();
     let announced = header.number_of_points();
     let format = *header.point_format();

@@ -116,6 +116,11 @@ pub struct ReadOptions {
     /// LAS/LAZ: check the points against the header's point count and bounding box (default
     /// true). A mismatch is an error of kind `truncated` or `corrupt`.
     pub check_header: bool,
+    /// LAZ: threads that decompress LASzip chunks side by side (`laz`'s parallel decompressor,
+    /// on a rayon pool of this size); 0 means all cores, 1 (the default) one thread. The points
+    /// are the same, in the same order, for any value; files without a chunk table are
+    /// decoded on one thread.
+    pub threads: usize,
 }
 
 impl Default for ReadOptions {
@@ -129,6 +134,7 @@ impl Default for ReadOptions {
             y_column: None,
             z_column: None,
             check_header: true,
+            threads: 1,
         }
     }
 }
@@ -164,6 +170,11 @@ impl ReadOptions {
     /// Turns the LAS header consistency check on or off.
     pub fn check_header(mut self, check: bool) -> Self {
         self.check_header = check;
+        self
+    }
+    /// LAZ: decompresses with this many threads (0: all cores); see [`ReadOptions::threads`].
+    pub fn threads(mut self, threads: usize) -> Self {
+        self.threads = threads;
         self
     }
 }

@@ -233,3 +233,33 @@ fn failed_writes_leave_nothing_behind() {
         .collect();
     assert_eq!(names, vec![std::ffi::OsString::from("file")]);
 }
+
+/// LAZ decoded on several threads (LASzip chunks side by side) gives the same points, in the
+/// same order, as on one; a class filter and a cut file behave alike too.
+#[test]
+fn laz_decodes_alike_on_any_number_of_threads() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    // Several LASzip chunks (50,000 points each) and more than one read batch.
+    let c = cloud(330_001);
+    let path = dir.path().join("many.laz");
+    write_points(&path, &c, &WritePointsOptions::default()).expect("write");
+    let one = read_points(&path, &ReadOptions::default()).expect("read");
+    assert_eq!(one.len(), c.len());
+    for threads in [0, 2, 3] {
+        let options = ReadOptions::default().threads(threads);
+        let many = read_points(&path, &options).expect("read");
+        assert_eq!(many.xy, one.xy, "threads {threads}");
+        assert_eq!(many.z, one.z, "threads {threads}");
+        assert_eq!(many.classification, one.classification, "threads {threads}");
+        assert_eq!(many.intensity, one.intensity, "threads {threads}");
+        let ground = read_points(&path, &options.clone().classes(vec![2])).expect("read");
+        assert_eq!(ground.len(), c.len() / 7 + usize::from(c.len() % 7 > 2));
+    }
+    // A file cut in the middle of its points is refused on many threads as on one.
+    let bytes = std::fs::read(&path).expect("read file");
+    let cut = dir.path().join("cut.laz");
+    std::fs::write(&cut, &bytes[..bytes.len() * 2 / 3]).expect("write cut");
+    let e1 = read_points(&cut, &ReadOptions::default()).expect_err("cut file");
+    let e2 = read_points(&cut, &ReadOptions::default().threads(2)).expect_err("cut file");
+    assert_eq!(e1.kind(), e2.kind(), "{e1} / {e2}");
+}
