@@ -251,6 +251,14 @@ pub(crate) struct Built {
     pub duplicate_runs: Vec<(u32, u32)>,
 }
 
+/// The buffers the index build reuses from node to node: the caller's lent scatter buffer
+/// (see [`GridIndex::split_node`]), the cell fill pointers and the duplicate runs found so far.
+struct SplitBuffers<'a> {
+    scratch: &'a mut Vec<u32>,
+    fill: Vec<u32>,
+    duplicate_runs: Vec<(u32, u32)>,
+}
+
 impl GridIndex {
     /// Builds the index over `coords` (and the parallel `ids`), reordering both into cell order
     /// and sorting each leaf cell lexicographically. Exact duplicates end up adjacent; their
@@ -281,7 +289,6 @@ impl GridIndex {
             live: Vec::new(),
             children: Vec::new(),
         };
-        let mut duplicate_runs = Vec::new();
         if n == 0 {
             let mut root = Node::new(Rect::new([0.0, 0.0], [0.0, 0.0]), 0);
             root.start_base = 0;
@@ -290,7 +297,7 @@ impl GridIndex {
             index.nodes.push(root);
             return Built {
                 index,
-                duplicate_runs,
+                duplicate_runs: Vec::new(),
             };
         }
         // Leaf cells number about n / RHO; reserving that keeps the arrays from doubling past
@@ -299,34 +306,21 @@ impl GridIndex {
         index.starts.reserve(estimate);
         index.live.reserve(estimate);
         let root = index.new_node(bbox, n);
-        let mut fill: Vec<u32> = Vec::new();
+        let mut buffers = SplitBuffers {
+            scratch,
+            fill: Vec::new(),
+            duplicate_runs: Vec::new(),
+        };
         if !parallel {
             // Work list of (node, start, end); node boxes are set at creation.
             let mut work: Vec<(u32, u32, u32)> = vec![(root, 0, n as u32)];
             while let Some((node_id, s, e)) = work.pop() {
-                let dense = index.split_node(
-                    node_id,
-                    s as usize,
-                    e as usize,
-                    coords,
-                    ids,
-                    scratch,
-                    &mut fill,
-                    &mut duplicate_runs,
-                );
+                let dense =
+                    index.split_node(node_id, s as usize..e as usize, coords, ids, &mut buffers);
                 work.extend(index.add_children(node_id, dense));
             }
         } else {
-            let dense = index.split_node(
-                root,
-                0,
-                n,
-                coords,
-                ids,
-                scratch,
-                &mut fill,
-                &mut duplicate_runs,
-            );
+            let dense = index.split_node(root, 0..n, coords, ids, &mut buffers);
             // Carve the points into the dense cells' disjoint slices, build their subtrees in
             // parallel, then append them in cell order.
             // (cell, child box, first position, its points, their ids)
@@ -361,7 +355,9 @@ impl GridIndex {
             for (c, cs, sub) in subtrees {
                 index.children[(child_base + c) as usize] = index.nodes.len() as u32;
                 index.append_subtree(sub.index, cs);
-                duplicate_runs.extend(sub.duplicate_runs.iter().map(|&(s, e)| (s + cs, e + cs)));
+                buffers
+                    .duplicate_runs
+                    .extend(sub.duplicate_runs.iter().map(|&(s, e)| (s + cs, e + cs)));
             }
         }
         index.recount();
@@ -371,7 +367,7 @@ impl GridIndex {
         index.children.shrink_to_fit();
         Built {
             index,
-            duplicate_runs,
+            duplicate_runs: buffers.duplicate_runs,
         }
     }
 
@@ -383,18 +379,20 @@ impl GridIndex {
     /// and writes them back in cell order. The caller lends a buffer it will use later anyway
     /// (the output triangles), so the build allocates nothing the size of the input:
     /// allocators keep freed temporaries resident, which would show in peak memory.
-    #[allow(clippy::too_many_arguments)]
     fn split_node(
         &mut self,
         node_id: u32,
-        s: usize,
-        e: usize,
+        range: std::ops::Range<usize>,
         coords: &mut [Point],
         ids: &mut [u32],
-        scratch: &mut Vec<u32>,
-        fill: &mut Vec<u32>,
-        duplicate_runs: &mut Vec<(u32, u32)>,
+        buffers: &mut SplitBuffers<'_>,
     ) -> Vec<(u32, Rect)> {
+        let (s, e) = (range.start, range.end);
+        let SplitBuffers {
+            scratch,
+            fill,
+            duplicate_runs,
+        } = buffers;
         let node = self.nodes[node_id as usize].clone();
         let ncells = (node.nx * node.ny) as usize;
         let sb = node.start_base as usize;
