@@ -42,6 +42,7 @@ impl fmt::Debug for TriangulationBuilder<'_> {
             .field("algorithm", &self.options.algorithm)
             .field("duplicates", &self.options.duplicates)
             .field("threads", &self.options.threads)
+            .field("constraints", &self.options.constraints.len())
             .finish()
     }
 }
@@ -83,6 +84,30 @@ impl<'c> TriangulationBuilder<'c> {
         } else {
             RunOptions::default().halo
         };
+        self
+    }
+
+    /// Constraint segments (breaklines) as pairs of input indices: the result is the
+    /// constrained Delaunay triangulation, in which every segment is a union of edges (a
+    /// segment through input points is split at them) and every other edge is locally
+    /// Delaunay under the same perturbed incircle, so it is unique (see
+    /// [`Triangulation::constrained`]). Endpoints that are exact duplicates resolve to their
+    /// representative under the duplicate policy. Errors: [`Error::ConstraintOutOfRange`],
+    /// [`Error::ZeroLengthConstraint`], [`Error::ConstraintsCross`].
+    ///
+    /// ```
+    /// # fn main() -> Result<(), tingrow::Error> {
+    /// // A square with a point near the middle: the diagonal 1–3 is not Delaunay.
+    /// let points = [[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0], [0.9, 0.9]];
+    /// let tri = tingrow::Triangulation::builder()
+    ///     .constraints(&[[1, 3]])
+    ///     .build(&points)?;
+    /// assert!(tri.has_edge(1, 3));
+    /// assert!(tingrow::check_constrained_flat(&points, &tri.triangles, &[[1, 3]]).is_valid());
+    /// # Ok(()) }
+    /// ```
+    pub fn constraints(mut self, segments: &'c [[u32; 2]]) -> Self {
+        self.options.constraints = segments;
         self
     }
 

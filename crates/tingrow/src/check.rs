@@ -54,6 +54,14 @@ pub enum Problem {
     NotEmpty { triangle: usize, point: u32 },
     /// Two triangles have the same three vertex locations ([`check_subset`]).
     RepeatedTriangle { first: usize, second: usize },
+    /// A constraint segment refers to a point that does not exist ([`check_constrained`]).
+    ConstraintOutOfRange { constraint: usize, index: u32 },
+    /// A constraint segment's two ends are at one location ([`check_constrained`]).
+    ZeroLengthConstraint { constraint: usize },
+    /// A constraint segment is not a union of mesh edges: from vertex `at` (the segment's
+    /// start, or the last vertex reached along it) no edge continues along the segment
+    /// ([`check_constrained`]).
+    ConstraintNotCovered { constraint: usize, at: u32 },
 }
 
 impl fmt::Display for Problem {
@@ -100,6 +108,17 @@ impl fmt::Display for Problem {
             Problem::RepeatedTriangle { first, second } => {
                 write!(f, "triangles {first} and {second} are the same triangle")
             }
+            Problem::ConstraintOutOfRange { constraint, index } => write!(
+                f,
+                "constraint {constraint} refers to point {index}, which does not exist"
+            ),
+            Problem::ZeroLengthConstraint { constraint } => {
+                write!(f, "constraint {constraint} has zero length")
+            }
+            Problem::ConstraintNotCovered { constraint, at } => write!(
+                f,
+                "constraint {constraint} is not a union of edges: no edge continues along it from vertex {at}"
+            ),
         }
     }
 }
@@ -211,7 +230,76 @@ fn input_problems(points: &[[f64; 2]], triangles: &[[u32; 3]]) -> CheckReport {
 
 /// Validates a mesh against its points. See the module docs for what is checked.
 pub fn check(points: &[[f64; 2]], triangles: &[[u32; 3]]) -> CheckReport {
+    check_with(points, triangles, None)
+}
+
+/// Validates a constrained Delaunay triangulation (CDT) of `points` with the constraint
+/// segments `constraints` (pairs of point indices), exactly and independently of the engines.
+///
+/// A mesh passes if and only if
+///
+/// 1. it passes checks 1–6 of [`check`] (a triangulation of the distinct points covering their
+///    convex hull exactly once, `2V − H − 2` triangles);
+/// 2. every constraint is in range, of nonzero length, and a union of mesh edges: from its
+///    first end, edges collinear with it (exact `orient2d = 0`) lead, each strictly closer,
+///    to its other end (ends that are duplicates resolve to the vertex at their location);
+/// 3. every interior edge that is not part of a constraint is locally Delaunay under the
+///    perturbation of [`check_subset`]: the opposite vertex is strictly outside (after the
+///    perturbation) the circle of the triangle on the other side.
+///
+/// No mesh edge can cross a constraint properly: by 1 the edges of the mesh cross nowhere,
+/// and by 2 each constraint is made of them. With the perturbation no four points are
+/// cocircular, so the CDT is unique, and 3 characterises it (the constrained Delaunay lemma:
+/// a triangulation whose unconstrained edges are all locally Delaunay is the CDT; Chew 1989,
+/// Shewchuk 2008 "General-dimensional constrained Delaunay and constrained regular
+/// triangulations, I", Lemma 5). Constraints on the hull are hull edges and are not tested.
+///
+/// ```
+/// let pts = [[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0], [0.9, 0.9]];
+/// let plain = tingrow::triangulate(&pts)?;
+/// // The diagonal 1–3 is no Delaunay edge: the plain mesh is no CDT with it as a constraint.
+/// assert!(!tingrow::check_constrained_flat(&pts, &plain.triangles, &[[1, 3]]).is_valid());
+/// let cdt = tingrow::Triangulation::builder().constraints(&[[1, 3]]).build(&pts)?;
+/// assert!(tingrow::check_constrained_flat(&pts, &cdt.triangles, &[[1, 3]]).is_valid());
+/// # Ok::<(), tingrow::Error>(())
+/// ```
+pub fn check_constrained(
+    points: &[[f64; 2]],
+    triangles: &[[u32; 3]],
+    constraints: &[[u32; 2]],
+) -> CheckReport {
+    check_with(points, triangles, Some(constraints))
+}
+
+/// [`check_constrained`] on a flat index list (3 per triangle).
+pub fn check_constrained_flat(
+    points: &[[f64; 2]],
+    triangles: &[u32],
+    constraints: &[[u32; 2]],
+) -> CheckReport {
+    let tris: Vec<[u32; 3]> = triangles
+        .chunks_exact(3)
+        .map(|c| [c[0], c[1], c[2]])
+        .collect();
+    check_constrained(points, &tris, constraints)
+}
+
+fn check_with(
+    points: &[[f64; 2]],
+    triangles: &[[u32; 3]],
+    constraints: Option<&[[u32; 2]]>,
+) -> CheckReport {
     let mut report = input_problems(points, triangles);
+    for (k, seg) in constraints.unwrap_or(&[]).iter().enumerate() {
+        for &index in seg {
+            if index as usize >= points.len() {
+                report.add(Problem::ConstraintOutOfRange {
+                    constraint: k,
+                    index,
+                });
+            }
+        }
+    }
     if !report.is_valid() {
         return report;
     }
@@ -221,7 +309,17 @@ pub fn check(points: &[[f64; 2]], triangles: &[[u32; 3]]) -> CheckReport {
     report.distinct_points = distinct;
     check_orientation(&pts, triangles, &mut report);
     let used_by = check_locations_used(triangles, &location, &reps, &mut report);
-    let boundary = check_edges(&pts, triangles, &location, &mut report);
+    let constrained = constraints.map(|segments| {
+        let ends = |v: u32| used_by[location[v as usize] as usize];
+        constraint_edges(&pts, triangles, segments, ends, &mut report)
+    });
+    let boundary = check_edges(
+        &pts,
+        triangles,
+        &location,
+        constrained.as_deref(),
+        &mut report,
+    );
 
     // Boundary against the hull (as location pairs).
     let hull = hull_locations(&pts, &reps);
@@ -247,6 +345,85 @@ pub fn check(points: &[[f64; 2]], triangles: &[[u32; 3]]) -> CheckReport {
         });
     }
     report
+}
+
+/// The mesh edges that make up the constraints, as sorted undirected keys (`lo << 32 | hi`,
+/// mesh vertex indices); a constraint that is not a union of edges is reported. `ends` names
+/// the mesh vertex at a point's location (`u32::MAX`: none, reported elsewhere).
+fn constraint_edges(
+    pts: &[[f64; 2]],
+    triangles: &[[u32; 3]],
+    segments: &[[u32; 2]],
+    ends: impl Fn(u32) -> u32,
+    report: &mut CheckReport,
+) -> Vec<u64> {
+    // Neighbours of every vertex (both directions of every half-edge), compressed rows.
+    let n = pts.len();
+    let mut start = vec![0u32; n + 1];
+    for tri in triangles {
+        for &v in tri {
+            start[v as usize + 1] += 2;
+        }
+    }
+    for i in 1..=n {
+        start[i] += start[i - 1];
+    }
+    let mut fill = start.clone();
+    let mut adj = vec![0u32; start[n] as usize];
+    for tri in triangles {
+        for k in 0..3 {
+            let (u, v) = (tri[k], tri[(k + 1) % 3]);
+            adj[fill[u as usize] as usize] = v;
+            fill[u as usize] += 1;
+            adj[fill[v as usize] as usize] = u;
+            fill[v as usize] += 1;
+        }
+    }
+    let lex = |p: [f64; 2], q: [f64; 2]| p[0].total_cmp(&q[0]).then(p[1].total_cmp(&q[1]));
+    let mut keys: Vec<u64> = Vec::new();
+    for (k, &[i, j]) in segments.iter().enumerate() {
+        let (a, b) = (ends(i), ends(j));
+        if a == u32::MAX || b == u32::MAX {
+            continue;
+        }
+        if pts[a as usize] == pts[b as usize] {
+            report.add(Problem::ZeroLengthConstraint { constraint: k });
+            continue;
+        }
+        let (pa, pb) = (pts[a as usize], pts[b as usize]);
+        // Along the segment, lexicographic order is monotone: a vertex is closer to `b` than
+        // `cur` iff it is strictly between them in that order (or is `b`).
+        let towards = lex(pa, pb);
+        let mut cur = a;
+        while cur != b {
+            let pc = pts[cur as usize];
+            let next = adj[start[cur as usize] as usize..start[cur as usize + 1] as usize]
+                .iter()
+                .copied()
+                .find(|&w| {
+                    let pw = pts[w as usize];
+                    orient(pa, pb, pw) == 0.0
+                        && lex(pc, pw) == towards
+                        && lex(pw, pb) != towards.reverse()
+                });
+            match next {
+                Some(w) => {
+                    keys.push(((cur.min(w) as u64) << 32) | cur.max(w) as u64);
+                    cur = w;
+                }
+                None => {
+                    report.add(Problem::ConstraintNotCovered {
+                        constraint: k,
+                        at: cur,
+                    });
+                    break;
+                }
+            }
+        }
+    }
+    keys.sort_unstable();
+    keys.dedup();
+    keys
 }
 
 /// The distinct locations: `location[i]` numbers point `i`'s location (in lexicographic
@@ -322,10 +499,15 @@ fn check_locations_used(
 /// undirected edge is a run of equal keys: one entry is a boundary edge, two of opposite
 /// directions are an interior edge (tested for local Delaunay on the spot), anything else
 /// repeats. Returns the boundary edges as location pairs.
+///
+/// With `constrained` (sorted keys of the constraint edges, [`constraint_edges`]) those edges
+/// are not tested and the others are tested under the perturbation (the CDT is unique only
+/// with it); without, the unperturbed test accepts every Delaunay triangulation.
 fn check_edges(
     pts: &[[f64; 2]],
     triangles: &[[u32; 3]],
     location: &[u32],
+    constrained: Option<&[u64]>,
     report: &mut CheckReport,
 ) -> Vec<(u32, u32)> {
     let key = |e: &[u32; 3]| ((e[0] as u64) << 32) | e[1] as u64;
@@ -369,14 +551,23 @@ fn check_edges(
             let (u, v) = (lo, hi);
             let w = third(&triangles[t as usize], u, v);
             let w2 = third(&triangles[t2 as usize], u, v);
-            report.interior_edges += 1;
             let (pu, pv, pw, pw2) = (
                 pts[u as usize],
                 pts[v as usize],
                 pts[w as usize],
                 pts[w2 as usize],
             );
-            if robust::incircle(c(pu), c(pv), c(pw), c(pw2)) > 0.0 {
+            let bad = match constrained {
+                None => robust::incircle(c(pu), c(pv), c(pw), c(pw2)) > 0.0,
+                Some(keys) if keys.binary_search(&key(&edges[i])).is_ok() => false,
+                Some(_) => perturbed_in_circle(pu, pv, pw, pw2),
+            };
+            let tested = match constrained {
+                Some(keys) => keys.binary_search(&key(&edges[i])).is_err(),
+                None => true,
+            };
+            report.interior_edges += tested as usize;
+            if bad {
                 report.add(Problem::NotDelaunay {
                     triangle: t as usize,
                     neighbour: t2 as usize,

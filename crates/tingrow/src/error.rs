@@ -98,6 +98,33 @@ pub enum Error {
         /// The vertex index it gives.
         vertex: u32,
     },
+    /// A constraint segment names a point that does not exist.
+    ConstraintOutOfRange {
+        /// Position of the segment in the constraint list (0-based).
+        constraint: usize,
+        /// The index it gives.
+        index: u32,
+        /// Number of input points.
+        points: usize,
+    },
+    /// A constraint segment's endpoints are one point: the same index twice, or two exact
+    /// duplicates merged into one vertex by the duplicate policy.
+    ZeroLengthConstraint {
+        /// Position of the segment in the constraint list (0-based).
+        constraint: usize,
+        /// First endpoint (input index).
+        a: u32,
+        /// Second endpoint (input index).
+        b: u32,
+    },
+    /// Two constraint segments cross at a point that is not an input point (segments that
+    /// meet at an input point are split there and are fine).
+    ConstraintsCross {
+        /// One segment, as its input index pair (the earlier one in the constraint list).
+        first: [u32; 2],
+        /// The other segment, as its input index pair.
+        second: [u32; 2],
+    },
 }
 
 impl Error {
@@ -119,6 +146,9 @@ impl Error {
             Error::InvalidInterval => "invalid-interval",
             Error::TooManyLevels { .. } => "too-many-levels",
             Error::InvalidTriangle { .. } => "invalid-triangle",
+            Error::ConstraintOutOfRange { .. } => "constraint-out-of-range",
+            Error::ZeroLengthConstraint { .. } => "zero-length-constraint",
+            Error::ConstraintsCross { .. } => "constraints-cross",
         }
     }
 }
@@ -209,6 +239,29 @@ impl fmt::Display for Error {
                 f,
                 "triangle {triangle} refers to point {vertex}, which does not exist"
             ),
+            Error::ConstraintOutOfRange {
+                constraint,
+                index,
+                points,
+            } => write!(
+                f,
+                "constraint {constraint} refers to point {index}, but there are only {points} points"
+            ),
+            Error::ZeroLengthConstraint { constraint, a, b } => {
+                if a == b {
+                    write!(f, "constraint {constraint} ({a} -> {b}) has zero length: both ends are point {a}")
+                } else {
+                    write!(
+                        f,
+                        "constraint {constraint} ({a} -> {b}) has zero length: points {a} and {b} are at the same location"
+                    )
+                }
+            }
+            Error::ConstraintsCross { first, second } => write!(
+                f,
+                "constraint {} -> {} crosses constraint {} -> {} (not at an input point)",
+                first[0], first[1], second[0], second[1]
+            ),
         }
     }
 }
@@ -258,6 +311,15 @@ pub enum Invariant {
         /// Second endpoint.
         b: u32,
     },
+    /// Inserting the constraint segment `a — b` (working ids mapped to input indices) found
+    /// the mesh around it inconsistent (no triangle towards `b`, a crossed hull edge, or a
+    /// cavity whose new triangles do not close up).
+    ConstraintWalk {
+        /// Start of the piece being inserted.
+        a: u32,
+        /// Its end.
+        b: u32,
+    },
     /// The exact validator rejected the result (builds with debug assertions).
     NotDelaunay {
         /// Number of problems the validator reported.
@@ -274,6 +336,7 @@ impl Invariant {
             Invariant::PointMissing { .. } => "point-missing",
             Invariant::StartEdge { .. } => "start-edge",
             Invariant::NoThirdPoint { .. } => "no-third-point",
+            Invariant::ConstraintWalk { .. } => "constraint-walk",
             Invariant::NotDelaunay { .. } => "not-delaunay",
         }
     }
@@ -286,7 +349,8 @@ impl Invariant {
             }
             Invariant::EdgeUsedTwice { a, b }
             | Invariant::StartEdge { a, b }
-            | Invariant::NoThirdPoint { a, b } => vec![("a", a as usize), ("b", b as usize)],
+            | Invariant::NoThirdPoint { a, b }
+            | Invariant::ConstraintWalk { a, b } => vec![("a", a as usize), ("b", b as usize)],
             Invariant::PointMissing { point } => vec![("point", point as usize)],
             Invariant::NotDelaunay { problems } => vec![("problems", problems)],
         }
@@ -304,6 +368,10 @@ impl Invariant {
                 b: map(b),
             },
             Invariant::NoThirdPoint { a, b } => Invariant::NoThirdPoint {
+                a: map(a),
+                b: map(b),
+            },
+            Invariant::ConstraintWalk { a, b } => Invariant::ConstraintWalk {
                 a: map(a),
                 b: map(b),
             },
@@ -332,6 +400,10 @@ impl fmt::Display for Invariant {
             Invariant::NoThirdPoint { a, b } => write!(
                 f,
                 "the queued edge {a} -> {b} has no point on its left but is not a hull edge"
+            ),
+            Invariant::ConstraintWalk { a, b } => write!(
+                f,
+                "inserting the constraint piece {a} -> {b} found the mesh inconsistent"
             ),
             Invariant::NotDelaunay { problems } => write!(
                 f,

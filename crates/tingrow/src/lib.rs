@@ -37,6 +37,7 @@
 
 mod builder;
 mod check;
+mod constrain;
 mod contour;
 mod control;
 mod error;
@@ -61,7 +62,10 @@ mod stats;
 mod triangulation;
 
 pub use builder::{triangulate, TriangulationBuilder};
-pub use check::{check, check_flat, check_subset, CheckReport, Problem};
+pub use check::{
+    check, check_constrained, check_constrained_flat, check_flat, check_subset, CheckReport,
+    Problem,
+};
 pub use contour::{contour_levels, contours, ContourLine};
 pub use control::{Control, NoControl};
 pub use error::{Error, Invariant};

@@ -151,6 +151,8 @@ pub(crate) struct RunOptions<'c> {
     /// Halo of the multi-core engine's tiles, in mean point spacings.
     pub halo: f64,
     pub control: &'c dyn Control,
+    /// Constraint segments (input index pairs), inserted after growth ([`crate::constrain`]).
+    pub constraints: &'c [[u32; 2]],
 }
 
 impl Default for RunOptions<'_> {
@@ -162,6 +164,7 @@ impl Default for RunOptions<'_> {
             tiles_per_thread: 4,
             halo: 6.0,
             control: &NoControl,
+            constraints: &[],
         }
     }
 }

@@ -71,10 +71,69 @@ fn run_steps(
 ) -> Result<Triangulation, Error> {
     let mut preds = Predicates::default();
     let (work, engine_input) = prepare(set, options.duplicates, threads > 1, &mut preds)?;
-    let grown = grow(&work, engine_input, options, seed, threads, &mut preds)
+    let mut grown = grow(&work, engine_input, options, seed, threads, &mut preds)
         .map_err(|e| e.map_points(|v| work.ids[v as usize]))?;
     self_check(&work.coords, &grown.triangles, options.algorithm)?;
-    Ok(finish(work, grown, options.algorithm, preds))
+    let constrained = if options.constraints.is_empty() {
+        Vec::new()
+    } else {
+        constrain(&work, &mut grown, options.constraints, &mut preds)
+            .map_err(|e| e.map_points(|v| work.ids[v as usize]))?
+    };
+    Ok(finish(work, grown, options.algorithm, preds, constrained))
+}
+
+/// Inserts the constraint segments (input indices) into the grown mesh; returns the flag of
+/// every half-edge.
+fn constrain(
+    work: &Working,
+    grown: &mut Grown,
+    constraints: &[[u32; 2]],
+    preds: &mut Predicates,
+) -> Result<Vec<bool>, Error> {
+    let mut pos_of_input = vec![crate::NONE; work.input_points];
+    for (p, &i) in work.ids.iter().enumerate() {
+        pos_of_input[i as usize] = p as u32;
+    }
+    for &(dup, rep) in &work.merged {
+        pos_of_input[dup as usize] = pos_of_input[rep as usize];
+    }
+    let segments = crate::constrain::to_working(constraints, &pos_of_input)?;
+    drop(pos_of_input);
+    let flags = crate::constrain::insert(
+        &work.coords,
+        &mut grown.triangles,
+        &mut grown.halfedges,
+        &segments,
+        constraints,
+        preds,
+    )?;
+    self_check_constrained(&work.coords, &grown.triangles, &segments)?;
+    Ok(flags)
+}
+
+/// The exact constrained validator on every constrained result in self-check builds.
+#[cfg(any(debug_assertions, feature = "self-check"))]
+fn self_check_constrained(
+    coords: &[Point],
+    triangles: &[u32],
+    segments: &[[u32; 2]],
+) -> Result<(), Error> {
+    let report = crate::check::check_constrained_flat(coords, triangles, segments);
+    if !report.is_valid() {
+        return Err(Error::Internal {
+            algorithm: Algorithm::Growth,
+            invariant: Invariant::NotDelaunay {
+                problems: report.problem_count,
+            },
+        });
+    }
+    Ok(())
+}
+
+#[cfg(not(any(debug_assertions, feature = "self-check")))]
+fn self_check_constrained(_: &[Point], _: &[u32], _: &[[u32; 2]]) -> Result<(), Error> {
+    Ok(())
 }
 
 /// The working points after [`prepare`]: distinct, in index order (working ids are
@@ -402,7 +461,13 @@ fn self_check(_: &[Point], _: &[u32], _: Algorithm) -> Result<(), Error> {
 }
 
 /// Step 3: the output in input indices, `vertex_of`, and the statistics.
-fn finish(work: Working, grown: Grown, algorithm: Algorithm, preds: Predicates) -> Triangulation {
+fn finish(
+    work: Working,
+    grown: Grown,
+    algorithm: Algorithm,
+    preds: Predicates,
+    constrained: Vec<bool>,
+) -> Triangulation {
     let ended = Instant::now();
     let Working {
         coords,
@@ -461,6 +526,7 @@ fn finish(work: Working, grown: Grown, algorithm: Algorithm, preds: Predicates) 
         halfedges,
         hull,
         vertex_of,
+        constrained,
         stats,
     }
 }

@@ -13,6 +13,8 @@ use crate::stats::Stats;
 /// * `hull`: the convex hull's vertices, counter-clockwise, collinear boundary points included.
 /// * `vertex_of[i]`: the input index whose point represents input point `i` (`i` itself unless
 ///   `i` was an exact duplicate merged into another point).
+/// * `constrained`: with constraint segments ([`TriangulationBuilder::constraints`](crate::TriangulationBuilder::constraints)), one flag per half-edge,
+///   true on both sides of every edge that is (part of) a segment; empty without segments.
 #[derive(Clone, Debug, Default)]
 pub struct Triangulation {
     /// Vertex indices, 3 per triangle, counter-clockwise.
@@ -23,6 +25,8 @@ pub struct Triangulation {
     pub hull: Vec<u32>,
     /// Representative input index of every input point.
     pub vertex_of: Vec<u32>,
+    /// Constrained flag of every half-edge (empty when no constraints were given).
+    pub constrained: Vec<bool>,
     /// Counters and timings.
     pub stats: Stats,
 }
@@ -47,6 +51,39 @@ impl Triangulation {
         self.triangles.chunks_exact(3).map(|c| [c[0], c[1], c[2]])
     }
 
+    /// True if half-edge `e` is (part of) a constraint segment.
+    pub fn is_constrained(&self, e: u32) -> bool {
+        self.constrained.get(e as usize).copied().unwrap_or(false)
+    }
+
+    /// The constrained edges, once each, as `[from, to]` input indices (the side whose twin is
+    /// larger or absent).
+    pub fn constrained_edges(&self) -> Vec<[u32; 2]> {
+        (0..self.constrained.len() as u32)
+            .filter(|&e| {
+                self.constrained[e as usize] && {
+                    let t = self.halfedges[e as usize];
+                    t == crate::NONE || t > e
+                }
+            })
+            .map(|e| {
+                [
+                    self.triangles[e as usize],
+                    self.triangles[Self::next_halfedge(e) as usize],
+                ]
+            })
+            .collect()
+    }
+
+    /// True if `u — v` is an edge of the mesh (either direction). Linear in the mesh size.
+    pub fn has_edge(&self, u: u32, v: u32) -> bool {
+        (0..self.triangles.len() as u32).any(|e| {
+            self.triangles[e as usize] == u && self.triangles[Self::next_halfedge(e) as usize] == v
+                || self.triangles[e as usize] == v
+                    && self.triangles[Self::next_halfedge(e) as usize] == u
+        })
+    }
+
     /// The next half-edge in the same triangle (counter-clockwise).
     pub fn next_halfedge(e: u32) -> u32 {
         crate::mesh::next_halfedge(e)
@@ -59,7 +96,7 @@ impl Triangulation {
 }
 
 /// Two triangulations are equal when their meshes are: `triangles`, `halfedges`, `hull` and
-/// `vertex_of`. `stats` is not compared (it holds wall-clock seconds, which differ from run to
+/// `vertex_of` (and `constrained`). `stats` is not compared (it holds wall-clock seconds, which differ from run to
 /// run of the same input).
 impl PartialEq for Triangulation {
     fn eq(&self, other: &Self) -> bool {
@@ -67,6 +104,7 @@ impl PartialEq for Triangulation {
             && self.halfedges == other.halfedges
             && self.hull == other.hull
             && self.vertex_of == other.vertex_of
+            && self.constrained == other.constrained
     }
 }
 
