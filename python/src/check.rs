@@ -112,6 +112,18 @@ fn problem(py: Python<'_>, p: &tingrow::Problem) -> PyResult<Problem> {
                 ("neighbour", neighbour as u64),
             ],
         ),
+        P::ConstraintOutOfRange { constraint, index } => (
+            "constraint-out-of-range",
+            vec![("constraint", constraint as u64), ("index", index as u64)],
+        ),
+        P::ZeroLengthConstraint { constraint } => (
+            "zero-length-constraint",
+            vec![("constraint", constraint as u64)],
+        ),
+        P::ConstraintNotCovered { constraint, at } => (
+            "constraint-not-covered",
+            vec![("constraint", constraint as u64), ("at", at as u64)],
+        ),
         _ => ("other", vec![]),
     };
     let dict = PyDict::new(py);
@@ -128,17 +140,26 @@ fn problem(py: Python<'_>, p: &tingrow::Problem) -> PyResult<Problem> {
 /// Validates `triangles` ((m, 3) integer indices) as the Delaunay triangulation of `points`
 /// ((n, 2) or (n, 3)), exactly: orientation, overlap, coverage of every distinct point, the
 /// convex hull and the empty-circle property of every interior edge. Returns a `CheckReport`;
-/// `report.is_valid()` says whether it passed, `report.problems` what is wrong.
+/// `report.is_valid()` says whether it passed, `report.problems` what is wrong. With
+/// `constraints` ((k, 2) point indices) it validates the constrained Delaunay triangulation.
 #[pyfunction]
+#[pyo3(signature = (points, triangles, constraints = None))]
 pub fn check(
     py: Python<'_>,
     points: &Bound<'_, PyAny>,
     triangles: &Bound<'_, PyAny>,
+    constraints: Option<Bound<'_, PyAny>>,
 ) -> PyResult<CheckReport> {
     let input = points::points_array(points, "points")?;
     let xy = points::xy_copy(&input)?;
     let tris = points::triangles_copy(triangles)?;
-    let report = py.detach(|| tingrow::check(&xy, &tris));
+    let segments = constraints
+        .map(|c| points::constraints_copy(&c))
+        .transpose()?;
+    let report = py.detach(|| match &segments {
+        Some(segs) => tingrow::check_constrained(&xy, &tris, segs),
+        None => tingrow::check(&xy, &tris),
+    });
     let problems = report
         .problems
         .iter()

@@ -3,7 +3,8 @@
 //! Every `tingrow::Error` becomes an instance of a subclass of `tingrow.TriangulationError`
 //! (itself a `ValueError`) named after [`tingrow::Error::kind`], with the core's message and
 //! the variant's fields as attributes (`kind` always; `index`, `distinct`, `count`, `max`,
-//! `bits`, `points`, `z`, `limit` where the variant has them; for `internal`, `algorithm`,
+//! `bits`, `points`, `z`, `limit`, `constraint`, `a`, `b`, `first`, `second` where the variant
+//! has them; for `internal`, `algorithm`,
 //! `invariant` and the invariant's fields). Wrong shapes and dtypes of
 //! arguments are reported here too, as `ValueError` / `TypeError` naming the expected shape.
 //! No other module builds an exception.
@@ -93,6 +94,28 @@ create_exception!(
 
 create_exception!(
     tingrow,
+    ConstraintOutOfRangeError,
+    TriangulationError,
+    "A constraint names a point that does not exist: row `constraint` of the constraints gives \
+     `index`, but there are `points` points."
+);
+create_exception!(
+    tingrow,
+    ZeroLengthConstraintError,
+    TriangulationError,
+    "A constraint's two ends are one point (`a` == `b`, or exact duplicates merged into one \
+     vertex); `constraint` is its row."
+);
+create_exception!(
+    tingrow,
+    ConstraintsCrossError,
+    TriangulationError,
+    "Two constraints cross at a point that is not an input point; `first` and `second` are \
+     their (a, b) index pairs."
+);
+
+create_exception!(
+    tingrow,
     ReadError,
     PyOSError,
     "A point file could not be read. `kind` is the reader's error kind (\"parse\", \"corrupt\", \
@@ -118,6 +141,18 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("InternalError", py.get_type::<InternalError>())?;
     m.add("CancelledError", py.get_type::<CancelledError>())?;
     m.add("ThreadPoolError", py.get_type::<ThreadPoolError>())?;
+    m.add(
+        "ConstraintOutOfRangeError",
+        py.get_type::<ConstraintOutOfRangeError>(),
+    )?;
+    m.add(
+        "ZeroLengthConstraintError",
+        py.get_type::<ZeroLengthConstraintError>(),
+    )?;
+    m.add(
+        "ConstraintsCrossError",
+        py.get_type::<ConstraintsCrossError>(),
+    )?;
     m.add("ReadError", py.get_type::<ReadError>())?;
     Ok(())
 }
@@ -163,6 +198,27 @@ pub fn triangulation_error(py: Python<'_>, error: &tingrow::Error) -> PyErr {
             vec![("threads", threads)],
         ),
         E::Internal { invariant, .. } => (InternalError::new_err(message), invariant.fields()),
+        E::ConstraintOutOfRange {
+            constraint,
+            index,
+            points,
+        } => (
+            ConstraintOutOfRangeError::new_err(message),
+            vec![
+                ("constraint", constraint),
+                ("index", index as usize),
+                ("points", points),
+            ],
+        ),
+        E::ZeroLengthConstraint { constraint, a, b } => (
+            ZeroLengthConstraintError::new_err(message),
+            vec![
+                ("constraint", constraint),
+                ("a", a as usize),
+                ("b", b as usize),
+            ],
+        ),
+        E::ConstraintsCross { .. } => (ConstraintsCrossError::new_err(message), vec![]),
         // A kind added to the core later still arrives as the family's base class.
         _ => (TriangulationError::new_err(message), vec![]),
     };
@@ -180,6 +236,10 @@ pub fn triangulation_error(py: Python<'_>, error: &tingrow::Error) -> PyErr {
     }
     for (name, v) in fields {
         let _ = value.setattr(name, v);
+    }
+    if let E::ConstraintsCross { first, second } = *error {
+        let _ = value.setattr("first", (first[0], first[1]));
+        let _ = value.setattr("second", (second[0], second[1]));
     }
     err
 }
@@ -261,8 +321,13 @@ pub fn masked(argument: &str) -> PyErr {
 
 /// `ValueError` for a triangle index that cannot be a point index at all.
 pub fn bad_index(row: usize, column: usize, value: i64) -> PyErr {
+    bad_index_in("triangles", row, column, value)
+}
+
+/// `ValueError` for an entry of an index array (`argument`) that is not a point index.
+pub fn bad_index_in(argument: &str, row: usize, column: usize, value: i64) -> PyErr {
     PyValueError::new_err(format!(
-        "triangles[{row}, {column}] = {value} is not a point index (indices are 0 .. 2**32 - 2)"
+        "{argument}[{row}, {column}] = {value} is not a point index (indices are 0 .. 2**32 - 2)"
     ))
 }
 

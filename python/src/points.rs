@@ -189,34 +189,48 @@ pub fn xy_copy(points: &PointsArray<'_>) -> PyResult<Vec<[f64; 2]>> {
 
 /// The triangles argument of `check`: an (m, 3) array-like of integers, as `u32` triples.
 pub fn triangles_copy(obj: &Bound<'_, PyAny>) -> PyResult<Vec<[u32; 3]>> {
-    const SHAPE: &str = "(m, 3)";
-    let array = numeric_array(obj, "triangles", SHAPE, "integers", "iuf")?;
+    index_rows::<3>(obj, "triangles", "(m, 3)")
+}
+
+/// The constraints argument of `triangulate` and `check`: a (k, 2) array-like of integers
+/// (point indices), as `u32` pairs.
+pub fn constraints_copy(obj: &Bound<'_, PyAny>) -> PyResult<Vec<[u32; 2]>> {
+    index_rows::<2>(obj, "constraints", "(k, 2)")
+}
+
+/// An (m, K) array-like of non-negative integers below 2^32 − 1, as rows.
+fn index_rows<const K: usize>(
+    obj: &Bound<'_, PyAny>,
+    argument: &str,
+    shape_text: &str,
+) -> PyResult<Vec<[u32; K]>> {
+    let array = numeric_array(obj, argument, shape_text, "integers", "iuf")?;
     let shape = array.shape().to_vec();
-    // An empty list arrives as a 1-D float array: "no triangles".
+    // An empty list arrives as a 1-D float array: "no rows".
     if shape == [0] {
         return Ok(Vec::new());
     }
     if array.dtype().kind() == b'f' {
         let name = array.dtype().str()?.to_string();
-        return Err(errors::wrong_dtype("triangles", SHAPE, "integers", &name));
+        return Err(errors::wrong_dtype(argument, shape_text, "integers", &name));
     }
-    if shape.len() != 2 || shape[1] != 3 {
-        return Err(errors::wrong_shape("triangles", SHAPE, &shape));
+    if shape.len() != 2 || shape[1] != K {
+        return Err(errors::wrong_shape(argument, shape_text, &shape));
     }
     let a = as_int64(&array)?;
     let readonly = a.try_readonly()?;
     let view = readonly.as_array();
     let mut out = Vec::with_capacity(shape[0]);
     for (row, t) in view.outer_iter().enumerate() {
-        let mut tri = [0u32; 3];
-        for k in 0..3 {
+        let mut r = [0u32; K];
+        for k in 0..K {
             let v = t[k];
             if !(0..u32::MAX as i64).contains(&v) {
-                return Err(errors::bad_index(row, k, v));
+                return Err(errors::bad_index_in(argument, row, k, v));
             }
-            tri[k] = v as u32;
+            r[k] = v as u32;
         }
-        out.push(tri);
+        out.push(r);
     }
     Ok(out)
 }

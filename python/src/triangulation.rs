@@ -27,6 +27,8 @@ pub struct Triangulation {
     vertex_of: Py<PyAny>,
     stats: Py<Stats>,
     neighbors: PyOnceLock<Py<PyAny>>,
+    /// Boolean flag of every half-edge (made on first use, all false, without constraints).
+    constrained: PyOnceLock<Py<PyAny>>,
 }
 
 #[pymethods]
@@ -59,6 +61,20 @@ impl Triangulation {
     #[getter]
     fn vertex_of(&self, py: Python<'_>) -> Py<PyAny> {
         self.vertex_of.clone_ref(py)
+    }
+
+    /// (3m,) bool: true on both sides of every edge that is (part of) a constraint.
+    #[getter]
+    fn constrained(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        if let Some(c) = self.constrained.get(py) {
+            return Ok(c.clone_ref(py));
+        }
+        let n = self.halfedges.bind(py).len()?;
+        let array = Array1::from_elem(n, false)
+            .into_pyarray(py)
+            .into_any()
+            .unbind();
+        Ok(self.constrained.get_or_init(py, || array).clone_ref(py))
     }
 
     /// Counters and timings of the run.
@@ -173,6 +189,7 @@ impl Triangulation {
             Py<PyAny>,
             Py<PyAny>,
             Bound<'py, PyDict>,
+            Py<PyAny>,
         ),
     )> {
         let rebuild = py
@@ -187,6 +204,7 @@ impl Triangulation {
                 self.hull.clone_ref(py),
                 self.vertex_of.clone_ref(py),
                 self.stats.get().as_dict(py)?,
+                self.constrained(py)?,
             ),
         ))
     }
@@ -243,9 +261,18 @@ pub fn wrap(
         halfedges,
         hull,
         vertex_of,
+        constrained,
         stats,
         ..
     } = tri;
+    let flags = PyOnceLock::new();
+    if !constrained.is_empty() {
+        let array = Array1::from_vec(constrained)
+            .into_pyarray(py)
+            .into_any()
+            .unbind();
+        let _ = flags.set(py, array);
+    }
     let m = triangles.len() / 3;
     let triangles = Array2::from_shape_vec((m, 3), ids_to_i32(triangles))
         .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?;
@@ -263,12 +290,14 @@ pub fn wrap(
             .unbind(),
         stats: Py::new(py, Stats::new(stats))?,
         neighbors: PyOnceLock::new(),
+        constrained: flags,
     })
 }
 
 /// Unpickling of a `Triangulation` (the arrays as pickled; see `__reduce__`).
 #[pyfunction]
-#[pyo3(name = "_rebuild_triangulation")]
+#[pyo3(name = "_rebuild_triangulation", signature = (points, triangles, halfedges, hull, vertex_of, stats, constrained = None))]
+#[allow(clippy::too_many_arguments)]
 pub fn rebuild_triangulation(
     py: Python<'_>,
     points: Py<PyAny>,
@@ -277,7 +306,12 @@ pub fn rebuild_triangulation(
     hull: Py<PyAny>,
     vertex_of: Py<PyAny>,
     stats: &Bound<'_, PyDict>,
+    constrained: Option<Py<PyAny>>,
 ) -> PyResult<Triangulation> {
+    let flags = PyOnceLock::new();
+    if let Some(c) = constrained {
+        let _ = flags.set(py, c);
+    }
     Ok(Triangulation {
         points,
         triangles,
@@ -286,6 +320,7 @@ pub fn rebuild_triangulation(
         vertex_of,
         stats: Py::new(py, Stats::from_dict(stats)?)?,
         neighbors: PyOnceLock::new(),
+        constrained: flags,
     })
 }
 
@@ -322,7 +357,9 @@ pub fn parse_options(algorithm: &str, duplicates: &str, threads: i64) -> PyResul
 /// "highest"/"lowest" duplicate policies). `algorithm` is "growth", "paper-a", "paper-b" or
 /// "paper-c"; `duplicates` is "first", "last", "highest" or "lowest"; `threads` is 1 by
 /// default, 0 for all cores. `progress(done, total)` is called about every 65 536 triangles
-/// (returning False cancels); `cancel` is a `CancelToken`.
+/// (returning False cancels); `cancel` is a `CancelToken`. `constraints`: a (k, 2) integer
+/// array of point indices, segments every one of which the result contains as a union of
+/// edges (the constrained Delaunay triangulation).
 ///
 /// Returns a `Triangulation` whose `triangles` (int32, counter-clockwise) index `points`.
 /// Raises a `TriangulationError` subclass named after the core's error kind, `ValueError` or
@@ -332,7 +369,8 @@ pub fn parse_options(algorithm: &str, duplicates: &str, threads: i64) -> PyResul
 /// >>> tingrow.triangulate([[0, 0], [1, 0], [0, 1], [1, 1]]).triangles.shape
 /// (2, 3)
 #[pyfunction]
-#[pyo3(signature = (points, *, algorithm = "growth", duplicates = "first", threads = 1, progress = None, cancel = None))]
+#[pyo3(signature = (points, *, algorithm = "growth", duplicates = "first", threads = 1, progress = None, cancel = None, constraints = None))]
+#[allow(clippy::too_many_arguments)]
 pub fn triangulate(
     py: Python<'_>,
     points: &Bound<'_, PyAny>,
@@ -341,8 +379,13 @@ pub fn triangulate(
     threads: i64,
     progress: Option<Bound<'_, PyAny>>,
     cancel: Option<Bound<'_, CancelToken>>,
+    constraints: Option<Bound<'_, PyAny>>,
 ) -> PyResult<Triangulation> {
     let options = parse_options(algorithm, duplicates, threads)?;
+    let segments = match &constraints {
+        Some(c) => points::constraints_copy(c)?,
+        None => Vec::new(),
+    };
     if let Some(p) = &progress {
         if !p.is_callable() {
             return Err(errors::not_callable("progress", p)?);
@@ -365,6 +408,7 @@ pub fn triangulate(
             .duplicates(options.duplicates)
             .threads(options.threads)
             .control(&control)
+            .constraints(&segments)
             .build_point_set(set)
     });
     if let Some(e) = control.take_error() {

@@ -127,3 +127,16 @@ def reference_startinpy():
         yield startinpy
     finally:
         sys.modules["startinpy"] = blocked
+
+
+@contextlib.contextmanager
+def reference_triangle():
+    """The real ``triangle`` module (Shewchuk's Triangle), for comparisons only (blocked for
+    the rest of the session, like every other triangulator)."""
+    blocked = sys.modules.pop("triangle", None)
+    try:
+        import triangle
+
+        yield triangle
+    finally:
+        sys.modules["triangle"] = blocked

@@ -86,7 +86,7 @@ class InternalError(TriangulationError):
     input. No wrong mesh is returned; please report it with the input. ``algorithm`` names
     the algorithm (``"paper-a"``, ...), ``invariant`` the broken invariant
     (``"too-few-triangles"``, ``"edge-used-twice"``, ``"point-missing"``, ``"start-edge"``,
-    ``"no-third-point"``, ``"not-delaunay"``); the invariant's numbers are attributes too
+    ``"no-third-point"``, ``"constraint-walk"``, ``"not-delaunay"``); the invariant's numbers are attributes too
     (``made`` and ``expected``, ``a`` and ``b``, ``point``, or ``problems``)."""
 
     algorithm: str
@@ -102,6 +102,38 @@ class ThreadPoolError(TriangulationError):
     threads may succeed."""
 
     threads: int
+
+class ConstraintOutOfRangeError(TriangulationError):
+    """A constraint names a point that does not exist: row ``constraint`` of the
+    constraints gives ``index``, but there are ``points`` points."""
+
+    constraint: int
+    index: int
+    points: int
+
+class ZeroLengthConstraintError(TriangulationError):
+    """A constraint's two ends are one point: the same index twice, or two exact duplicates
+    merged into one vertex. ``constraint`` is its row, ``a`` and ``b`` its ends."""
+
+    constraint: int
+    a: int
+    b: int
+
+class ConstraintsCrossError(TriangulationError):
+    """Two constraints cross at a point that is not an input point (segments that meet at
+    an input point are split there and are fine). ``first`` and ``second`` are their
+    ``(a, b)`` index pairs, the earlier row first.
+
+    >>> import tingrow
+    >>> try:
+    ...     tingrow.triangulate([[0, 0], [2, 0], [2, 2], [0, 2]], constraints=[[0, 2], [1, 3]])
+    ... except tingrow.ConstraintsCrossError as e:
+    ...     print(e.kind, e.first, e.second)
+    constraints-cross (0, 2) (1, 3)
+    """
+
+    first: tuple[int, int]
+    second: tuple[int, int]
 
 class CancelToken:
     """Cancels the :func:`triangulate` calls it is passed to, from any thread.
@@ -240,6 +272,18 @@ class Triangulation:
         array([0, 1, 2, 1], dtype=int32)
         """
     @property
+    def constrained(self) -> npt.NDArray[np.bool_]:
+        """(3m,) bool: ``constrained[e]`` is true if half-edge ``e`` is (part of) one of the
+        ``constraints`` given to :func:`triangulate`, on both sides of the edge; all false
+        without constraints.
+
+        >>> import tingrow
+        >>> pts = [[0, 0], [2, 0], [2, 2], [0, 2], [0.9, 0.9]]
+        >>> tri = tingrow.triangulate(pts, constraints=[[1, 3]])
+        >>> int(tri.constrained.sum())  # the edge 1-3, both half-edges
+        2
+        """
+    @property
     def stats(self) -> Stats:
         """Counters and timings of the run."""
     def to_matplotlib(self) -> object:
@@ -312,6 +356,7 @@ def triangulate(
     threads: int = 1,
     progress: Optional[Callable[[int, int], object]] = None,
     cancel: Optional[CancelToken] = None,
+    constraints: Optional[npt.ArrayLike] = None,
 ) -> Triangulation:
     """The Delaunay triangulation of the x, y columns of ``points``, computed exactly.
 
@@ -337,6 +382,23 @@ def triangulate(
         the run and is re-raised.
     cancel
         A :class:`CancelToken`; cancelling it stops the run with :class:`CancelledError`.
+    constraints
+        A (k, 2) integer array-like of point indices: segments (breaklines) the result must
+        contain. The result is then the *constrained* Delaunay triangulation: every segment
+        is a union of edges (a segment through input points is split at them; see
+        ``Triangulation.constrained``) and every other edge is locally Delaunay under the
+        same tie-break, so it is unique, the same for any input order and thread count.
+        An end that is an exact duplicate resolves to its representative. Raises
+        :class:`ConstraintsCrossError` for segments that cross away from input points,
+        :class:`ConstraintOutOfRangeError`, :class:`ZeroLengthConstraintError`.
+
+        >>> import tingrow
+        >>> pts = [[0, 0], [2, 0], [2, 2], [0, 2], [0.9, 0.9]]
+        >>> tri = tingrow.triangulate(pts, constraints=[[1, 3]])
+        >>> tingrow.check(pts, tri.triangles, constraints=[[1, 3]]).is_valid()
+        True
+        >>> tingrow.check(pts, tri.triangles).is_valid()  # not Delaunay without the constraint
+        False
 
     Returns
     -------
@@ -383,7 +445,11 @@ def triangulate(
     [0, 3, 2, 3]
     """
 
-def check(points: npt.ArrayLike, triangles: npt.ArrayLike) -> CheckReport:
+def check(
+    points: npt.ArrayLike,
+    triangles: npt.ArrayLike,
+    constraints: Optional[npt.ArrayLike] = None,
+) -> CheckReport:
     """Validates ``triangles`` as the Delaunay triangulation of ``points``, exactly.
 
     A mesh passes if and only if every triangle is strictly counter-clockwise, no directed
@@ -398,6 +464,12 @@ def check(points: npt.ArrayLike, triangles: npt.ArrayLike) -> CheckReport:
         An (n, 2) or (n, 3) array-like of numbers (a third column is ignored).
     triangles
         An (m, 3) array-like of integer indices into ``points``.
+    constraints
+        A (k, 2) array-like of point indices: validate the *constrained* Delaunay
+        triangulation instead. Every constraint must be a union of mesh edges, and every
+        interior edge that is not part of one must be locally Delaunay (exact incircle, ties
+        broken by the engines' symbolic perturbation, so the CDT is unique). Problems of
+        kind "constraint-not-covered", "constraint-out-of-range", "zero-length-constraint".
 
     >>> import tingrow
     >>> points = [[0, 0], [1, 0], [0, 1], [1, 1]]
