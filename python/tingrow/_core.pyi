@@ -645,6 +645,7 @@ def _rebuild_triangulation(
     hull: npt.ArrayLike,
     vertex_of: npt.ArrayLike,
     stats: dict[str, object],
+    constrained: Optional[npt.ArrayLike] = None,
 ) -> Triangulation:
     """Unpickles a :class:`Triangulation` (what its ``__reduce__`` returns)."""
 

@@ -2,6 +2,7 @@
 //! into one line on stderr and a non-zero exit code (never a panic backtrace). Each command
 //! lives in its own module under `commands/`.
 
+mod breaklines;
 mod commands;
 mod context;
 mod error;

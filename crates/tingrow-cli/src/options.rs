@@ -31,6 +31,9 @@ pub struct TinOptions {
     /// Threads (0 = all cores, the default).
     #[arg(long, value_name = "N", default_value_t = 0)]
     pub threads: usize,
+
+    #[arg(long, value_name = "LINES", num_args = 1.., help = crate::breaklines::HELP)]
+    pub breaklines: Vec<std::path::PathBuf>,
 }
 
 /// Refuses a `--max-edge` that is not a positive length.

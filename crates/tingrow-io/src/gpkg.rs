@@ -397,13 +397,23 @@ fn build(
 pub(crate) fn write_tin(
     path: &Path,
     mesh: &MeshRef<'_>,
+    edges: &[[u32; 2]],
     control: &dyn tingrow::Control,
 ) -> Result<(), IoError> {
+    let constrained: std::collections::HashSet<(u32, u32)> = edges
+        .iter()
+        .map(|e| (e[0].min(e[1]), e[0].max(e[1])))
+        .collect();
+    let attributes: &[&str] = if edges.is_empty() {
+        &[]
+    } else {
+        &["constrained_edges"]
+    };
     build(path, |conn| {
         let err = sql_err(path);
         let srs_id = create_base(conn, path, mesh.crs)?;
         conn.execute_batch("BEGIN").map_err(&err)?;
-        let mut layer = create_layer(conn, path, TIN_LAYER, "POLYGON", true, &[], srs_id)?;
+        let mut layer = create_layer(conn, path, TIN_LAYER, "POLYGON", true, attributes, srs_id)?;
         let mut wkb = Vec::with_capacity(13 + 4 * 24);
         let mut blob = Vec::with_capacity(200);
         let total = mesh.triangles.len() as u64 / 3;
@@ -430,7 +440,18 @@ pub(crate) fn write_tin(
                 wkb.extend_from_slice(&z.to_le_bytes());
                 env = [env[0].min(x), env[1].max(x), env[2].min(y), env[3].max(y)];
             }
-            layer.add(path, &wkb, env, &[], &mut blob)?;
+            if edges.is_empty() {
+                layer.add(path, &wkb, env, &[], &mut blob)?;
+            } else {
+                let bits: u32 = (0..3)
+                    .filter(|&k| {
+                        let (u, v) = (t[k], t[(k + 1) % 3]);
+                        constrained.contains(&(u.min(v), u.max(v)))
+                    })
+                    .map(|k| 1 << k)
+                    .sum();
+                layer.add(path, &wkb, env, &[f64::from(bits)], &mut blob)?;
+            }
         }
         let bounds = layer.bounds;
         drop(layer);
@@ -763,4 +784,138 @@ pub(crate) fn read_tin(path: &Path) -> Result<Mesh, IoError> {
         mesh.z = Some(z);
     }
     Ok(mesh)
+}
+
+/// Reads every feature layer of a GeoPackage as breaklines: LineStrings, MultiLineStrings,
+/// Polygons and MultiPolygons (rings closed), 2-D, Z, M or ZM; any other geometry type is an
+/// error naming the layer and feature.
+pub(crate) fn read_lines(path: &Path, out: &mut crate::Breaklines) -> Result<(), IoError> {
+    let err = sql_err(path);
+    let mut magic = [0u8; 16];
+    {
+        use std::io::Read;
+        let mut f = std::fs::File::open(path).map_err(|e| IoError::from_io(path, e))?;
+        let n = f.read(&mut magic).map_err(|e| IoError::from_io(path, e))?;
+        if n < 16 || &magic != b"SQLite format 3\0" {
+            return Err(corrupt(path, "not a GeoPackage (not an SQLite database)"));
+        }
+    }
+    let conn = Connection::open_with_flags(
+        path,
+        OpenFlags::SQLITE_OPEN_READ_ONLY | OpenFlags::SQLITE_OPEN_NO_MUTEX,
+    )
+    .map_err(&err)?;
+    let layers: Vec<(String, String)> = {
+        let mut q = conn
+            .prepare(
+                "SELECT table_name, column_name FROM gpkg_geometry_columns ORDER BY table_name",
+            )
+            .map_err(|e| corrupt(path, format!("not a GeoPackage: {e}")))?;
+        let rows = q
+            .query_map([], |r| Ok((r.get(0)?, r.get(1)?)))
+            .map_err(&err)?;
+        rows.collect::<Result<_, _>>().map_err(&err)?
+    };
+    for (table, column) in layers {
+        let mut q = conn
+            .prepare(&format!(
+                "SELECT \"{}\" FROM \"{}\" ORDER BY rowid",
+                column.replace('"', "\"\""),
+                table.replace('"', "\"\"")
+            ))
+            .map_err(&err)?;
+        let mut rows = q.query([]).map_err(&err)?;
+        let mut next_feature: u64 = 0;
+        while let Some(row) = rows.next().map_err(&err)? {
+            let feature = next_feature;
+            next_feature += 1;
+            let at = |msg: String| {
+                corrupt(path, format!("layer {table}: {msg}")).at(crate::Location::Face(feature))
+            };
+            let blob: Option<Vec<u8>> = row.get(0).map_err(&err)?;
+            let Some(blob) = blob else { continue };
+            if blob.len() < 8 || &blob[..2] != b"GP" {
+                return Err(at(
+                    "a geometry is not GeoPackage binary (no 'GP' magic)".into()
+                ));
+            }
+            let flags = blob[3];
+            if flags & 0b0001_0000 != 0 {
+                continue; // empty geometry
+            }
+            let envelope = match (flags >> 1) & 0b111 {
+                0 => 0,
+                1 => 32,
+                2 | 3 => 48,
+                4 => 64,
+                e => return Err(at(format!("invalid envelope code {e}"))),
+            };
+            let mut w = Wkb {
+                bytes: blob.get(8 + envelope..).unwrap_or(&[]),
+                pos: 0,
+                little: true,
+            };
+            match wkb_lines(&mut w, out, 0) {
+                Some(Ok(())) => {}
+                Some(Err(base)) => {
+                    return Err(IoError::new(
+                        IoErrorKind::Unsupported,
+                        path,
+                        format!(
+                            "layer {table}: unknown geometry (WKB type {base}): breaklines are LineStrings or Polygons"
+                        ),
+                    )
+                    .at(crate::Location::Face(feature)))
+                }
+                None => return Err(at("a geometry ends early".into())),
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Adds the lines of one WKB geometry; `Some(Err(type))` for a type that is no line or
+/// polygon, `None` when the bytes end early.
+fn wkb_lines(w: &mut Wkb<'_>, out: &mut crate::Breaklines, depth: u32) -> Option<Result<(), u32>> {
+    w.little = w.u8()? == 1;
+    let (base, z, m) = wkb_type(w.u32()?);
+    let dims = 2 + usize::from(z) + usize::from(m);
+    let ring = |w: &mut Wkb<'_>| -> Option<Vec<[f64; 3]>> {
+        let n = w.u32()? as usize;
+        if n.checked_mul(dims * 8)? > w.remaining() {
+            return None;
+        }
+        let mut pts = Vec::with_capacity(n);
+        for _ in 0..n {
+            let x = w.f64()?;
+            let y = w.f64()?;
+            let zv = if z { w.f64()? } else { f64::NAN };
+            if m {
+                w.f64()?;
+            }
+            pts.push([x, y, if zv.is_finite() { zv } else { f64::NAN }]);
+        }
+        Some(pts)
+    };
+    match base {
+        2 => {
+            let pts = ring(w)?;
+            out.add_line(&pts, false);
+        }
+        3 => {
+            for _ in 0..w.u32()? {
+                let pts = ring(w)?;
+                out.add_line(&pts, true);
+            }
+        }
+        5 | 6 | 7 if depth < 4 => {
+            for _ in 0..w.u32()? {
+                if let Err(b) = wkb_lines(w, out, depth + 1)? {
+                    return Some(Err(b));
+                }
+            }
+        }
+        other => return Some(Err(other)),
+    }
+    Some(Ok(()))
 }

@@ -40,6 +40,7 @@
 //! # Ok(()) }
 //! ```
 
+mod breaklines;
 mod classes;
 mod crs;
 mod error;
@@ -58,6 +59,7 @@ mod ply;
 mod points;
 mod text;
 
+pub use breaklines::{read_breaklines, Breaklines};
 pub use classes::{class_code, class_name, CLASS_NAMES};
 pub use crs::Crs;
 pub use error::{shorten, IoError, IoErrorKind, Location, QUOTE_LIMIT};
@@ -65,7 +67,8 @@ pub use geotiff::{write_geotiff, RasterSpec, STRIP_BYTES};
 pub use gpkg::{CONTOUR_LAYER, TIN_LAYER};
 pub use lines::{write_contours, LineFormat};
 pub use mesh::{
-    is_mesh_file, read_mesh, write_mesh, write_mesh_with, Mesh, MeshFormat, MeshRef, WrittenFiles,
+    is_mesh_file, read_mesh, write_mesh, write_mesh_with, write_mesh_with_edges, Mesh, MeshFormat,
+    MeshRef, WrittenFiles,
 };
 pub use output::{check_output_path, is_stdout, write_file_atomically};
 pub use points::{

@@ -192,6 +192,22 @@ pub fn write_mesh_with(
     mesh: &MeshRef<'_>,
     control: &dyn tingrow::Control,
 ) -> Result<WrittenFiles, IoError> {
+    write_mesh_with_edges(path, format, mesh, &[], control)
+}
+
+/// [`write_mesh_with`], marking the constrained edges `edges` (pairs of point indices) where
+/// the format can: PLY gets an `edge` element (`property int vertex1`, `property int
+/// vertex2`, indices into its vertices; edges with an endpoint no triangle uses are left
+/// out), GeoPackage a `constrained_edges` attribute per triangle (bit k, value 1, 2 or 4, set
+/// when the ring's edge from vertex k to vertex k + 1 is constrained). The other formats have
+/// no place for them and are written as by [`write_mesh_with`].
+pub fn write_mesh_with_edges(
+    path: &Path,
+    format: Option<MeshFormat>,
+    mesh: &MeshRef<'_>,
+    edges: &[[u32; 2]],
+    control: &dyn tingrow::Control,
+) -> Result<WrittenFiles, IoError> {
     let format = format
         .or_else(|| MeshFormat::from_path(path))
         .ok_or_else(|| unknown_extension(path, "ply, obj, off, geojson, node/ele, csv, gpkg"))?;
@@ -228,7 +244,7 @@ pub fn write_mesh_with(
     let (order, remap) = compact(n, mesh.triangles);
     let paths = match format {
         MeshFormat::Ply => {
-            ply::write(path, mesh, &order, &remap, control)?;
+            ply::write(path, mesh, &order, &remap, edges, control)?;
             vec![path.to_path_buf()]
         }
         MeshFormat::Obj => obj::write(path, mesh, &order, &remap, control)?,
@@ -242,7 +258,7 @@ pub fn write_mesh_with(
         }
         MeshFormat::Triangle => node_ele::write(path, mesh, &order, &remap, control)?,
         MeshFormat::GeoPackage => {
-            gpkg::write_tin(path, mesh, control)?;
+            gpkg::write_tin(path, mesh, edges, control)?;
             vec![path.to_path_buf()]
         }
         MeshFormat::IndexCsv => unreachable!("handled above"),

@@ -639,9 +639,15 @@ pub(crate) fn write(
     mesh: &MeshRef<'_>,
     order: &[u32],
     remap: &[u32],
+    edges: &[[u32; 2]],
     control: &dyn tingrow::Control,
 ) -> Result<(), IoError> {
     let pending = PendingFile::create(path)?;
+    let edges: Vec<[u32; 2]> = edges
+        .iter()
+        .map(|e| [remap[e[0] as usize], remap[e[1] as usize]])
+        .filter(|e| e[0] != u32::MAX && e[1] != u32::MAX)
+        .collect();
     let per_vertex =
         24 + u64::from(mesh.classification.is_some()) + 2 * u64::from(mesh.intensity.is_some());
     let total = order.len() as u64 * per_vertex + mesh.triangles.len() as u64 / 3 * 13;
@@ -671,9 +677,16 @@ pub(crate) fn write(
         h.push_str("property ushort intensity\n");
     }
     h.push_str(&format!(
-        "element face {}\nproperty list uchar int vertex_indices\nend_header\n",
+        "element face {}\nproperty list uchar int vertex_indices\n",
         mesh.triangles.len() / 3
     ));
+    if !edges.is_empty() {
+        h.push_str(&format!(
+            "element edge {}\nproperty int vertex1\nproperty int vertex2\n",
+            edges.len()
+        ));
+    }
+    h.push_str("end_header\n");
     w.write_all(h.as_bytes()).map_err(&err)?;
     for &i in order {
         let i = i as usize;
@@ -697,6 +710,10 @@ pub(crate) fn write(
         }
         w.write_all(&rec).map_err(&err)?;
     }
+    for e in &edges {
+        w.write_all(&(e[0] as i32).to_le_bytes()).map_err(&err)?;
+        w.write_all(&(e[1] as i32).to_le_bytes()).map_err(&err)?;
+    }
     w.flush().map_err(&err)?;
     drop(w);
     pending.commit()
@@ -713,5 +730,5 @@ pub(crate) fn write_points(path: &Path, cloud: &PointCloud) -> Result<(), IoErro
         intensity: cloud.intensity.as_deref(),
         crs: cloud.crs.as_ref(),
     };
-    write(path, &mesh, &order, &order, &tingrow::NoControl)
+    write(path, &mesh, &order, &order, &[], &tingrow::NoControl)
 }

@@ -23,6 +23,7 @@ Examples:
   tingrow check points.csv mesh.ele --format json
   tingrow check tile.laz dtm.gpkg --class ground --subset   (a TIN trimmed by --max-edge)
   tingrow check a.laz b.laz tin.ply                         (the points of both files)
+  tingrow check tile.laz dtm.ply --class ground --breaklines kerbs.geojson   (a constrained TIN)
 
 Exit status: 0 if the mesh is a Delaunay triangulation of the points, 3 if not (the problems
 are listed), 1 if a file cannot be read. Every test is exact (orientation and incircle signs
@@ -47,6 +48,9 @@ pub struct Args {
 
     #[command(flatten)]
     pub input: PointOptions,
+
+    #[arg(long, value_name = "LINES", num_args = 1.., help = crate::breaklines::HELP)]
+    pub breaklines: Vec<PathBuf>,
 
     /// How to print the verdict on stdout: text or json.
     #[arg(long, value_name = "FORMAT", default_value = "text", value_parser = PossibleValuesParser::new(["text", "json"]))]
@@ -75,13 +79,26 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
     let (points_files, mesh_path) = args.files.split_at(args.files.len() - 1);
     let mesh_path: &Path = &mesh_path[0];
     let input = load_inputs(ctx, points_files, &args.input)?;
-    let cloud = input.cloud;
+    let mut cloud = input.cloud;
     let points_label = input.label;
+    if !args.breaklines.is_empty() && (args.subset || input.triangles.is_some()) {
+        return Err(CliError::new(
+            "--breaklines: check a whole constrained TIN against point files (not with --subset or mesh POINTS)",
+        ));
+    }
+    let segments = if args.breaklines.is_empty() {
+        None
+    } else {
+        Some(crate::breaklines::join(&args.breaklines, &mut cloud)?.segments)
+    };
     let mesh = tingrow_io::read_mesh(mesh_path, format)?;
-    let run_check = |pts: &[[f64; 2]], tris: &[u32]| {
+    // `constraints`: the segments in the indices of `pts`.
+    let run_check = |pts: &[[f64; 2]], tris: &[u32], constraints: Option<&[[u32; 2]]>| {
         if args.subset {
             let t: Vec<[u32; 3]> = tris.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
             tingrow::check_subset(pts, &t)
+        } else if let Some(c) = constraints {
+            tingrow::check_constrained_flat(pts, tris, c)
         } else {
             tingrow::check_flat(pts, tris)
         }
@@ -102,7 +119,7 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
                 }
             )));
         }
-        run_check(&cloud.xy, &mesh.triangles)
+        run_check(&cloud.xy, &mesh.triangles, segments.as_deref())
     } else if args.subset {
         // Every mesh vertex must be a point; the triangles are mapped onto the points, and
         // all the points take part in the empty-circle test.
@@ -132,7 +149,7 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
             .flatten()
             .map(|&v| to_point[v as usize])
             .collect();
-        run_check(&cloud.xy, &tris)
+        run_check(&cloud.xy, &tris, None)
     } else {
         // The vertex set must be the distinct point set, exactly.
         let mut points: HashMap<(u64, u64), usize> = HashMap::with_capacity(cloud.len());
@@ -166,7 +183,16 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
             }
         }
         extra += missing;
-        run_check(&mesh.xy, &mesh.triangles)
+        // The segments onto the mesh's vertices (an end that is no vertex is reported above).
+        let on_mesh: Option<Vec<[u32; 2]>> = segments.as_ref().map(|segs| {
+            segs.iter()
+                .filter_map(|s| {
+                    let v = |i: u32| seen.get(&key(cloud.xy[i as usize])).map(|&v| v as u32);
+                    Some([v(s[0])?, v(s[1])?])
+                })
+                .collect()
+        });
+        run_check(&mesh.xy, &mesh.triangles, on_mesh.as_deref())
     };
     let valid = report.is_valid() && extra == 0;
     if args.format == "json" {
@@ -222,6 +248,8 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
         mesh_path.display(),
         points_label,
         match (valid, args.subset) {
+            (true, false) if segments.is_some() => "valid constrained Delaunay triangulation",
+            (false, false) if segments.is_some() => "NOT the constrained Delaunay triangulation",
             (true, false) => "valid Delaunay triangulation",
             (false, false) => "NOT a Delaunay triangulation",
             (true, true) => "every triangle is Delaunay",

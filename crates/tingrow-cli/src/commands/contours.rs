@@ -112,11 +112,18 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
         )));
     }
     check_max_edge(args.max_edge)?;
-    let build = Build::growth(&args.tin);
+    let mut build = Build::growth(&args.tin);
     let mut input = load_inputs(ctx, &args.inputs, &args.points)?;
     if let Some(code) = args.crs {
         input.cloud.crs = Some(tingrow_io::Crs::from_epsg(code));
     }
+    crate::breaklines::apply(
+        &args.tin.breaklines,
+        &mut input.cloud,
+        input.triangles.is_some(),
+        &input.label,
+        &mut build,
+    )?;
     let cloud = &input.cloud;
     if !cloud.has_z {
         return Err(CliError::new(format!(

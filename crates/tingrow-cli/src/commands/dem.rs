@@ -137,7 +137,7 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
     let crs_option = args.crs.map(Crs::from_epsg);
 
     let Input {
-        cloud,
+        mut cloud,
         triangles: given,
         label,
         first,
@@ -148,7 +148,19 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
             "{label}: the points have no z to make a DEM of"
         )));
     }
-    let build = Build::growth(&args.tin);
+    let mut build = Build::growth(&args.tin);
+    if !args.tin.breaklines.is_empty() && method == tingrow::Method::Natural {
+        return Err(CliError::new(
+            "--breaklines: natural-neighbour interpolation needs the unconstrained Delaunay TIN; use --method linear or nearest",
+        ));
+    }
+    crate::breaklines::apply(
+        &args.tin.breaklines,
+        &mut cloud,
+        given.is_some(),
+        &label,
+        &mut build,
+    )?;
     if cloud.len() < 3 {
         // No box to speak of: the triangulation's own error says why.
         triangulate(ctx, &first, &cloud, &build)?;

@@ -131,6 +131,7 @@ fn make(
             algorithm: Algorithm::Growth,
             duplicates,
             threads: 1,
+            constraints: Vec::new(),
         },
     )?;
     let t = Instant::now();

@@ -26,6 +26,14 @@ Examples:
   tingrow triangulate a.laz b.laz --class ground -o dtm.gpkg   (points of both, in that order)
   tingrow triangulate tile.laz --format ply -o - | other-tool  (standard output; stats go to stderr)
   tingrow triangulate dtm.ply -o dtm.gpkg                      (a mesh input: converted as it is)
+  tingrow triangulate tile.laz --class ground --breaklines kerbs.geojson -o dtm.ply  (constrained TIN)
+
+Breaklines (--breaklines, GeoJSON or GeoPackage LineStrings and Polygons): every segment is an
+edge of the TIN, or a union of edges where it passes through points (the constrained Delaunay
+triangulation). The line vertices join the points; a vertex at the same (x, y) as a point
+replaces it: the line's z wins (2-D lines take z from the points' TIN). Crossing lines are an
+error (constraints-cross). PLY marks the constrained edges in an `edge` element, GeoPackage in
+the attribute `constrained_edges` (bit k: the edge from the ring's vertex k to k + 1).
 
 Output formats (from the extension or --format):
   ply       binary PLY, x/y/z as double; LAS classification and intensity; CRS comment
@@ -84,6 +92,8 @@ pub struct Build {
     pub algorithm: Algorithm,
     pub duplicates: Duplicates,
     pub threads: usize,
+    /// Constraint segments (point indices; from `--breaklines`).
+    pub constraints: Vec<[u32; 2]>,
 }
 
 impl Build {
@@ -97,6 +107,7 @@ impl Build {
             algorithm,
             duplicates: tin.duplicates,
             threads: tin.threads,
+            constraints: Vec::new(),
         }
     }
 }
@@ -121,6 +132,7 @@ pub fn triangulate(
         .algorithm(build.algorithm)
         .duplicates(build.duplicates)
         .threads(build.threads)
+        .constraints(&build.constraints)
         .control(&progress);
     let result = if build.duplicates.needs_z() {
         builder.build_with_z(&cloud.xy, &cloud.z)
@@ -128,8 +140,20 @@ pub fn triangulate(
         builder.build(&cloud.xy)
     };
     progress.finish();
+    let at = |v: u32| {
+        let p = cloud.xy[v as usize];
+        format!("({}, {})", p[0], p[1])
+    };
     let tri = result.map_err(|e| match e {
         tingrow::Error::Cancelled => CliError::new("interrupted"),
+        tingrow::Error::ConstraintsCross { first, second } => CliError::new(format!(
+            "{}: breaklines cross: the segment {} - {} crosses {} - {} away from a vertex (constraints-cross)",
+            path.display(),
+            at(first[0]),
+            at(first[1]),
+            at(second[0]),
+            at(second[1])
+        )),
         e => CliError::core(path, e),
     })?;
     Ok((tri, t.elapsed().as_secs_f64()))
@@ -201,7 +225,7 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
     let format = mesh_format(&args.output, args.format.as_deref())?;
     tingrow_io::check_output_path(&args.output)?;
     check_max_edge(args.max_edge)?;
-    let build = Build::new(args.algorithm, &args.tin);
+    let mut build = Build::new(args.algorithm, &args.tin);
     let Input {
         mut cloud,
         triangles: given,
@@ -209,6 +233,13 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
         first,
         seconds: t_read,
     } = load_inputs(ctx, &args.inputs, &args.points)?;
+    let joined = crate::breaklines::apply(
+        &args.tin.breaklines,
+        &mut cloud,
+        given.is_some(),
+        &label,
+        &mut build,
+    )?;
     if let Some(code) = args.crs {
         cloud.crs = Some(tingrow_io::Crs::from_epsg(code));
     }
@@ -241,8 +272,13 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
         intensity: cloud.intensity.as_deref(),
         crs: cloud.crs.as_ref(),
     };
+    let edges = tri
+        .as_ref()
+        .map(|t| t.constrained_edges())
+        .unwrap_or_default();
     let progress = ctx.progress("writing");
-    let written = tingrow_io::write_mesh_with(&args.output, Some(format), &mesh, &progress)?;
+    let written =
+        tingrow_io::write_mesh_with_edges(&args.output, Some(format), &mesh, &edges, &progress)?;
     progress.finish();
     let t_write = t.elapsed().as_secs_f64();
 
@@ -294,6 +330,10 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
                     thousands(s.duplicates as u64),
                     build.duplicates.name()
                 ));
+            }
+            if let Some(j) = &joined {
+                line.push_str(&format!("{}, ", j.describe()));
+                extend(&mut value, json!({ "breaklines": j.stats() }));
             }
             line.push_str(&format!(
                 "{} triangles",

@@ -1,0 +1,218 @@
+//! `--breaklines`: constrained TINs of the real LiDAR sample from GeoJSON and GeoPackage
+//! lines, validated exactly by `tingrow check --breaklines`; the marked edges read back by
+//! independent readers (plyfile, GDAL); bad breakline files are one-line errors that leave no
+//! file behind.
+
+mod common;
+
+use common::{interop, listing, s, sample, tingrow};
+
+/// A polyline across the sample and a closed rectangle (a building footprint), with z.
+const LINES: &str = r#"{"type":"FeatureCollection","features":[
+{"type":"Feature","properties":{},"geometry":{"type":"LineString","coordinates":[[85702.0,447200.0,1.5],[85720.0,447230.0,1.5],[85738.0,447210.0,1.0]]}},
+{"type":"Feature","properties":{},"geometry":{"type":"Polygon","coordinates":[[[85705.0,447235.0,2.0],[85715.0,447235.0,2.0],[85715.0,447241.0,2.0],[85705.0,447241.0,2.0],[85705.0,447235.0,2.0]]]}}
+]}"#;
+
+#[test]
+fn a_constrained_tin_of_the_sample_validates_and_marks_its_edges() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let laz = sample("lidar_delft_small/small.laz");
+    let lines = dir.path().join("lines.geojson");
+    std::fs::write(&lines, LINES).expect("write");
+    let ply = dir.path().join("cdt.ply");
+    let gpkg = dir.path().join("cdt.gpkg");
+    for out in [&ply, &gpkg] {
+        let run = tingrow(&[
+            "triangulate",
+            s(&laz),
+            "--class",
+            "ground",
+            "--duplicates",
+            "lowest",
+            "--breaklines",
+            s(&lines),
+            "-o",
+            s(out),
+        ])
+        .ok();
+        assert!(
+            run.stderr.contains("2 breaklines (6 segments"),
+            "{}",
+            run.stderr
+        );
+        let check = tingrow(&[
+            "check",
+            s(&laz),
+            s(out),
+            "--class",
+            "ground",
+            "--breaklines",
+            s(&lines),
+        ])
+        .ok();
+        assert!(
+            check
+                .stderr
+                .contains("valid constrained Delaunay triangulation"),
+            "{}",
+            check.stderr
+        );
+    }
+    interop("check_breaklines.py", &[s(&ply), s(&gpkg), s(&lines), "6"]);
+
+    // Mutation check: the CDT checked against other breaklines (the rectangle moved) is
+    // rejected: its constraints are no union of edges.
+    let moved = dir.path().join("moved.geojson");
+    std::fs::write(&moved, LINES.replace("85705.0", "85706.5")).expect("write");
+    let run = tingrow(&[
+        "check",
+        s(&laz),
+        s(&ply),
+        "--class",
+        "ground",
+        "--breaklines",
+        s(&moved),
+    ]);
+    assert_eq!(run.code, 3, "{}\n{}", run.stdout, run.stderr);
+
+    // DEM and contours follow the constrained TIN; natural neighbours need the plain one.
+    let dem = dir.path().join("dem.tif");
+    tingrow(&[
+        "dem",
+        s(&laz),
+        "--class",
+        "ground",
+        "--duplicates",
+        "lowest",
+        "--resolution",
+        "0.5",
+        "--breaklines",
+        s(&lines),
+        "-o",
+        s(&dem),
+    ])
+    .ok();
+    assert!(dem.is_file());
+    tingrow(&[
+        "dem",
+        s(&laz),
+        "--class",
+        "ground",
+        "--method",
+        "natural",
+        "--resolution",
+        "0.5",
+        "--breaklines",
+        s(&lines),
+        "-o",
+        s(&dir.path().join("natural.tif")),
+    ])
+    .fails_with("natural-neighbour");
+    let contours = dir.path().join("contours.gpkg");
+    tingrow(&[
+        "contours",
+        s(&laz),
+        "--class",
+        "ground",
+        "--duplicates",
+        "lowest",
+        "--interval",
+        "0.25",
+        "--breaklines",
+        s(&lines),
+        "-o",
+        s(&contours),
+    ])
+    .ok();
+
+    // Contour lines as GeoPackage breaklines (2-D LineStrings, z from the points' TIN): they
+    // cross the TIN's triangles everywhere, never each other.
+    let plain_contours = dir.path().join("plain_contours.gpkg");
+    tingrow(&[
+        "contours",
+        s(&laz),
+        "--class",
+        "ground",
+        "--duplicates",
+        "lowest",
+        "--interval",
+        "0.5",
+        "-o",
+        s(&plain_contours),
+    ])
+    .ok();
+    let cdt2 = dir.path().join("cdt2.ply");
+    tingrow(&[
+        "triangulate",
+        s(&laz),
+        "--class",
+        "ground",
+        "--duplicates",
+        "lowest",
+        "--breaklines",
+        s(&plain_contours),
+        "-o",
+        s(&cdt2),
+    ])
+    .ok();
+    tingrow(&[
+        "check",
+        s(&laz),
+        s(&cdt2),
+        "--class",
+        "ground",
+        "--breaklines",
+        s(&plain_contours),
+    ])
+    .ok();
+}
+
+#[test]
+fn bad_breakline_files_are_one_line_errors_and_write_nothing() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let laz = sample("lidar_delft_small/small.laz");
+    let out = dir.path().join("out.ply");
+    let cases = [
+        (
+            "point.geojson",
+            r#"{"type":"FeatureCollection","features":[{"type":"Feature","geometry":{"type":"Point","coordinates":[85710,447220]}}]}"#,
+            "unknown geometry Point",
+        ),
+        (
+            "empty.geojson",
+            r#"{"type":"FeatureCollection","features":[]}"#,
+            "no lines",
+        ),
+        (
+            "cross.geojson",
+            r#"{"type":"FeatureCollection","features":[
+              {"type":"Feature","geometry":{"type":"LineString","coordinates":[[85705,447205,1],[85730,447235,1]]}},
+              {"type":"Feature","geometry":{"type":"LineString","coordinates":[[85705,447235,1],[85730,447205,1]]}}]}"#,
+            "breaklines cross",
+        ),
+        ("broken.geojson", "{\"type\": ", "not JSON"),
+        (
+            "lines.txt",
+            "0 0\n1 1\n",
+            "breaklines are read from GeoJSON",
+        ),
+    ];
+    for (name, text, needle) in cases {
+        let lines = dir.path().join(name);
+        std::fs::write(&lines, text).expect("write");
+        tingrow(&[
+            "triangulate",
+            s(&laz),
+            "--class",
+            "ground",
+            "--breaklines",
+            s(&lines),
+            "-o",
+            s(&out),
+        ])
+        .fails_with(needle);
+        assert!(!out.exists(), "{name}: a partial output was left");
+    }
+    let names = listing(dir.path());
+    assert!(names.iter().all(|n| !n.starts_with("out")), "{names:?}");
+}
