@@ -145,6 +145,9 @@ def test_public_names():
         tingrow.InternalError,
         tingrow.CancelledError,
         tingrow.ThreadPoolError,
+        tingrow.ConstraintOutOfRangeError,
+        tingrow.ZeroLengthConstraintError,
+        tingrow.ConstraintsCrossError,
     ):
         assert issubclass(error, tingrow.TriangulationError) and issubclass(error, ValueError)
 

@@ -908,7 +908,7 @@ fn wkb_lines(w: &mut Wkb<'_>, out: &mut crate::Breaklines, depth: u32) -> Option
                 out.add_line(&pts, true);
             }
         }
-        5 | 6 | 7 if depth < 4 => {
+        5..=7 if depth < 4 => {
             for _ in 0..w.u32()? {
                 if let Err(b) = wkb_lines(w, out, depth + 1)? {
                     return Some(Err(b));

@@ -217,6 +217,13 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
             cloud.len(),
             report.distinct_points
         );
+    } else if valid && segments.is_some() {
+        println!(
+            "{}",
+            report
+                .to_string()
+                .replacen("valid Delaunay", "valid constrained Delaunay", 1)
+        );
     } else if valid {
         println!("{report}");
     } else {
