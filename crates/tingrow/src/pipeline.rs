@@ -1,4 +1,4 @@
-//! The pipeline that connects the modules, in three steps with one job each:
+//! The pipeline that connects the modules, in steps with one job each:
 //!
 //! 1. [`prepare`]: the working copy's arrays, the index (which finds exact duplicates), the
 //!    duplicate policy, the hull and the triangle count `2V − H − 2`;
@@ -6,7 +6,9 @@
 //!    engine past the work budget, [`crate::fallback`]), tiles on several threads
 //!    ([`crate::parallel`]), a growth from a seed edge (for [`crate::region`]) or one of the
 //!    paper's algorithms ([`crate::paper`]);
-//! 3. [`finish`]: the output mapped to input indices, `vertex_of`, and the [`Stats`] (the
+//! 3. with constraint segments, [`crate::constrain`] inserts them into the grown mesh (the
+//!    constrained Delaunay triangulation, still in working ids);
+//! 4. [`finish`]: the output mapped to input indices, `vertex_of`, and the [`Stats`] (the
 //!    engines' counters are copied into them in one place, [`record_counters`]).
 
 use std::time::Instant;
