@@ -227,7 +227,8 @@ fn paths_of(path: &Bound<'_, PyAny>) -> PyResult<Vec<PathBuf>> {
 }
 
 /// Reads LAS/LAZ, CSV/TXT/XYZ or PLY point files with tingrow's Rust readers into a
-/// `PointCloud` (xy, z, classification, intensity, crs). `path` is a file or a list of files,
+/// `PointCloud` (xy, z, classification, intensity, crs). `path` is a file, a folder (its
+/// .las/.laz files by name), a pattern (`"tiles/*.laz"`) or a list of these,
 /// read in that order and concatenated as the CLI does with several INPUTs
 /// (`tingrow_io::read_points_many`). `classes` keeps only those LAS classes (codes or ASPRS
 /// names); `format` overrides the extension; `delimiter`, `header` and `columns` (0-based

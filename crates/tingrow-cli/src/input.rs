@@ -157,15 +157,12 @@ pub fn load(
 ) -> Result<Input, CliError> {
     assert!(!paths.is_empty(), "clap requires an INPUT");
     let t = Instant::now();
+    let paths = &tingrow_io::expand_inputs(paths)?[..];
     let mut kinds = Vec::with_capacity(paths.len());
     for p in paths {
         kinds.push(as_meshes || tingrow_io::is_mesh_file(p)?);
     }
-    let label = paths
-        .iter()
-        .map(|p| p.display().to_string())
-        .collect::<Vec<_>>()
-        .join(" + ");
+    let label = label_of(paths);
     if kinds.iter().any(|&m| m) && kinds.iter().any(|&m| !m) {
         let mesh = &paths[kinds.iter().position(|&m| m).expect("one")];
         let points = &paths[kinds.iter().position(|&m| !m).expect("one")];
@@ -241,4 +238,19 @@ pub fn load(
         first: paths[0].clone(),
         seconds: t.elapsed().as_secs_f64(),
     })
+}
+
+/// The INPUTs for messages: `a.laz`, `a.laz + b.laz`, or for more than three files
+/// `a.laz + ... + z.laz (500 files)`.
+pub fn label_of(paths: &[PathBuf]) -> String {
+    let name = |p: &PathBuf| p.display().to_string();
+    if paths.len() > 3 {
+        return format!(
+            "{} + ... + {} ({} files)",
+            name(&paths[0]),
+            name(&paths[paths.len() - 1]),
+            paths.len()
+        );
+    }
+    paths.iter().map(name).collect::<Vec<_>>().join(" + ")
 }

@@ -492,3 +492,82 @@ fn a_trimmed_tin_as_mesh_input_rasterises_like_the_same_trim_of_the_points() {
     }
     assert_eq!(accepted, 1);
 }
+
+#[test]
+fn folders_and_quoted_patterns_are_their_files_sorted_by_name() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let d = dir.path();
+    let tiles = d.join("tiles");
+    std::fs::create_dir(&tiles).expect("mkdir");
+    // Four 1 km tiles of a grid, written in an order that is not their names' order.
+    for (c, r) in [(1, 1), (0, 0), (1, 0), (0, 1)] {
+        let out = tiles.join(format!("{c}_{r}.laz"));
+        let place = format!("{c},{r}");
+        tingrow(&[
+            "generate",
+            "-o",
+            s(&out),
+            "--n",
+            "3000",
+            "--tile",
+            &place,
+            "-q",
+        ])
+        .ok();
+    }
+    std::fs::write(tiles.join("notes.txt"), "not a point file").expect("write");
+    let names: Vec<PathBuf> = ["0_0", "0_1", "1_0", "1_1"]
+        .iter()
+        .map(|n| tiles.join(format!("{n}.laz")))
+        .collect();
+    let explicit = d.join("explicit.ply");
+    let mut args = vec!["triangulate"];
+    args.extend(names.iter().map(|p| s(p)));
+    args.extend(["-o", s(&explicit), "-q"]);
+    tingrow(&args).ok();
+    let pattern = tiles.join("*.laz");
+    for (input, name) in [(s(&tiles), "folder.ply"), (s(&pattern), "pattern.ply")] {
+        let out = d.join(name);
+        tingrow(&["triangulate", input, "-o", s(&out), "-q"]).ok();
+        assert_eq!(
+            std::fs::read(&out).expect("read"),
+            std::fs::read(&explicit).expect("read"),
+            "{input}: the same mesh as the files listed by name"
+        );
+        tingrow(&["check", input, s(&out), "-q"]).ok();
+    }
+    let info = tingrow(&["info", s(&tiles)]).ok();
+    assert!(info.stderr.contains("(4 files)"), "{}", info.stderr);
+    // A folder without LAS/LAZ files and a pattern without a match are one-line errors.
+    let empty = d.join("empty");
+    std::fs::create_dir(&empty).expect("mkdir");
+    let out = d.join("never.ply");
+    tingrow(&["triangulate", s(&empty), "-o", s(&out)]).fails_with("holds no .las or .laz file");
+    let none = d.join("*.las");
+    tingrow(&["triangulate", s(&none), "-o", s(&out)]).fails_with("no file matches this pattern");
+    assert!(!out.exists());
+    // Tiles placed in a grid: --tile shifts by whole kilometres and gives each tile its own points.
+    let x_range = |p: &Path| -> [f64; 2] {
+        let text = tingrow(&["info", s(p)]).ok().stdout;
+        let line = text.lines().find(|l| l.starts_with('x')).expect("x line");
+        let v: Vec<f64> = line
+            .split_whitespace()
+            .filter_map(|w| w.parse().ok())
+            .collect();
+        [v[0], v[1]]
+    };
+    let (a, b) = (x_range(&names[0]), x_range(&names[2]));
+    assert!(a[0] >= 85_000.0 && a[1] <= 86_000.0, "{a:?}");
+    assert!(b[0] >= 86_000.0 && b[1] <= 87_000.0, "{b:?}");
+    assert_ne!(a[0] + 1000.0, b[0], "each tile has its own points");
+    tingrow(&[
+        "generate",
+        "-o",
+        s(&out),
+        "--distribution",
+        "grid",
+        "--tile",
+        "1,0",
+    ])
+    .fails_with("only the 1 km tiles");
+}

@@ -56,6 +56,7 @@ mod off;
 mod output;
 mod ply;
 mod points;
+mod sources;
 mod text;
 
 pub use classes::{class_code, class_name, CLASS_NAMES};
@@ -72,6 +73,7 @@ pub use points::{
     concatenate, read_points, read_points_many, read_points_with, Column, PointCloud, PointFormat,
     ReadOptions, SourceInfo,
 };
+pub use sources::expand_inputs;
 
 use std::path::Path;
 

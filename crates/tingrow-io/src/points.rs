@@ -389,7 +389,7 @@ pub fn read_points_with(
 }
 
 /// Reads several point files in the order given and concatenates their points in that order
-/// ([`concatenate`]): what every command that reads points does with its INPUTs, and what
+/// ([`concatenate`]); folders and patterns are expanded first ([`crate::expand_inputs`]): what every command that reads points does with its INPUTs, and what
 /// `tingrow.read_points` does with a list. `control` sees each file's progress in turn.
 ///
 /// ```
@@ -409,10 +409,11 @@ pub fn read_points_many<P: AsRef<Path>>(
     options: &ReadOptions,
     control: &dyn Control,
 ) -> Result<PointCloud, IoError> {
+    let paths = crate::expand_inputs(paths)?;
     let mut parts = Vec::with_capacity(paths.len());
     for p in paths {
-        let p = p.as_ref();
-        parts.push((p.to_path_buf(), read_points_with(p, options, control)?));
+        let cloud = read_points_with(&p, options, control)?;
+        parts.push((p, cloud));
     }
     concatenate(parts)
 }

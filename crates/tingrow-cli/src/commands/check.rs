@@ -32,7 +32,7 @@ by Shewchuk's adaptive predicates): no tolerance.";
 #[derive(clap::Args)]
 #[command(after_help = EXAMPLES)]
 pub struct Args {
-    /// The point files the mesh was made from (in the same order), then the mesh: .ply, .obj, .off, .geojson, .node/.ele, .gpkg, or an index .csv (rows of the points).
+    /// The point files the mesh was made from (in the same order; folders and quoted patterns as for triangulate), then the mesh: .ply, .obj, .off, .geojson, .node/.ele, .gpkg, or an index .csv (rows of the points).
     #[arg(required = true, num_args = 2.., value_name = "POINTS... MESH")]
     pub files: Vec<PathBuf>,
 

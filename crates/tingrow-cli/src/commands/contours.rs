@@ -33,7 +33,7 @@ const MAX_LEVELS: usize = 100_000;
 #[derive(clap::Args)]
 #[command(after_help = EXAMPLES)]
 pub struct Args {
-    /// Point files (read in this order) or mesh files (their triangles are used as they are).
+    /// Point files, folders (their .las/.laz files by name) or quoted patterns ('tiles/*.laz'), read in this order, or mesh files (their triangles are used as they are).
     #[arg(required = true, num_args = 1.., value_name = "INPUT")]
     pub inputs: Vec<PathBuf>,
 

@@ -38,7 +38,7 @@ GDAL_NODATA; BigTIFF when the file could pass 4 GiB. At most 2^32 cells.";
 #[derive(clap::Args)]
 #[command(after_help = EXAMPLES)]
 pub struct Args {
-    /// Point files (.las, .laz, .csv, .txt, .xyz, .ply; z is the value interpolated), read in this order; or mesh files (a Delaunay TIN, possibly trimmed), used as they are.
+    /// Point files (.las, .laz, .csv, .txt, .xyz, .ply; z is the value interpolated), folders (their .las/.laz files by name) or quoted patterns ('tiles/*.laz'), read in this order; or mesh files (a Delaunay TIN, possibly trimmed), used as they are.
     #[arg(required = true, num_args = 1.., value_name = "INPUT")]
     pub inputs: Vec<PathBuf>,
 

@@ -17,6 +17,7 @@ Examples:
   tingrow generate -o tile.laz --n 1000000
   tingrow generate -o points.csv --n 5000 --distribution uniform
   tingrow generate -o tile.las --n 200000 --seed 7
+  for c in 0 1; do for r in 0 1; do tingrow generate -o tiles/${c}_${r}.laz --tile $c,$r; done; done
 
 Distributions: lidar (a 1 km tile at RD New coordinates, denser along scan lines, EPSG:28992),
 uniform (a 1 km square at the same place); coordinates and z are whole millimetres. The shape
@@ -66,6 +67,40 @@ pub struct Args {
     /// Random seed (the same seed gives the same points).
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+
+    /// Place the 1 km tile (lidar, uniform) at column COL and row ROW of a grid of 1 km tiles: shifted by COL km east and ROW km north of the first, with its own points (the seed is mixed with the tile's place) over the one continuous terrain, so that the tiles of a grid make one large set.
+    #[arg(long, value_name = "COL,ROW", value_parser = parse_tile)]
+    pub tile: Option<(i32, i32)>,
+}
+
+/// The side of a `--tile` (metres): the 1 km tiles of `lidar` and `uniform`.
+pub const TILE_SIDE: f64 = 1000.0;
+
+/// A `--tile COL,ROW` value.
+fn parse_tile(s: &str) -> Result<(i32, i32), String> {
+    let bad = || {
+        format!(
+            "'{}': give the tile as COL,ROW (integers)",
+            tingrow_io::shorten(s)
+        )
+    };
+    let (c, r) = s.split_once(',').ok_or_else(bad)?;
+    let c: i32 = c.trim().parse().map_err(|_| bad())?;
+    let r: i32 = r.trim().parse().map_err(|_| bad())?;
+    if c.unsigned_abs() > 100_000 || r.unsigned_abs() > 100_000 {
+        return Err(format!("'{s}': COL and ROW must be within ±100000"));
+    }
+    Ok((c, r))
+}
+
+/// The seed of tile `(col, row)`: `seed` mixed with the tile's place (SplitMix64's finaliser),
+/// so that every tile of a grid has its own points.
+fn tile_seed(seed: u64, (col, row): (i32, i32)) -> u64 {
+    let mut z =
+        seed ^ ((col as u32 as u64) << 32 | row as u32 as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^ (z >> 31)
 }
 
 /// Ground height of the synthetic terrain at (x, y), metres.
@@ -85,8 +120,11 @@ fn building(x: f64, y: f64) -> Option<f64> {
         .then(|| 6.0 + 3.0 * ((x / 120.0).floor() % 3.0).abs())
 }
 
-pub fn synthetic(n: usize, distribution: &str, seed: u64) -> PointCloud {
-    let xy: Vec<[f64; 2]> = match distribution {
+/// The points of `distribution`, placed at a tile of a grid of 1 km tiles when `tile` is given
+/// (`--tile`; `lidar` and `uniform` only; coordinates stay whole millimetres).
+pub fn synthetic(n: usize, distribution: &str, seed: u64, tile: Option<(i32, i32)>) -> PointCloud {
+    let seed = tile.map_or(seed, |t| tile_seed(seed, t));
+    let mut xy: Vec<[f64; 2]> = match distribution {
         "uniform" => tingrow_gen::uniform(n, seed)
             .into_iter()
             .map(|p| {
@@ -100,6 +138,14 @@ pub fn synthetic(n: usize, distribution: &str, seed: u64) -> PointCloud {
             None => tingrow_gen::lidar_tile(n, seed),
         },
     };
+    if let Some((col, row)) = tile {
+        // Whole millimetres stay whole millimetres: shift in integer millimetres.
+        let shift =
+            |v: f64, k: i32| ((v * 1000.0).round() + f64::from(k) * TILE_SIDE * 1000.0) / 1000.0;
+        for p in &mut xy {
+            *p = [shift(p[0], col), shift(p[1], row)];
+        }
+    }
     let mut rng = rand::rngs::StdRng::seed_from_u64(seed.wrapping_add(0x9e37_79b9));
     let mut z = Vec::with_capacity(n);
     let mut class = Vec::with_capacity(n);
@@ -137,8 +183,14 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
     if args.n < 1 {
         return Err(CliError::new("--n: at least 1 point"));
     }
+    if args.tile.is_some() && !matches!(args.distribution.as_str(), "lidar" | "uniform") {
+        return Err(CliError::new(format!(
+            "--tile: only the 1 km tiles lidar and uniform can be placed in a grid, not {}",
+            args.distribution
+        )));
+    }
     let t = Instant::now();
-    let cloud = synthetic(args.n, &args.distribution, args.seed);
+    let cloud = synthetic(args.n, &args.distribution, args.seed, args.tile);
     tingrow_io::write_points(
         &args.output,
         &cloud,

@@ -43,7 +43,7 @@ Vertex formats store only points used by a triangle, in input order.";
 #[derive(clap::Args)]
 #[command(after_help = EXAMPLES)]
 pub struct Args {
-    /// Point files (.las, .laz, .csv, .txt, .xyz, .ply), read in this order; or mesh files (PLY with faces, .obj, .off, .node/.ele, .gpkg), converted as they are.
+    /// Point files (.las, .laz, .csv, .txt, .xyz, .ply), folders (their .las/.laz files by name) or quoted patterns ('tiles/*.laz'), read in this order; or mesh files (PLY with faces, .obj, .off, .node/.ele, .gpkg), converted as they are.
     #[arg(required = true, num_args = 1.., value_name = "INPUT")]
     pub inputs: Vec<PathBuf>,
 
