@@ -314,3 +314,28 @@ pub(crate) fn write(
     drop(inner);
     pending.commit()
 }
+
+/// The header's point count and bounding box `[xmin, ymin, xmax, ymax]`, without decoding a
+/// point; `None` when the header leaves the bounds unset (all zero).
+pub(crate) fn header_extent(path: &Path) -> Result<Option<(u64, [f64; 4])>, IoError> {
+    let guarded = catch_unwind(AssertUnwindSafe(|| -> Result<_, IoError> {
+        let file = File::open(path).map_err(|e| IoError::from_io(path, e))?;
+        let reader = Reader::new(BufReader::new(file)).map_err(|e| las_error(path, e))?;
+        let header = reader.header();
+        let b = header.bounds();
+        if b.min.x == 0.0 && b.max.x == 0.0 && b.min.y == 0.0 && b.max.y == 0.0 {
+            return Ok(None);
+        }
+        Ok(Some((
+            header.number_of_points(),
+            [b.min.x, b.min.y, b.max.x, b.max.y],
+        )))
+    }));
+    guarded.unwrap_or_else(|_| {
+        Err(IoError::new(
+            IoErrorKind::Corrupt,
+            path,
+            "the LAS header cannot be decoded",
+        ))
+    })
+}

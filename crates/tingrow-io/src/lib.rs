@@ -70,8 +70,8 @@ pub use mesh::{
 };
 pub use output::{check_output_path, is_stdout, write_file_atomically};
 pub use points::{
-    concatenate, read_points, read_points_many, read_points_with, Column, PointCloud, PointFormat,
-    ReadOptions, SourceInfo,
+    concatenate, point_extent, read_points, read_points_many, read_points_with, Column, PointCloud,
+    PointExtent, PointFormat, ReadOptions, SourceInfo,
 };
 pub use sources::expand_inputs;
 

@@ -388,6 +388,28 @@ pub fn read_points_with(
     Ok(cloud)
 }
 
+/// What a point file's header says about its points, read without decoding them: the point
+/// count (before any class filter) and the bounding box `[xmin, ymin, xmax, ymax]`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PointExtent {
+    /// Points the header announces.
+    pub count: u64,
+    /// The header's bounding box (writers round it to the coordinate scale).
+    pub bbox: [f64; 4],
+}
+
+/// The header's [`PointExtent`] of a LAS/LAZ file (what the streaming engine lays its grid
+/// out with before reading a point); `None` for formats without one (text, PLY) and for LAS
+/// headers that leave the bounds unset.
+pub fn point_extent(path: &Path, options: &ReadOptions) -> Result<Option<PointExtent>, IoError> {
+    match options.format.or_else(|| PointFormat::from_path(path)) {
+        Some(PointFormat::Las | PointFormat::Laz) => {
+            Ok(las_format::header_extent(path)?.map(|(count, bbox)| PointExtent { count, bbox }))
+        }
+        _ => Ok(None),
+    }
+}
+
 /// Reads several point files in the order given and concatenates their points in that order
 /// ([`concatenate`]); folders and patterns are expanded first ([`crate::expand_inputs`]): what every command that reads points does with its INPUTs, and what
 /// `tingrow.read_points` does with a list. `control` sees each file's progress in turn.

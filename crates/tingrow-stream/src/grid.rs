@@ -1,0 +1,202 @@
+//! The chunk grid: `nx × ny` chunks with edges computed once, grouped into tiles of
+//! `m × m` chunks. Chunk `(i, j)` holds the points with `xs[i] ≤ x < xs[i + 1]` and
+//! `ys[j] ≤ y < ys[j + 1]`, the first and last chunks of a row or column extending to infinity
+//! (points outside the estimated extent land there), so the chunks partition the plane and
+//! every point has exactly one chunk, decided by comparisons with the stored edges only.
+
+use tingrow::region::Rect;
+
+/// The largest `f64` below `v` (for finite `v`; `f64::next_down` is newer than the crate's
+/// minimum Rust).
+pub(crate) fn below(v: f64) -> f64 {
+    if v.is_nan() || v == f64::NEG_INFINITY {
+        return v;
+    }
+    if v == 0.0 {
+        return -f64::from_bits(1);
+    }
+    let bits = v.to_bits();
+    f64::from_bits(if v > 0.0 { bits - 1 } else { bits + 1 })
+}
+
+#[derive(Clone, Debug)]
+pub(crate) struct Grid {
+    pub xs: Vec<f64>,
+    pub ys: Vec<f64>,
+    /// Chunks per tile side.
+    pub m: usize,
+    /// The tile grid's origin (the lower-left corner of tile (0, 0)) and tile side, when the
+    /// caller chose the tile size (`--tile-size`).
+    pub tile_size: Option<f64>,
+    pub origin: [f64; 2],
+}
+
+/// `k + 1` edges from `lo`, `k` steps of `step` (the last edge exactly `lo + k·step` as
+/// computed), grouped in steps of `m` that start at `lo + (k / m)·(m·step)`.
+fn edges(lo: f64, k: usize, step: f64, m: usize, tile: Option<f64>) -> Vec<f64> {
+    (0..=k)
+        .map(|i| match tile {
+            Some(s) => lo + (i / m) as f64 * s + (i % m) as f64 * step,
+            None => lo + i as f64 * step,
+        })
+        .collect()
+}
+
+impl Grid {
+    /// A grid over the estimated extent `[xmin, ymin, xmax, ymax]` of about `n` points with
+    /// about `per_chunk` points a chunk, in tiles of `m × m` chunks. With `tile_size`, tiles are
+    /// squares of that side aligned to its multiples, each split into `m × m` chunks.
+    pub fn new(
+        extent: [f64; 4],
+        n: u64,
+        per_chunk: usize,
+        m: usize,
+        tile_size: Option<f64>,
+    ) -> Grid {
+        let (w, h) = (extent[2] - extent[0], extent[3] - extent[1]);
+        let m = m.max(1);
+        if let Some(s) = tile_size {
+            let ox = (extent[0] / s).floor() * s;
+            let oy = (extent[1] / s).floor() * s;
+            let cols = (((extent[2] - ox) / s).floor() as usize + 1).max(1);
+            let rows = (((extent[3] - oy) / s).floor() as usize + 1).max(1);
+            let step = s / m as f64;
+            return Grid {
+                xs: edges(ox, cols * m, step, m, Some(s)),
+                ys: edges(oy, rows * m, step, m, Some(s)),
+                m,
+                tile_size: Some(s),
+                origin: [ox, oy],
+            };
+        }
+        // Chunk side: `per_chunk` points of the mean density; at most 2^20 chunks.
+        let chunks = (n as f64 / per_chunk.max(1) as f64).clamp(1.0, (1u64 << 20) as f64);
+        let area = w.max(0.0) * h.max(0.0);
+        let side = if area > 0.0 {
+            (area / chunks).sqrt()
+        } else {
+            // A degenerate extent (a line or a point): chunks along the longer side.
+            w.max(h).max(f64::MIN_POSITIVE) / chunks
+        };
+        let count = |len: f64| ((len / side).ceil() as usize).clamp(1, 1 << 16);
+        let (nx, ny) = (count(w), count(h));
+        // Whole tiles: round the chunk counts up to multiples of m.
+        let (nx, ny) = (nx.div_ceil(m) * m, ny.div_ceil(m) * m);
+        Grid {
+            xs: edges(extent[0], nx, w.max(0.0) / nx as f64, m, None),
+            ys: edges(extent[1], ny, h.max(0.0) / ny as f64, m, None),
+            m,
+            tile_size: None,
+            origin: [extent[0], extent[1]],
+        }
+    }
+
+    pub fn nx(&self) -> usize {
+        self.xs.len() - 1
+    }
+
+    pub fn ny(&self) -> usize {
+        self.ys.len() - 1
+    }
+
+    pub fn chunks(&self) -> usize {
+        self.nx() * self.ny()
+    }
+
+    /// Tile columns and rows.
+    pub fn tiles(&self) -> (usize, usize) {
+        (self.nx() / self.m, self.ny() / self.m)
+    }
+
+    /// The chunk column and row of `p`.
+    pub fn chunk_of(&self, p: [f64; 2]) -> (usize, usize) {
+        let find = |e: &[f64], v: f64| e[1..e.len() - 1].partition_point(|&b| b <= v);
+        (find(&self.xs, p[0]), find(&self.ys, p[1]))
+    }
+
+    pub fn chunk_id(&self, cx: usize, cy: usize) -> usize {
+        cy * self.nx() + cx
+    }
+
+    /// The closed box that holds exactly the points of chunks `cx0..cx1` × `cy0..cy1`
+    /// (within `domain`, the bounding box of all points): a point is in it iff it is in one of
+    /// those chunks and in the domain.
+    pub fn loaded_box(&self, cx: (usize, usize), cy: (usize, usize), domain: &Rect) -> Rect {
+        let side = |e: &[f64], (lo, hi): (usize, usize), dmin: f64, dmax: f64| {
+            let a = if lo == 0 { dmin } else { e[lo].max(dmin) };
+            let b = if hi == e.len() - 1 {
+                dmax
+            } else {
+                below(e[hi]).min(dmax)
+            };
+            (a, b)
+        };
+        let (x0, x1) = side(&self.xs, cx, domain.min[0], domain.max[0]);
+        let (y0, y1) = side(&self.ys, cy, domain.min[1], domain.max[1]);
+        Rect::new([x0, y0], [x1, y1])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn below_is_the_previous_float() {
+        for v in [1.0, -1.0, 1e300, -1e-300, 86_000.0] {
+            let b = below(v);
+            assert!(b < v);
+            assert_eq!(f64::from_bits(b.to_bits()), b);
+            assert!((b..v).contains(&b));
+            // Nothing between.
+            let mid = b + (v - b) / 2.0;
+            assert!(mid == b || mid == v);
+        }
+        assert!(below(0.0) < 0.0);
+    }
+
+    #[test]
+    fn chunks_partition_the_plane_and_boxes_hold_exactly_their_chunks() {
+        let g = Grid::new([0.0, 0.0, 10.0, 7.0], 1000, 10, 2, None);
+        let domain = Rect::new([-1.0, -1.0], [11.0, 8.0]);
+        let mut state = 7u64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for _ in 0..2000 {
+            let p = [-1.0 + 12.0 * next(), -1.0 + 9.0 * next()];
+            // Snap some points onto edges.
+            let p = if next() < 0.3 { [g.xs[3], p[1]] } else { p };
+            let (cx, cy) = g.chunk_of(p);
+            for x0 in 0..g.nx() {
+                let x1 = (x0 + 2).min(g.nx());
+                let b = g.loaded_box((x0, x1), (0, g.ny()), &domain);
+                assert_eq!(
+                    b.contains(p),
+                    (x0..x1).contains(&cx),
+                    "{p:?} {cx} {x0}..{x1}"
+                );
+            }
+            assert!(cy < g.ny());
+        }
+    }
+
+    #[test]
+    fn chosen_tiles_are_aligned_to_their_size() {
+        let g = Grid::new(
+            [85_000.3, 447_000.2, 86_999.0, 447_999.9],
+            10,
+            4,
+            4,
+            Some(1000.0),
+        );
+        assert_eq!(g.origin, [85_000.0, 447_000.0]);
+        assert_eq!(g.tiles(), (2, 1));
+        assert_eq!(g.xs[4], 86_000.0);
+        assert_eq!(g.chunk_of([86_000.0, 447_500.0]).0 / g.m, 1);
+        assert_eq!(g.chunk_of([85_999.999, 447_500.0]).0 / g.m, 0);
+    }
+}

@@ -1,0 +1,111 @@
+//! The convex hull of the whole set, kept while the points stream past: after each batch,
+//! the hull of (the hull so far ∪ the batch), by Andrew's monotone chain with the exact
+//! `orient2d`, collinear boundary points kept (the convention of the core's `hull`). Memory:
+//! the hull's vertices only (for points all on one circle that is every point).
+//!
+//! The streaming engine needs it to know when a window's hull vertex is a hull vertex of the
+//! whole set with the same two neighbours (then its fan in the window is its whole fan).
+
+use rustc_hash::FxHashMap;
+use tingrow::predicates::orient2d;
+
+/// Exact coordinates as a key (`-0.0` and `0.0` are one location).
+pub(crate) fn key(p: [f64; 2]) -> (u64, u64) {
+    ((p[0] + 0.0).to_bits(), (p[1] + 0.0).to_bits())
+}
+
+#[derive(Default)]
+pub(crate) struct StreamingHull {
+    /// Hull vertices so far (CCW once `finish`ed; any order while collecting).
+    points: Vec<[f64; 2]>,
+}
+
+/// The CCW hull of `pts` (distinct after sorting), collinear boundary points included. For
+/// collinear input, the points in order (both "chains" coincide).
+fn monotone_chain(mut pts: Vec<[f64; 2]>) -> Vec<[f64; 2]> {
+    pts.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
+    pts.dedup_by(|a, b| a[0] == b[0] && a[1] == b[1]);
+    if pts.len() < 3 {
+        return pts;
+    }
+    let chain = |it: &mut dyn Iterator<Item = [f64; 2]>| {
+        let mut h: Vec<[f64; 2]> = Vec::new();
+        for p in it {
+            while h.len() >= 2 && orient2d(h[h.len() - 2], h[h.len() - 1], p) < 0.0 {
+                h.pop();
+            }
+            h.push(p);
+        }
+        h
+    };
+    let lower = chain(&mut pts.iter().copied());
+    if lower.len() == pts.len() && pts.windows(3).all(|w| orient2d(w[0], w[1], w[2]) == 0.0) {
+        return lower; // all collinear
+    }
+    let upper = chain(&mut pts.iter().rev().copied());
+    let mut hull = lower;
+    hull.pop();
+    hull.extend_from_slice(&upper[..upper.len() - 1]);
+    hull
+}
+
+impl StreamingHull {
+    /// Adds a batch of points.
+    pub fn add(&mut self, batch: &[[f64; 2]]) {
+        let mut all = std::mem::take(&mut self.points);
+        all.extend_from_slice(batch);
+        self.points = monotone_chain(all);
+    }
+
+    /// The hull's vertices, counter-clockwise.
+    #[cfg(test)]
+    pub fn vertices(&self) -> &[[f64; 2]] {
+        &self.points
+    }
+
+    /// Each hull vertex's CCW predecessor and successor, by exact coordinates.
+    pub fn neighbours(&self) -> FxHashMap<(u64, u64), ((u64, u64), (u64, u64))> {
+        let h = &self.points;
+        let n = h.len();
+        let mut map = FxHashMap::default();
+        if n < 3 {
+            return map;
+        }
+        for k in 0..n {
+            map.insert(key(h[k]), (key(h[(k + n - 1) % n]), key(h[(k + 1) % n])));
+        }
+        map
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn streamed_hull_is_the_hull_of_the_whole_set_with_collinear_points() {
+        // A 5 × 4 grid: 14 boundary points, all on the hull.
+        let grid: Vec<[f64; 2]> = (0..20).map(|i| [(i % 5) as f64, (i / 5) as f64]).collect();
+        let mut h = StreamingHull::default();
+        for part in grid.chunks(3) {
+            h.add(part);
+        }
+        assert_eq!(h.vertices().len(), 14);
+        let first = h.vertices()[0];
+        assert_eq!(first, [0.0, 0.0]);
+        // CCW: the second vertex is along the bottom.
+        assert_eq!(h.vertices()[1], [1.0, 0.0]);
+        let n = h.neighbours();
+        assert_eq!(n[&key([0.0, 0.0])], (key([0.0, 1.0]), key([1.0, 0.0])));
+        // The same as the core's hull of the whole set.
+        let tri = tingrow::triangulate(&grid).unwrap();
+        let core: Vec<[f64; 2]> = tri.hull.iter().map(|&i| grid[i as usize]).collect();
+        let start = core.iter().position(|&p| p == first).unwrap();
+        let rotated: Vec<[f64; 2]> = core[start..]
+            .iter()
+            .chain(&core[..start])
+            .copied()
+            .collect();
+        assert_eq!(rotated, h.vertices());
+    }
+}

@@ -1,0 +1,596 @@
+//! The tile sweep: each tile's window grown with `region`, checked complete (else widened),
+//! its owned triangles written.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use rustc_hash::FxHashMap;
+use tingrow::predicates::lex_less;
+use tingrow::region::{triangulate_region, Rect, Seed};
+use tingrow::{Control, Duplicates, NONE};
+
+use crate::bucket::{read_chunk, Bucketed, Rec};
+use crate::grid::Grid;
+use crate::hull::key;
+use crate::sink::{write_tile, Layout, MeshSink};
+use crate::{
+    Output, StreamError, StreamOptions, StreamStats, StreamSummary, FILE_BYTES_PER_POINT,
+    FRONT_BYTES, WINDOW_BYTES_PER_POINT,
+};
+
+/// One tile of a tiled output.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TileInfo {
+    pub col: usize,
+    pub row: usize,
+    pub path: PathBuf,
+    pub vertices: u64,
+    pub triangles: u64,
+}
+
+/// The grid and budgets of a run.
+pub(crate) struct Plan {
+    pub grid: Grid,
+    pub bucket_budget: u64,
+    pub chunk_points: usize,
+}
+
+impl Plan {
+    pub fn new(options: &StreamOptions, extent: [f64; 4], n: u64) -> Plan {
+        let limit = options.memory_limit.max(1 << 16);
+        // A window of (m + 2)² chunks must fit three quarters of the limit.
+        let window_points = (limit / 4 * 3 / WINDOW_BYTES_PER_POINT).max(64);
+        let k = options.chunk_points.clamp(1, (window_points / 9) as usize);
+        let m = match options.tile_size {
+            Some(s) => {
+                // Chunks per tile side: about k points a chunk at the mean density.
+                let area = ((extent[2] - extent[0]) * (extent[3] - extent[1])).max(0.0);
+                let per_tile = if area > 0.0 {
+                    n as f64 * s * s / area
+                } else {
+                    n as f64
+                };
+                ((per_tile / k as f64).sqrt().round() as usize).clamp(1, 64)
+            }
+            None => {
+                let side = ((window_points as f64 / k as f64).sqrt().floor() as usize).max(3);
+                (side - 2).clamp(1, 256)
+            }
+        };
+        Plan {
+            grid: Grid::new(extent, n, k, m, options.tile_size),
+            bucket_budget: limit / 4,
+            chunk_points: k,
+        }
+    }
+}
+
+/// A vertex of the front: written (its number) or not yet, and the triangles still to come
+/// once its own tile has counted them.
+#[derive(Clone, Copy)]
+struct Front {
+    id: u32,
+    remaining: i64,
+    done: bool,
+}
+
+impl Default for Front {
+    fn default() -> Self {
+        Front {
+            id: NONE,
+            remaining: 0,
+            done: false,
+        }
+    }
+}
+
+/// The distinct points of a window's records: exact duplicates merged by the policy
+/// (records of one location come in input order, as their chunk holds them).
+fn distinct(records: &[Rec], policy: Duplicates) -> (Vec<Rec>, u64) {
+    let mut order: Vec<u32> = (0..records.len() as u32).collect();
+    order.sort_by_key(|&i| key(records[i as usize].xy));
+    let mut reps = Vec::with_capacity(records.len());
+    let mut merged = 0u64;
+    let mut s = 0;
+    while s < order.len() {
+        let k = key(records[order[s] as usize].xy);
+        let mut e = s + 1;
+        while e < order.len() && key(records[order[e] as usize].xy) == k {
+            e += 1;
+        }
+        // Stable sort: `order[s..e]` is in input order.
+        let run = &order[s..e];
+        let pick = match policy {
+            Duplicates::First => run[0],
+            Duplicates::Last => run[run.len() - 1],
+            Duplicates::Highest | Duplicates::Lowest => {
+                let mut best = run[0];
+                for &i in run {
+                    let (zi, zb) = (records[i as usize].z, records[best as usize].z);
+                    let better = if policy == Duplicates::Highest {
+                        zi > zb
+                    } else {
+                        zi < zb
+                    };
+                    if better {
+                        best = i;
+                    }
+                }
+                best
+            }
+        };
+        reps.push(records[pick as usize]);
+        merged += (e - s - 1) as u64;
+        s = e;
+    }
+    (reps, merged)
+}
+
+/// Triangles a tile owns, with their vertices' records, from its complete window.
+struct Owned {
+    /// Window vertices (distinct points), and for each whether it lies in the tile.
+    reps: Vec<Rec>,
+    in_tile: Vec<bool>,
+    /// The full degree of each window vertex in the tile.
+    degree: Vec<u32>,
+    triangles: Vec<[u32; 3]>,
+    duplicates: u64,
+}
+
+/// What tile growth shares.
+struct Sweep<'a> {
+    plan: &'a Plan,
+    b: &'a Bucketed,
+    dir: &'a Path,
+    domain: Rect,
+    hull: FxHashMap<(u64, u64), ((u64, u64), (u64, u64))>,
+    policy: Duplicates,
+    stats: StreamStats,
+}
+
+impl Sweep<'_> {
+    /// Grows tile `(tx, ty)` until its window is complete; `None` if it has no points.
+    fn tile(&mut self, tx: usize, ty: usize) -> Result<Option<Owned>, StreamError> {
+        let g = &self.plan.grid;
+        let m = g.m;
+        let (cx0, cx1) = (tx * m, (tx + 1) * m);
+        let (cy0, cy1) = (ty * m, (ty + 1) * m);
+        let mut own = 0u64;
+        for cy in cy0..cy1 {
+            for cx in cx0..cx1 {
+                own += self.b.counts[g.chunk_id(cx, cy)];
+            }
+        }
+        if own == 0 {
+            return Ok(None);
+        }
+        self.stats.tiles_with_points += 1;
+        let mut records = Vec::new();
+        // The window: the tile and one ring of chunks, widened as the checks below ask.
+        let mut wx = (cx0.saturating_sub(1), (cx1 + 1).min(g.nx()));
+        let mut wy = (cy0.saturating_sub(1), (cy1 + 1).min(g.ny()));
+        loop {
+            let full = wx == (0, g.nx()) && wy == (0, g.ny());
+            records.clear();
+            for cy in wy.0..wy.1 {
+                for cx in wx.0..wx.1 {
+                    read_chunk(self.dir, g.chunk_id(cx, cy), &mut records)?;
+                }
+            }
+            let (reps, duplicates) = distinct(&records, self.policy);
+            self.stats.peak_window_points = self.stats.peak_window_points.max(records.len() as u64);
+            self.stats.windows += 1;
+            let xy: Vec<[f64; 2]> = reps.iter().map(|r| r.xy).collect();
+            let region = g.loaded_box(wx, wy, &self.domain);
+            let part = match triangulate_region(&xy, &region, &self.domain, Seed::Hull) {
+                Ok(p) => p,
+                Err(tingrow::Error::TooFewPoints { .. } | tingrow::Error::AllCollinear { .. })
+                    if !full =>
+                {
+                    (wx, wy) = double(wx, wy, g);
+                    self.stats.widened += 1;
+                    continue;
+                }
+                Err(e) => return Err(e.into()),
+            };
+            let in_tile: Vec<bool> = reps
+                .iter()
+                .map(|r| {
+                    let (cx, cy) = g.chunk_of(r.xy);
+                    (cx0..cx1).contains(&cx) && (cy0..cy1).contains(&cy)
+                })
+                .collect();
+            let tri = &part.triangulation;
+            let nv = xy.len();
+            let mut degree = vec![0u32; nv];
+            let mut bad = vec![false; nv];
+            let mut open = vec![false; nv];
+            for (e, &v) in tri.triangles.iter().enumerate() {
+                let v = v as usize;
+                degree[v] += 1;
+                if !part.is_final[e / 3] {
+                    bad[v] = true;
+                }
+                if tri.halfedges[e] == NONE {
+                    open[v] = true;
+                }
+            }
+            if !full {
+                // A window-hull vertex of the tile must be a hull vertex of the whole set
+                // with the same two neighbours.
+                let h = &tri.hull;
+                let mut hull_ok = vec![false; nv];
+                for k in 0..h.len() {
+                    let v = h[k] as usize;
+                    if !(in_tile[v] && open[v]) {
+                        continue;
+                    }
+                    let prev = xy[h[(k + h.len() - 1) % h.len()] as usize];
+                    let next = xy[h[(k + 1) % h.len()] as usize];
+                    hull_ok[v] = self.hull.get(&key(xy[v])) == Some(&(key(prev), key(next)));
+                }
+                let complete =
+                    (0..nv).all(|v| !in_tile[v] || (!bad[v] && (!open[v] || hull_ok[v])));
+                if !complete {
+                    // Widen to the chunks the tile's non-final circumdisks meet (clipped to the
+                    // domain), and by a ring where a fan is open; double if that adds nothing.
+                    // (Floating point only chooses the next window; the check decides.)
+                    let open_fan = (0..nv).any(|v| in_tile[v] && open[v] && !hull_ok[v]);
+                    let mut need = (wx, wy);
+                    if open_fan {
+                        need = grow(need, 1, g);
+                    }
+                    for (t, tv) in tri.triangles.chunks_exact(3).enumerate() {
+                        if part.is_final[t] || !tv.iter().any(|&v| in_tile[v as usize]) {
+                            continue;
+                        }
+                        let [a, b, c] = [0, 1, 2].map(|k| xy[tv[k] as usize]);
+                        need = match disk_chunks(a, b, c, &self.domain, g) {
+                            Some((x, y)) => (union(need.0, x), union(need.1, y)),
+                            None => ((0, g.nx()), (0, g.ny())),
+                        };
+                    }
+                    (wx, wy) = if need == (wx, wy) {
+                        double(wx, wy, g)
+                    } else {
+                        need
+                    };
+                    self.stats.widened += 1;
+                    continue;
+                }
+            }
+            let triangles: Vec<[u32; 3]> = tri
+                .triangle_iter()
+                .filter(|t| {
+                    let mut low = xy[t[0] as usize];
+                    for &v in &t[1..] {
+                        if lex_less(xy[v as usize], low) {
+                            low = xy[v as usize];
+                        }
+                    }
+                    let (cx, cy) = g.chunk_of(low);
+                    (cx0..cx1).contains(&cx) && (cy0..cy1).contains(&cy)
+                })
+                .collect();
+            // Duplicates are counted once: by the tile that owns their location.
+            let duplicates_here = if duplicates > 0 {
+                let (mine, _) = distinct(
+                    &records
+                        .iter()
+                        .filter(|r| {
+                            let (cx, cy) = g.chunk_of(r.xy);
+                            (cx0..cx1).contains(&cx) && (cy0..cy1).contains(&cy)
+                        })
+                        .copied()
+                        .collect::<Vec<_>>(),
+                    self.policy,
+                );
+                own - mine.len() as u64
+            } else {
+                0
+            };
+            return Ok(Some(Owned {
+                reps,
+                in_tile,
+                degree,
+                triangles,
+                duplicates: duplicates_here,
+            }));
+        }
+    }
+}
+
+type Span = (usize, usize);
+
+/// The union of two chunk ranges.
+fn union(a: Span, b: Span) -> Span {
+    (a.0.min(b.0), a.1.max(b.1))
+}
+
+/// A window grown by `k` chunks on every side (within the grid).
+fn grow((x, y): (Span, Span), k: usize, g: &Grid) -> (Span, Span) {
+    (
+        (x.0.saturating_sub(k), (x.1 + k).min(g.nx())),
+        (y.0.saturating_sub(k), (y.1 + k).min(g.ny())),
+    )
+}
+
+/// A window grown by its own size on every side.
+fn double(x: Span, y: Span, g: &Grid) -> (Span, Span) {
+    let k = (x.1 - x.0).max(y.1 - y.0).max(1);
+    grow((x, y), k, g)
+}
+
+/// The chunks that the circumdisk of `(a, b, c)`, clipped to `domain`, meets (with a margin
+/// past the centre's error bound); `None` when the disk has no float bound.
+fn disk_chunks(
+    a: [f64; 2],
+    b: [f64; 2],
+    c: [f64; 2],
+    domain: &Rect,
+    g: &Grid,
+) -> Option<(Span, Span)> {
+    let cc = tingrow::circumcentre(a, b, c);
+    let r = ((cc.centre[0] - a[0]).hypot(cc.centre[1] - a[1]) + cc.error) * (1.0 + 1e-12);
+    if !r.is_finite() {
+        return None;
+    }
+    let lo = [
+        (cc.centre[0] - r).max(domain.min[0]),
+        (cc.centre[1] - r).max(domain.min[1]),
+    ];
+    let hi = [
+        (cc.centre[0] + r).min(domain.max[0]),
+        (cc.centre[1] + r).min(domain.max[1]),
+    ];
+    let (x0, y0) = g.chunk_of(lo);
+    let (x1, y1) = g.chunk_of(hi);
+    Some(((x0, x1 + 1), (y0, y1 + 1)))
+}
+
+/// True if a triangle survives `max_edge`.
+fn short_enough(reps: &[Rec], t: [u32; 3], max_edge: Option<f64>) -> bool {
+    let Some(l) = max_edge else { return true };
+    let d2 = |a: u32, b: u32| {
+        let (p, q) = (reps[a as usize].xy, reps[b as usize].xy);
+        (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)
+    };
+    let lim = l * l;
+    d2(t[0], t[1]) <= lim && d2(t[1], t[2]) <= lim && d2(t[2], t[0]) <= lim
+}
+
+/// Runs the sweep over every tile and writes the output.
+pub(crate) fn run(
+    plan: &Plan,
+    b: &Bucketed,
+    dir: &Path,
+    options: &StreamOptions,
+    output: &Output,
+    control: &dyn Control,
+) -> Result<StreamSummary, StreamError> {
+    let Some(domain) = b.domain else {
+        return Err(tingrow::Error::TooFewPoints { distinct: 0 }.into());
+    };
+    if options.duplicates.needs_z() && !b.has_z {
+        return Err(tingrow::Error::MissingZ.into());
+    }
+    let g = &plan.grid;
+    let (cols, rows) = g.tiles();
+    let crs = options.crs.clone().or_else(|| b.crs.clone());
+    let layout = Layout {
+        classification: b.classification,
+        intensity: b.intensity,
+        crs: crs.clone(),
+    };
+    let mut sweep = Sweep {
+        plan,
+        b,
+        dir,
+        domain,
+        hull: b.hull.neighbours(),
+        policy: options.duplicates,
+        stats: StreamStats {
+            points: b.points,
+            points_in_file: b.points_in_file,
+            filtered_out: b.filtered_out,
+            chunks: g.chunks(),
+            chunk_points: plan.chunk_points,
+            chunks_per_tile_side: g.m,
+            tile_columns: cols,
+            tile_rows: rows,
+            chunk_bytes: b.chunk_bytes,
+            peak_buffer_bytes: b.peak_buffer_bytes,
+            largest_file_points: b.largest_file,
+            memory_limit: options.memory_limit,
+            ..StreamStats::default()
+        },
+    };
+    sweep.stats.hull_vertices = sweep.hull.len() as u64;
+    let t0 = Instant::now();
+    let mut sink = match output {
+        Output::Mesh(_) => Some(MeshSink::new(dir, b.has_z)?),
+        Output::Tiles(_) => None,
+    };
+    let staging = match output {
+        Output::Tiles(out) => {
+            std::fs::create_dir_all(out).map_err(|e| tingrow_io::IoError::from_io(out, e))?;
+            Some(
+                tempfile::Builder::new()
+                    .prefix(".tingrow-tiles-")
+                    .tempdir_in(out)
+                    .map_err(|e| tingrow_io::IoError::from_io(out, e))?,
+            )
+        }
+        Output::Mesh(_) => None,
+    };
+    let mut front: FxHashMap<(u64, u64), Front> = FxHashMap::default();
+    let mut tiles: Vec<TileInfo> = Vec::new();
+    let total = (cols * rows) as u64;
+    for ty in 0..rows {
+        for tx in 0..cols {
+            if !control.keep_going((ty * cols + tx) as u64, total) {
+                return Err(tingrow::Error::Cancelled.into());
+            }
+            let Some(owned) = sweep.tile(tx, ty)? else {
+                continue;
+            };
+            sweep.stats.duplicates += owned.duplicates;
+            let reps = &owned.reps;
+            let kept = |t: &&[u32; 3]| short_enough(reps, **t, options.max_edge);
+            let n_kept = owned.triangles.iter().filter(kept).count() as u64;
+            sweep.stats.dropped_by_max_edge += owned.triangles.len() as u64 - n_kept;
+            sweep.stats.triangles += n_kept;
+            match &mut sink {
+                Some(sink) => {
+                    let mut touched: Vec<(u64, u64)> = Vec::new();
+                    for v in 0..reps.len() {
+                        if owned.in_tile[v] {
+                            let k = key(reps[v].xy);
+                            let f = front.entry(k).or_default();
+                            f.done = true;
+                            f.remaining += i64::from(owned.degree[v]);
+                            touched.push(k);
+                        }
+                    }
+                    for t in &owned.triangles {
+                        let keep = short_enough(reps, *t, options.max_edge);
+                        let mut ids = [0u32; 3];
+                        for (slot, &v) in ids.iter_mut().zip(t) {
+                            let k = key(reps[v as usize].xy);
+                            let f = front.entry(k).or_default();
+                            if keep && f.id == NONE {
+                                f.id = sink.vertex(&layout, &reps[v as usize])?;
+                            }
+                            f.remaining -= 1;
+                            *slot = f.id;
+                            touched.push(k);
+                        }
+                        if keep {
+                            sink.face(ids)?;
+                        }
+                    }
+                    sweep.stats.peak_front_vertices =
+                        sweep.stats.peak_front_vertices.max(front.len() as u64);
+                    for k in touched {
+                        if front.get(&k).is_some_and(|f| f.done && f.remaining == 0) {
+                            front.remove(&k);
+                        }
+                    }
+                }
+                None => {
+                    let staging = staging.as_ref().expect("tiled output");
+                    let mut local: FxHashMap<u32, u32> = FxHashMap::default();
+                    let mut verts: Vec<Rec> = Vec::new();
+                    let mut faces: Vec<[u32; 3]> = Vec::new();
+                    for t in owned.triangles.iter().filter(kept) {
+                        let mut ids = [0u32; 3];
+                        for (slot, &v) in ids.iter_mut().zip(t) {
+                            *slot = *local.entry(v).or_insert_with(|| {
+                                verts.push(reps[v as usize]);
+                                (verts.len() - 1) as u32
+                            });
+                        }
+                        faces.push(ids);
+                    }
+                    if faces.is_empty() {
+                        continue;
+                    }
+                    let name = format!("{tx}_{ty}.ply");
+                    write_tile(
+                        &staging.path().join(&name),
+                        &layout,
+                        b.has_z,
+                        &verts,
+                        &faces,
+                    )?;
+                    sweep.stats.vertices += verts.len() as u64;
+                    tiles.push(TileInfo {
+                        col: tx,
+                        row: ty,
+                        path: PathBuf::from(name),
+                        vertices: verts.len() as u64,
+                        triangles: faces.len() as u64,
+                    });
+                }
+            }
+        }
+    }
+    sweep.stats.seconds[2] = t0.elapsed().as_secs_f64();
+    let t1 = Instant::now();
+    if sweep.stats.triangles == 0 && sweep.stats.dropped_by_max_edge == 0 {
+        return Err(tingrow::Error::AllCollinear {
+            distinct: (b.points - sweep.stats.duplicates) as usize,
+        }
+        .into());
+    }
+    let mut outputs = Vec::new();
+    match output {
+        Output::Mesh(out) => {
+            let sink = sink.expect("one mesh");
+            sweep.stats.vertices = sink.vertex_count;
+            sink.finish(out, &layout)?;
+            outputs.push(out.clone());
+        }
+        Output::Tiles(out) => {
+            let staging = staging.expect("tiled output");
+            for t in &mut tiles {
+                let to = out.join(&t.path);
+                let from = staging.path().join(&t.path);
+                std::fs::rename(&from, &to).map_err(|e| tingrow_io::IoError::from_io(&to, e))?;
+                t.path = to.clone();
+                outputs.push(to);
+            }
+            let index = tiles_json(g, &crs, &tiles, &sweep.stats);
+            let path = out.join("tiles.json");
+            tingrow_io::write_file_atomically(&path, |w| {
+                serde_json::to_writer_pretty(&mut *w, &index).map_err(std::io::Error::other)
+            })?;
+            outputs.push(path);
+        }
+    }
+    sweep.stats.seconds[3] = t1.elapsed().as_secs_f64();
+    let s = &mut sweep.stats;
+    s.estimated_peak_bytes = (s.peak_buffer_bytes + s.largest_file_points * FILE_BYTES_PER_POINT)
+        .max(
+            s.peak_window_points * WINDOW_BYTES_PER_POINT
+                + s.peak_front_vertices * FRONT_BYTES
+                + s.hull_vertices * FRONT_BYTES,
+        );
+    Ok(StreamSummary {
+        stats: sweep.stats,
+        crs,
+        has_z: b.has_z,
+        outputs,
+        tiles,
+    })
+}
+
+/// `tiles.json`: the grid (origin, tile size, columns, rows), the CRS, the format and every
+/// tile's file and counts.
+fn tiles_json(
+    g: &Grid,
+    crs: &Option<tingrow_io::Crs>,
+    tiles: &[TileInfo],
+    s: &StreamStats,
+) -> serde_json::Value {
+    let (cols, rows) = g.tiles();
+    serde_json::json!({
+        "format": "ply",
+        "origin": g.origin,
+        "tile_size": g.tile_size,
+        "columns": cols,
+        "rows": rows,
+        "ownership": "a tile owns the triangles whose lexicographically smallest vertex lies in it: origin + col * tile_size <= x < origin + (col + 1) * tile_size (the first and last columns and rows extend to infinity), the same for y",
+        "crs": crs.as_ref().map(|c| serde_json::json!({"epsg": c.epsg, "name": c.name, "wkt": c.wkt})),
+        "points": s.points,
+        "triangles": s.triangles,
+        "vertices": s.vertices,
+        "tiles": tiles.iter().map(|t| serde_json::json!({
+            "col": t.col,
+            "row": t.row,
+            "file": t.path.file_name().map(|f| f.to_string_lossy().into_owned()),
+            "vertices": t.vertices,
+            "triangles": t.triangles,
+        })).collect::<Vec<_>>(),
+    })
+}

@@ -1,0 +1,437 @@
+//! The streaming engine against the in-memory engine: the streamed single mesh and the tiled
+//! output are exactly the in-memory engine's triangle set (as coordinate triples) on uniform,
+//! clustered, LiDAR-like, grid (every square cocircular), contour and sparse-tile inputs, split
+//! over several files with duplicates across them; every vertex's source (file, point) names
+//! an input point at the same place; the memory model stays within the limit; bad input
+//! leaves no file.
+
+use std::collections::{BTreeSet, HashMap};
+use std::path::{Path, PathBuf};
+
+use tingrow::Duplicates;
+use tingrow_io::{PointCloud, ReadOptions, WritePointsOptions};
+use tingrow_stream::{triangulate, Output, StreamError, StreamOptions};
+
+type Key = (u64, u64);
+type TriKey = [Key; 3];
+
+fn key(p: [f64; 2]) -> Key {
+    ((p[0] + 0.0).to_bits(), (p[1] + 0.0).to_bits())
+}
+
+/// A triangle as its sorted vertex coordinates.
+fn tri_key(pts: [[f64; 2]; 3]) -> TriKey {
+    let mut k = [key(pts[0]), key(pts[1]), key(pts[2])];
+    k.sort();
+    k
+}
+
+/// One PLY written by the streaming engine, parsed independently of tingrow-io: vertices
+/// (x, y, z, source file, source point) and faces.
+struct Ply {
+    xyz: Vec<[f64; 3]>,
+    source: Vec<[u32; 2]>,
+    faces: Vec<[u32; 3]>,
+}
+
+fn read_ply(path: &Path) -> Ply {
+    let bytes = std::fs::read(path).expect("read ply");
+    let end = bytes
+        .windows(11)
+        .position(|w| w == b"end_header\n")
+        .expect("header")
+        + 11;
+    let header = std::str::from_utf8(&bytes[..end]).expect("ascii header");
+    let mut nv = 0usize;
+    let mut nf = 0usize;
+    let mut props: Vec<(String, usize)> = Vec::new();
+    let mut in_vertex = false;
+    for line in header.lines() {
+        let w: Vec<&str> = line.split_whitespace().collect();
+        match w.as_slice() {
+            ["element", "vertex", n] => {
+                nv = n.parse().unwrap();
+                in_vertex = true;
+            }
+            ["element", "face", n] => {
+                nf = n.parse().unwrap();
+                in_vertex = false;
+            }
+            ["property", t, name] if in_vertex => {
+                let size = match *t {
+                    "double" => 8,
+                    "uint" => 4,
+                    "uchar" => 1,
+                    "ushort" => 2,
+                    other => panic!("type {other}"),
+                };
+                props.push((name.to_string(), size));
+            }
+            _ => {}
+        }
+    }
+    let stride: usize = props.iter().map(|p| p.1).sum();
+    let offset = |name: &str| {
+        let mut o = 0;
+        for (n, s) in &props {
+            if n == name {
+                return o;
+            }
+            o += s;
+        }
+        panic!("no property {name}")
+    };
+    let (ox, oy, oz, of, op) = (
+        offset("x"),
+        offset("y"),
+        offset("z"),
+        offset("source_file"),
+        offset("source_point"),
+    );
+    let mut xyz = Vec::with_capacity(nv);
+    let mut source = Vec::with_capacity(nv);
+    for v in 0..nv {
+        let r = &bytes[end + v * stride..end + (v + 1) * stride];
+        let f = |o: usize| f64::from_le_bytes(r[o..o + 8].try_into().unwrap());
+        let u = |o: usize| u32::from_le_bytes(r[o..o + 4].try_into().unwrap());
+        xyz.push([f(ox), f(oy), f(oz)]);
+        source.push([u(of), u(op)]);
+    }
+    let base = end + nv * stride;
+    assert_eq!(bytes.len(), base + 13 * nf, "{}: size", path.display());
+    let faces = (0..nf)
+        .map(|t| {
+            let r = &bytes[base + 13 * t..base + 13 * (t + 1)];
+            assert_eq!(r[0], 3);
+            let i = |k: usize| i32::from_le_bytes(r[1 + 4 * k..5 + 4 * k].try_into().unwrap());
+            let t = [i(0), i(1), i(2)];
+            assert!(t.iter().all(|&v| v >= 0 && (v as usize) < nv));
+            [t[0] as u32, t[1] as u32, t[2] as u32]
+        })
+        .collect();
+    Ply { xyz, source, faces }
+}
+
+/// Writes `pts` as `parts` PLY point files (doubles: exact), z a function of the index; the
+/// last file repeats every 7th point of the first at another z (duplicates across files).
+fn write_inputs(dir: &Path, pts: &[[f64; 2]], parts: usize) -> Vec<PathBuf> {
+    let mut paths = Vec::new();
+    let per = pts.len().div_ceil(parts);
+    for (k, chunk) in pts.chunks(per).enumerate() {
+        let z: Vec<f64> = (0..chunk.len()).map(|i| (i % 97) as f64 * 0.25).collect();
+        let cloud = PointCloud::from_xyz(chunk.to_vec(), Some(z));
+        let path = dir.join(format!("part{k}.ply"));
+        tingrow_io::write_points(&path, &cloud, &WritePointsOptions::default()).unwrap();
+        paths.push(path);
+    }
+    let again: Vec<[f64; 2]> = pts[..per.min(pts.len())]
+        .iter()
+        .step_by(7)
+        .copied()
+        .collect();
+    let z: Vec<f64> = (0..again.len()).map(|i| 100.0 + i as f64).collect();
+    let path = dir.join(format!("part{parts}.ply"));
+    tingrow_io::write_points(
+        &path,
+        &PointCloud::from_xyz(again, Some(z)),
+        &WritePointsOptions::default(),
+    )
+    .unwrap();
+    paths.push(path);
+    paths
+}
+
+/// The in-memory engine's triangles of the inputs, as coordinate triples.
+fn in_memory(paths: &[PathBuf]) -> (PointCloud, BTreeSet<TriKey>) {
+    let cloud =
+        tingrow_io::read_points_many(paths, &ReadOptions::default(), &tingrow::NoControl).unwrap();
+    let tri = tingrow::triangulate(&cloud.xy).unwrap();
+    let set = tri
+        .triangle_iter()
+        .map(|t| tri_key(t.map(|v| cloud.xy[v as usize])))
+        .collect();
+    (cloud, set)
+}
+
+/// Checks one streamed PLY's vertices against the inputs and returns its triangles; every
+/// vertex is used, distinct, and its source names an input point at the same place.
+fn mesh_triangles(ply: &Ply, parts: &[PointCloud]) -> Vec<TriKey> {
+    let mut seen = BTreeSet::new();
+    for (v, s) in ply.xyz.iter().zip(&ply.source) {
+        let p = &parts[s[0] as usize];
+        assert_eq!(p.xy[s[1] as usize], [v[0], v[1]], "source of a vertex");
+        assert_eq!(p.z[s[1] as usize], v[2], "z of the source point");
+        assert!(seen.insert(key([v[0], v[1]])), "a vertex written twice");
+    }
+    let mut used = vec![false; ply.xyz.len()];
+    let tris = ply
+        .faces
+        .iter()
+        .map(|t| {
+            for &v in t {
+                used[v as usize] = true;
+            }
+            let p = t.map(|v| [ply.xyz[v as usize][0], ply.xyz[v as usize][1]]);
+            assert!(tingrow::predicates::orient2d(p[0], p[1], p[2]) > 0.0, "CCW");
+            tri_key(p)
+        })
+        .collect();
+    assert!(used.iter().all(|&u| u), "every vertex has a triangle");
+    tris
+}
+
+/// Small chunks, and a memory limit that plans windows of about an eighth of the `n` points
+/// (so that there are many tiles).
+fn stream_options(chunk_points: usize, n: usize) -> StreamOptions {
+    let window = (n as u64 / 8).max(9 * chunk_points as u64);
+    StreamOptions::default()
+        .memory_limit(window * tingrow_stream::WINDOW_BYTES_PER_POINT * 4 / 3 + 4)
+        .chunk_points(chunk_points)
+}
+
+/// Streams `pts` (split over files) as one mesh and as tiles and compares both with the
+/// in-memory triangulation; returns the one-mesh run's stats.
+fn compare(
+    name: &str,
+    pts: &[[f64; 2]],
+    chunk_points: usize,
+    tile: f64,
+) -> tingrow_stream::StreamStats {
+    let dir = tempfile::tempdir().unwrap();
+    let inputs = dir.path().join("in");
+    std::fs::create_dir(&inputs).unwrap();
+    let paths = write_inputs(&inputs, pts, 3);
+    let parts: Vec<PointCloud> = paths
+        .iter()
+        .map(|p| tingrow_io::read_points(p, &ReadOptions::default()).unwrap())
+        .collect();
+    let (_, want) = in_memory(&paths);
+    let temp = dir.path().join("temp");
+    std::fs::create_dir(&temp).unwrap();
+
+    let out = dir.path().join("one.ply");
+    let options = stream_options(chunk_points, pts.len()).temp_dir(Some(temp.clone()));
+    let summary = triangulate(
+        &paths,
+        &ReadOptions::default(),
+        &options,
+        &Output::Mesh(out.clone()),
+        &tingrow::NoControl,
+    )
+    .unwrap();
+    let ply = read_ply(&out);
+    let got = mesh_triangles(&ply, &parts);
+    let got_set: BTreeSet<TriKey> = got.iter().copied().collect();
+    assert_eq!(got.len(), got_set.len(), "{name}: a triangle written twice");
+    assert_eq!(got_set, want, "{name}: the one streamed mesh");
+    assert_eq!(summary.stats.triangles as usize, want.len());
+    assert_eq!(
+        std::fs::read_dir(&temp).unwrap().count(),
+        0,
+        "{name}: chunk files left"
+    );
+    // First policy: every duplicate keeps the first file's z (from part0).
+    assert!(
+        ply.source.iter().all(|s| s[0] < 3),
+        "{name}: first keeps the earlier file"
+    );
+
+    let tiles = dir.path().join("tiles");
+    let options = stream_options(chunk_points, pts.len()).tile_size(Some(tile));
+    let t = triangulate(
+        &paths,
+        &ReadOptions::default(),
+        &options,
+        &Output::Tiles(tiles.clone()),
+        &tingrow::NoControl,
+    )
+    .unwrap();
+    let mut union: Vec<TriKey> = Vec::new();
+    let mut where_: HashMap<Key, [u64; 3]> = HashMap::new();
+    for info in &t.tiles {
+        let ply = read_ply(&info.path);
+        assert_eq!(ply.faces.len() as u64, info.triangles);
+        for (v, s) in ply.xyz.iter().zip(&ply.source) {
+            // A vertex on a seam is the same vertex (coordinates, z, source) in every tile.
+            let rec = [v[2].to_bits(), s[0] as u64, s[1] as u64];
+            let old = where_.insert(key([v[0], v[1]]), rec);
+            assert!(old.is_none_or(|o| o == rec), "{name}: seam vertex differs");
+        }
+        union.extend(mesh_triangles(&ply, &parts));
+    }
+    let union_set: BTreeSet<TriKey> = union.iter().copied().collect();
+    assert_eq!(
+        union.len(),
+        union_set.len(),
+        "{name}: a triangle in two tiles"
+    );
+    assert_eq!(union_set, want, "{name}: the tiles");
+    let index: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(tiles.join("tiles.json")).unwrap()).unwrap();
+    assert_eq!(index["tile_size"].as_f64(), Some(tile));
+    assert_eq!(index["triangles"].as_u64(), Some(want.len() as u64));
+    assert_eq!(index["tiles"].as_array().unwrap().len(), t.tiles.len());
+    assert!(t.tiles.len() > 1, "{name}: several tiles");
+    // Only the tiles and the index are left in the folder.
+    assert_eq!(
+        std::fs::read_dir(&tiles).unwrap().count(),
+        t.tiles.len() + 1,
+        "{name}: staging left"
+    );
+    summary.stats
+}
+
+#[test]
+fn streamed_meshes_are_the_in_memory_triangle_set() {
+    let s = compare("uniform", &tingrow_gen::uniform(20_000, 1), 256, 0.25);
+    assert!(s.tile_columns * s.tile_rows > 4, "{s:?}");
+    assert!(s.duplicates > 0, "duplicates across files merged");
+    compare("clustered", &tingrow_gen::clustered(20_000, 2), 256, 0.3);
+    compare(
+        "lidar-like",
+        &tingrow_gen::lidar_tile(20_000, 3),
+        256,
+        250.0,
+    );
+    // Every square cocircular: the one perturbed triangulation, across tile seams too.
+    compare("grid", &tingrow_gen::grid(120, 110), 200, 30.0);
+    compare(
+        "contours",
+        &tingrow_gen::shapes::contours(10_000, 4),
+        256,
+        40.0,
+    );
+    // Tiles with few points (a handful a chunk): windows must widen.
+    let s = compare("sparse", &tingrow_gen::uniform(600, 5), 4, 0.2);
+    assert!(s.tile_columns * s.tile_rows > 4, "{s:?}");
+    // Points on one circle: nothing is final until the window is everything.
+    let s = compare("circle", &tingrow_gen::circle(400, 6), 8, 0.5);
+    assert!(s.widened > 0 && s.peak_window_points == 400 + 20, "{s:?}");
+}
+
+#[test]
+fn the_memory_model_stays_within_the_limit() {
+    let dir = tempfile::tempdir().unwrap();
+    let pts = tingrow_gen::uniform(200_000, 9);
+    let paths = write_inputs(dir.path(), &pts, 2);
+    let out = dir.path().join("m.ply");
+    let limit = 8u64 << 20;
+    let s = triangulate(
+        &paths,
+        &ReadOptions::default(),
+        &StreamOptions::default().memory_limit(limit),
+        &Output::Mesh(out),
+        &tingrow::NoControl,
+    )
+    .unwrap()
+    .stats;
+    assert!(s.tile_columns * s.tile_rows > 1, "{s:?}");
+    // The window part of the model is planned within three quarters of the limit; the
+    // bucketing part holds one input file (100k points here), which the limit cannot split.
+    assert!(
+        s.peak_window_points * tingrow_stream::WINDOW_BYTES_PER_POINT <= limit,
+        "{s:?}"
+    );
+    assert!(s.peak_buffer_bytes <= limit / 4 + 64, "{s:?}");
+    assert!(s.peak_window_points < 200_000 / 2, "{s:?}");
+    // The front (vertices with triangles still to come) is a band, not the set.
+    assert!(s.peak_front_vertices < 200_000 / 4, "{s:?}");
+}
+
+#[test]
+fn duplicates_follow_the_policy_across_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let pts = tingrow_gen::uniform(3000, 11);
+    let paths = write_inputs(dir.path(), &pts, 2);
+    let parts: Vec<PointCloud> = paths
+        .iter()
+        .map(|p| tingrow_io::read_points(p, &ReadOptions::default()).unwrap())
+        .collect();
+    for policy in Duplicates::ALL {
+        let out = dir.path().join(format!("{}.ply", policy.name()));
+        triangulate(
+            &paths,
+            &ReadOptions::default(),
+            &stream_options(64, pts.len()).duplicates(policy),
+            &Output::Mesh(out.clone()),
+            &tingrow::NoControl,
+        )
+        .unwrap();
+        let ply = read_ply(&out);
+        mesh_triangles(&ply, &parts);
+        // The in-memory engine's choice: z of the representative.
+        let cloud =
+            tingrow_io::read_points_many(&paths, &ReadOptions::default(), &tingrow::NoControl)
+                .unwrap();
+        let tri = tingrow::Triangulation::builder()
+            .duplicates(policy)
+            .build_with_z(&cloud.xy, &cloud.z)
+            .unwrap();
+        let want: HashMap<Key, u64> = tri
+            .triangles
+            .iter()
+            .map(|&v| (key(cloud.xy[v as usize]), cloud.z[v as usize].to_bits()))
+            .collect();
+        let got: HashMap<Key, u64> = ply
+            .xyz
+            .iter()
+            .map(|v| (key([v[0], v[1]]), v[2].to_bits()))
+            .collect();
+        assert_eq!(got, want, "{}", policy.name());
+    }
+}
+
+#[test]
+fn bad_input_is_a_typed_error_and_leaves_no_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let out = d.join("never.ply");
+    let run = |inputs: &[PathBuf], o: &Output| {
+        triangulate(
+            inputs,
+            &ReadOptions::default(),
+            &stream_options(64, 500).temp_dir(Some(d.join("t"))),
+            o,
+            &tingrow::NoControl,
+        )
+    };
+    std::fs::create_dir(d.join("t")).unwrap();
+    // A truncated file after a good one.
+    let good = write_inputs(d, &tingrow_gen::uniform(500, 1), 1);
+    let bad = d.join("bad.ply");
+    let bytes = std::fs::read(&good[0]).unwrap();
+    std::fs::write(&bad, &bytes[..bytes.len() - 100]).unwrap();
+    let e = run(&[good[0].clone(), bad], &Output::Mesh(out.clone())).unwrap_err();
+    assert!(
+        matches!(&e, StreamError::Io(io) if io.kind().name() == "truncated"),
+        "{e}"
+    );
+    // Collinear points.
+    let line: Vec<[f64; 2]> = (0..50).map(|i| [i as f64, 2.0 * i as f64]).collect();
+    let lp = d.join("line.csv");
+    let text: String = line
+        .iter()
+        .map(|p| format!("{},{}\n", p[0], p[1]))
+        .collect();
+    std::fs::write(&lp, format!("x,y\n{text}")).unwrap();
+    let e = run(&[lp.clone()], &Output::Mesh(out.clone())).unwrap_err();
+    assert!(
+        matches!(&e, StreamError::Core(c) if c.kind() == "all-collinear"),
+        "{e}"
+    );
+    // Mixed z.
+    let e = run(&[good[0].clone(), lp], &Output::Mesh(out.clone())).unwrap_err();
+    assert!(
+        matches!(&e, StreamError::Io(io) if io.kind().name() == "mixed-inputs"),
+        "{e}"
+    );
+    // Tiles need a tile size.
+    let e = run(&good, &Output::Tiles(d.join("tiles"))).unwrap_err();
+    assert!(matches!(e, StreamError::Options(_)));
+    assert!(!out.exists());
+    assert_eq!(
+        std::fs::read_dir(d.join("t")).unwrap().count(),
+        0,
+        "chunks left"
+    );
+}
