@@ -63,6 +63,21 @@ impl StreamingHull {
         &self.points
     }
 
+    /// The hull vertices as window records marked [`crate::tiles::EXTRA`] (no attributes).
+    pub fn records(&self) -> Vec<crate::bucket::Rec> {
+        self.points
+            .iter()
+            .map(|&xy| crate::bucket::Rec {
+                xy,
+                z: 0.0,
+                file: crate::tiles::EXTRA,
+                point: 0,
+                class: 0,
+                intensity: 0,
+            })
+            .collect()
+    }
+
     /// Each hull vertex's CCW predecessor and successor, by exact coordinates.
     pub fn neighbours(&self) -> FxHashMap<(u64, u64), ((u64, u64), (u64, u64))> {
         let h = &self.points;

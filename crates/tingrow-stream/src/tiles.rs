@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use rustc_hash::FxHashMap;
+use rustc_hash::{FxHashMap, FxHashSet};
 use tingrow::predicates::lex_less;
 use tingrow::region::{triangulate_region, Rect, Seed};
 use tingrow::{Control, Duplicates, NONE};
@@ -84,8 +84,12 @@ impl Default for Front {
     }
 }
 
+/// The `file` number that marks a hull vertex added to a window.
+pub(crate) const EXTRA: u32 = u32::MAX;
+
 /// The distinct points of a window's records: exact duplicates merged by the policy
-/// (records of one location come in input order, as their chunk holds them).
+/// (records of one location come in input order, as their chunk holds them); an added hull
+/// vertex ([`EXTRA`]) only stands for a location no loaded record has.
 fn distinct(records: &[Rec], policy: Duplicates) -> (Vec<Rec>, u64) {
     let mut order: Vec<u32> = (0..records.len() as u32).collect();
     order.sort_by_key(|&i| key(records[i as usize].xy));
@@ -98,8 +102,15 @@ fn distinct(records: &[Rec], policy: Duplicates) -> (Vec<Rec>, u64) {
         while e < order.len() && key(records[order[e] as usize].xy) == k {
             e += 1;
         }
-        // Stable sort: `order[s..e]` is in input order.
-        let run = &order[s..e];
+        // Stable sort: `order[s..e]` is in input order, added hull vertices last.
+        let mut run = &order[s..e];
+        let real = run
+            .iter()
+            .take_while(|&&i| records[i as usize].file != EXTRA)
+            .count();
+        if real > 0 {
+            run = &run[..real];
+        }
         let pick = match policy {
             Duplicates::First => run[0],
             Duplicates::Last => run[run.len() - 1],
@@ -120,7 +131,7 @@ fn distinct(records: &[Rec], policy: Duplicates) -> (Vec<Rec>, u64) {
             }
         };
         reps.push(records[pick as usize]);
-        merged += (e - s - 1) as u64;
+        merged += (run.len() - 1) as u64;
         s = e;
     }
     (reps, merged)
@@ -144,82 +155,146 @@ struct Sweep<'a> {
     dir: &'a Path,
     domain: Rect,
     hull: FxHashMap<(u64, u64), ((u64, u64), (u64, u64))>,
+    /// The whole set's hull vertices as window records.
+    extras: Vec<Rec>,
     policy: Duplicates,
     stats: StreamStats,
 }
 
 impl Sweep<'_> {
+    /// Whether tile `(cx0..cx1, cy0..cy1)` (chunk ranges) holds chunk `(cx, cy)`.
+    fn in_tile(&self, p: [f64; 2], cx: Span, cy: Span) -> bool {
+        let (x, y) = self.plan.grid.chunk_of(p);
+        (cx.0..cx.1).contains(&x) && (cy.0..cy.1).contains(&y)
+    }
+
+    /// The non-empty chunks that the circumdisk of `(a, b, c)`, clipped to the domain, may
+    /// meet and that are not in `window`; `None` when the disk has no float bound.
+    fn disk_misses(
+        &self,
+        abc: [[f64; 2]; 3],
+        window: &FxHashSet<usize>,
+        out: &mut Vec<usize>,
+    ) -> bool {
+        let g = &self.plan.grid;
+        let Some(disk) = FloatDisk::of(abc) else {
+            return false;
+        };
+        let (x0, y0) = g.chunk_of([
+            (disk.centre[0] - disk.reach).max(self.domain.min[0]),
+            (disk.centre[1] - disk.reach).max(self.domain.min[1]),
+        ]);
+        let (x1, y1) = g.chunk_of([
+            (disk.centre[0] + disk.reach).min(self.domain.max[0]),
+            (disk.centre[1] + disk.reach).min(self.domain.max[1]),
+        ]);
+        for cy in y0..=y1 {
+            for cx in x0..=x1 {
+                let id = g.chunk_id(cx, cy);
+                if self.b.counts[id] == 0 || window.contains(&id) {
+                    continue;
+                }
+                let bx = g.loaded_box((cx, cx + 1), (cy, cy + 1), &self.domain);
+                if disk.may_meet(&bx) {
+                    out.push(id);
+                }
+            }
+        }
+        true
+    }
+
     /// Grows tile `(tx, ty)` until its window is complete; `None` if it has no points.
+    ///
+    /// The window is a set of chunks (not always a rectangle: a corner tile needs the strips
+    /// along two sides of the domain). A triangle is final when the region engine says so for
+    /// the tile-and-ring rectangle, or when no point-holding chunk outside the window may meet
+    /// its circumdisk ([`FloatDisk::may_meet`], conservative): then every point of the whole set
+    /// in the disk was loaded, and the window's triangulation found the disk empty.
     fn tile(&mut self, tx: usize, ty: usize) -> Result<Option<Owned>, StreamError> {
         let g = &self.plan.grid;
         let m = g.m;
-        let (cx0, cx1) = (tx * m, (tx + 1) * m);
-        let (cy0, cy1) = (ty * m, (ty + 1) * m);
+        let (cx, cy) = ((tx * m, (tx + 1) * m), (ty * m, (ty + 1) * m));
         let mut own = 0u64;
-        for cy in cy0..cy1 {
-            for cx in cx0..cx1 {
-                own += self.b.counts[g.chunk_id(cx, cy)];
+        for y in cy.0..cy.1 {
+            for x in cx.0..cx.1 {
+                own += self.b.counts[g.chunk_id(x, y)];
             }
         }
         if own == 0 {
             return Ok(None);
         }
         self.stats.tiles_with_points += 1;
+        // The tile and one ring of chunks: always loaded, the rectangle given to `region`.
+        let rx = (cx.0.saturating_sub(1), (cx.1 + 1).min(g.nx()));
+        let ry = (cy.0.saturating_sub(1), (cy.1 + 1).min(g.ny()));
+        let mut window: FxHashSet<usize> = FxHashSet::default();
+        add_rect(&mut window, rx, ry, g, &self.b.counts);
         let mut records = Vec::new();
-        // The window: the tile and one ring of chunks, widened as the checks below ask.
-        let mut wx = (cx0.saturating_sub(1), (cx1 + 1).min(g.nx()));
-        let mut wy = (cy0.saturating_sub(1), (cy1 + 1).min(g.ny()));
+        let mut more: Vec<usize> = Vec::new();
         loop {
-            let full = wx == (0, g.nx()) && wy == (0, g.ny());
             records.clear();
-            for cy in wy.0..wy.1 {
-                for cx in wx.0..wx.1 {
-                    read_chunk(self.dir, g.chunk_id(cx, cy), &mut records)?;
-                }
+            let mut ids: Vec<usize> = window.iter().copied().collect();
+            ids.sort_unstable();
+            for &id in &ids {
+                read_chunk(self.dir, id, &mut records)?;
+            }
+            let full = records.len() as u64 == self.b.points;
+            // The hull vertices of the whole set join every window (after its own records,
+            // marked, never representatives of a loaded point): then the window's hull is the
+            // whole set's, and every fan of a tile point is closed or ends at hull edges of the
+            // whole set. They are outside the loaded chunks or duplicates of loaded points, so
+            // `region`'s finality and the chunk test below stay sound ("the loaded points and
+            // possibly more"), and a final triangle never has one as a vertex unless loaded.
+            if !full {
+                records.extend(self.extras.iter().copied());
             }
             let (reps, duplicates) = distinct(&records, self.policy);
             self.stats.peak_window_points = self.stats.peak_window_points.max(records.len() as u64);
             self.stats.windows += 1;
             let xy: Vec<[f64; 2]> = reps.iter().map(|r| r.xy).collect();
-            let region = g.loaded_box(wx, wy, &self.domain);
+            let region = g.loaded_box(rx, ry, &self.domain);
             let part = match triangulate_region(&xy, &region, &self.domain, Seed::Hull) {
                 Ok(p) => p,
                 Err(tingrow::Error::TooFewPoints { .. } | tingrow::Error::AllCollinear { .. })
                     if !full =>
                 {
-                    (wx, wy) = double(wx, wy, g);
+                    grow_window(&mut window, g, &self.b.counts);
                     self.stats.widened += 1;
                     continue;
                 }
                 Err(e) => return Err(e.into()),
             };
-            let in_tile: Vec<bool> = reps
-                .iter()
-                .map(|r| {
-                    let (cx, cy) = g.chunk_of(r.xy);
-                    (cx0..cx1).contains(&cx) && (cy0..cy1).contains(&cy)
-                })
-                .collect();
+            let in_tile: Vec<bool> = reps.iter().map(|r| self.in_tile(r.xy, cx, cy)).collect();
             let tri = &part.triangulation;
             let nv = xy.len();
             let mut degree = vec![0u32; nv];
-            let mut bad = vec![false; nv];
             let mut open = vec![false; nv];
             for (e, &v) in tri.triangles.iter().enumerate() {
-                let v = v as usize;
-                degree[v] += 1;
-                if !part.is_final[e / 3] {
-                    bad[v] = true;
-                }
+                degree[v as usize] += 1;
                 if tri.halfedges[e] == NONE {
-                    open[v] = true;
+                    open[v as usize] = true;
                 }
             }
             if !full {
-                // A window-hull vertex of the tile must be a hull vertex of the whole set
-                // with the same two neighbours.
+                // Every triangle at a point of the tile must be final.
+                more.clear();
+                let mut unbounded = false;
+                for (t, tv) in tri.triangles.chunks_exact(3).enumerate() {
+                    if part.is_final[t] || !tv.iter().any(|&v| in_tile[v as usize]) {
+                        continue;
+                    }
+                    let abc = [0, 1, 2].map(|k| xy[tv[k] as usize]);
+                    let before = more.len();
+                    if !self.disk_misses(abc, &window, &mut more) {
+                        unbounded = true;
+                    } else if more.len() == before {
+                        continue; // final: no point-holding chunk outside may meet the disk
+                    }
+                }
+                // A window-hull point of the tile must be a hull vertex of the whole set with
+                // the same two neighbours; else load the chunks around it.
                 let h = &tri.hull;
-                let mut hull_ok = vec![false; nv];
+                let mut open_fan = false;
                 for k in 0..h.len() {
                     let v = h[k] as usize;
                     if !(in_tile[v] && open[v]) {
@@ -227,34 +302,30 @@ impl Sweep<'_> {
                     }
                     let prev = xy[h[(k + h.len() - 1) % h.len()] as usize];
                     let next = xy[h[(k + 1) % h.len()] as usize];
-                    hull_ok[v] = self.hull.get(&key(xy[v])) == Some(&(key(prev), key(next)));
-                }
-                let complete =
-                    (0..nv).all(|v| !in_tile[v] || (!bad[v] && (!open[v] || hull_ok[v])));
-                if !complete {
-                    // Widen to the chunks the tile's non-final circumdisks meet (clipped to the
-                    // domain), and by a ring where a fan is open; double if that adds nothing.
-                    // (Floating point only chooses the next window; the check decides.)
-                    let open_fan = (0..nv).any(|v| in_tile[v] && open[v] && !hull_ok[v]);
-                    let mut need = (wx, wy);
-                    if open_fan {
-                        need = grow(need, 1, g);
-                    }
-                    for (t, tv) in tri.triangles.chunks_exact(3).enumerate() {
-                        if part.is_final[t] || !tv.iter().any(|&v| in_tile[v as usize]) {
-                            continue;
+                    if self.hull.get(&key(xy[v])) != Some(&(key(prev), key(next))) {
+                        open_fan = true;
+                        let (x, y) = g.chunk_of(xy[v]);
+                        for q in [prev, xy[v], next] {
+                            let (qx, qy) = g.chunk_of(q);
+                            let sx = (x.min(qx).saturating_sub(1), (x.max(qx) + 2).min(g.nx()));
+                            let sy = (y.min(qy).saturating_sub(1), (y.max(qy) + 2).min(g.ny()));
+                            for yy in sy.0..sy.1 {
+                                for xx in sx.0..sx.1 {
+                                    let id = g.chunk_id(xx, yy);
+                                    if self.b.counts[id] > 0 && !window.contains(&id) {
+                                        more.push(id);
+                                    }
+                                }
+                            }
                         }
-                        let [a, b, c] = [0, 1, 2].map(|k| xy[tv[k] as usize]);
-                        need = match disk_chunks(a, b, c, &self.domain, g) {
-                            Some((x, y)) => (union(need.0, x), union(need.1, y)),
-                            None => ((0, g.nx()), (0, g.ny())),
-                        };
                     }
-                    (wx, wy) = if need == (wx, wy) {
-                        double(wx, wy, g)
-                    } else {
-                        need
-                    };
+                }
+                if !more.is_empty() || unbounded || open_fan {
+                    let before = window.len();
+                    window.extend(more.iter().copied());
+                    if unbounded || window.len() == before {
+                        grow_window(&mut window, g, &self.b.counts);
+                    }
                     self.stats.widened += 1;
                     continue;
                 }
@@ -268,24 +339,17 @@ impl Sweep<'_> {
                             low = xy[v as usize];
                         }
                     }
-                    let (cx, cy) = g.chunk_of(low);
-                    (cx0..cx1).contains(&cx) && (cy0..cy1).contains(&cy)
+                    self.in_tile(low, cx, cy)
                 })
                 .collect();
-            // Duplicates are counted once: by the tile that owns their location.
+            // Duplicates are counted once: by the tile that holds their location.
             let duplicates_here = if duplicates > 0 {
-                let (mine, _) = distinct(
-                    &records
-                        .iter()
-                        .filter(|r| {
-                            let (cx, cy) = g.chunk_of(r.xy);
-                            (cx0..cx1).contains(&cx) && (cy0..cy1).contains(&cy)
-                        })
-                        .copied()
-                        .collect::<Vec<_>>(),
-                    self.policy,
-                );
-                own - mine.len() as u64
+                let mine: Vec<Rec> = records
+                    .iter()
+                    .filter(|r| self.in_tile(r.xy, cx, cy))
+                    .copied()
+                    .collect();
+                own - distinct(&mine, self.policy).0.len() as u64
             } else {
                 0
             };
@@ -302,50 +366,84 @@ impl Sweep<'_> {
 
 type Span = (usize, usize);
 
-/// The union of two chunk ranges.
-fn union(a: Span, b: Span) -> Span {
-    (a.0.min(b.0), a.1.max(b.1))
-}
-
-/// A window grown by `k` chunks on every side (within the grid).
-fn grow((x, y): (Span, Span), k: usize, g: &Grid) -> (Span, Span) {
-    (
-        (x.0.saturating_sub(k), (x.1 + k).min(g.nx())),
-        (y.0.saturating_sub(k), (y.1 + k).min(g.ny())),
-    )
-}
-
-/// A window grown by its own size on every side.
-fn double(x: Span, y: Span, g: &Grid) -> (Span, Span) {
-    let k = (x.1 - x.0).max(y.1 - y.0).max(1);
-    grow((x, y), k, g)
-}
-
-/// The chunks that the circumdisk of `(a, b, c)`, clipped to `domain`, meets (with a margin
-/// past the centre's error bound); `None` when the disk has no float bound.
-fn disk_chunks(
-    a: [f64; 2],
-    b: [f64; 2],
-    c: [f64; 2],
-    domain: &Rect,
-    g: &Grid,
-) -> Option<(Span, Span)> {
-    let cc = tingrow::circumcentre(a, b, c);
-    let r = ((cc.centre[0] - a[0]).hypot(cc.centre[1] - a[1]) + cc.error) * (1.0 + 1e-12);
-    if !r.is_finite() {
-        return None;
+/// Adds the point-holding chunks of a rectangle of chunks to a window.
+fn add_rect(window: &mut FxHashSet<usize>, x: Span, y: Span, g: &Grid, counts: &[u64]) {
+    for cy in y.0..y.1 {
+        for cx in x.0..x.1 {
+            let id = g.chunk_id(cx, cy);
+            if counts[id] > 0 {
+                window.insert(id);
+            }
+        }
     }
-    let lo = [
-        (cc.centre[0] - r).max(domain.min[0]),
-        (cc.centre[1] - r).max(domain.min[1]),
-    ];
-    let hi = [
-        (cc.centre[0] + r).min(domain.max[0]),
-        (cc.centre[1] + r).min(domain.max[1]),
-    ];
-    let (x0, y0) = g.chunk_of(lo);
-    let (x1, y1) = g.chunk_of(hi);
-    Some(((x0, x1 + 1), (y0, y1 + 1)))
+}
+
+/// Grows a window to the chunk rectangle around it, enlarged by its own size on every side.
+fn grow_window(window: &mut FxHashSet<usize>, g: &Grid, counts: &[u64]) {
+    let (mut x, mut y) = ((usize::MAX, 0), (usize::MAX, 0));
+    for &id in window.iter() {
+        let (cx, cy) = (id % g.nx(), id / g.nx());
+        x = (x.0.min(cx), x.1.max(cx + 1));
+        y = (y.0.min(cy), y.1.max(cy + 1));
+    }
+    if x.0 == usize::MAX {
+        x = (0, g.nx());
+        y = (0, g.ny());
+    }
+    let k = (x.1 - x.0).max(y.1 - y.0).max(1);
+    let x = (x.0.saturating_sub(k), (x.1 + k).min(g.nx()));
+    let y = (y.0.saturating_sub(k), (y.1 + k).min(g.ny()));
+    add_rect(window, x, y, g, counts);
+}
+
+/// A float enclosure of a triangle's closed circumdisk: the computed centre, the computed
+/// distance from it to the first vertex, and the centre's proven error bound `e`
+/// ([`tingrow::circumcentre`]).
+struct FloatDisk {
+    centre: [f64; 2],
+    radius: f64,
+    error: f64,
+    /// A bound on the true disk's reach from `centre` (for choosing chunks only).
+    reach: f64,
+}
+
+/// Relative slack covering the roundings below (a few units of 2⁻⁵³, taken far larger).
+const SLACK: f64 = 1e-12;
+
+impl FloatDisk {
+    fn of([a, b, c]: [[f64; 2]; 3]) -> Option<FloatDisk> {
+        let cc = tingrow::circumcentre(a, b, c);
+        let radius = (cc.centre[0] - a[0]).hypot(cc.centre[1] - a[1]);
+        let reach = (radius + 2.0 * cc.error) * (1.0 + SLACK);
+        (cc.error.is_finite() && reach.is_finite()).then_some(FloatDisk {
+            centre: cc.centre,
+            radius,
+            error: cc.error,
+            reach,
+        })
+    }
+
+    /// False only if the exact closed circumdisk surely misses the closed box `r`.
+    ///
+    /// Proof: let `c*` be the exact centre, `R = |c* − a|` the exact radius, `c` the computed
+    /// centre with `|c − c*| ≤ e`. The computed radius `ρ` (a difference, a square root of a sum
+    /// of squares: each step relative error ≤ 2⁻⁵³) is within `(1 ± SLACK)` of `|c − a|`, so
+    /// `R ≤ ρ(1 + SLACK) + e`. The computed distance `d` from `c` to the box (clamped
+    /// differences, then `hypot`) is within `(1 ± SLACK)` of the exact distance from `c`, so the
+    /// distance from `c*` to the box is at least `d(1 − SLACK) − e`. The disk misses the box
+    /// when that exceeds `R`, which `d(1 − SLACK) − 2e > ρ(1 + SLACK)` guarantees. A NaN
+    /// anywhere makes the comparison false, hence "may meet".
+    fn may_meet(&self, r: &Rect) -> bool {
+        let dx = (r.min[0] - self.centre[0])
+            .max(self.centre[0] - r.max[0])
+            .max(0.0);
+        let dy = (r.min[1] - self.centre[1])
+            .max(self.centre[1] - r.max[1])
+            .max(0.0);
+        let d = dx.hypot(dy);
+        let misses = d * (1.0 - SLACK) - 2.0 * self.error > self.radius * (1.0 + SLACK);
+        !misses
+    }
 }
 
 /// True if a triangle survives `max_edge`.
@@ -388,6 +486,7 @@ pub(crate) fn run(
         dir,
         domain,
         hull: b.hull.neighbours(),
+        extras: b.hull.records(),
         policy: options.duplicates,
         stats: StreamStats {
             points: b.points,

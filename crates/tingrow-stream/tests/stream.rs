@@ -306,7 +306,7 @@ fn streamed_meshes_are_the_in_memory_triangle_set() {
     assert!(s.tile_columns * s.tile_rows > 4, "{s:?}");
     // Points on one circle: nothing is final until the window is everything.
     let s = compare("circle", &tingrow_gen::circle(400, 6), 8, 0.5);
-    assert!(s.widened > 0 && s.peak_window_points == 400 + 20, "{s:?}");
+    assert!(s.widened > 0 && s.peak_window_points >= 400 + 20, "{s:?}");
 }
 
 #[test]
@@ -334,6 +334,7 @@ fn the_memory_model_stays_within_the_limit() {
     );
     assert!(s.peak_buffer_bytes <= limit / 4 + 64, "{s:?}");
     assert!(s.peak_window_points < 200_000 / 2, "{s:?}");
+    eprintln!("{s:?}");
     // The front (vertices with triangles still to come) is a band, not the set.
     assert!(s.peak_front_vertices < 200_000 / 4, "{s:?}");
 }
