@@ -13,6 +13,7 @@ pub mod experiment;
 pub mod generate;
 pub mod info;
 pub mod render;
+pub mod stream;
 pub mod triangulate;
 
 /// The commands.

@@ -26,6 +26,8 @@ Examples:
   tingrow triangulate a.laz b.laz --class ground -o dtm.gpkg   (points of both, in that order)
   tingrow triangulate tile.laz --format ply -o - | other-tool  (standard output; stats go to stderr)
   tingrow triangulate dtm.ply -o dtm.gpkg                      (a mesh input: converted as it is)
+  tingrow triangulate tiles/ -o tin.ply --stream --memory-limit 1GiB   (a folder of LAZ tiles, streamed)
+  tingrow triangulate 'tiles/*.laz' --tile-size 1000 -o tin/   (one PLY per 1 km tile + tin/tiles.json)
 
 Output formats (from the extension or --format):
   ply       binary PLY, x/y/z as double; LAS classification and intensity; CRS comment
@@ -77,6 +79,36 @@ pub struct Args {
     /// Print the run's statistics to stdout (to stderr with `-o -`): json.
     #[arg(long, value_name = "FORMAT", value_parser = PossibleValuesParser::new(["json"]))]
     pub stats: Option<String>,
+
+    /// Stream: bucket the points into chunk files, grow tiles with halos one after another and write each triangle as soon as it is final (binary PLY; with --tile-size and `-o DIR/`, one PLY per tile and DIR/tiles.json). For inputs larger than memory; the same triangles as without.
+    #[arg(long)]
+    pub stream: bool,
+
+    /// The streaming engine's working set, e.g. 64MiB, 1GiB (default: half the RAM). Without --stream, inputs whose in-memory peak is estimated above it (about 104 bytes a point) are streamed.
+    #[arg(long, value_name = "SIZE", value_parser = parse_memory)]
+    pub memory_limit: Option<u64>,
+
+    /// Folder for the streaming engine's chunk files (default: the system's temporary folder); removed when done, also on error or Ctrl-C.
+    #[arg(long, value_name = "DIR")]
+    pub temp_dir: Option<PathBuf>,
+
+    /// Streaming in square tiles of side S (x/y units), aligned to multiples of S; with `-o DIR/` one mesh per tile `DIR/{col}_{row}.ply`. Implies --stream.
+    #[arg(long, value_name = "S")]
+    pub tile_size: Option<f64>,
+
+    /// Streaming: points a chunk holds (the halo is one ring of chunks).
+    #[arg(long, value_name = "K", default_value_t = 4096, hide = true)]
+    pub chunk_points: usize,
+}
+
+/// A `--memory-limit` value.
+fn parse_memory(s: &str) -> Result<u64, String> {
+    tingrow_stream::parse_size(s).ok_or_else(|| {
+        format!(
+            "'{}' is not a size (write it as 64MiB, 1GiB, 512MB or a number of bytes)",
+            tingrow_io::shorten(s)
+        )
+    })
 }
 
 /// Options of one triangulation, as the commands that triangulate share them.
@@ -198,6 +230,12 @@ pub fn mesh_format(output: &Path, format: Option<&str>) -> Result<MeshFormat, Cl
 }
 
 pub fn run(ctx: &Context, args: &Args) -> CliResult {
+    if args.stream || args.tile_size.is_some() {
+        return crate::commands::stream::run(ctx, args, None);
+    }
+    if let Some(reason) = crate::commands::stream::too_big_for_memory(args)? {
+        return crate::commands::stream::run(ctx, args, Some(reason));
+    }
     let format = mesh_format(&args.output, args.format.as_deref())?;
     tingrow_io::check_output_path(&args.output)?;
     check_max_edge(args.max_edge)?;
