@@ -231,6 +231,7 @@ impl Sweep<'_> {
         add_rect(&mut window, rx, ry, g, &self.b.counts);
         let mut records = Vec::new();
         let mut more: Vec<usize> = Vec::new();
+        let mut with_extras = false;
         loop {
             records.clear();
             let mut ids: Vec<usize> = window.iter().copied().collect();
@@ -245,7 +246,9 @@ impl Sweep<'_> {
             // whole set. They are outside the loaded chunks or duplicates of loaded points, so
             // `region`'s finality and the chunk test below stay sound ("the loaded points and
             // possibly more"), and a final triangle never has one as a vertex unless loaded.
-            if !full {
+            // (Only once a fan was found open: far hull vertices make long slivers, slow to
+            // grow, and interior tiles never need them.)
+            if !full && with_extras {
                 records.extend(self.extras.iter().copied());
             }
             let (reps, duplicates) = distinct(&records, self.policy);
@@ -294,6 +297,7 @@ impl Sweep<'_> {
                 // A window-hull point of the tile must be a hull vertex of the whole set with
                 // the same two neighbours; else load the chunks around it.
                 let h = &tri.hull;
+                let extras_before = with_extras;
                 let mut open_fan = false;
                 for k in 0..h.len() {
                     let v = h[k] as usize;
@@ -304,6 +308,9 @@ impl Sweep<'_> {
                     let next = xy[h[(k + 1) % h.len()] as usize];
                     if self.hull.get(&key(xy[v])) != Some(&(key(prev), key(next))) {
                         open_fan = true;
+                        if !extras_before {
+                            continue;
+                        }
                         let (x, y) = g.chunk_of(xy[v]);
                         for q in [prev, xy[v], next] {
                             let (qx, qy) = g.chunk_of(q);
@@ -323,7 +330,10 @@ impl Sweep<'_> {
                 if !more.is_empty() || unbounded || open_fan {
                     let before = window.len();
                     window.extend(more.iter().copied());
-                    if unbounded || window.len() == before {
+                    // The first open fan brings the hull vertices in; later ones widen.
+                    let first_extras = open_fan && !extras_before;
+                    with_extras |= open_fan;
+                    if unbounded || (window.len() == before && !first_extras) {
                         grow_window(&mut window, g, &self.b.counts);
                     }
                     self.stats.widened += 1;
