@@ -14,6 +14,12 @@ pub(crate) fn key(p: [f64; 2]) -> (u64, u64) {
     ((p[0] + 0.0).to_bits(), (p[1] + 0.0).to_bits())
 }
 
+/// A location's exact key.
+pub(crate) type Key = (u64, u64);
+
+/// Each hull vertex's CCW predecessor and successor.
+pub(crate) type HullNeighbours = FxHashMap<Key, (Key, Key)>;
+
 #[derive(Default)]
 pub(crate) struct StreamingHull {
     /// Hull vertices so far (CCW once `finish`ed; any order while collecting).
@@ -79,7 +85,7 @@ impl StreamingHull {
     }
 
     /// Each hull vertex's CCW predecessor and successor, by exact coordinates.
-    pub fn neighbours(&self) -> FxHashMap<(u64, u64), ((u64, u64), (u64, u64))> {
+    pub fn neighbours(&self) -> HullNeighbours {
         let h = &self.points;
         let n = h.len();
         let mut map = FxHashMap::default();

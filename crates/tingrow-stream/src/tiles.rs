@@ -11,7 +11,7 @@ use tingrow::{Control, Duplicates, NONE};
 
 use crate::bucket::{read_chunk, Bucketed, Rec};
 use crate::grid::Grid;
-use crate::hull::key;
+use crate::hull::{key, HullNeighbours};
 use crate::sink::{write_tile, Layout, MeshSink};
 use crate::{
     Output, StreamError, StreamOptions, StreamStats, StreamSummary, FILE_BYTES_PER_POINT,
@@ -154,7 +154,7 @@ struct Sweep<'a> {
     b: &'a Bucketed,
     dir: &'a Path,
     domain: Rect,
-    hull: FxHashMap<(u64, u64), ((u64, u64), (u64, u64))>,
+    hull: HullNeighbours,
     /// The whole set's hull vertices as window records.
     extras: Vec<Rec>,
     policy: Duplicates,
@@ -552,9 +552,9 @@ pub(crate) fn run(
             match &mut sink {
                 Some(sink) => {
                     let mut touched: Vec<(u64, u64)> = Vec::new();
-                    for v in 0..reps.len() {
+                    for (v, rep) in reps.iter().enumerate() {
                         if owned.in_tile[v] {
-                            let k = key(reps[v].xy);
+                            let k = key(rep.xy);
                             let f = front.entry(k).or_default();
                             f.done = true;
                             f.remaining += i64::from(owned.degree[v]);

@@ -415,7 +415,7 @@ fn bad_input_is_a_typed_error_and_leaves_no_file() {
         .map(|p| format!("{},{}\n", p[0], p[1]))
         .collect();
     std::fs::write(&lp, format!("x,y\n{text}")).unwrap();
-    let e = run(&[lp.clone()], &Output::Mesh(out.clone())).unwrap_err();
+    let e = run(std::slice::from_ref(&lp), &Output::Mesh(out.clone())).unwrap_err();
     assert!(
         matches!(&e, StreamError::Core(c) if c.kind() == "all-collinear"),
         "{e}"
