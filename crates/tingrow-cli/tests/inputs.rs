@@ -571,3 +571,108 @@ fn folders_and_quoted_patterns_are_their_files_sorted_by_name() {
     ])
     .fails_with("only the 1 km tiles");
 }
+
+#[test]
+fn streaming_a_folder_of_tiles_gives_the_in_memory_tin() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let d = dir.path();
+    let tiles = d.join("tiles");
+    std::fs::create_dir(&tiles).expect("mkdir");
+    for (c, r) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
+        let out = tiles.join(format!("{c}_{r}.laz"));
+        let place = format!("{c},{r}");
+        tingrow(&[
+            "generate",
+            "-o",
+            s(&out),
+            "--n",
+            "4000",
+            "--tile",
+            &place,
+            "-q",
+        ])
+        .ok();
+    }
+    let temp = d.join("temp");
+    std::fs::create_dir(&temp).expect("mkdir");
+    let streamed = d.join("streamed.ply");
+    let run = tingrow(&[
+        "triangulate",
+        s(&tiles),
+        "-o",
+        s(&streamed),
+        "--stream",
+        "--memory-limit",
+        "2MiB",
+        "--temp-dir",
+        s(&temp),
+        "--chunk-points",
+        "256",
+    ])
+    .ok();
+    assert!(run.stderr.contains("streamed"), "{}", run.stderr);
+    assert!(
+        listing(&temp).is_empty(),
+        "chunk files left: {:?}",
+        listing(&temp)
+    );
+    // The exact validator: the streamed mesh is the Delaunay triangulation of the tiles.
+    tingrow(&["check", s(&tiles), s(&streamed), "-q"]).ok();
+    // Without --stream, a limit below the estimated in-memory peak streams by itself.
+    let auto = d.join("auto.ply");
+    let run = tingrow(&[
+        "triangulate",
+        s(&tiles),
+        "-o",
+        s(&auto),
+        "--memory-limit",
+        "1MiB",
+    ])
+    .ok();
+    assert!(
+        run.stderr.contains("streamed: the in-memory peak"),
+        "{}",
+        run.stderr
+    );
+    tingrow(&["check", s(&tiles), s(&auto), "-q"]).ok();
+    // Tiles of 500 m: one PLY each and tiles.json; the union is checked as one subset each.
+    let out = d.join("tin");
+    let pattern = tiles.join("*.laz");
+    let dir_arg = format!("{}/", out.display());
+    tingrow(&[
+        "triangulate",
+        s(&pattern),
+        "--tile-size",
+        "500",
+        "-o",
+        &dir_arg,
+        "-q",
+    ])
+    .ok();
+    let index: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("tiles.json")).expect("index"))
+            .expect("json");
+    assert_eq!(index["tile_size"].as_f64(), Some(500.0));
+    assert_eq!(index["crs"]["epsg"].as_u64(), Some(28992));
+    let files = index["tiles"].as_array().expect("tiles");
+    assert_eq!(files.len(), 16);
+    let mut total = 0;
+    for f in files {
+        let path = out.join(f["file"].as_str().expect("file"));
+        tingrow(&["check", s(&tiles), s(&path), "--subset", "-q"]).ok();
+        total += f["triangles"].as_u64().expect("count");
+    }
+    assert_eq!(Some(total), index["triangles"].as_u64());
+    // Streaming writes PLY files only; a folder needs --tile-size.
+    let bad = d.join("never.geojson");
+    tingrow(&["triangulate", s(&tiles), "-o", s(&bad), "--stream"]).fails_with("binary PLY");
+    tingrow(&[
+        "triangulate",
+        s(&tiles),
+        "-o",
+        &format!("{}/", d.join("x").display()),
+        "--stream",
+    ])
+    .fails_with("give --tile-size");
+    assert!(!bad.exists());
+}
