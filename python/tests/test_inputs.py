@@ -65,6 +65,29 @@ def test_read_points_takes_a_list_read_in_order(tmp_path):
         tingrow.read_points([a, tmp_path / "missing.csv"])
 
 
+def test_read_points_takes_folders_and_patterns_sorted_by_name(tmp_path):
+    tiles = tmp_path / "tiles"
+    tiles.mkdir()
+    for c, r in [(1, 0), (0, 1), (0, 0)]:  # written out of name order
+        made = run_cli("generate", "-o", tiles / f"{c}_{r}.laz", "--n", "500", "--tile", f"{c},{r}", "-q")
+        assert made.returncode == 0, made.stderr
+    (tiles / "notes.txt").write_text("not a point file")
+    by_name = tingrow.read_points([tiles / "0_0.laz", tiles / "0_1.laz", tiles / "1_0.laz"])
+    for given in (tiles, str(tiles), str(tiles / "*.laz"), [tiles / "0_*.laz", tiles / "1_0.laz"]):
+        cloud = tingrow.read_points(given)
+        assert np.array_equal(cloud.xyz, by_name.xyz), given
+        assert cloud.crs["epsg"] == 28992
+    assert len(by_name) == 1500
+    # The tiles lie side by side: x of 1_0 is 1 km east of 0_0's.
+    assert tingrow.read_points(tiles / "1_0.laz").xy[:, 0].min() >= 86_000
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    with pytest.raises(FileNotFoundError, match="no .las or .laz"):
+        tingrow.read_points(empty)
+    with pytest.raises(FileNotFoundError, match="no file matches"):
+        tingrow.read_points(str(tmp_path / "*.laz"))
+
+
 def test_read_points_refuses_inputs_that_do_not_go_together(tmp_path):
     laz = data_file("lidar_delft_small/small.laz")  # EPSG:7415
     rd = tmp_path / "rd.las"

@@ -520,7 +520,9 @@ def read_points(
     ----------
     path
         The file, or a list (or tuple) of files: read in that order, points concatenated
-        in that order, as the CLI reads several INPUTs. A file without a CRS takes the
+        in that order, as the CLI reads several INPUTs. A folder stands for its
+        ``.las``/``.laz`` files sorted by name, a pattern such as ``"tiles/*.laz"`` for the
+        files it matches sorted by name. A file without a CRS takes the
         others'; two different CRSs, or files with and without z, raise ``ReadError`` of
         kind "mixed-inputs". Exact duplicates across files stay (``triangulate``'s
         ``duplicates`` policy merges them, in this order).
