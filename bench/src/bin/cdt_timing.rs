@@ -3,7 +3,8 @@
 //! crossings), tingrow against spade's `ConstrainedDelaunayTriangulation::bulk_load_cdt`, and
 //! both against their unconstrained runs; medians of interleaved rounds. Validates tingrow's
 //! result exactly and compares the triangle counts.
-//! `cargo run --release --example cdt_timing -- 1000000 5`.
+//! `cargo run --release -p tingrow-bench --bin cdt_timing -- 1000000 5` (not in the examples of
+//! `tingrow`: those are built with the self-check feature, which validates every result).
 use std::collections::HashMap;
 use std::time::Instant;
 
