@@ -382,9 +382,10 @@ fn validate(points: &[[f64; 2]], tri: Triangulation) -> String {
         halfedges,
         hull,
         vertex_of,
+        constrained,
         stats,
     } = tri;
-    drop((halfedges, hull, vertex_of, stats));
+    drop((halfedges, hull, vertex_of, constrained, stats));
     let t_count = triangles.len() / 3;
     // `check_flat` would copy the flat list into triples while keeping the flat list; make the
     // triples and free the flat list first (the same validator, 12 B/pt less at its peak).
