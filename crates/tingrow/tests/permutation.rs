@@ -51,7 +51,9 @@ fn same_in_any_order(
                 "{algorithm}/{policy}: the order changed the hull"
             );
         }
-        (None, None) => panic!("test sets must be triangulable"),
+        // Both orders refused with the error the oracle predicts (a small sample of a family can
+        // be all collinear, e.g. three points of concentric rings on one line): invariant too.
+        (None, None) => {}
         _ => panic!("{algorithm}/{policy}: one order triangulates, the other does not"),
     }
 }
