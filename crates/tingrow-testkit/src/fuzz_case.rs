@@ -7,11 +7,14 @@
 //! * the reversed input gives the same triangles as coordinates;
 //! * on sets of at most 16 distinct points, the brute-force oracle gives the same triangles;
 //! * on sets of at most 64 points, the other three algorithms give the same triangles (the
-//!   decoder picks each of the four equally often as the fully checked one).
+//!   decoder picks each of the four equally often as the fully checked one);
+//! * constrained: with the edges of the Delaunay triangulation of every other point as
+//!   segments (they never cross, and may pass through other points), the same algorithm gives
+//!   a mesh the exact constrained validator accepts, and the reversed input the same triangles.
 
 use crate::bytes::{decode, FuzzCase};
 use crate::{oracle, props};
-use tingrow::{Algorithm, Duplicates};
+use tingrow::{Algorithm, Duplicates, Triangulation, NONE};
 
 /// Decodes and checks one fuzz input (panics on any violated property).
 pub fn check_bytes(data: &[u8]) {
@@ -58,4 +61,55 @@ pub fn check_case(case: &FuzzCase) {
             );
         }
     }
+    if pts.len() <= 256 {
+        check_constrained(pts, &case.z, policy, algorithm);
+    }
+}
+
+/// The constrained part of [`check_case`] (the set is known to triangulate).
+fn check_constrained(pts: &[[f64; 2]], z: &[f64], policy: Duplicates, algorithm: Algorithm) {
+    let subset: Vec<u32> = (0..pts.len() as u32).step_by(2).collect();
+    let sub: Vec<[f64; 2]> = subset.iter().map(|&i| pts[i as usize]).collect();
+    let Ok(sub_tri) = tingrow::triangulate(&sub) else {
+        return; // too few or collinear: nothing to constrain with
+    };
+    let mut segments = Vec::new();
+    for e in 0..sub_tri.triangles.len() as u32 {
+        let twin = sub_tri.halfedges[e as usize];
+        if twin != NONE && twin < e {
+            continue;
+        }
+        let u = sub_tri.triangles[e as usize];
+        let v = sub_tri.triangles[Triangulation::next_halfedge(e) as usize];
+        segments.push([subset[u as usize], subset[v as usize]]);
+    }
+    let build = |points: &[[f64; 2]], z: &[f64], segments: &[[u32; 2]]| {
+        Triangulation::builder()
+            .algorithm(algorithm)
+            .duplicates(policy)
+            .constraints(segments)
+            .build_with_z(points, z)
+    };
+    let tri = build(pts, z, &segments)
+        .unwrap_or_else(|e| panic!("{algorithm}: non-crossing segments refused: {e}"));
+    let report = tingrow::check_constrained_flat(pts, &tri.triangles, &segments);
+    assert!(
+        report.is_valid(),
+        "{algorithm}: not a valid CDT: {report:?}"
+    );
+    let n = pts.len() as u32;
+    let rev: Vec<[f64; 2]> = pts.iter().rev().copied().collect();
+    let rev_z: Vec<f64> = z.iter().rev().copied().collect();
+    let rev_segments: Vec<[u32; 2]> = segments
+        .iter()
+        .rev()
+        .map(|&[a, b]| [n - 1 - b, n - 1 - a])
+        .collect();
+    let other = build(&rev, &rev_z, &rev_segments)
+        .unwrap_or_else(|e| panic!("{algorithm}: reversed constrained input refused: {e}"));
+    assert!(
+        props::coord_triangles(&rev, &other.triangles)
+            == props::coord_triangles(pts, &tri.triangles),
+        "{algorithm}: reversed constrained input gives other triangles"
+    );
 }
