@@ -36,6 +36,7 @@
 //! window does not grow with `n`; the front grows with the width of the sweep (one tile row).
 
 mod bucket;
+pub mod check;
 mod grid;
 mod hull;
 mod sink;

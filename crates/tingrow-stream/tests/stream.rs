@@ -436,3 +436,115 @@ fn bad_input_is_a_typed_error_and_leaves_no_file() {
         "chunks left"
     );
 }
+
+#[test]
+fn the_streaming_validator_accepts_the_tins_and_rejects_broken_ones() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let pts = tingrow_gen::lidar_tile(6000, 21);
+    let paths = write_inputs(d, &pts, 2);
+    let out = d.join("one.ply");
+    triangulate(
+        &paths,
+        &ReadOptions::default(),
+        &stream_options(128, pts.len()),
+        &Output::Mesh(out.clone()),
+        &tingrow::NoControl,
+    )
+    .unwrap();
+    let tiles = d.join("tiles");
+    triangulate(
+        &paths,
+        &ReadOptions::default(),
+        &stream_options(128, pts.len()).tile_size(Some(300.0)),
+        &Output::Tiles(tiles.clone()),
+        &tingrow::NoControl,
+    )
+    .unwrap();
+    let limit = 1u64 << 20; // chunks of about 1024 points: several chunks
+    let check = |mesh: &Path| {
+        tingrow_stream::check::check(
+            &paths,
+            &ReadOptions::default(),
+            mesh,
+            None,
+            limit,
+            &tingrow::NoControl,
+        )
+        .unwrap()
+    };
+    for mesh in [&out, &tiles] {
+        let v = check(mesh);
+        assert!(v.is_valid(), "{}: {:?}", mesh.display(), v.problems);
+        assert_eq!(v.points, 6000);
+        assert!(v.interior_edges > 0 && v.largest_chunk < 6000, "{v:?}");
+    }
+    // Broken meshes: a triangle turned clockwise, a triangle dropped, an edge flipped.
+    let bytes = std::fs::read(&out).unwrap();
+    let ply = read_ply(&out);
+    let body = bytes.len() - 13 * ply.faces.len();
+    let face_at = |t: usize| body + 13 * t;
+    let write = |name: &str, b: &[u8]| {
+        let p = d.join(name);
+        std::fs::write(&p, b).unwrap();
+        p
+    };
+    let mut cw = bytes.clone();
+    let f = face_at(5);
+    let (one, two) = (f + 1, f + 5);
+    for k in 0..4 {
+        cw.swap(one + k, two + k);
+    }
+    assert!(!check(&write("cw.ply", &cw)).is_valid());
+    // Drop the last triangle (and fix the header's count).
+    let text = String::from_utf8_lossy(&bytes[..body]).into_owned();
+    let n = ply.faces.len();
+    let header_end = text.find("end_header\n").unwrap() + 11;
+    let fixed = text[..header_end].replace(
+        &format!("element face {n}"),
+        &format!("element face {}", n - 1),
+    );
+    let mut dropped = fixed.into_bytes();
+    dropped.extend_from_slice(&bytes[header_end..bytes.len() - 13]);
+    let v = check(&write("dropped.ply", &dropped));
+    assert!(!v.is_valid(), "{v:?}");
+    // Flip the shared edge of two neighbouring triangles: still a triangulation, not Delaunay.
+    let mut by_edge: HashMap<(u32, u32), usize> = HashMap::new();
+    let mut pair = None;
+    for (t, f) in ply.faces.iter().enumerate() {
+        for k in 0..3 {
+            let (a, b) = (f[k], f[(k + 1) % 3]);
+            if let Some(&u) = by_edge.get(&(b, a)) {
+                pair = Some((u, t, a, b));
+            }
+            by_edge.insert((a, b), t);
+        }
+        if pair.is_some() {
+            break;
+        }
+    }
+    let (u, t, a, b) = pair.unwrap();
+    let apex = |f: [u32; 3]| *f.iter().find(|&&v| v != a && v != b).unwrap();
+    let (c, e) = (apex(ply.faces[t]), apex(ply.faces[u]));
+    // t = (a, b, c) has edge a→b, u has b→a with apex e; the flipped pair is (c, e, b), (e, c, a).
+    let put = |buf: &mut Vec<u8>, t: usize, f: [u32; 3]| {
+        let o = face_at(t);
+        for k in 0..3 {
+            buf[o + 1 + 4 * k..o + 5 + 4 * k].copy_from_slice(&(f[k] as i32).to_le_bytes());
+        }
+    };
+    let xy = |v: u32| [ply.xyz[v as usize][0], ply.xyz[v as usize][1]];
+    let convex = tingrow::predicates::orient2d(xy(c), xy(e), xy(b)) > 0.0
+        && tingrow::predicates::orient2d(xy(e), xy(c), xy(a)) > 0.0;
+    if convex {
+        let mut flipped = bytes.clone();
+        put(&mut flipped, t, [c, e, b]);
+        put(&mut flipped, u, [e, c, a]);
+        let v = check(&write("flipped.ply", &flipped));
+        assert!(!v.is_valid(), "{v:?}");
+        assert!(
+            v.problems.iter().any(|p| p.contains("locally Delaunay")),
+            "{v:?}"
+        );
+    }
+}
