@@ -663,6 +663,31 @@ fn streaming_a_folder_of_tiles_gives_the_in_memory_tin() {
         total += f["triangles"].as_u64().expect("count");
     }
     assert_eq!(Some(total), index["triangles"].as_u64());
+    // The streaming validator, in bounded memory, on the one mesh and on the tile folder.
+    for mesh in [&streamed, &out] {
+        tingrow(&[
+            "check",
+            "--stream",
+            s(&tiles),
+            s(mesh),
+            "--memory-limit",
+            "2MiB",
+            "-q",
+        ])
+        .ok();
+    }
+    // ... and it refuses a mesh of other points (exit 3).
+    let other = d.join("other.ply");
+    tingrow(&[
+        "triangulate",
+        s(&tiles.join("0_0.laz")),
+        "-o",
+        s(&other),
+        "-q",
+    ])
+    .ok();
+    let wrong = tingrow(&["check", "--stream", s(&tiles), s(&other), "-q"]);
+    assert_eq!(wrong.code, 3, "{}", wrong.stdout);
     // Streaming writes PLY files only; a folder needs --tile-size.
     let bad = d.join("never.geojson");
     tingrow(&["triangulate", s(&tiles), "-o", s(&bad), "--stream"]).fails_with("binary PLY");

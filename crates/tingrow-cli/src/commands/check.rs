@@ -23,6 +23,7 @@ Examples:
   tingrow check points.csv mesh.ele --format json
   tingrow check tile.laz dtm.gpkg --class ground --subset   (a TIN trimmed by --max-edge)
   tingrow check a.laz b.laz tin.ply                         (the points of both files)
+  tingrow check --stream tiles/ tin.ply                     (bounded memory; MESH may be a tile folder)
 
 Exit status: 0 if the mesh is a Delaunay triangulation of the points, 3 if not (the problems
 are listed), 1 if a file cannot be read. Every test is exact (orientation and incircle signs
@@ -47,6 +48,18 @@ pub struct Args {
 
     #[command(flatten)]
     pub input: PointOptions,
+
+    /// Check in bounded memory (MESH a binary PLY or a folder of tiles with tiles.json): points and the mesh's vertices and edges bucketed into temporary files, each chunk checked exactly (local Delaunay under the perturbation, edge pairing, hull, counts).
+    #[arg(long)]
+    pub stream: bool,
+
+    /// --stream: the memory to stay within (e.g. 256MiB; default half the RAM).
+    #[arg(long, value_name = "SIZE", value_parser = |s: &str| tingrow_stream::parse_size(s).ok_or_else(|| format!("'{s}' is not a size (64MiB, 1GiB, ...)")))]
+    pub memory_limit: Option<u64>,
+
+    /// --stream: folder for the temporary files (default: the system's temporary folder).
+    #[arg(long, value_name = "DIR")]
+    pub temp_dir: Option<PathBuf>,
 
     /// How to print the verdict on stdout: text or json.
     #[arg(long, value_name = "FORMAT", default_value = "text", value_parser = PossibleValuesParser::new(["text", "json"]))]
@@ -74,6 +87,9 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
     };
     let (points_files, mesh_path) = args.files.split_at(args.files.len() - 1);
     let mesh_path: &Path = &mesh_path[0];
+    if args.stream {
+        return run_stream(ctx, args, points_files, mesh_path);
+    }
     let input = load_inputs(ctx, points_files, &args.input)?;
     let cloud = input.cloud;
     let points_label = input.label;
@@ -231,4 +247,69 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
         thousands(cloud.len() as u64)
     ));
     Ok(if valid { 0 } else { EXIT_NOT_DELAUNAY })
+}
+
+/// `check --stream`: the streaming validator of `tingrow-stream`.
+fn run_stream(ctx: &Context, args: &Args, points: &[PathBuf], mesh: &Path) -> CliResult {
+    let paths = tingrow_io::expand_inputs(points)?;
+    let label = crate::input::label_of(&paths);
+    let limit = args
+        .memory_limit
+        .unwrap_or_else(tingrow_stream::default_memory_limit);
+    let progress = ctx.progress("checking");
+    let result = tingrow_stream::check::check(
+        &paths,
+        &args.input.read_options()?,
+        mesh,
+        args.temp_dir.as_deref(),
+        limit,
+        &progress,
+    );
+    progress.finish();
+    let v = result.map_err(|e| match e {
+        tingrow_stream::StreamError::Io(e) => e.into(),
+        tingrow_stream::StreamError::Core(tingrow::Error::Cancelled) => {
+            CliError::new("interrupted")
+        }
+        tingrow_stream::StreamError::Core(e) => CliError::core_at(&label, e),
+        tingrow_stream::StreamError::Options(m) => CliError::new(m),
+    })?;
+    if args.format == "json" {
+        let value = json!({
+            "valid": v.is_valid(),
+            "streamed": true,
+            "triangles": v.triangles,
+            "points": v.points,
+            "hull": v.hull,
+            "interior_edges": v.interior_edges,
+            "problem_count": v.problem_count,
+            "problems": v.problems,
+            "largest_chunk_points": v.largest_chunk,
+            "memory_bound_bytes": v.memory_bound_bytes,
+        });
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&value).expect("JSON of plain values")
+        );
+    } else if v.is_valid() {
+        println!(
+            "valid Delaunay triangulation: {} triangles, {} points, {} on the hull, {} interior edges tested (streamed, memory bound {} bytes)",
+            v.triangles, v.points, v.hull, v.interior_edges, v.memory_bound_bytes
+        );
+    } else {
+        println!("NOT a Delaunay triangulation: {} problems", v.problem_count);
+        for p in &v.problems {
+            println!("  {p}");
+        }
+    }
+    ctx.summary(&format!(
+        "{} against {label}: {} ({} triangles, {} points; streamed in chunks of at most {} points, memory bound about {} MiB)",
+        mesh.display(),
+        if v.is_valid() { "valid Delaunay triangulation" } else { "NOT valid" },
+        thousands(v.triangles),
+        thousands(v.points),
+        thousands(v.largest_chunk),
+        v.memory_bound_bytes >> 20
+    ));
+    Ok(if v.is_valid() { 0 } else { EXIT_NOT_DELAUNAY })
 }
