@@ -138,13 +138,15 @@ pub struct Input {
 /// ([`tingrow_io::concatenate`], the same rules as `tingrow.read_points` with a list); mesh
 /// files (PLY with faces, OBJ, OFF, GeoJSON, node/ele, GeoPackage `tin`) give their vertices
 /// and triangles as they are. Mixing point and mesh files, two different CRSs, or files with
-/// and without z is refused; so is a `--class` filter that leaves no point.
+/// and without z is refused; so is a `--class` filter that leaves no point. LAZ files decode
+/// on `threads` threads (the command's `--threads`; 0: all cores), the same points for any count.
 pub fn load_inputs(
     ctx: &Context,
     paths: &[PathBuf],
     options: &PointOptions,
+    threads: usize,
 ) -> Result<Input, CliError> {
-    load(ctx, paths, options, false)
+    load(ctx, paths, options, false, threads)
 }
 
 /// [`load_inputs`]; `as_meshes` reads every INPUT as a mesh (`info --mesh`: a PLY without
@@ -154,6 +156,7 @@ pub fn load(
     paths: &[PathBuf],
     options: &PointOptions,
     as_meshes: bool,
+    threads: usize,
 ) -> Result<Input, CliError> {
     assert!(!paths.is_empty(), "clap requires an INPUT");
     let t = Instant::now();
@@ -209,7 +212,7 @@ pub fn load(
             parts.push((p.clone(), cloud));
         }
     } else {
-        let read_options = options.read_options()?;
+        let read_options = options.read_options()?.threads(threads);
         for (i, p) in paths.iter().enumerate() {
             let label = if paths.len() == 1 {
                 "reading".to_string()

@@ -99,7 +99,7 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
         }
         return run_stream(ctx, args, points_files, mesh_path);
     }
-    let input = load_inputs(ctx, points_files, &args.input)?;
+    let input = load_inputs(ctx, points_files, &args.input, 0)?;
     let mut cloud = input.cloud;
     let points_label = input.label;
     if !args.breaklines.is_empty() && (args.subset || input.triangles.is_some()) {

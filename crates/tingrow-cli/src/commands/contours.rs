@@ -113,7 +113,7 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
     }
     check_max_edge(args.max_edge)?;
     let mut build = Build::growth(&args.tin);
-    let mut input = load_inputs(ctx, &args.inputs, &args.points)?;
+    let mut input = load_inputs(ctx, &args.inputs, &args.points, args.tin.threads)?;
     if let Some(code) = args.crs {
         input.cloud.crs = Some(tingrow_io::Crs::from_epsg(code));
     }

@@ -142,7 +142,7 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
         label,
         first,
         seconds: t_read,
-    } = load_inputs(ctx, &args.inputs, &args.points)?;
+    } = load_inputs(ctx, &args.inputs, &args.points, args.tin.threads)?;
     if !cloud.has_z {
         return Err(CliError::new(format!(
             "{label}: the points have no z to make a DEM of"

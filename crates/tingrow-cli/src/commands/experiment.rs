@@ -234,7 +234,7 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
         return Err(CliError::new("--repeat: must be at least 1"));
     }
     let input = match args.input.is_empty() {
-        false => Some(load_inputs(ctx, &args.input, &args.points)?),
+        false => Some(load_inputs(ctx, &args.input, &args.points, 0)?),
         true => None,
     };
     let cloud = input.as_ref().map(|i| &i.cloud);

@@ -47,7 +47,7 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
         label,
         seconds: t_read,
         ..
-    } = load(ctx, &args.files, &args.points, args.mesh)?;
+    } = load(ctx, &args.files, &args.points, args.mesh, 0)?;
     let files: Vec<String> = args.files.iter().map(|p| p.display().to_string()).collect();
     if let Some(triangles) = triangles {
         let value = json!({

@@ -174,7 +174,7 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
                 args.mesh.display()
             )));
         }
-        let cloud = load_inputs(ctx, &args.points, &args.input)?.cloud;
+        let cloud = load_inputs(ctx, &args.points, &args.input, 0)?.cloud;
         if let Some(&bad) = mesh.triangles.iter().find(|&&v| v as usize >= cloud.len()) {
             return Err(CliError::new(format!(
                 "{}: index {bad} is out of range ({} points)",

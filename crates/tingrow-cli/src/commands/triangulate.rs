@@ -281,7 +281,7 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
         label,
         first,
         seconds: t_read,
-    } = load_inputs(ctx, &args.inputs, &args.points)?;
+    } = load_inputs(ctx, &args.inputs, &args.points, args.tin.threads)?;
     let joined = crate::breaklines::apply(
         &args.tin.breaklines,
         &mut cloud,
