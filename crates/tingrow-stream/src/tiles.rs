@@ -111,25 +111,7 @@ fn distinct(records: &[Rec], policy: Duplicates) -> (Vec<Rec>, u64) {
         if real > 0 {
             run = &run[..real];
         }
-        let pick = match policy {
-            Duplicates::First => run[0],
-            Duplicates::Last => run[run.len() - 1],
-            Duplicates::Highest | Duplicates::Lowest => {
-                let mut best = run[0];
-                for &i in run {
-                    let (zi, zb) = (records[i as usize].z, records[best as usize].z);
-                    let better = if policy == Duplicates::Highest {
-                        zi > zb
-                    } else {
-                        zi < zb
-                    };
-                    if better {
-                        best = i;
-                    }
-                }
-                best
-            }
-        };
+        let pick = run[policy.representative(run.len(), |k| records[run[k] as usize].z)];
         reps.push(records[pick as usize]);
         merged += (run.len() - 1) as u64;
         s = e;

@@ -118,6 +118,32 @@ impl Duplicates {
     pub fn needs_z(self) -> bool {
         matches!(self, Duplicates::Highest | Duplicates::Lowest)
     }
+
+    /// The point a run of `len ≥ 1` exact duplicates keeps, as its offset in the run (the run
+    /// in input order): the first, the last, or the first with the highest (lowest) z, where
+    /// `z(k)` is the z of the run's `k`-th point (read only by the z policies). The one rule,
+    /// for the in-memory pipeline and the streaming engine alike.
+    pub fn representative(self, len: usize, z: impl Fn(usize) -> f64) -> usize {
+        match self {
+            Duplicates::First => 0,
+            Duplicates::Last => len - 1,
+            Duplicates::Highest | Duplicates::Lowest => {
+                let mut best = 0;
+                for k in 1..len {
+                    let (zk, zb) = (z(k), z(best));
+                    let better = if self == Duplicates::Highest {
+                        zk > zb
+                    } else {
+                        zk < zb
+                    };
+                    if better {
+                        best = k;
+                    }
+                }
+                best
+            }
+        }
+    }
 }
 
 impl fmt::Display for Duplicates {

@@ -240,26 +240,12 @@ fn merge_duplicates(
     let mut merged: Vec<(u32, u32)> = Vec::new();
     for &(s, e) in runs {
         let run = s as usize..e as usize;
-        let rep = match policy {
-            Duplicates::First => run.start,
-            Duplicates::Last => run.end - 1,
-            Duplicates::Highest | Duplicates::Lowest => {
-                let zs = z.ok_or(Error::MissingZ)?;
-                let mut best = run.start;
-                for p in run.clone() {
-                    let (zp, zb) = (zs[ids[p] as usize], zs[ids[best] as usize]);
-                    let better = if policy == Duplicates::Highest {
-                        zp > zb
-                    } else {
-                        zp < zb
-                    };
-                    if better {
-                        best = p;
-                    }
-                }
-                best
-            }
+        let zs = match z {
+            Some(zs) => zs,
+            None if policy.needs_z() => return Err(Error::MissingZ),
+            None => &[],
         };
+        let rep = run.start + policy.representative(run.len(), |k| zs[ids[run.start + k] as usize]);
         ids.swap(run.start, rep);
         for p in run.start + 1..run.end {
             removed.push(p as u32);
