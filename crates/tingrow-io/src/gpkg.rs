@@ -596,11 +596,9 @@ fn read_polygon(w: &mut Wkb<'_>) -> Option<Result<Vec<[f64; 3]>, String>> {
     Some(Ok(ring))
 }
 
-/// Reads the GeoPackage layer `tin` (or the only polygon layer) as a mesh: the exterior ring
-/// of each Polygon (or of each part of a MultiPolygon) becomes a triangle, or a fan of them;
-/// vertices shared by several rings are merged by exact x, y.
-pub(crate) fn read_tin(path: &Path) -> Result<Mesh, IoError> {
-    let err = sql_err(path);
+/// Opens a GeoPackage for reading, after checking that it is an SQLite database at all (so a
+/// wrong file is `corrupt`, not an SQLite error).
+fn open_read_only(path: &Path) -> Result<Connection, IoError> {
     let mut magic = [0u8; 16];
     {
         use std::io::Read;
@@ -610,11 +608,19 @@ pub(crate) fn read_tin(path: &Path) -> Result<Mesh, IoError> {
             return Err(corrupt(path, "not a GeoPackage (not an SQLite database)"));
         }
     }
-    let conn = Connection::open_with_flags(
+    Connection::open_with_flags(
         path,
         OpenFlags::SQLITE_OPEN_READ_ONLY | OpenFlags::SQLITE_OPEN_NO_MUTEX,
     )
-    .map_err(&err)?;
+    .map_err(sql_err(path))
+}
+
+/// Reads the GeoPackage layer `tin` (or the only polygon layer) as a mesh: the exterior ring
+/// of each Polygon (or of each part of a MultiPolygon) becomes a triangle, or a fan of them;
+/// vertices shared by several rings are merged by exact x, y.
+pub(crate) fn read_tin(path: &Path) -> Result<Mesh, IoError> {
+    let err = sql_err(path);
+    let conn = open_read_only(path)?;
     let layers: Vec<(String, String, i64)> = {
         let mut q = conn
             .prepare(
@@ -791,20 +797,7 @@ pub(crate) fn read_tin(path: &Path) -> Result<Mesh, IoError> {
 /// error naming the layer and feature.
 pub(crate) fn read_lines(path: &Path, out: &mut crate::Breaklines) -> Result<(), IoError> {
     let err = sql_err(path);
-    let mut magic = [0u8; 16];
-    {
-        use std::io::Read;
-        let mut f = std::fs::File::open(path).map_err(|e| IoError::from_io(path, e))?;
-        let n = f.read(&mut magic).map_err(|e| IoError::from_io(path, e))?;
-        if n < 16 || &magic != b"SQLite format 3\0" {
-            return Err(corrupt(path, "not a GeoPackage (not an SQLite database)"));
-        }
-    }
-    let conn = Connection::open_with_flags(
-        path,
-        OpenFlags::SQLITE_OPEN_READ_ONLY | OpenFlags::SQLITE_OPEN_NO_MUTEX,
-    )
-    .map_err(&err)?;
+    let conn = open_read_only(path)?;
     let layers: Vec<(String, String)> = {
         let mut q = conn
             .prepare(
