@@ -129,6 +129,8 @@ pub(crate) struct Bucketed {
     pub peak_buffer_bytes: u64,
     pub largest_file: u64,
     pub chunk_bytes: u64,
+    /// Points read from each input file, in input order.
+    pub file_points: Vec<u64>,
 }
 
 /// A cloud's metadata without its points, for `tingrow_io::concatenate`'s checks.
@@ -210,6 +212,7 @@ pub(crate) fn bucket(
     let mut hull = StreamingHull::default();
     let mut stubs: Vec<(PathBuf, PointCloud)> = Vec::with_capacity(paths.len());
     let (mut points, mut largest) = (0u64, 0u64);
+    let mut file_points = Vec::with_capacity(paths.len());
     for (fi, path) in paths.iter().enumerate() {
         let cloud = tingrow_io::read_points_with(path, read, control)?;
         stubs.push((path.clone(), stub(&cloud)));
@@ -244,6 +247,7 @@ pub(crate) fn bucket(
             buffers.push(id, &r)?;
         }
         points += cloud.len() as u64;
+        file_points.push(cloud.len() as u64);
         hull.add(&cloud.xy);
         if !control.keep_going(fi as u64 + 1, paths.len() as u64) {
             return Err(StreamError::Core(tingrow::Error::Cancelled));
@@ -265,5 +269,6 @@ pub(crate) fn bucket(
         peak_buffer_bytes: buffers.peak,
         largest_file: largest,
         chunk_bytes: buffers.written,
+        file_points,
     })
 }

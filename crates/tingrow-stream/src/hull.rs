@@ -64,9 +64,14 @@ impl StreamingHull {
     }
 
     /// The hull's vertices, counter-clockwise.
-    #[cfg(test)]
     pub fn vertices(&self) -> &[[f64; 2]] {
         &self.points
+    }
+
+    /// The hull whose vertices (counter-clockwise, as [`StreamingHull::vertices`] gave them)
+    /// are `points`.
+    pub fn from_vertices(points: Vec<[f64; 2]>) -> StreamingHull {
+        StreamingHull { points }
     }
 
     /// The hull vertices as window records marked [`crate::tiles::EXTRA`] (no attributes).

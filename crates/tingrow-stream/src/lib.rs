@@ -39,6 +39,7 @@ mod bucket;
 pub mod check;
 mod grid;
 mod hull;
+pub mod job;
 mod sink;
 mod tiles;
 

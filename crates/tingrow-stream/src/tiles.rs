@@ -120,18 +120,18 @@ fn distinct(records: &[Rec], policy: Duplicates) -> (Vec<Rec>, u64) {
 }
 
 /// Triangles a tile owns, with their vertices' records, from its complete window.
-struct Owned {
+pub(crate) struct Owned {
     /// Window vertices (distinct points), and for each whether it lies in the tile.
     reps: Vec<Rec>,
     in_tile: Vec<bool>,
     /// The full degree of each window vertex in the tile.
     degree: Vec<u32>,
-    triangles: Vec<[u32; 3]>,
-    duplicates: u64,
+    pub triangles: Vec<[u32; 3]>,
+    pub duplicates: u64,
 }
 
 /// What tile growth shares.
-struct Sweep<'a> {
+pub(crate) struct Sweep<'a> {
     plan: &'a Plan,
     b: &'a Bucketed,
     dir: &'a Path,
@@ -140,10 +140,55 @@ struct Sweep<'a> {
     /// The whole set's hull vertices as window records.
     extras: Vec<Rec>,
     policy: Duplicates,
-    stats: StreamStats,
+    pub stats: StreamStats,
 }
 
-impl Sweep<'_> {
+impl<'a> Sweep<'a> {
+    /// The sweep over the chunks of `b` in `dir`; an error when the points cannot make a
+    /// triangulation or the policy needs a z they lack.
+    pub fn new(
+        plan: &'a Plan,
+        b: &'a Bucketed,
+        dir: &'a Path,
+        options: &StreamOptions,
+    ) -> Result<Sweep<'a>, StreamError> {
+        let Some(domain) = b.domain else {
+            return Err(tingrow::Error::TooFewPoints { distinct: 0 }.into());
+        };
+        if options.duplicates.needs_z() && !b.has_z {
+            return Err(tingrow::Error::MissingZ.into());
+        }
+        let g = &plan.grid;
+        let (cols, rows) = g.tiles();
+        let hull = b.hull.neighbours();
+        let mut stats = StreamStats {
+            points: b.points,
+            points_in_file: b.points_in_file,
+            filtered_out: b.filtered_out,
+            chunks: g.chunks(),
+            chunk_points: plan.chunk_points,
+            chunks_per_tile_side: g.m,
+            tile_columns: cols,
+            tile_rows: rows,
+            chunk_bytes: b.chunk_bytes,
+            peak_buffer_bytes: b.peak_buffer_bytes,
+            largest_file_points: b.largest_file,
+            memory_limit: options.memory_limit,
+            ..StreamStats::default()
+        };
+        stats.hull_vertices = hull.len() as u64;
+        Ok(Sweep {
+            plan,
+            b,
+            dir,
+            domain,
+            hull,
+            extras: b.hull.records(),
+            policy: options.duplicates,
+            stats,
+        })
+    }
+
     /// Whether tile `(cx0..cx1, cy0..cy1)` (chunk ranges) holds chunk `(cx, cy)`.
     fn in_tile(&self, p: [f64; 2], cx: Span, cy: Span) -> bool {
         let (x, y) = self.plan.grid.chunk_of(p);
@@ -192,7 +237,7 @@ impl Sweep<'_> {
     /// the tile-and-ring rectangle, or when no point-holding chunk outside the window may meet
     /// its circumdisk ([`FloatDisk::may_meet`], conservative): then every point of the whole set
     /// in the disk was loaded, and the window's triangulation found the disk empty.
-    fn tile(&mut self, tx: usize, ty: usize) -> Result<Option<Owned>, StreamError> {
+    pub fn tile(&mut self, tx: usize, ty: usize) -> Result<Option<Owned>, StreamError> {
         let g = &self.plan.grid;
         let m = g.m;
         let (cx, cy) = ((tx * m, (tx + 1) * m), (ty * m, (ty + 1) * m));
@@ -458,12 +503,6 @@ pub(crate) fn run(
     output: &Output,
     control: &dyn Control,
 ) -> Result<StreamSummary, StreamError> {
-    let Some(domain) = b.domain else {
-        return Err(tingrow::Error::TooFewPoints { distinct: 0 }.into());
-    };
-    if options.duplicates.needs_z() && !b.has_z {
-        return Err(tingrow::Error::MissingZ.into());
-    }
     let g = &plan.grid;
     let (cols, rows) = g.tiles();
     let crs = options.crs.clone().or_else(|| b.crs.clone());
@@ -472,31 +511,7 @@ pub(crate) fn run(
         intensity: b.intensity,
         crs: crs.clone(),
     };
-    let mut sweep = Sweep {
-        plan,
-        b,
-        dir,
-        domain,
-        hull: b.hull.neighbours(),
-        extras: b.hull.records(),
-        policy: options.duplicates,
-        stats: StreamStats {
-            points: b.points,
-            points_in_file: b.points_in_file,
-            filtered_out: b.filtered_out,
-            chunks: g.chunks(),
-            chunk_points: plan.chunk_points,
-            chunks_per_tile_side: g.m,
-            tile_columns: cols,
-            tile_rows: rows,
-            chunk_bytes: b.chunk_bytes,
-            peak_buffer_bytes: b.peak_buffer_bytes,
-            largest_file_points: b.largest_file,
-            memory_limit: options.memory_limit,
-            ..StreamStats::default()
-        },
-    };
-    sweep.stats.hull_vertices = sweep.hull.len() as u64;
+    let mut sweep = Sweep::new(plan, b, dir, options)?;
     let t0 = Instant::now();
     let mut sink = match output {
         Output::Mesh(_) => Some(MeshSink::new(dir, b.has_z)?),
@@ -570,19 +585,7 @@ pub(crate) fn run(
                 }
                 None => {
                     let staging = staging.as_ref().expect("tiled output");
-                    let mut local: FxHashMap<u32, u32> = FxHashMap::default();
-                    let mut verts: Vec<Rec> = Vec::new();
-                    let mut faces: Vec<[u32; 3]> = Vec::new();
-                    for t in owned.triangles.iter().filter(kept) {
-                        let mut ids = [0u32; 3];
-                        for (slot, &v) in ids.iter_mut().zip(t) {
-                            *slot = *local.entry(v).or_insert_with(|| {
-                                verts.push(reps[v as usize]);
-                                (verts.len() - 1) as u32
-                            });
-                        }
-                        faces.push(ids);
-                    }
+                    let (verts, faces) = tile_mesh(&owned, options.max_edge);
                     if faces.is_empty() {
                         continue;
                     }
@@ -656,9 +659,29 @@ pub(crate) fn run(
     })
 }
 
+/// The mesh of a tile's owned triangles (those `max_edge` keeps): its vertices, numbered in
+/// the order the triangles first use them, and the triangles in those numbers.
+pub(crate) fn tile_mesh(owned: &Owned, max_edge: Option<f64>) -> (Vec<Rec>, Vec<[u32; 3]>) {
+    let reps = &owned.reps;
+    let mut local: FxHashMap<u32, u32> = FxHashMap::default();
+    let mut verts: Vec<Rec> = Vec::new();
+    let mut faces: Vec<[u32; 3]> = Vec::new();
+    for t in owned.triangles.iter().filter(|t| short_enough(reps, **t, max_edge)) {
+        let mut ids = [0u32; 3];
+        for (slot, &v) in ids.iter_mut().zip(t) {
+            *slot = *local.entry(v).or_insert_with(|| {
+                verts.push(reps[v as usize]);
+                (verts.len() - 1) as u32
+            });
+        }
+        faces.push(ids);
+    }
+    (verts, faces)
+}
+
 /// `tiles.json`: the grid (origin, tile size, columns, rows), the CRS, the format and every
 /// tile's file and counts.
-fn tiles_json(
+pub(crate) fn tiles_json(
     g: &Grid,
     crs: &Option<tingrow_io::Crs>,
     tiles: &[TileInfo],

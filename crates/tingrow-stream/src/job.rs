@@ -1,0 +1,423 @@
+//! A streamed tiled run split into stages that may run in different processes on different
+//! machines (`tingrow.dask`), with a *job folder* every process can see as the only state
+//! between them:
+//!
+//! 1. [`prepare`] (once): the estimate and the bucketing pass of [`crate::triangulate`], into
+//!    the job folder's chunk files, plus `job.json` (the grid, the chunk counts, the whole
+//!    set's hull, the options; every float as its IEEE bits, so a reader gets exactly the
+//!    values the writer had).
+//! 2. [`run_tile`] (one task per tile, any order, any process): grows one tile exactly as the
+//!    single-process sweep does (the same [`Sweep::tile`], halo widened until complete) and
+//!    writes its mesh `{col}_{row}.ply` by renaming a complete temporary file. A tile run twice
+//!    (a task re-run after its worker died) writes the same bytes to the same name: no
+//!    duplicate, no gap.
+//! 3. [`finish`] (once, after every tile): `tiles.json`, then the job folder is removed.
+//!
+//! Tiles only read the job folder, so they are independent; the triangle set is the same as
+//! the single-process engine's (the perturbed Delaunay triangulation is unique, and each tile
+//! writes exactly the triangles it owns).
+
+use std::path::{Path, PathBuf};
+
+use serde_json::{json, Value};
+use tingrow::region::Rect;
+use tingrow::{Control, Duplicates};
+use tingrow_io::{Crs, IoError, ReadOptions};
+
+use crate::bucket::{self, Bucketed};
+use crate::grid::Grid;
+use crate::hull::StreamingHull;
+use crate::sink::{write_tile, Layout};
+use crate::tiles::{self, tile_mesh, Plan, Sweep, TileInfo};
+use crate::{StreamError, StreamOptions, StreamStats};
+
+/// The state file of a job folder.
+const JOB_FILE: &str = "job.json";
+/// The folder of the chunk files inside a job folder.
+const CHUNKS: &str = "chunks";
+/// The layout version of `job.json`.
+const VERSION: u64 = 1;
+
+/// What [`prepare`] found: the tiles that hold points, and the inputs.
+#[derive(Clone, Debug)]
+pub struct Prepared {
+    /// `(col, row)` of every tile with points, in sweep order.
+    pub tiles: Vec<(usize, usize)>,
+    /// The input files, in the order read (folders and patterns expanded).
+    pub files: Vec<PathBuf>,
+    /// Points read from each file.
+    pub file_points: Vec<u64>,
+    /// Points in all, and the tile grid's columns and rows.
+    pub points: u64,
+    pub columns: usize,
+    pub rows: usize,
+}
+
+/// What one [`run_tile`] produced.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct TileResult {
+    /// The tile written, if it owns a triangle.
+    pub tile: Option<TileInfo>,
+    /// Triangles dropped by `max_edge`, exact duplicates merged at the tile's locations,
+    /// region triangulations run and how many were widened retries, the most window points.
+    pub dropped_by_max_edge: u64,
+    pub duplicates: u64,
+    pub windows: u64,
+    pub widened: u64,
+    pub peak_window_points: u64,
+}
+
+fn bits(v: f64) -> Value {
+    json!(v.to_bits())
+}
+
+fn corrupt(dir: &Path, what: &str) -> StreamError {
+    IoError::new(
+        tingrow_io::IoErrorKind::Corrupt,
+        &dir.join(JOB_FILE),
+        format!("not a tingrow job file ({what})"),
+    )
+    .into()
+}
+
+/// Estimates and buckets `inputs` into the job folder `dir` (created; it must not hold a job
+/// already) for tiles of `options.tile_size`. On error the folder is removed.
+pub fn prepare<P: AsRef<Path>>(
+    inputs: &[P],
+    read: &ReadOptions,
+    options: &StreamOptions,
+    dir: &Path,
+    control: &dyn Control,
+) -> Result<Prepared, StreamError> {
+    let Some(size) = options.tile_size else {
+        return Err(StreamError::Options(
+            "a distributed run needs a tile size".into(),
+        ));
+    };
+    if !(size.is_finite() && size > 0.0) {
+        return Err(StreamError::Options(format!(
+            "tile_size: {size} is not a positive length"
+        )));
+    }
+    let paths = tingrow_io::expand_inputs(inputs)?;
+    if paths.is_empty() {
+        return Err(StreamError::Options("no input".into()));
+    }
+    if dir.join(JOB_FILE).exists() {
+        return Err(StreamError::Options(format!(
+            "{}: holds a job already",
+            dir.display()
+        )));
+    }
+    let chunks = dir.join(CHUNKS);
+    std::fs::create_dir_all(&chunks).map_err(|e| IoError::from_io(&chunks, e))?;
+    let result = prepare_in(&paths, read, options, dir, &chunks, control);
+    if result.is_err() {
+        let _ = std::fs::remove_dir_all(dir);
+    }
+    result
+}
+
+fn prepare_in(
+    paths: &[PathBuf],
+    read: &ReadOptions,
+    options: &StreamOptions,
+    dir: &Path,
+    chunks: &Path,
+    control: &dyn Control,
+) -> Result<Prepared, StreamError> {
+    let (extent, n_est) = bucket::estimate(paths, read, control)?;
+    let plan = Plan::new(options, extent, n_est);
+    let b = bucket::bucket(
+        paths,
+        read,
+        &plan.grid,
+        chunks,
+        plan.bucket_budget,
+        control,
+    )?;
+    // The same refusals as the single-process run, before any tile is started.
+    Sweep::new(&plan, &b, chunks, options)?;
+    let crs = options.crs.clone().or_else(|| b.crs.clone());
+    let g = &plan.grid;
+    let doc = json!({
+        "version": VERSION,
+        "grid": {
+            "xs": g.xs.iter().map(|&v| v.to_bits()).collect::<Vec<_>>(),
+            "ys": g.ys.iter().map(|&v| v.to_bits()).collect::<Vec<_>>(),
+            "m": g.m,
+            "tile_size": g.tile_size.map(bits),
+            "origin": [bits(g.origin[0]), bits(g.origin[1])],
+        },
+        "bucket_budget": plan.bucket_budget,
+        "chunk_points": plan.chunk_points,
+        "counts": b.counts,
+        "domain": b.domain.map(|r| [bits(r.min[0]), bits(r.min[1]), bits(r.max[0]), bits(r.max[1])]),
+        "hull": b.hull.vertices().iter().map(|p| [p[0].to_bits(), p[1].to_bits()]).collect::<Vec<_>>(),
+        "crs": crs.as_ref().map(|c| json!({
+            "epsg": c.epsg, "horizontal_epsg": c.horizontal_epsg, "name": c.name, "wkt": c.wkt,
+        })),
+        "has_z": b.has_z,
+        "classification": b.classification,
+        "intensity": b.intensity,
+        "points": b.points,
+        "points_in_file": b.points_in_file,
+        "filtered_out": b.filtered_out,
+        "peak_buffer_bytes": b.peak_buffer_bytes,
+        "largest_file": b.largest_file,
+        "chunk_bytes": b.chunk_bytes,
+        "file_points": b.file_points,
+        "files": paths.iter().map(|p| p.to_string_lossy().into_owned()).collect::<Vec<_>>(),
+        "duplicates": options.duplicates.name(),
+        "max_edge": options.max_edge.map(bits),
+        "memory_limit": options.memory_limit,
+    });
+    tingrow_io::write_file_atomically(&dir.join(JOB_FILE), |w| {
+        serde_json::to_writer(&mut *w, &doc).map_err(std::io::Error::other)
+    })?;
+    let (columns, rows) = g.tiles();
+    let mut tiles = Vec::new();
+    for ty in 0..rows {
+        for tx in 0..columns {
+            let mut own = 0;
+            for y in ty * g.m..(ty + 1) * g.m {
+                for x in tx * g.m..(tx + 1) * g.m {
+                    own += b.counts[g.chunk_id(x, y)];
+                }
+            }
+            if own > 0 {
+                tiles.push((tx, ty));
+            }
+        }
+    }
+    Ok(Prepared {
+        tiles,
+        files: paths.to_vec(),
+        file_points: b.file_points.clone(),
+        points: b.points,
+        columns,
+        rows,
+    })
+}
+
+/// A job read back from its folder.
+struct Job {
+    plan: Plan,
+    b: Bucketed,
+    crs: Option<Crs>,
+    options: StreamOptions,
+}
+
+fn load(dir: &Path) -> Result<Job, StreamError> {
+    let path = dir.join(JOB_FILE);
+    let text = std::fs::read(&path).map_err(|e| IoError::from_io(&path, e))?;
+    let v: Value = serde_json::from_slice(&text).map_err(|_| corrupt(dir, "not JSON"))?;
+    if v["version"].as_u64() != Some(VERSION) {
+        return Err(corrupt(dir, "unknown version"));
+    }
+    let u = |v: &Value, what: &str| v.as_u64().ok_or_else(|| corrupt(dir, what));
+    let f = |v: &Value, what: &str| u(v, what).map(f64::from_bits);
+    let floats = |v: &Value, what: &str| -> Result<Vec<f64>, StreamError> {
+        v.as_array()
+            .ok_or_else(|| corrupt(dir, what))?
+            .iter()
+            .map(|x| f(x, what))
+            .collect()
+    };
+    let ints = |v: &Value, what: &str| -> Result<Vec<u64>, StreamError> {
+        v.as_array()
+            .ok_or_else(|| corrupt(dir, what))?
+            .iter()
+            .map(|x| u(x, what))
+            .collect()
+    };
+    let gv = &v["grid"];
+    let origin = floats(&gv["origin"], "origin")?;
+    if origin.len() != 2 {
+        return Err(corrupt(dir, "origin"));
+    }
+    let grid = Grid {
+        xs: floats(&gv["xs"], "xs")?,
+        ys: floats(&gv["ys"], "ys")?,
+        m: u(&gv["m"], "m")? as usize,
+        tile_size: if gv["tile_size"].is_null() {
+            None
+        } else {
+            Some(f(&gv["tile_size"], "tile_size")?)
+        },
+        origin: [origin[0], origin[1]],
+    };
+    if grid.xs.len() < 2 || grid.ys.len() < 2 || grid.m == 0 {
+        return Err(corrupt(dir, "grid"));
+    }
+    let counts = ints(&v["counts"], "counts")?;
+    if counts.len() != grid.chunks() {
+        return Err(corrupt(dir, "counts"));
+    }
+    let domain = if v["domain"].is_null() {
+        None
+    } else {
+        let d = floats(&v["domain"], "domain")?;
+        if d.len() != 4 {
+            return Err(corrupt(dir, "domain"));
+        }
+        Some(Rect::new([d[0], d[1]], [d[2], d[3]]))
+    };
+    let hull = v["hull"]
+        .as_array()
+        .ok_or_else(|| corrupt(dir, "hull"))?
+        .iter()
+        .map(|p| {
+            let xy = floats(p, "hull")?;
+            if xy.len() == 2 {
+                Ok([xy[0], xy[1]])
+            } else {
+                Err(corrupt(dir, "hull"))
+            }
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let crs = match &v["crs"] {
+        Value::Null => None,
+        c => {
+            let mut crs = Crs::default();
+            crs.epsg = c["epsg"].as_u64().map(|e| e as u32);
+            crs.horizontal_epsg = c["horizontal_epsg"].as_u64().map(|e| e as u32);
+            crs.name = c["name"].as_str().map(str::to_string);
+            crs.wkt = c["wkt"].as_str().map(str::to_string);
+            Some(crs)
+        }
+    };
+    let flag = |k: &str| v[k].as_bool().ok_or_else(|| corrupt(dir, k));
+    let b = Bucketed {
+        counts,
+        domain,
+        hull: StreamingHull::from_vertices(hull),
+        crs: crs.clone(),
+        has_z: flag("has_z")?,
+        classification: flag("classification")?,
+        intensity: flag("intensity")?,
+        points: u(&v["points"], "points")?,
+        points_in_file: u(&v["points_in_file"], "points_in_file")?,
+        filtered_out: u(&v["filtered_out"], "filtered_out")?,
+        peak_buffer_bytes: u(&v["peak_buffer_bytes"], "peak_buffer_bytes")?,
+        largest_file: u(&v["largest_file"], "largest_file")?,
+        chunk_bytes: u(&v["chunk_bytes"], "chunk_bytes")?,
+        file_points: ints(&v["file_points"], "file_points")?,
+    };
+    let duplicates = v["duplicates"]
+        .as_str()
+        .and_then(|name| Duplicates::ALL.iter().copied().find(|d| d.name() == name))
+        .ok_or_else(|| corrupt(dir, "duplicates"))?;
+    let max_edge = if v["max_edge"].is_null() {
+        None
+    } else {
+        Some(f(&v["max_edge"], "max_edge")?)
+    };
+    let plan = Plan {
+        grid,
+        bucket_budget: u(&v["bucket_budget"], "bucket_budget")?,
+        chunk_points: u(&v["chunk_points"], "chunk_points")? as usize,
+    };
+    let options = StreamOptions::default()
+        .duplicates(duplicates)
+        .max_edge(max_edge)
+        .memory_limit(u(&v["memory_limit"], "memory_limit")?)
+        .tile_size(plan.grid.tile_size)
+        .crs(crs.clone());
+    Ok(Job {
+        plan,
+        b,
+        crs,
+        options,
+    })
+}
+
+/// Grows tile `(col, row)` of the job in `dir` and writes its mesh to `out/{col}_{row}.ply`
+/// (atomically; nothing when the tile owns no triangle).
+pub fn run_tile(dir: &Path, col: usize, row: usize, out: &Path) -> Result<TileResult, StreamError> {
+    let job = load(dir)?;
+    let (columns, rows) = job.plan.grid.tiles();
+    if col >= columns || row >= rows {
+        return Err(StreamError::Options(format!(
+            "tile ({col}, {row}) is outside the job's {columns} × {rows} tiles"
+        )));
+    }
+    let chunks = dir.join(CHUNKS);
+    let mut sweep = Sweep::new(&job.plan, &job.b, &chunks, &job.options)?;
+    let Some(owned) = sweep.tile(col, row)? else {
+        return Ok(TileResult::default());
+    };
+    let (verts, faces) = tile_mesh(&owned, job.options.max_edge);
+    let s = &sweep.stats;
+    let mut result = TileResult {
+        tile: None,
+        dropped_by_max_edge: owned.triangles.len() as u64 - faces.len() as u64,
+        duplicates: owned.duplicates,
+        windows: s.windows,
+        widened: s.widened,
+        peak_window_points: s.peak_window_points,
+    };
+    if faces.is_empty() {
+        return Ok(result);
+    }
+    std::fs::create_dir_all(out).map_err(|e| IoError::from_io(out, e))?;
+    let name = format!("{col}_{row}.ply");
+    let path = out.join(&name);
+    let layout = Layout {
+        classification: job.b.classification,
+        intensity: job.b.intensity,
+        crs: job.crs.clone(),
+    };
+    write_tile(&path, &layout, job.b.has_z, &verts, &faces)?;
+    result.tile = Some(TileInfo {
+        col,
+        row,
+        path,
+        vertices: verts.len() as u64,
+        triangles: faces.len() as u64,
+    });
+    Ok(result)
+}
+
+/// Writes `out/tiles.json` for the `results` of every tile of the job in `dir`, then removes
+/// the job folder. Returns the path of `tiles.json`.
+pub fn finish(dir: &Path, out: &Path, results: &[TileResult]) -> Result<PathBuf, StreamError> {
+    let job = load(dir)?;
+    let mut stats = StreamStats {
+        points: job.b.points,
+        ..StreamStats::default()
+    };
+    let mut tiles: Vec<TileInfo> = results.iter().filter_map(|r| r.tile.clone()).collect();
+    tiles.sort_by_key(|t| (t.row, t.col));
+    for r in results {
+        stats.dropped_by_max_edge += r.dropped_by_max_edge;
+        stats.duplicates += r.duplicates;
+    }
+    for t in &tiles {
+        stats.triangles += t.triangles;
+        stats.vertices += t.vertices;
+    }
+    if stats.triangles == 0 && stats.dropped_by_max_edge == 0 {
+        return Err(tingrow::Error::AllCollinear {
+            distinct: (job.b.points - stats.duplicates) as usize,
+        }
+        .into());
+    }
+    std::fs::create_dir_all(out).map_err(|e| IoError::from_io(out, e))?;
+    let index = tiles::tiles_json(&job.plan.grid, &job.crs, &tiles, &stats);
+    let path = out.join("tiles.json");
+    tingrow_io::write_file_atomically(&path, |w| {
+        serde_json::to_writer_pretty(&mut *w, &index).map_err(std::io::Error::other)
+    })?;
+    remove(dir)?;
+    Ok(path)
+}
+
+/// Removes a job folder (its chunk files and `job.json`).
+pub fn remove(dir: &Path) -> Result<(), StreamError> {
+    match std::fs::remove_dir_all(dir) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(()),
+        Err(e) => Err(IoError::from_io(dir, e).into()),
+    }
+}

@@ -1,0 +1,138 @@
+//! The staged job (`tingrow_stream::job`, what `tingrow.dask` runs on a cluster) against the
+//! single-process tiled run: tiles run in any order, one of them twice (a task re-run after
+//! its worker died), give byte-identical tile files and the same `tiles.json`; the job folder
+//! is gone afterwards; a bad input fails `prepare` and leaves no job folder. (The
+//! single-process tiled output is proven equal to the in-memory triangle set in
+//! `tests/stream.rs`.)
+
+use std::path::{Path, PathBuf};
+
+use tingrow_io::{PointCloud, ReadOptions, WritePointsOptions};
+use tingrow_stream::job::{self, TileResult};
+use tingrow_stream::{triangulate, Output, StreamOptions};
+
+fn write_inputs(dir: &Path, pts: &[[f64; 2]], parts: usize) -> Vec<PathBuf> {
+    let per = pts.len().div_ceil(parts);
+    pts.chunks(per)
+        .enumerate()
+        .map(|(k, chunk)| {
+            let z: Vec<f64> = (0..chunk.len()).map(|i| (i % 31) as f64 * 0.5).collect();
+            let path = dir.join(format!("part{k}.ply"));
+            let cloud = PointCloud::from_xyz(chunk.to_vec(), Some(z));
+            tingrow_io::write_points(&path, &cloud, &WritePointsOptions::default()).unwrap();
+            path
+        })
+        .collect()
+}
+
+fn options(tile: f64) -> StreamOptions {
+    StreamOptions::default()
+        .chunk_points(128)
+        .tile_size(Some(tile))
+}
+
+fn staged(paths: &[PathBuf], tile: f64, work: &Path, out: &Path) -> Vec<TileResult> {
+    let jobdir = work.join("job");
+    let prepared = job::prepare(
+        paths,
+        &ReadOptions::default(),
+        &options(tile),
+        &jobdir,
+        &tingrow::NoControl,
+    )
+    .unwrap();
+    assert_eq!(prepared.files.len(), paths.len());
+    assert!(prepared.tiles.len() > 3, "{prepared:?}");
+    let mut results = Vec::new();
+    // Reverse sweep order, and the first tile once more at the end (a re-run).
+    for &(c, r) in prepared.tiles.iter().rev() {
+        results.push(job::run_tile(&jobdir, c, r, out).unwrap());
+    }
+    let (c, r) = prepared.tiles[0];
+    let again = job::run_tile(&jobdir, c, r, out).unwrap();
+    assert_eq!(&again, results.last().unwrap(), "a re-run gives the same tile");
+    results.pop();
+    results.push(again);
+    job::finish(&jobdir, out, &results).unwrap();
+    assert!(!jobdir.exists(), "the job folder is removed");
+    results
+}
+
+#[test]
+fn staged_tiles_are_the_single_process_tiles_byte_for_byte() {
+    for (name, pts, tile) in [
+        ("uniform", tingrow_gen::uniform(6_000, 11), 0.3),
+        ("lidar-like", tingrow_gen::lidar_tile(6_000, 12), 300.0),
+        ("grid", tingrow_gen::grid(70, 80), 20.0),
+    ] {
+        let dir = tempfile::tempdir().unwrap();
+        let inputs = dir.path().join("in");
+        std::fs::create_dir(&inputs).unwrap();
+        let paths = write_inputs(&inputs, &pts, 3);
+        let single = dir.path().join("single");
+        let summary = triangulate(
+            &paths,
+            &ReadOptions::default(),
+            &options(tile),
+            &Output::Tiles(single.clone()),
+            &tingrow::NoControl,
+        )
+        .unwrap();
+        let out = dir.path().join("staged");
+        let results = staged(&paths, tile, dir.path(), &out);
+        let written: Vec<_> = results.iter().filter_map(|r| r.tile.clone()).collect();
+        assert_eq!(written.len(), summary.tiles.len(), "{name}: tile count");
+        for t in &summary.tiles {
+            let name_ = t.path.file_name().unwrap();
+            let a = std::fs::read(&t.path).unwrap();
+            let b = std::fs::read(out.join(name_)).unwrap();
+            assert!(a == b, "{name}: tile {name_:?} differs");
+        }
+        let index = |d: &Path| -> serde_json::Value {
+            serde_json::from_str(&std::fs::read_to_string(d.join("tiles.json")).unwrap()).unwrap()
+        };
+        let (a, b) = (index(&single), index(&out));
+        for k in ["origin", "tile_size", "columns", "rows", "points", "triangles", "vertices", "tiles"] {
+            assert_eq!(a[k], b[k], "{name}: tiles.json {k}");
+        }
+        // Only the tiles and the index: no temporary file is left.
+        assert_eq!(
+            std::fs::read_dir(&out).unwrap().count(),
+            summary.tiles.len() + 1,
+            "{name}: files left in the output"
+        );
+    }
+}
+
+#[test]
+fn a_bad_input_fails_prepare_and_leaves_no_job() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = write_inputs(dir.path(), &tingrow_gen::uniform(500, 3), 1);
+    let bad = dir.path().join("bad.csv");
+    std::fs::write(&bad, "x,y\n1,2\n3,oops\n").unwrap();
+    let jobdir = dir.path().join("job");
+    let inputs = [good[0].clone(), bad];
+    let err = job::prepare(
+        &inputs,
+        &ReadOptions::default(),
+        &options(0.5),
+        &jobdir,
+        &tingrow::NoControl,
+    )
+    .unwrap_err();
+    assert!(err.to_string().contains("bad.csv"), "{err}");
+    assert!(!jobdir.exists());
+    // A tile of a job that does not exist: an error naming the job file.
+    let err = job::run_tile(&jobdir, 0, 0, dir.path()).unwrap_err();
+    assert!(err.to_string().contains("job.json"), "{err}");
+    // No tile size: refused.
+    let err = job::prepare(
+        &good,
+        &ReadOptions::default(),
+        &StreamOptions::default(),
+        &jobdir,
+        &tingrow::NoControl,
+    )
+    .unwrap_err();
+    assert!(err.to_string().contains("tile size"), "{err}");
+}
