@@ -18,6 +18,7 @@ mod points;
 mod read;
 mod spatial;
 mod stats;
+mod stream;
 mod triangulation;
 
 #[pymodule]
@@ -46,6 +47,11 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(spatial::convex_hull, m)?)?;
     m.add_function(wrap_pyfunction!(spatial::orient, m)?)?;
     m.add_function(wrap_pyfunction!(spatial::furthest_site, m)?)?;
+    m.add_function(wrap_pyfunction!(stream::prepare, m)?)?;
+    m.add_function(wrap_pyfunction!(stream::tile, m)?)?;
+    m.add_function(wrap_pyfunction!(stream::finish, m)?)?;
+    m.add_function(wrap_pyfunction!(stream::remove, m)?)?;
+    m.add_function(wrap_pyfunction!(stream::gather, m)?)?;
     errors::register(m)?;
     Ok(())
 }

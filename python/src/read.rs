@@ -110,7 +110,7 @@ fn column(obj: &Bound<'_, PyAny>) -> PyResult<tingrow_io::Column> {
 }
 
 /// Builds the reader's options from the keyword arguments.
-fn read_options(
+pub(crate) fn read_options(
     classes: Option<&Bound<'_, PyAny>>,
     format: Option<&str>,
     delimiter: Option<&str>,
@@ -210,7 +210,7 @@ fn source_dict<'py>(py: Python<'py>, s: &tingrow_io::SourceInfo) -> PyResult<Bou
 }
 
 /// `path` of `read_points`: one path, or a list or tuple of them (read in that order).
-fn paths_of(path: &Bound<'_, PyAny>) -> PyResult<Vec<PathBuf>> {
+pub(crate) fn paths_of(path: &Bound<'_, PyAny>) -> PyResult<Vec<PathBuf>> {
     if path.is_instance_of::<PyList>() || path.is_instance_of::<PyTuple>() {
         let paths: Vec<PathBuf> = path
             .try_iter()?

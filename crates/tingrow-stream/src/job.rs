@@ -421,3 +421,211 @@ pub fn remove(dir: &Path) -> Result<(), StreamError> {
         Err(e) => Err(IoError::from_io(dir, e).into()),
     }
 }
+
+/// The source `(file, point)` of every vertex of a tile written by [`run_tile`] (or by the
+/// single-process tiled run), and its triangles in those vertex numbers.
+pub fn read_tile(path: &Path) -> Result<(Vec<[u32; 2]>, Vec<[u32; 3]>), StreamError> {
+    let bytes = std::fs::read(path).map_err(|e| IoError::from_io(path, e))?;
+    let bad = |what: &str| -> StreamError {
+        IoError::new(tingrow_io::IoErrorKind::Corrupt, path, what.to_string()).into()
+    };
+    let end = bytes
+        .windows(11)
+        .position(|w| w == b"end_header\n")
+        .ok_or_else(|| bad("not a tingrow tile (no PLY header)"))?
+        + 11;
+    let header = std::str::from_utf8(&bytes[..end]).map_err(|_| bad("a PLY header that is not text"))?;
+    let (mut nv, mut nf, mut stride) = (0usize, 0usize, 0usize);
+    let (mut file_at, mut point_at) = (None, None);
+    let mut in_vertex = false;
+    for line in header.lines() {
+        let w: Vec<&str> = line.split_whitespace().collect();
+        match w.as_slice() {
+            ["format", f, _] if *f != "binary_little_endian" => {
+                return Err(bad("not a binary little-endian PLY"))
+            }
+            ["element", "vertex", n] => {
+                nv = n.parse().map_err(|_| bad("bad vertex count"))?;
+                in_vertex = true;
+            }
+            ["element", "face", n] => {
+                nf = n.parse().map_err(|_| bad("bad face count"))?;
+                in_vertex = false;
+            }
+            ["property", t, name] if in_vertex => {
+                let size = match *t {
+                    "double" => 8,
+                    "uint" => 4,
+                    "ushort" => 2,
+                    "uchar" => 1,
+                    _ => return Err(bad("an unexpected vertex property type")),
+                };
+                match *name {
+                    "source_file" => file_at = Some(stride),
+                    "source_point" => point_at = Some(stride),
+                    _ => {}
+                }
+                stride += size;
+            }
+            _ => {}
+        }
+    }
+    let (Some(fo), Some(po)) = (file_at, point_at) else {
+        return Err(bad("a PLY without source_file and source_point"));
+    };
+    let faces_at = end + nv * stride;
+    if bytes.len() != faces_at + 13 * nf {
+        return Err(bad("the file's size does not match its header"));
+    }
+    let u = |o: usize| u32::from_le_bytes(bytes[o..o + 4].try_into().expect("4 bytes"));
+    let sources = (0..nv)
+        .map(|v| [u(end + v * stride + fo), u(end + v * stride + po)])
+        .collect();
+    let mut faces = Vec::with_capacity(nf);
+    for t in 0..nf {
+        let o = faces_at + 13 * t;
+        if bytes[o] != 3 {
+            return Err(bad("a face that is not a triangle"));
+        }
+        let f = [u(o + 1), u(o + 5), u(o + 9)];
+        if f.iter().any(|&v| v as usize >= nv) {
+            return Err(bad("a vertex index out of range"));
+        }
+        faces.push(f);
+    }
+    Ok((sources, faces))
+}
+
+/// The triangulation of `xy` (the points in input order: file after file, `file_points[f]`
+/// of file `f`) that the `tiles` hold together, with its half-edges, hull and each point's
+/// representative (a duplicate's is the vertex at its place). Tiles that do not fit together
+/// (a directed edge twice, a boundary that is not one cycle, a point at no vertex's place)
+/// are an error, never a partial triangulation.
+pub fn gather(
+    xy: &[[f64; 2]],
+    file_points: &[u64],
+    tiles: &[PathBuf],
+) -> Result<tingrow::Triangulation, StreamError> {
+    use rustc_hash::FxHashMap;
+    use tingrow::NONE;
+    let n = xy.len();
+    let total: u64 = file_points.iter().sum();
+    if total != n as u64 {
+        return Err(StreamError::Options(format!(
+            "the sources hold {n} points now, {total} when the job ran"
+        )));
+    }
+    let mut offsets = Vec::with_capacity(file_points.len());
+    let mut acc = 0u64;
+    for &c in file_points {
+        offsets.push(acc);
+        acc += c;
+    }
+    let mut triangles: Vec<u32> = Vec::new();
+    for path in tiles {
+        let (sources, faces) = read_tile(path)?;
+        let mut ids = Vec::with_capacity(sources.len());
+        for [f, p] in sources {
+            let (f, p) = (f as usize, u64::from(p));
+            if f >= file_points.len() || p >= file_points[f] {
+                return Err(IoError::new(
+                    tingrow_io::IoErrorKind::Corrupt,
+                    path,
+                    format!("a vertex from file {f}, point {p}, not in the sources"),
+                )
+                .into());
+            }
+            ids.push((offsets[f] + p) as u32);
+        }
+        for t in faces {
+            triangles.extend(t.map(|v| ids[v as usize]));
+        }
+    }
+    let broken = |what: String| -> StreamError {
+        IoError::new(
+            tingrow_io::IoErrorKind::Corrupt,
+            tiles.first().map_or(Path::new("tiles"), |p| p.as_path()),
+            format!("the tiles do not make one triangulation: {what}"),
+        )
+        .into()
+    };
+    let next = |e: usize| if e % 3 == 2 { e - 2 } else { e + 1 };
+    let mut directed: FxHashMap<(u32, u32), u32> = FxHashMap::default();
+    directed.reserve(triangles.len());
+    for e in 0..triangles.len() {
+        if directed
+            .insert((triangles[e], triangles[next(e)]), e as u32)
+            .is_some()
+        {
+            return Err(broken(format!(
+                "the edge {} → {} is in two triangles",
+                triangles[e],
+                triangles[next(e)]
+            )));
+        }
+    }
+    let mut halfedges = vec![NONE; triangles.len()];
+    let mut boundary_from: FxHashMap<u32, u32> = FxHashMap::default();
+    for e in 0..triangles.len() {
+        let (a, b) = (triangles[e], triangles[next(e)]);
+        match directed.get(&(b, a)) {
+            Some(&t) => halfedges[e] = t,
+            None => {
+                boundary_from.insert(a, b);
+            }
+        }
+    }
+    drop(directed);
+    // The hull: the boundary edges chained, counter-clockwise (the triangles are on their left).
+    let mut hull = Vec::with_capacity(boundary_from.len());
+    if let Some(&start) = boundary_from.keys().min() {
+        let mut v = start;
+        loop {
+            hull.push(v);
+            v = *boundary_from
+                .get(&v)
+                .ok_or_else(|| broken(format!("the boundary breaks at point {v}")))?;
+            if v == start || hull.len() > boundary_from.len() {
+                break;
+            }
+        }
+        if v != start || hull.len() != boundary_from.len() {
+            return Err(broken("the boundary is not one cycle".into()));
+        }
+    }
+    // Each point's representative: itself when it is a vertex, else the vertex at its place.
+    let mut used = vec![false; n];
+    for &v in &triangles {
+        used[v as usize] = true;
+    }
+    let bits = |p: [f64; 2]| ((p[0] + 0.0).to_bits(), (p[1] + 0.0).to_bits());
+    let mut at: FxHashMap<(u64, u64), u32> = FxHashMap::default();
+    for (v, &u) in used.iter().enumerate() {
+        if u && at.insert(bits(xy[v]), v as u32).is_some() {
+            return Err(broken(format!("two vertices at the place of point {v}")));
+        }
+    }
+    let mut vertex_of = Vec::with_capacity(n);
+    for (i, &p) in xy.iter().enumerate() {
+        match at.get(&bits(p)) {
+            Some(&v) => vertex_of.push(v),
+            None => return Err(broken(format!("point {i} is in no triangle"))),
+        }
+    }
+    let stats = tingrow::Stats {
+        input_points: n,
+        vertices: at.len(),
+        duplicates: n - at.len(),
+        hull_vertices: hull.len(),
+        triangles: triangles.len() / 3,
+        ..tingrow::Stats::default()
+    };
+    Ok(tingrow::Triangulation {
+        triangles,
+        halfedges,
+        hull,
+        vertex_of,
+        constrained: Vec::new(),
+        stats,
+    })
+}

@@ -95,6 +95,45 @@ fn staged_tiles_are_the_single_process_tiles_byte_for_byte() {
         for k in ["origin", "tile_size", "columns", "rows", "points", "triangles", "vertices", "tiles"] {
             assert_eq!(a[k], b[k], "{name}: tiles.json {k}");
         }
+        // Gathered into one triangulation of the points in input order: the in-memory
+        // engine's, with its half-edges, hull and representatives.
+        let cloud = tingrow_io::read_points_many(&paths, &ReadOptions::default(), &tingrow::NoControl)
+            .unwrap();
+        let counts: Vec<u64> = paths
+            .iter()
+            .map(|p| tingrow_io::read_points(p, &ReadOptions::default()).unwrap().len() as u64)
+            .collect();
+        let tile_paths: Vec<PathBuf> = written.iter().map(|t| t.path.clone()).collect();
+        let got = job::gather(&cloud.xy, &counts, &tile_paths).unwrap();
+        assert!(tingrow::check_flat(&cloud.xy, &got.triangles).is_valid(), "{name}");
+        let want = tingrow::triangulate(&cloud.xy).unwrap();
+        let sorted = |t: &[u32]| {
+            let mut v: Vec<[u32; 3]> = t
+                .chunks_exact(3)
+                .map(|c| {
+                    let mut c = [c[0], c[1], c[2]];
+                    c.sort_unstable();
+                    c
+                })
+                .collect();
+            v.sort_unstable();
+            v
+        };
+        assert_eq!(sorted(&got.triangles), sorted(&want.triangles), "{name}: gathered");
+        assert_eq!(got.vertex_of, want.vertex_of, "{name}: representatives");
+        let mut h1 = got.hull.clone();
+        let mut h2 = want.hull.clone();
+        h1.sort_unstable();
+        h2.sort_unstable();
+        assert_eq!(h1, h2, "{name}: hull");
+        for (e, &t) in got.halfedges.iter().enumerate() {
+            if t != tingrow::NONE {
+                assert_eq!(got.halfedges[t as usize], e as u32, "{name}: twins");
+            }
+        }
+        // A tile missing is a gap, reported, never a partial triangulation.
+        let err = job::gather(&cloud.xy, &counts, &tile_paths[1..]).unwrap_err();
+        assert!(err.to_string().contains("do not make one triangulation"), "{err}");
         // Only the tiles and the index: no temporary file is left.
         assert_eq!(
             std::fs::read_dir(&out).unwrap().count(),

@@ -1,0 +1,198 @@
+"""Delaunay TINs of point files on a Dask cluster: one task per tile.
+
+``tingrow.dask.triangulate(sources, out=..., tile_size=...)`` runs the streaming engine's
+tiled mode (``tingrow triangulate --tile-size S -o DIR/``) with its stages as Dask tasks:
+
+1. **bucketing** (one task): every point of ``sources`` goes to a chunk file of a job folder
+   inside ``out`` (``out/.tingrow-job-…``), with the grid, the chunk counts and the whole set's
+   hull in ``job.json``;
+2. **one task per tile**: the tile's chunks and a halo, widened until every triangle at a
+   point of the tile is final (no triangle dropped: the widening is the finishing step); its
+   owned triangles (those whose lexicographically smallest vertex lies in it) are written to
+   ``out/{col}_{row}.ply`` by renaming a complete temporary file, so a task re-run after its
+   worker died leaves one whole file — no duplicate, no gap;
+3. **finish** (one task): ``out/tiles.json``, and the job folder is removed.
+
+``out`` must be a folder every worker can see (a shared file system; on one machine any
+folder). The tiles are byte for byte those of ``tingrow triangulate --tile-size``, and
+together the same triangle set as ``tingrow.triangulate`` of all the points: the perturbed
+Delaunay triangulation is unique. Needs the ``tingrow[dask]`` extra (``dask[distributed]``).
+
+Example (a local cluster of two single-threaded workers)::
+
+    from dask.distributed import Client, LocalCluster
+    import tingrow.dask
+
+    with LocalCluster(n_workers=2, threads_per_worker=1) as cluster, Client(cluster) as client:
+        result = tingrow.dask.triangulate("tiles/*.laz", out="tin/", tile_size=500, client=client)
+    print(len(result.tiles), "tiles")
+    tri = result.to_triangulation()  # moderate sizes: one Triangulation of every point
+"""
+
+from __future__ import annotations
+
+import os
+import uuid
+from dataclasses import dataclass, field
+
+from tingrow import _core
+
+__all__ = ["DaskResult", "triangulate"]
+
+_REFUSED = {
+    "constraints": "breaklines are not streamed yet; use tingrow.triangulate(points, constraints=...) in memory",
+    "progress": "watch the Dask dashboard or the futures instead",
+    "cancel": "cancel the Dask futures (client.cancel) instead",
+}
+
+
+@dataclass
+class DaskResult:
+    """What ``tingrow.dask.triangulate`` wrote.
+
+    ``tiles``: the tile files (``out/{col}_{row}.ply``, path strings, in row-major order);
+    ``index``: ``out/tiles.json``; ``files`` and ``file_points``: the input files as read (patterns
+    and folders expanded) and the points read from each; ``tile_results``: each tile task's
+    counters (vertices, triangles, windows, widened retries, ...).
+    """
+
+    tiles: list
+    index: str
+    files: list
+    file_points: list
+    classes: object = None
+    tile_results: list = field(default_factory=list)
+
+    @property
+    def points(self) -> int:
+        return int(sum(self.file_points))
+
+    def to_triangulation(self):
+        """The tiles gathered into one ``tingrow.Triangulation`` (for moderate sizes: it holds
+        every point), whose ``triangles`` index the points in the order
+        ``tingrow.read_points(sources)`` gives them (a duplicate's ``vertex_of`` is the vertex
+        at its place). Tiles that do not fit together raise ``ReadError``, never a partial mesh.
+        """
+        import tingrow
+
+        cloud = tingrow.read_points(self.files, classes=self.classes)
+        return _core._stream_gather(cloud.xyz if cloud.has_z else cloud.xy, self.file_points, self.tiles)
+
+
+def _absolute(sources) -> list:
+    if isinstance(sources, (str, os.PathLike)):
+        sources = [sources]
+    out = [os.path.abspath(os.fspath(s)) for s in sources]
+    if not out:
+        raise ValueError("sources: give a file, a folder, a pattern or a non-empty list of them")
+    return out
+
+
+def triangulate(
+    sources,
+    *,
+    out,
+    tile_size,
+    client=None,
+    algorithm="growth",
+    duplicates="first",
+    threads=1,
+    max_edge=None,
+    classes=None,
+    retries=3,
+    **options,
+) -> DaskResult:
+    """Triangulates the points of ``sources`` on a Dask cluster, one task per tile of side
+    ``tile_size`` (see the module docs); returns a :class:`DaskResult`.
+
+    ``sources``: files, folders (every ``.las``/``.laz`` inside) and patterns, as for
+    ``tingrow.read_points``; ``out``: a folder every worker can see; ``client``: a
+    ``dask.distributed.Client`` (default: the current one). Options as in
+    ``tingrow.triangulate``: ``duplicates`` (``first``, ``last``, ``highest``, ``lowest``);
+    ``algorithm`` must be ``"growth"`` and ``threads`` 1 (each task is one thread: the
+    cluster's workers are the parallelism); plus ``max_edge`` (drop triangles with a longer
+    2-D edge), ``classes`` (LAS classes to keep) and ``retries`` (re-runs of a task whose
+    worker died). Bad input (an unreadable file, mixed CRSs) raises the reader's or the
+    engine's error from the bucketing task; the job folder is removed.
+    """
+    for name in options:
+        if name in _REFUSED:
+            raise ValueError(f"tingrow.dask.triangulate: option {name!r} is not supported: {_REFUSED[name]}")
+        raise TypeError(f"tingrow.dask.triangulate() got an unexpected keyword argument {name!r}")
+    if algorithm != "growth":
+        raise ValueError(
+            f"algorithm: tingrow.dask.triangulate runs the streaming growth engine only, got {algorithm!r}; "
+            "use tingrow.triangulate for the paper's algorithms"
+        )
+    if threads != 1:
+        raise ValueError(
+            f"threads: each tile task runs on one thread (got {threads!r}); give the cluster more workers instead"
+        )
+    try:
+        size = float(tile_size)
+    except (TypeError, ValueError):
+        raise ValueError(f"tile_size must be a positive length, got {tile_size!r}") from None
+    if not (size > 0 and size != float("inf")):
+        raise ValueError(f"tile_size must be a positive length, got {tile_size!r}")
+    try:
+        from dask.distributed import as_completed, get_client
+    except ImportError as e:  # pragma: no cover - the extra is installed in the tests
+        raise ImportError("tingrow.dask needs dask[distributed]: pip install 'tingrow[dask]'") from e
+    if client is None:
+        client = get_client()
+    classes = None if classes is None else list(classes)
+    out = os.path.abspath(os.fspath(out))
+    os.makedirs(out, exist_ok=True)
+    token = uuid.uuid4().hex
+    job = os.path.join(out, f".tingrow-job-{token}")
+    paths = _absolute(sources)
+    try:
+        prepared = client.submit(
+            _core._stream_prepare,
+            paths,
+            job,
+            size,
+            duplicates,
+            max_edge,
+            classes,
+            key=f"tingrow-bucket-{token}",
+            pure=False,
+        ).result()
+        futures = [
+            client.submit(
+                _core._stream_tile,
+                job,
+                col,
+                row,
+                out,
+                key=f"tingrow-tile-{col}-{row}-{token}",
+                retries=retries,
+                pure=False,
+            )
+            for col, row in prepared["tiles"]
+        ]
+        results = []
+        try:
+            for future in as_completed(futures):
+                results.append(future.result())
+        except BaseException:
+            client.cancel(futures)
+            raise
+        index = client.submit(
+            _core._stream_finish, job, out, results, key=f"tingrow-finish-{token}", pure=False
+        ).result()
+    except BaseException:
+        try:
+            client.submit(_core._stream_remove, job, key=f"tingrow-clean-{token}", pure=False).result()
+        except Exception:  # the first error is the one to report
+            pass
+        raise
+    written = sorted((r for r in results if r["path"] is not None), key=lambda r: (r["row"], r["col"]))
+    return DaskResult(
+        tiles=[r["path"] for r in written],
+        index=index,
+        files=prepared["files"],
+        file_points=prepared["file_points"],
+        classes=classes,
+        tile_results=written,
+    )
