@@ -744,3 +744,31 @@ def _write_mesh(
     crs: Optional[str] = None,
 ) -> list[os.PathLike[str]]:
     """:meth:`Triangulation.write` over plain arrays. For tingrow's own Python layer."""
+
+def _stream_prepare(
+    sources: Any,
+    job: str,
+    tile_size: float,
+    duplicates: str = "first",
+    max_edge: float | None = None,
+    classes: Any = None,
+) -> dict[str, Any]:
+    """Buckets the points of ``sources`` into the job folder ``job`` (the first stage of
+    ``tingrow.dask.triangulate``): a dict with ``tiles`` ((col, row) with points), ``files``,
+    ``file_points``, ``points``, ``columns``, ``rows``."""
+
+def _stream_tile(job: str, col: int, row: int, out: str) -> dict[str, Any]:
+    """Grows tile ``(col, row)`` of the job and writes ``out/{col}_{row}.ply`` atomically; its
+    counters (``path`` None when the tile owns no triangle)."""
+
+def _stream_finish(job: str, out: str, results: list[dict[str, Any]]) -> str:
+    """Writes ``out/tiles.json`` from every tile's result and removes the job folder."""
+
+def _stream_remove(job: str) -> None:
+    """Removes a job folder (after a failed run)."""
+
+def _stream_gather(
+    points: npt.NDArray[np.float64], file_points: list[int], tiles: list[str]
+) -> Triangulation:
+    """The ``Triangulation`` of ``points`` (the sources' points in input order) that the tile
+    files hold together; tiles that do not fit together raise ``ReadError``."""

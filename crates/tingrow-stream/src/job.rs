@@ -128,14 +128,7 @@ fn prepare_in(
 ) -> Result<Prepared, StreamError> {
     let (extent, n_est) = bucket::estimate(paths, read, control)?;
     let plan = Plan::new(options, extent, n_est);
-    let b = bucket::bucket(
-        paths,
-        read,
-        &plan.grid,
-        chunks,
-        plan.bucket_budget,
-        control,
-    )?;
+    let b = bucket::bucket(paths, read, &plan.grid, chunks, plan.bucket_budget, control)?;
     // The same refusals as the single-process run, before any tile is started.
     Sweep::new(&plan, &b, chunks, options)?;
     let crs = options.crs.clone().or_else(|| b.crs.clone());
@@ -422,9 +415,12 @@ pub fn remove(dir: &Path) -> Result<(), StreamError> {
     }
 }
 
-/// The source `(file, point)` of every vertex of a tile written by [`run_tile`] (or by the
-/// single-process tiled run), and its triangles in those vertex numbers.
-pub fn read_tile(path: &Path) -> Result<(Vec<[u32; 2]>, Vec<[u32; 3]>), StreamError> {
+/// A tile file read back: the source `(file, point)` of every vertex, and the triangles in
+/// those vertex numbers.
+pub type TileSources = (Vec<[u32; 2]>, Vec<[u32; 3]>);
+
+/// Reads a tile written by [`run_tile`] (or by the single-process tiled run).
+pub fn read_tile(path: &Path) -> Result<TileSources, StreamError> {
     let bytes = std::fs::read(path).map_err(|e| IoError::from_io(path, e))?;
     let bad = |what: &str| -> StreamError {
         IoError::new(tingrow_io::IoErrorKind::Corrupt, path, what.to_string()).into()
@@ -434,7 +430,8 @@ pub fn read_tile(path: &Path) -> Result<(Vec<[u32; 2]>, Vec<[u32; 3]>), StreamEr
         .position(|w| w == b"end_header\n")
         .ok_or_else(|| bad("not a tingrow tile (no PLY header)"))?
         + 11;
-    let header = std::str::from_utf8(&bytes[..end]).map_err(|_| bad("a PLY header that is not text"))?;
+    let header =
+        std::str::from_utf8(&bytes[..end]).map_err(|_| bad("a PLY header that is not text"))?;
     let (mut nv, mut nf, mut stride) = (0usize, 0usize, 0usize);
     let (mut file_at, mut point_at) = (None, None);
     let mut in_vertex = false;

@@ -666,7 +666,11 @@ pub(crate) fn tile_mesh(owned: &Owned, max_edge: Option<f64>) -> (Vec<Rec>, Vec<
     let mut local: FxHashMap<u32, u32> = FxHashMap::default();
     let mut verts: Vec<Rec> = Vec::new();
     let mut faces: Vec<[u32; 3]> = Vec::new();
-    for t in owned.triangles.iter().filter(|t| short_enough(reps, **t, max_edge)) {
+    for t in owned
+        .triangles
+        .iter()
+        .filter(|t| short_enough(reps, **t, max_edge))
+    {
         let mut ids = [0u32; 3];
         for (slot, &v) in ids.iter_mut().zip(t) {
             *slot = *local.entry(v).or_insert_with(|| {

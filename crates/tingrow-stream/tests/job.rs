@@ -50,7 +50,11 @@ fn staged(paths: &[PathBuf], tile: f64, work: &Path, out: &Path) -> Vec<TileResu
     }
     let (c, r) = prepared.tiles[0];
     let again = job::run_tile(&jobdir, c, r, out).unwrap();
-    assert_eq!(&again, results.last().unwrap(), "a re-run gives the same tile");
+    assert_eq!(
+        &again,
+        results.last().unwrap(),
+        "a re-run gives the same tile"
+    );
     results.pop();
     results.push(again);
     job::finish(&jobdir, out, &results).unwrap();
@@ -92,20 +96,37 @@ fn staged_tiles_are_the_single_process_tiles_byte_for_byte() {
             serde_json::from_str(&std::fs::read_to_string(d.join("tiles.json")).unwrap()).unwrap()
         };
         let (a, b) = (index(&single), index(&out));
-        for k in ["origin", "tile_size", "columns", "rows", "points", "triangles", "vertices", "tiles"] {
+        for k in [
+            "origin",
+            "tile_size",
+            "columns",
+            "rows",
+            "points",
+            "triangles",
+            "vertices",
+            "tiles",
+        ] {
             assert_eq!(a[k], b[k], "{name}: tiles.json {k}");
         }
         // Gathered into one triangulation of the points in input order: the in-memory
         // engine's, with its half-edges, hull and representatives.
-        let cloud = tingrow_io::read_points_many(&paths, &ReadOptions::default(), &tingrow::NoControl)
-            .unwrap();
+        let cloud =
+            tingrow_io::read_points_many(&paths, &ReadOptions::default(), &tingrow::NoControl)
+                .unwrap();
         let counts: Vec<u64> = paths
             .iter()
-            .map(|p| tingrow_io::read_points(p, &ReadOptions::default()).unwrap().len() as u64)
+            .map(|p| {
+                tingrow_io::read_points(p, &ReadOptions::default())
+                    .unwrap()
+                    .len() as u64
+            })
             .collect();
         let tile_paths: Vec<PathBuf> = written.iter().map(|t| t.path.clone()).collect();
         let got = job::gather(&cloud.xy, &counts, &tile_paths).unwrap();
-        assert!(tingrow::check_flat(&cloud.xy, &got.triangles).is_valid(), "{name}");
+        assert!(
+            tingrow::check_flat(&cloud.xy, &got.triangles).is_valid(),
+            "{name}"
+        );
         let want = tingrow::triangulate(&cloud.xy).unwrap();
         let sorted = |t: &[u32]| {
             let mut v: Vec<[u32; 3]> = t
@@ -119,7 +140,11 @@ fn staged_tiles_are_the_single_process_tiles_byte_for_byte() {
             v.sort_unstable();
             v
         };
-        assert_eq!(sorted(&got.triangles), sorted(&want.triangles), "{name}: gathered");
+        assert_eq!(
+            sorted(&got.triangles),
+            sorted(&want.triangles),
+            "{name}: gathered"
+        );
         assert_eq!(got.vertex_of, want.vertex_of, "{name}: representatives");
         let mut h1 = got.hull.clone();
         let mut h2 = want.hull.clone();
@@ -133,7 +158,10 @@ fn staged_tiles_are_the_single_process_tiles_byte_for_byte() {
         }
         // A tile missing is a gap, reported, never a partial triangulation.
         let err = job::gather(&cloud.xy, &counts, &tile_paths[1..]).unwrap_err();
-        assert!(err.to_string().contains("do not make one triangulation"), "{err}");
+        assert!(
+            err.to_string().contains("do not make one triangulation"),
+            "{err}"
+        );
         // Only the tiles and the index: no temporary file is left.
         assert_eq!(
             std::fs::read_dir(&out).unwrap().count(),
