@@ -42,6 +42,9 @@ bench-dem: ## DEM/interpolation vs triangulate, gdal_grid, startinpy, scipy (ins
 	command -v gdal_grid >/dev/null || (apt-get update && apt-get install -y gdal-bin)
 	"$$(bash python/scripts/install.sh | tail -n 1)" python/scripts/bench_dem.py --write
 
+bench-cdt: ## constrained Delaunay (breaklines) vs CGAL, spade, Triangle at 1M points + 0-200k segments (installs libcgal-dev); writes BENCHMARKS.md section
+	bash bench/cdt.sh
+
 lint: ## rustfmt check and clippy with warnings as errors
 	$(CARGO) fmt --all -- --check
 	$(CARGO) clippy --workspace --all-targets -- -D warnings
@@ -49,4 +52,4 @@ lint: ## rustfmt check and clippy with warnings as errors
 fmt: ## format the code
 	$(CARGO) fmt --all
 
-.PHONY: help build demo test test-rust test-python fuzz bench bench-python bench-spatial bench-scale bench-dem lint fmt
+.PHONY: help build demo test test-rust test-python fuzz bench bench-python bench-spatial bench-scale bench-dem bench-cdt lint fmt

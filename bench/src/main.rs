@@ -12,6 +12,7 @@
 //! This crate never changes how an engine is called to make it faster: each one runs through
 //! its ordinary public API with default settings, single-threaded.
 
+mod cdt;
 mod child;
 mod measure;
 mod points;
@@ -54,6 +55,17 @@ enum Cmd {
         threads: usize,
         /// Tiles per thread.
         tiles_per_thread: usize,
+    },
+    /// Constrained Delaunay benchmark (issue 12); use bench/cdt.sh.
+    Cdt(cdt::CdtArgs),
+    /// Engine process of the constrained benchmark (internal).
+    CdtChild {
+        /// tingrow or spade.
+        engine: String,
+        /// Point file to load.
+        points: PathBuf,
+        /// Segment file to load.
+        segments: PathBuf,
     },
     /// Engine process for one Rust engine (internal).
     Child {
@@ -129,6 +141,17 @@ pub struct InputResult {
 fn main() {
     let cli = Cli::parse();
     match cli.cmd {
+        Cmd::CdtChild {
+            engine,
+            points,
+            segments,
+        } => std::process::exit(cdt::child(&engine, &points, &segments)),
+        Cmd::Cdt(args) => {
+            if let Err(e) = cdt::run(args, &repo_root()) {
+                eprintln!("tingrow-bench cdt: {e}");
+                std::process::exit(1);
+            }
+        }
         Cmd::Child { engine, points } => std::process::exit(child::run(&engine, &points)),
         Cmd::ScaleChild {
             set,
