@@ -103,3 +103,14 @@ def test_a_flipped_constraint_edge_is_rejected():
     report = tingrow.check(points, t, constraints=segs)
     assert not report.is_valid()
     assert "constraint" in str(report).lower(), str(report)
+
+
+def test_the_fixtures_are_what_the_script_makes():
+    """The committed breakline files are exactly what their documented derivation makes."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    script = Path(__file__).resolve().parents[1] / "scripts" / "make_delft_breaklines.py"
+    run = subprocess.run([sys.executable, str(script), "--check"], capture_output=True, text=True)
+    assert run.returncode == 0, run.stdout + run.stderr

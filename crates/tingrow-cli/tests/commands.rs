@@ -811,6 +811,49 @@ fn demo_writes_meshes_and_pictures_that_validate() {
     .ok();
     assert_eq!(png_size(&out.join("surface.png")).0, 1600);
     assert_eq!(png_size(&out.join("dem.png")).0, 1600);
+    // The constrained ground TIN with the sample's footprints and roads (data/README.md) as
+    // breaklines, drawn beside the plain one, validates with the same breakline files.
+    assert!(
+        run.stdout
+            .contains("exact check: valid constrained Delaunay"),
+        "{}",
+        run.stdout
+    );
+    assert_eq!(png_size(&out.join("breaklines.png")).0, 2 * 960 + 24);
+    let lines = [
+        sample("lidar_delft_small/footprints.geojson"),
+        sample("lidar_delft_small/roads.geojson"),
+    ];
+    let check = tingrow(&[
+        "check",
+        s(&laz),
+        s(&out.join("ground_breaklines.ply")),
+        "--class",
+        "ground",
+        "--breaklines",
+        s(&lines[0]),
+        s(&lines[1]),
+    ])
+    .ok();
+    assert!(
+        check
+            .stderr
+            .contains("valid constrained Delaunay triangulation"),
+        "{}",
+        check.stderr
+    );
+    // Mutation check: the plain ground TIN is no CDT with those breaklines.
+    let plain = tingrow(&[
+        "check",
+        s(&laz),
+        s(&out.join("ground.ply")),
+        "--class",
+        "ground",
+        "--breaklines",
+        s(&lines[0]),
+        s(&lines[1]),
+    ]);
+    assert_eq!(plain.code, 3, "{}\n{}", plain.stdout, plain.stderr);
     tingrow(&[
         "demo",
         "--out",

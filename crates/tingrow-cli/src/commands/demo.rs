@@ -12,11 +12,11 @@ use std::time::Instant;
 use tingrow::{Algorithm, Duplicates, Triangulation};
 use tingrow_io::{MeshRef, PointCloud, ReadOptions};
 
-use crate::commands::render::{render_to_file, render_with_lines};
+use crate::commands::render::{render_pair_png, render_to_file, render_with_lines};
 use crate::commands::triangulate::{triangulate, Build};
 use crate::context::{thousands, Context};
 use crate::error::{CliError, CliResult};
-use crate::render::Style;
+use crate::render::{MeshView, Style};
 
 const EXAMPLES: &str = "\
 Examples:
@@ -78,6 +78,62 @@ fn find_sample() -> Result<PathBuf, CliError> {
         "cannot find the bundled LiDAR sample {SAMPLE} (looked in the current folder, beside the binary and in {}); run from the repository root or give --data FILE",
         Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").display()
     )))
+}
+
+/// The breakline fixtures beside the bundled sample: building footprints and road lines made
+/// from the sample's own classes (data/README.md; python/scripts/make_delft_breaklines.py).
+const BREAKLINES: [&str; 2] = ["footprints.geojson", "roads.geojson"];
+
+/// The breakline fixtures of the bundled sample, when both are there (not for `--data`).
+fn breakline_files(sample: &Path, custom: bool) -> Option<Vec<PathBuf>> {
+    if custom {
+        return None;
+    }
+    let dir = sample.parent()?;
+    let paths: Vec<PathBuf> = BREAKLINES.iter().map(|n| dir.join(n)).collect();
+    paths.iter().all(|p| p.is_file()).then_some(paths)
+}
+
+/// The ground TIN with breaklines: the cloud with the line vertices joined, the constrained
+/// triangulation, what joining did, seconds of the build.
+struct Constrained {
+    cloud: PointCloud,
+    tri: Triangulation,
+    joined: crate::breaklines::Joined,
+    seconds: f64,
+}
+
+fn constrained(
+    ctx: &Context,
+    path: &Path,
+    ground: &PointCloud,
+    lines: &[PathBuf],
+) -> Result<Constrained, CliError> {
+    let mut cloud = ground.clone();
+    let joined = crate::breaklines::join(lines, &mut cloud)?;
+    let (tri, seconds) = triangulate(
+        ctx,
+        path,
+        &cloud,
+        &Build {
+            algorithm: Algorithm::Growth,
+            duplicates: Duplicates::Lowest,
+            threads: 1,
+            constraints: joined.segments.clone(),
+        },
+    )?;
+    let check = tingrow::check_constrained_flat(&cloud.xy, &tri.triangles, &joined.segments);
+    if !check.is_valid() {
+        return Err(CliError::new(format!(
+            "the exact check with breaklines failed (this is a bug; please report it): {check}"
+        )));
+    }
+    Ok(Constrained {
+        cloud,
+        tri,
+        joined,
+        seconds,
+    })
 }
 
 fn class_name(c: u8) -> &'static str {
@@ -347,6 +403,24 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
     }
     println!();
 
+    // 3b. Breaklines: the ground with the building footprints and road lines made from the
+    // sample's own classes, as a constrained Delaunay TIN, validated exactly.
+    let breaklines = match (&ground_tin, breakline_files(&sample, args.data.is_some())) {
+        (Some(_), Some(paths)) => {
+            let b = constrained(ctx, &sample, &ground, &paths)?;
+            println!(
+                "breaklines ground + {}: {}, {} triangles, growth {}, exact check: valid constrained Delaunay",
+                BREAKLINES.join(" + "),
+                b.joined.describe(),
+                thousands(b.tri.num_triangles() as u64),
+                ms(b.seconds)
+            );
+            println!();
+            Some(b)
+        }
+        _ => None,
+    };
+
     // 4. Files.
     let mut files: Vec<PathBuf> = Vec::new();
     let mut write_tin = |name: &str, c: &PointCloud, tri: &Triangulation| -> Result<(), CliError> {
@@ -366,6 +440,9 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
         write_tin("ground.ply", &ground, &g.tri)?;
         write_tin("ground.geojson", &ground, &g.tri)?;
         write_tin("ground.gpkg", &ground, &g.tri)?;
+    }
+    if let Some(b) = &breaklines {
+        write_tin("ground_breaklines.ply", &b.cloud, &b.tri)?;
     }
     // Contours of the ground TIN every CONTOUR_INTERVAL metres, as a GeoPackage layer.
     let contour_lines = match &ground_tin {
@@ -488,6 +565,49 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
         )?;
         files.push(out("dem.png"));
     }
+    if let (Some(g), Some(b)) = (&ground_tin, &breaklines) {
+        // The plain ground TIN and the constrained one side by side, the breaklines drawn
+        // over both: the plain TIN's long triangles cut across the footprints.
+        let lines: Vec<Vec<[f64; 2]>> = b
+            .joined
+            .segments
+            .iter()
+            .map(|s| vec![b.cloud.xy[s[0] as usize], b.cloud.xy[s[1] as usize]])
+            .collect();
+        let mut left = style(format!(
+            "Ground TIN, plain: {} triangles",
+            thousands(g.tri.stats.triangles as u64)
+        ));
+        left.width = 960;
+        let mut right = style(format!(
+            "With footprints + roads as breaklines: {} triangles",
+            thousands(b.tri.num_triangles() as u64)
+        ));
+        right.width = 960;
+        let path = out("breaklines.png");
+        render_pair_png(
+            (
+                MeshView {
+                    xy: &ground.xy,
+                    z: &ground.z,
+                    triangles: &g.tri.triangles,
+                },
+                &left,
+            ),
+            (
+                MeshView {
+                    xy: &b.cloud.xy,
+                    z: &b.cloud.z,
+                    triangles: &b.tri.triangles,
+                },
+                &right,
+            ),
+            &lines,
+            [220, 30, 30],
+            &path,
+        )?;
+        files.push(path);
+    }
     println!("written   (pictures rendered in {})", ms(t_render));
     for f in &files {
         let size = std::fs::metadata(f).map(|m| m.len()).unwrap_or(0);
@@ -515,10 +635,22 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
         "          tingrow dem {} --class 2 --duplicates lowest --resolution 0.5 --method natural -o dtm.tif",
         sample.display()
     );
+    if breaklines.is_some() {
+        println!(
+            "          tingrow triangulate {} --class ground --duplicates lowest --breaklines {} -o dtm.ply",
+            sample.display(),
+            BREAKLINES
+                .iter()
+                .map(|n| sample.with_file_name(n).display().to_string())
+                .collect::<Vec<_>>()
+                .join(" ")
+        );
+    }
     println!("          tingrow experiment --format markdown");
     ctx.summary(&format!(
-        "demo: {} points, 2 TINs validated, a DEM, {} files in {} ({:.1} s)",
+        "demo: {} points, {} TINs validated, a DEM, {} files in {} ({:.1} s)",
         thousands(cloud.len() as u64),
+        2 + usize::from(breaklines.is_some()),
         files.len(),
         args.out.display(),
         started.elapsed().as_secs_f64()

@@ -136,6 +136,28 @@ pub fn render_with_lines(
     Ok((t.elapsed().as_secs_f64(), rendered.edges_drawn))
 }
 
+/// Two meshes rendered side by side into one PNG (the demo's plain and constrained TINs),
+/// each with `lines` drawn over it in `colour`. Returns the seconds taken.
+pub fn render_pair_png(
+    left: (MeshView<'_>, &Style),
+    right: (MeshView<'_>, &Style),
+    lines: &[Vec<[f64; 2]>],
+    colour: [u8; 3],
+    output: &Path,
+) -> Result<f64, CliError> {
+    let t = Instant::now();
+    let mut a = render::render(&left.0, left.1);
+    a.overlay_lines(lines, colour);
+    let mut b = render::render(&right.0, right.1);
+    b.overlay_lines(lines, colour);
+    let picture = render::side_by_side(&a.picture, &b.picture, 24);
+    tingrow_io::write_file_atomically(output, |w| {
+        let bytes = encode::png_bytes(&picture).map_err(std::io::Error::other)?;
+        std::io::Write::write_all(w, &bytes)
+    })?;
+    Ok(t.elapsed().as_secs_f64())
+}
+
 pub fn looks_geographic(xy: &[[f64; 2]]) -> bool {
     xy.iter().all(|p| p[0].abs() <= 180.0 && p[1].abs() <= 90.0)
 }

@@ -489,6 +489,22 @@ pub fn render(mesh: &MeshView<'_>, style: &Style) -> Rendered {
     }
 }
 
+/// Two pictures side by side on white, top-aligned, `gap` pixels apart (the demo's plain and
+/// constrained TINs).
+pub fn side_by_side(left: &Image, right: &Image, gap: u32) -> Image {
+    let width = left.width + gap + right.width;
+    let height = left.height.max(right.height);
+    let mut out = Image::new(width, height, [255, 255, 255]);
+    for (img, x0) in [(left, 0usize), (right, (left.width + gap) as usize)] {
+        let w = img.width as usize;
+        for y in 0..img.height as usize {
+            let dst = (y * width as usize + x0) * 3;
+            out.rgb[dst..dst + 3 * w].copy_from_slice(&img.rgb[y * w * 3..(y + 1) * w * 3]);
+        }
+    }
+    out
+}
+
 impl Rendered {
     /// Draws polylines (map coordinates) over the map, in the picture and in the map image:
     /// contour lines, in `colour`, one pixel wide with a soft edge.
