@@ -34,7 +34,11 @@ pub struct CdtArgs {
     #[arg(long, default_value_t = 1_000_000)]
     n: usize,
     /// Constraint counts (segments), comma-separated; at most 200,000.
-    #[arg(long, value_delimiter = ',', default_value = "0,25000,50000,100000,200000")]
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "0,25000,50000,100000,200000"
+    )]
     counts: Vec<usize>,
     /// The count whose run is the headline comparison.
     #[arg(long, default_value_t = 100_000)]
@@ -169,7 +173,11 @@ fn read_segments(path: &Path) -> Result<Vec<[u32; 2]>, String> {
         .map(|b| u64::from_le_bytes(b.try_into().unwrap()) as usize)
         .ok_or_else(|| format!("{}: not a segment file", path.display()))?;
     if bytes.len() != 8 + 8 * k {
-        return Err(format!("{}: {} bytes for {k} segments", path.display(), bytes.len()));
+        return Err(format!(
+            "{}: {} bytes for {k} segments",
+            path.display(),
+            bytes.len()
+        ));
     }
     let u = |b: &[u8]| u32::from_le_bytes(b.try_into().unwrap());
     Ok(bytes[8..]
@@ -438,7 +446,10 @@ pub fn run(args: CdtArgs, root: &Path) -> Result<(), String> {
     engines.push(("spade", format!("spade {} CDT", env.spade_version)));
     if let Some(py) = &args.python {
         let v = version_of(Command::new(py).arg(&child_py));
-        engines.push(("triangle", format!("{} pc", v.split(" (").next().unwrap_or(&v))));
+        engines.push((
+            "triangle",
+            format!("{} pc", v.split(" (").next().unwrap_or(&v)),
+        ));
     }
     if let Some(keep) = &args.engines {
         engines.retain(|(k, _)| keep.iter().any(|x| x == k));
@@ -502,7 +513,8 @@ pub fn run(args: CdtArgs, root: &Path) -> Result<(), String> {
                 let mut cmd = match key {
                     "cgal" => Command::new(args.cgal.as_ref().expect("cgal only with an adapter")),
                     "triangle" => {
-                        let mut c = Command::new(args.python.as_ref().expect("triangle only with python"));
+                        let mut c =
+                            Command::new(args.python.as_ref().expect("triangle only with python"));
                         c.arg(&child_py);
                         c
                     }
@@ -538,7 +550,10 @@ pub fn run(args: CdtArgs, root: &Path) -> Result<(), String> {
                         let (_, v) = crate::points::read_mesh(&path)
                             .map(|m| judge(pts, &at, &segs, &pieces, &m))
                             .unwrap_or_else(|e| (false, format!("**unreadable output**: {e}")));
-                        eprintln!("      check {key}: {v} ({:.1} s)", t.elapsed().as_secs_f64());
+                        eprintln!(
+                            "      check {key}: {v} ({:.1} s)",
+                            t.elapsed().as_secs_f64()
+                        );
                         verdicts[ci][e] = v;
                     }
                     let _ = std::fs::remove_file(&path);
@@ -560,7 +575,9 @@ pub fn run(args: CdtArgs, root: &Path) -> Result<(), String> {
     let bytes = |s: &Sample| s.peak_bytes as f64;
     let hi = counts.iter().position(|&c| c == args.headline).unwrap();
     let mut out = String::new();
-    out.push_str(&format!("{START}\n## Breaklines: constrained Delaunay (issue 12, `make bench-cdt`)\n\n"));
+    out.push_str(&format!(
+        "{START}\n## Breaklines: constrained Delaunay (issue 12, `make bench-cdt`)\n\n"
+    ));
     out.push_str(&format!(
         "Command: `{}`. Machine: {}, {}, {}; {}; {}. tingrow {}{}. Run {}, {:.0} s in all; \
          load average (1, 5, 15 min) {} at the start and {} at the end: the machine is shared \
@@ -605,16 +622,39 @@ pub fn run(args: CdtArgs, root: &Path) -> Result<(), String> {
     out.push_str(". CGAL: `insert_constraints(points, indices)` with `Exact_predicates_inexact_constructions_kernel` (adapter `bench/cgal/cgal_cdt_adapter.cpp`, CMake Release); spade: `bulk_load_cdt`; Triangle: `triangle.triangulate(…, \"pcQ\")`, the call alone timed (adapter `bench/triangle_cdt_child.py`); tingrow: `Triangulation::builder().threads(1).constraints(..).build`.\n\n");
 
     out.push_str(&format!("### {} segments: medians\n\n", args.headline));
-    let mut t = Table::new(["engine", "wall (s)", "CPU (s)", "ns/pt (wall)", "peak B/pt", "wall ÷ tingrow", "tingrow ÷ engine", "validity (`check_constrained`)"]).left(&[0, 7]);
+    let mut t = Table::new([
+        "engine",
+        "wall (s)",
+        "CPU (s)",
+        "ns/pt (wall)",
+        "peak B/pt",
+        "wall ÷ tingrow",
+        "tingrow ÷ engine",
+        "validity (`check_constrained`)",
+    ])
+    .left(&[0, 7]);
     let tg = med(hi, 0, wall);
     for (e, (key, label)) in engines.iter().enumerate() {
         if let Some(err) = &errors[hi][e] {
-            t.row([label.clone(), "failed".into(), String::new(), String::new(), String::new(), String::new(), String::new(), err.clone()]);
+            t.row([
+                label.clone(),
+                "failed".into(),
+                String::new(),
+                String::new(),
+                String::new(),
+                String::new(),
+                String::new(),
+                err.clone(),
+            ]);
             continue;
         }
         let w = med(hi, e, wall);
         t.row([
-            if *key == "tingrow" { format!("**{label}**") } else { label.clone() },
+            if *key == "tingrow" {
+                format!("**{label}**")
+            } else {
+                label.clone()
+            },
             format!("{w:.3}"),
             format!("{:.3}", med(hi, e, cpu)),
             format!("{:.0}", w * 1e9 / n),
@@ -660,22 +700,42 @@ pub fn run(args: CdtArgs, root: &Path) -> Result<(), String> {
     for (ci, &k) in counts.iter().enumerate() {
         let mut row = vec![format!("{k}")];
         for e in 0..engines.len() {
-            row.push(if samples[ci][e].is_empty() { "failed".into() } else { format!("{:.3}", med(ci, e, cpu)) });
+            row.push(if samples[ci][e].is_empty() {
+                "failed".into()
+            } else {
+                format!("{:.3}", med(ci, e, cpu))
+            });
         }
         t.row(row);
     }
     out.push_str(&t.render());
     out.push_str("\n### Raw wall seconds per repetition, and validity, by segment count\n\n");
-    let mut t = Table::new(["segments", "engine", "wall seconds (in run order)", "peak B/pt (median)", "validity"]).left(&[1, 2, 4]);
+    let mut t = Table::new([
+        "segments",
+        "engine",
+        "wall seconds (in run order)",
+        "peak B/pt (median)",
+        "validity",
+    ])
+    .left(&[1, 2, 4]);
     for (ci, &k) in counts.iter().enumerate() {
         for (e, (_, l)) in engines.iter().enumerate() {
-            let runs: Vec<String> = samples[ci][e].iter().map(|s| format!("{:.3}", s.seconds)).collect();
+            let runs: Vec<String> = samples[ci][e]
+                .iter()
+                .map(|s| format!("{:.3}", s.seconds))
+                .collect();
             t.row([
                 format!("{k}"),
                 l.clone(),
                 runs.join(", "),
-                if samples[ci][e].is_empty() { String::new() } else { format!("{:.1}", med(ci, e, bytes) / n) },
-                errors[ci][e].clone().unwrap_or_else(|| verdicts[ci][e].clone()),
+                if samples[ci][e].is_empty() {
+                    String::new()
+                } else {
+                    format!("{:.1}", med(ci, e, bytes) / n)
+                },
+                errors[ci][e]
+                    .clone()
+                    .unwrap_or_else(|| verdicts[ci][e].clone()),
             ]);
         }
     }
