@@ -699,8 +699,8 @@ pub fn run(args: CdtArgs, root: &Path) -> Result<(), String> {
     let mut t = Table::new(head).all_right();
     for (ci, &k) in counts.iter().enumerate() {
         let mut row = vec![format!("{k}")];
-        for e in 0..engines.len() {
-            row.push(if samples[ci][e].is_empty() {
+        for (e, runs) in samples[ci].iter().enumerate() {
+            row.push(if runs.is_empty() {
                 "failed".into()
             } else {
                 format!("{:.3}", med(ci, e, cpu))
