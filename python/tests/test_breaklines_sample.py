@@ -99,7 +99,6 @@ def test_a_flipped_constraint_edge_is_rejected():
             flipped = True
             break
     assert flipped
-    assert tingrow.check(points, t).problem_count >= 0  # a triangulation still (maybe not Delaunay)
     report = tingrow.check(points, t, constraints=segs)
     assert not report.is_valid()
     assert "constraint" in str(report).lower(), str(report)
