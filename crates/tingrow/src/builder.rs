@@ -4,7 +4,7 @@ use std::fmt;
 
 use crate::error::Error;
 use crate::input::PointSet;
-use crate::options::{Algorithm, Duplicates, RunOptions};
+use crate::options::{Algorithm, Crossings, Duplicates, RunOptions};
 use crate::pipeline;
 use crate::triangulation::Triangulation;
 use crate::Control;
@@ -43,6 +43,7 @@ impl fmt::Debug for TriangulationBuilder<'_> {
             .field("duplicates", &self.options.duplicates)
             .field("threads", &self.options.threads)
             .field("constraints", &self.options.constraints.len())
+            .field("crossings", &self.options.crossings)
             .finish()
     }
 }
@@ -111,6 +112,33 @@ impl<'c> TriangulationBuilder<'c> {
         self
     }
 
+    /// What crossing constraint segments do (default [`Crossings::Error`]: refused with
+    /// [`Error::ConstraintsCross`]). [`Crossings::Split`] splits them at their crossing rounded
+    /// to the nearest double, added as a new vertex (or an input point at exactly those
+    /// coordinates, reused): the result's indices then run over the points followed by
+    /// [`Triangulation::added_points`], and [`Triangulation::segments`] lists the pieces it
+    /// contains. Overlapping collinear segments are merged in both modes (their union is
+    /// covered by constrained edges).
+    ///
+    /// ```
+    /// use tingrow::{Crossings, Triangulation};
+    /// # fn main() -> Result<(), tingrow::Error> {
+    /// let points = [[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0]];
+    /// let tri = Triangulation::builder()
+    ///     .constraints(&[[0, 2], [1, 3]]) // the two diagonals cross at (1, 1)
+    ///     .crossings(Crossings::Split)
+    ///     .build(&points)?;
+    /// assert_eq!(tri.added_points, vec![[1.0, 1.0]]);
+    /// assert_eq!(tri.num_triangles(), 4);
+    /// let all = tri.points(&points); // the input points followed by the added ones
+    /// assert!(tingrow::check_constrained_flat(&all, &tri.triangles, &tri.segments).is_valid());
+    /// # Ok(()) }
+    /// ```
+    pub fn crossings(mut self, crossings: Crossings) -> Self {
+        self.options.crossings = crossings;
+        self
+    }
+
     /// Progress reporting and cancellation.
     pub fn control(mut self, control: &'c dyn Control) -> Self {
         self.options.control = control;
@@ -132,7 +160,62 @@ impl<'c> TriangulationBuilder<'c> {
         if self.options.duplicates.needs_z() && set.z.is_none() {
             return Err(Error::MissingZ);
         }
-        pipeline::run(set, &self.options, None)
+        let constraints = self.options.constraints;
+        if constraints.is_empty() {
+            return pipeline::run(set, &self.options, None);
+        }
+        if self.options.crossings == Crossings::Split {
+            let split = crate::crossings::split(
+                &set.coords,
+                set.z.as_deref(),
+                set.scale_exponent,
+                constraints,
+            )?;
+            if let Some(split) = split {
+                return self.build_split(set, split);
+            }
+        }
+        let mut tri = pipeline::run(set, &self.options, None)?;
+        tri.segments = constraints.to_vec();
+        Ok(tri)
+    }
+
+    /// Triangulates the points and the added vertices of `split` with its pieces (a new
+    /// working copy: the added vertices may change the scale).
+    fn build_split(
+        &self,
+        set: PointSet,
+        split: crate::crossings::Split,
+    ) -> Result<Triangulation, Error> {
+        let e = set.scale_exponent;
+        let mut raw: Vec<[f64; 2]> = set
+            .coords
+            .iter()
+            .map(|p| [crate::input::scale(p[0], -e), crate::input::scale(p[1], -e)])
+            .collect();
+        raw.extend_from_slice(&split.points);
+        let z = set.z.map(|mut z| {
+            z.extend_from_slice(&split.z);
+            z
+        });
+        let mut all = PointSet::new(&raw)?;
+        drop(raw);
+        if let Some(z) = z {
+            all = all.with_z(z)?;
+        }
+        let mut options = self.options;
+        options.constraints = &split.pieces;
+        let mut tri = pipeline::run(all, &options, None)?;
+        if let Some(c) = tri.stats.constraints.as_mut() {
+            c.segments = self.options.constraints.len();
+            c.crossings = split.crossings;
+            c.added_vertices = split.points.len();
+            c.seconds += split.seconds;
+        }
+        tri.added_points = split.points;
+        tri.added_z = split.z;
+        tri.segments = split.pieces;
+        Ok(tri)
     }
 }
 

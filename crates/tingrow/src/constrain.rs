@@ -36,8 +36,8 @@
 //! would give the same triangles. Memory: one out-edge per vertex (4 B/pt) and a hash entry
 //! per constrained edge, only when segments are given.
 //!
-//! Crossing segments are an error; splitting them at a rounded intersection point (a new,
-//! constructed vertex) is not implemented yet.
+//! Crossing segments are an error here; with [`crate::Crossings::Split`] they were split before
+//! growth at their rounded crossings, added as vertices ([`crate::crossings`]).
 
 use rustc_hash::FxHashMap;
 
@@ -109,6 +109,21 @@ struct Mesh<'a> {
     preds: &'a mut Predicates,
     /// Scratch of one cavity.
     cavity: Cavity,
+    /// Edges crossed and triangles re-made, over all segments.
+    crossed: u64,
+    remade: u64,
+}
+
+/// What [`insert`] did.
+pub(crate) struct Inserted {
+    /// The constrained flag of every half-edge.
+    pub flags: Vec<bool>,
+    /// Constrained edges.
+    pub edges: usize,
+    /// Edges the segments crossed.
+    pub crossed: u64,
+    /// Triangles re-made.
+    pub remade: u64,
 }
 
 /// The scratch arrays of one cavity, reused from segment to segment.
@@ -129,7 +144,7 @@ struct Cavity {
 
 /// Inserts every segment (working ids, endpoints distinct) into the triangulation
 /// `triangles`/`halfedges` of `pts`; `names` are the segments as the caller gave them (input
-/// indices), for errors. Returns the constrained flag of every half-edge.
+/// indices), for errors. Returns the constrained flag of every half-edge and the counters.
 pub(crate) fn insert(
     pts: &[Point],
     triangles: &mut [u32],
@@ -137,7 +152,7 @@ pub(crate) fn insert(
     segments: &[[u32; 2]],
     names: &[[u32; 2]],
     preds: &mut Predicates,
-) -> Result<Vec<bool>, Error> {
+) -> Result<Inserted, Error> {
     let mut out = vec![NONE; pts.len()];
     for (e, &v) in triangles.iter().enumerate() {
         out[v as usize] = e as u32;
@@ -150,12 +165,19 @@ pub(crate) fn insert(
         owner: FxHashMap::default(),
         preds,
         cavity: Cavity::default(),
+        crossed: 0,
+        remade: 0,
     };
     for (k, &[a, b]) in segments.iter().enumerate() {
         mesh.insert_segment(a, b, k as u32, names)?;
     }
     let Mesh {
-        tri, half, owner, ..
+        tri,
+        half,
+        owner,
+        crossed,
+        remade,
+        ..
     } = mesh;
     let flags = (0..tri.len() as u32)
         .map(|e| {
@@ -164,7 +186,12 @@ pub(crate) fn insert(
         })
         .collect();
     debug_assert_eq!(half.len(), tri.len());
-    Ok(flags)
+    Ok(Inserted {
+        flags,
+        edges: owner.len(),
+        crossed,
+        remade,
+    })
 }
 
 /// A broken invariant of the insertion (a bug, never the input).
@@ -364,6 +391,8 @@ impl Mesh<'_> {
         if cav.new_tris.len() != cav.slots.len() {
             return Err(broken(a, end));
         }
+        self.crossed += cav.crossed.len() as u64;
+        self.remade += cav.new_tris.len() as u64;
         // Write the new triangles into the old slots and match their twins.
         cav.made.clear();
         for (i, t) in cav.new_tris.iter().enumerate() {

@@ -40,6 +40,7 @@ mod check;
 mod constrain;
 mod contour;
 mod control;
+mod crossings;
 mod error;
 mod fallback;
 mod finality;
@@ -74,8 +75,10 @@ pub use input::{PointSet, MAX_POINTS, MAX_SPREAD_BITS};
 pub use interpolate::{Interpolator, Method};
 pub use locate::{Location, Locator};
 pub use mesh::NONE;
-pub use options::{Algorithm, Duplicates, UnknownName};
+pub use options::{Algorithm, Crossings, Duplicates, UnknownName};
 pub use pipeline::PARALLEL_MIN_POINTS;
 pub use raster::{GridError, RasterGrid, MAX_CELLS};
-pub use stats::{ParallelStats, PhaseTimes, StatFieldError, StatRecord, StatValue, Stats};
+pub use stats::{
+    ConstraintStats, ParallelStats, PhaseTimes, StatFieldError, StatRecord, StatValue, Stats,
+};
 pub use triangulation::Triangulation;

@@ -165,6 +165,53 @@ impl FromStr for Duplicates {
     }
 }
 
+/// What to do with constraint segments that cross (their open interiors meet in one point
+/// that is not an input point on both).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Crossings {
+    /// Refuse them: [`Error::ConstraintsCross`](crate::Error::ConstraintsCross) names both
+    /// (default).
+    #[default]
+    Error,
+    /// Split both at their crossing, rounded to the nearest double and added as a new vertex
+    /// (the one place coordinates are constructed; see
+    /// [`Triangulation::added_points`](crate::Triangulation::added_points)).
+    Split,
+}
+
+impl Crossings {
+    /// All choices, the default first.
+    pub const ALL: [Crossings; 2] = [Crossings::Error, Crossings::Split];
+
+    /// The names of [`Crossings::ALL`], in the same order (the one list the CLI and Python
+    /// accept).
+    pub const NAMES: [&'static str; 2] = ["error", "split"];
+
+    /// The name used by the CLI and Python: `error`, `split`.
+    pub fn name(self) -> &'static str {
+        Crossings::NAMES[self as usize]
+    }
+}
+
+impl fmt::Display for Crossings {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for Crossings {
+    type Err = UnknownName;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Crossings::ALL
+            .into_iter()
+            .find(|c| c.name() == s)
+            .ok_or_else(|| UnknownName {
+                given: s.to_string(),
+                allowed: &Crossings::NAMES,
+            })
+    }
+}
+
 /// The options of one run, as the builder collects them and the pipeline reads them.
 #[derive(Clone, Copy)]
 pub(crate) struct RunOptions<'c> {
@@ -179,6 +226,8 @@ pub(crate) struct RunOptions<'c> {
     pub control: &'c dyn Control,
     /// Constraint segments (input index pairs), inserted after growth ([`crate::constrain`]).
     pub constraints: &'c [[u32; 2]],
+    /// What crossing constraint segments do.
+    pub crossings: Crossings,
 }
 
 impl Default for RunOptions<'_> {
@@ -191,6 +240,7 @@ impl Default for RunOptions<'_> {
             halo: 6.0,
             control: &NoControl,
             constraints: &[],
+            crossings: Crossings::Error,
         }
     }
 }
@@ -208,6 +258,10 @@ mod tests {
         for (d, name) in Duplicates::ALL.into_iter().zip(Duplicates::NAMES) {
             assert_eq!(d.name(), name);
             assert_eq!(name.parse::<Duplicates>(), Ok(d));
+        }
+        for (c, name) in Crossings::ALL.into_iter().zip(Crossings::NAMES) {
+            assert_eq!(c.name(), name);
+            assert_eq!(name.parse::<Crossings>(), Ok(c));
         }
         let e = "fifo".parse::<Algorithm>().unwrap_err();
         assert_eq!(e.allowed, &Algorithm::NAMES);

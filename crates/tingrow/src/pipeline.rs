@@ -21,7 +21,7 @@ use crate::input::{PointSet, MAX_POINTS};
 use crate::options::{Algorithm, Duplicates, RunOptions};
 use crate::paper;
 use crate::predicates::{Point, Predicates};
-use crate::stats::{ParallelStats, PhaseTimes, Stats};
+use crate::stats::{ConstraintStats, ParallelStats, PhaseTimes, Stats};
 use crate::triangulation::Triangulation;
 use crate::Control;
 
@@ -76,13 +76,26 @@ fn run_steps(
     let mut grown = grow(&work, engine_input, options, seed, threads, &mut preds)
         .map_err(|e| e.map_points(|v| work.ids[v as usize]))?;
     self_check(&work.coords, &grown.triangles, options.algorithm)?;
-    let constrained = if options.constraints.is_empty() {
-        Vec::new()
+    let (constrained, constraint_stats) = if options.constraints.is_empty() {
+        (Vec::new(), None)
     } else {
-        constrain(&work, &mut grown, options.constraints, &mut preds)
-            .map_err(|e| e.map_points(|v| work.ids[v as usize]))?
+        let started = Instant::now();
+        let inserted = constrain(&work, &mut grown, options.constraints, &mut preds)
+            .map_err(|e| e.map_points(|v| work.ids[v as usize]))?;
+        let stats = ConstraintStats {
+            segments: options.constraints.len(),
+            pieces: options.constraints.len(),
+            constrained_edges: inserted.edges,
+            edges_crossed: inserted.crossed,
+            triangles_remade: inserted.remade,
+            seconds: started.elapsed().as_secs_f64(),
+            ..ConstraintStats::default()
+        };
+        (inserted.flags, Some(stats))
     };
-    Ok(finish(work, grown, options.algorithm, preds, constrained))
+    let mut tri = finish(work, grown, options.algorithm, preds, constrained);
+    tri.stats.constraints = constraint_stats;
+    Ok(tri)
 }
 
 /// Inserts the constraint segments (input indices) into the grown mesh; returns the flag of
@@ -92,7 +105,7 @@ fn constrain(
     grown: &mut Grown,
     constraints: &[[u32; 2]],
     preds: &mut Predicates,
-) -> Result<Vec<bool>, Error> {
+) -> Result<crate::constrain::Inserted, Error> {
     let mut pos_of_input = vec![crate::NONE; work.input_points];
     for (p, &i) in work.ids.iter().enumerate() {
         pos_of_input[i as usize] = p as u32;
@@ -102,7 +115,7 @@ fn constrain(
     }
     let segments = crate::constrain::to_working(constraints, &pos_of_input)?;
     drop(pos_of_input);
-    let flags = crate::constrain::insert(
+    let inserted = crate::constrain::insert(
         &work.coords,
         &mut grown.triangles,
         &mut grown.halfedges,
@@ -111,7 +124,7 @@ fn constrain(
         preds,
     )?;
     self_check_constrained(&work.coords, &grown.triangles, &segments)?;
-    Ok(flags)
+    Ok(inserted)
 }
 
 /// The exact constrained validator on every constrained result in self-check builds.
@@ -516,6 +529,7 @@ fn finish(
         vertex_of,
         constrained,
         stats,
+        ..Triangulation::default()
     }
 }
 

@@ -53,6 +53,8 @@ pub struct Stats {
     pub seconds: PhaseTimes,
     /// How the multi-core engine split the work (`None` for one thread).
     pub parallel: Option<crate::ParallelStats>,
+    /// What inserting the constraint segments did (`None` without constraints).
+    pub constraints: Option<ConstraintStats>,
 }
 
 impl Stats {
@@ -99,6 +101,28 @@ pub struct ParallelStats {
     /// Thread-seconds handing finished tiles over (waiting for the lock and committing),
     /// summed over tiles.
     pub tile_merge_seconds: f64,
+}
+
+/// What inserting the constraint segments (breaklines) did.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ConstraintStats {
+    /// Segments given.
+    pub segments: usize,
+    /// Crossing pairs split at a new vertex (with [`Crossings::Split`](crate::Crossings::Split)).
+    pub crossings: usize,
+    /// Vertices added at crossings (crossings that round to an input point reuse it).
+    pub added_vertices: usize,
+    /// Segments after splitting at crossings (the triangulation's
+    /// [`segments`](crate::Triangulation::segments)).
+    pub pieces: usize,
+    /// Constrained edges in the result (pieces split again at the points they pass through).
+    pub constrained_edges: usize,
+    /// Edges of the Delaunay triangulation that segments crossed (removed and re-made).
+    pub edges_crossed: u64,
+    /// Triangles re-triangulated in the cavities of the segments.
+    pub triangles_remade: u64,
+    /// Seconds: finding and splitting crossings plus inserting the segments.
+    pub seconds: f64,
 }
 
 /// Counts of predicate evaluations, and how many needed the exact (adaptive) stage.
@@ -334,6 +358,16 @@ record_type!(ParallelStats {
     tile_keep_seconds,
     tile_merge_seconds,
 });
+record_type!(ConstraintStats {
+    segments,
+    crossings,
+    added_vertices,
+    pieces,
+    constrained_edges,
+    edges_crossed,
+    triangles_remade,
+    seconds,
+});
 record_type!(Stats {
     algorithm,
     input_points,
@@ -352,11 +386,13 @@ record_type!(Stats {
     engine_bytes,
     seconds,
     parallel,
+    constraints,
 });
 
 impl Stats {
-    /// Every field by name, in declaration order; `predicates`, `seconds` and `parallel` are
-    /// nested records (`parallel` is [`StatValue::Absent`] on one thread).
+    /// Every field by name, in declaration order; `predicates`, `seconds`, `parallel` and
+    /// `constraints` are nested records (`parallel` is [`StatValue::Absent`] on one thread,
+    /// `constraints` without constraint segments).
     pub fn to_record(&self) -> StatRecord {
         let StatValue::Record(r) = self.to_value() else {
             unreachable!("the value of a record type is a record")
@@ -375,6 +411,7 @@ impl Stats {
     pub fn schema() -> StatRecord {
         Stats {
             parallel: Some(ParallelStats::default()),
+            constraints: Some(ConstraintStats::default()),
             ..Stats::default()
         }
         .to_record()
@@ -429,6 +466,16 @@ mod tests {
                 tile_keep_seconds: 6.5,
                 tile_merge_seconds: 7.5,
             }),
+            constraints: Some(ConstraintStats {
+                segments: 24,
+                crossings: 25,
+                added_vertices: 26,
+                pieces: 27,
+                constrained_edges: 28,
+                edges_crossed: 29,
+                triangles_remade: 30,
+                seconds: 8.5,
+            }),
         }
     }
 
@@ -442,6 +489,10 @@ mod tests {
         assert_eq!(r.get("search_rounds"), Some(&StatValue::Count(10)));
         assert_eq!(r.get("scale_exponent"), Some(&StatValue::Integer(-16)));
         assert_eq!(r.get("algorithm"), Some(&StatValue::Text("paper-b".into())));
+        let Some(StatValue::Record(c)) = r.get("constraints") else {
+            panic!("constraints group")
+        };
+        assert_eq!(c.get("edges_crossed"), Some(&StatValue::Count(29)));
     }
 
     #[test]
@@ -457,7 +508,8 @@ mod tests {
         );
         assert_eq!(group("seconds"), ["index", "hull", "growth", "output"]);
         assert_eq!(group("parallel").len(), 13);
-        assert_eq!(schema.names().count(), 17);
+        assert_eq!(group("constraints").len(), 8);
+        assert_eq!(schema.names().count(), 18);
     }
 
     #[test]

@@ -15,6 +15,13 @@ use crate::stats::Stats;
 ///   `i` was an exact duplicate merged into another point).
 /// * `constrained`: with constraint segments ([`TriangulationBuilder::constraints`](crate::TriangulationBuilder::constraints)), one flag per half-edge,
 ///   true on both sides of every edge that is (part of) a segment; empty without segments.
+/// * `segments`: the constraint segments the triangulation contains (empty without
+///   constraints): the given ones, or with [`Crossings::Split`](crate::Crossings::Split) and
+///   crossing segments the pieces they were split into.
+/// * `added_points` (and `added_z` when z was given): the vertices added at crossings with
+///   [`Crossings::Split`](crate::Crossings::Split), in the caller's coordinates. They are
+///   numbered after the input points: vertex `n + i` is `added_points[i]`, and `vertex_of`
+///   has `n + added_points.len()` entries. [`Triangulation::points`] gives the whole list.
 #[derive(Clone, Debug, Default)]
 pub struct Triangulation {
     /// Vertex indices, 3 per triangle, counter-clockwise.
@@ -27,6 +34,12 @@ pub struct Triangulation {
     pub vertex_of: Vec<u32>,
     /// Constrained flag of every half-edge (empty when no constraints were given).
     pub constrained: Vec<bool>,
+    /// The constraint segments the triangulation contains, in vertex indices.
+    pub segments: Vec<[u32; 2]>,
+    /// Vertices added at crossing segments ([`Crossings::Split`](crate::Crossings::Split)).
+    pub added_points: Vec<[f64; 2]>,
+    /// The z of the added vertices (empty when the run had no z).
+    pub added_z: Vec<f64>,
     /// Counters and timings.
     pub stats: Stats,
 }
@@ -49,6 +62,15 @@ impl Triangulation {
     /// Iterator over all triangles as vertex triples.
     pub fn triangle_iter(&self) -> impl ExactSizeIterator<Item = [u32; 3]> + '_ {
         self.triangles.chunks_exact(3).map(|c| [c[0], c[1], c[2]])
+    }
+
+    /// The vertices the indices refer to: `input` (the points given to the builder) followed
+    /// by [`Triangulation::added_points`].
+    pub fn points(&self, input: &[[f64; 2]]) -> Vec<[f64; 2]> {
+        let mut all = Vec::with_capacity(input.len() + self.added_points.len());
+        all.extend_from_slice(input);
+        all.extend_from_slice(&self.added_points);
+        all
     }
 
     /// True if half-edge `e` is (part of) a constraint segment.
@@ -96,7 +118,7 @@ impl Triangulation {
 }
 
 /// Two triangulations are equal when their meshes are: `triangles`, `halfedges`, `hull` and
-/// `vertex_of` (and `constrained`). `stats` is not compared (it holds wall-clock seconds, which differ from run to
+/// `vertex_of` (and `constrained`, `segments`, `added_points`, `added_z`). `stats` is not compared (it holds wall-clock seconds, which differ from run to
 /// run of the same input).
 impl PartialEq for Triangulation {
     fn eq(&self, other: &Self) -> bool {
@@ -105,6 +127,9 @@ impl PartialEq for Triangulation {
             && self.hull == other.hull
             && self.vertex_of == other.vertex_of
             && self.constrained == other.constrained
+            && self.segments == other.segments
+            && self.added_points == other.added_points
+            && self.added_z == other.added_z
     }
 }
 

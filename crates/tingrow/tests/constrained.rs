@@ -415,3 +415,345 @@ fn the_validator_rejects_a_mesh_that_ignores_a_constraint() {
     // Without constraints the constrained validator accepts the plain mesh.
     assert!(tingrow::check_constrained_flat(&pts, &plain.triangles, &[]).is_valid());
 }
+
+// ---- Crossing segments split (`Crossings::Split`) ----
+
+use tingrow::Crossings;
+
+fn build_split(pts: &[P], segs: &[[u32; 2]]) -> Result<Triangulation, Error> {
+    Triangulation::builder()
+        .constraints(segs)
+        .crossings(Crossings::Split)
+        .build(pts)
+}
+
+/// The rounding the docs state: half an ulp per coordinate at each new vertex, so every
+/// vertex of a segment's chain lies within `tol` of the segment (a bound on the distance in
+/// f64 of a point off by half an ulp of the largest coordinate, computed in f64 itself).
+fn tolerance(pts: &[P]) -> f64 {
+    let m = pts
+        .iter()
+        .flat_map(|p| [p[0].abs(), p[1].abs()])
+        .fold(f64::MIN_POSITIVE, f64::max);
+    8.0 * m * f64::EPSILON
+}
+
+/// Distance from `p` to the closed segment `a — b` and the projection parameter.
+fn dist(a: P, b: P, p: P) -> (f64, f64) {
+    let d = [b[0] - a[0], b[1] - a[1]];
+    let t = ((p[0] - a[0]) * d[0] + (p[1] - a[1]) * d[1]) / (d[0] * d[0] + d[1] * d[1]);
+    let tc = t.clamp(0.0, 1.0);
+    let q = [a[0] + tc * d[0], a[1] + tc * d[1]];
+    (((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt(), t)
+}
+
+/// The split result is a valid CDT of all its vertices and its pieces, its arrays agree, and
+/// every original segment is covered by a chain of constrained edges from one end to the
+/// other whose vertices lie within the stated rounding of the segment, in order along it.
+fn assert_split(pts: &[P], segs: &[[u32; 2]], tri: &Triangulation, ctx: &str) {
+    let all = tri.points(pts);
+    assert_eq!(tri.vertex_of.len(), all.len(), "{ctx}");
+    assert_eq!(tri.stats.input_points, all.len(), "{ctx}");
+    assert!(tri.added_z.is_empty(), "{ctx}");
+    assert_cdt(&all, &tri.segments, tri, ctx);
+    let c = tri.stats.constraints.expect("constraint stats");
+    assert_eq!(c.segments, segs.len(), "{ctx}");
+    assert_eq!(c.added_vertices, tri.added_points.len(), "{ctx}");
+    assert_eq!(c.pieces, tri.segments.len(), "{ctx}");
+    assert_eq!(c.constrained_edges, tri.constrained_edges().len(), "{ctx}");
+    // Added vertices are distinct from each other and from every input point.
+    let mut seen: BTreeSet<(u64, u64)> = pts
+        .iter()
+        .map(|p| (p[0].to_bits(), p[1].to_bits()))
+        .collect();
+    for p in &tri.added_points {
+        assert!(
+            seen.insert((p[0].to_bits(), p[1].to_bits())),
+            "{ctx}: added point {p:?} repeats a vertex"
+        );
+    }
+    // The graph of constrained edges, by representative vertex.
+    let rep = |v: u32| tri.vertex_of[v as usize];
+    let mut adj: std::collections::HashMap<u32, Vec<u32>> = Default::default();
+    for [u, v] in tri.constrained_edges() {
+        adj.entry(u).or_default().push(v);
+        adj.entry(v).or_default().push(u);
+    }
+    let tol = tolerance(&all);
+    for (k, &[a, b]) in segs.iter().enumerate() {
+        let (pa, pb) = (all[a as usize], all[b as usize]);
+        let (start, goal) = (rep(a), rep(b));
+        // Walk from a, always to the neighbour on the segment that advances the most.
+        let (mut at, mut t_at) = (start, 0.0);
+        let mut steps = 0;
+        while at != goal {
+            let next = adj
+                .get(&at)
+                .into_iter()
+                .flatten()
+                .filter_map(|&w| {
+                    let (d, t) = dist(pa, pb, all[w as usize]);
+                    (d <= tol && t > t_at && t <= 1.0 + 1e-12).then_some((t, w))
+                })
+                .min_by(|x, y| x.0.partial_cmp(&y.0).unwrap());
+            let Some((t, w)) = next else {
+                panic!(
+                    "{ctx}: segment {k} ({a} -> {b}) not covered past vertex {at} at t = {t_at}"
+                );
+            };
+            (at, t_at) = (w, t);
+            steps += 1;
+            assert!(steps <= all.len(), "{ctx}");
+        }
+    }
+}
+
+/// A street grid: `m × m` blocks of side 1, turned by `angle` and moved by `shift`, as block
+/// segments; a second grid over it at another angle makes crossings; random points fill in.
+fn street_grids(m: usize, seed: u64) -> (Vec<P>, Vec<[u32; 2]>) {
+    let mut rng = StdRng::seed_from_u64(seed);
+    let mut pts: Vec<P> = (0..m * m * 4)
+        .map(|_| {
+            [
+                rng.gen_range(-1.0..m as f64 + 1.0),
+                rng.gen_range(-1.0..m as f64 + 1.0),
+            ]
+        })
+        .collect();
+    let mut segs = Vec::new();
+    for g in 0..2 {
+        let angle: f64 = if g == 0 { 0.0 } else { rng.gen_range(0.1..1.4) };
+        let shift = [rng.gen_range(0.0..0.5), rng.gen_range(0.0..0.5)];
+        let (c, s) = (angle.cos(), angle.sin());
+        let base = pts.len() as u32;
+        let side = m + 1;
+        for i in 0..side {
+            for j in 0..side {
+                let (x, y) = (i as f64 * 0.8, j as f64 * 0.8);
+                pts.push([c * x - s * y + shift[0], s * x + c * y + shift[1]]);
+            }
+        }
+        let id = |i: usize, j: usize| base + (i * side + j) as u32;
+        for i in 0..side {
+            for j in 0..side {
+                if i + 1 < side {
+                    segs.push([id(i, j), id(i + 1, j)]);
+                }
+                if j + 1 < side {
+                    segs.push([id(i, j), id(i, j + 1)]);
+                }
+            }
+        }
+    }
+    (pts, segs)
+}
+
+fn coord_triangles(all: &[P], tri: &Triangulation) -> BTreeSet<[[u64; 2]; 3]> {
+    tri.triangle_iter()
+        .map(|t| {
+            let mut c = t.map(|v| {
+                let p = all[v as usize];
+                [p[0].to_bits(), p[1].to_bits()]
+            });
+            c.sort();
+            c
+        })
+        .collect()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(24))]
+    #[test]
+    fn crossing_street_grids_split_into_a_valid_cdt(m in 2usize..9, seed in 0u64..1_000_000) {
+        let (pts, segs) = street_grids(m, seed);
+        let tri = build_split(&pts, &segs).expect("split");
+        assert!(!tri.added_points.is_empty());
+        assert_split(&pts, &segs, &tri, &format!("grid {m} seed {seed}"));
+        // The same vertices and triangles for the segments in reverse order.
+        let mut rev = segs.clone();
+        rev.reverse();
+        let other = build_split(&pts, &rev).expect("reversed");
+        let a: BTreeSet<_> = tri.added_points.iter().map(|p| (p[0].to_bits(), p[1].to_bits())).collect();
+        let b: BTreeSet<_> = other.added_points.iter().map(|p| (p[0].to_bits(), p[1].to_bits())).collect();
+        prop_assert_eq!(a, b);
+        prop_assert_eq!(coord_triangles(&tri.points(&pts), &tri), coord_triangles(&other.points(&pts), &other));
+        // Without the option the first crossing is an error.
+        prop_assert_eq!(build(&pts, &segs, 1).expect_err("crossing").kind(), "constraints-cross");
+    }
+
+    #[test]
+    fn stars_through_one_point_share_one_vertex(s in 2usize..24, seed in 0u64..1_000_000, centre_is_point in any::<bool>()) {
+        // Segments `-d — d` through the origin (exactly, as the ends are exact negatives).
+        let mut rng = StdRng::seed_from_u64(seed);
+        let mut pts: Vec<P> = (0..200).map(|_| [rng.gen_range(-3.0..3.0), rng.gen_range(-3.0..3.0)]).collect();
+        let mut segs = Vec::new();
+        for i in 0..s {
+            let a = std::f64::consts::PI * (i as f64 + rng.gen_range(0.0..0.9)) / s as f64;
+            let d = [2.0 * a.cos(), 2.0 * a.sin()];
+            let k = pts.len() as u32;
+            pts.push(d);
+            pts.push([-d[0], -d[1]]);
+            segs.push([k, k + 1]);
+        }
+        if centre_is_point {
+            pts.push([0.0, 0.0]);
+        }
+        let tri = build_split(&pts, &segs).expect("split");
+        let ctx = format!("star {s} seed {seed}");
+        assert_split(&pts, &segs, &tri, &ctx);
+        let added = if centre_is_point { 0 } else { 1 };
+        prop_assert_eq!(tri.added_points.len(), added, "{}", ctx);
+        if added == 1 {
+            prop_assert_eq!(tri.added_points[0], [0.0, 0.0]);
+        }
+        prop_assert_eq!(tri.segments.len(), 2 * s);
+    }
+
+    #[test]
+    fn near_parallel_crossings_split_into_a_valid_cdt(seed in 0u64..1_000_000, k in 2usize..12) {
+        // Long segments at angles within 1e-9 of each other, crossing in a bundle.
+        let mut rng = StdRng::seed_from_u64(seed);
+        let mut pts: Vec<P> = (0..300).map(|_| [rng.gen_range(0.0..100.0), rng.gen_range(-1.0..1.0)]).collect();
+        let mut segs = Vec::new();
+        for _ in 0..k {
+            let (y0, y1) = (rng.gen_range(-1e-7..1e-7), rng.gen_range(-1e-7..1e-7));
+            let base = pts.len() as u32;
+            pts.push([0.0 + rng.gen_range(-1e-3..1e-3), y0]);
+            pts.push([100.0 + rng.gen_range(-1e-3..1e-3), y1]);
+            segs.push([base, base + 1]);
+        }
+        let tri = build_split(&pts, &segs).expect("split");
+        assert_split(&pts, &segs, &tri, &format!("bundle {k} seed {seed}"));
+    }
+}
+
+/// Random segments on a small integer grid (crossings, T-junctions, shared and collinear
+/// overlapping segments all common): split always gives a valid CDT covering every segment.
+#[test]
+fn random_integer_segments_split_like_the_brute_force_says() {
+    let mut split_some = 0;
+    for seed in 0..300u64 {
+        let mut rng = StdRng::seed_from_u64(seed);
+        let n = rng.gen_range(6..40);
+        let pts: Vec<P> = (0..n)
+            .map(|_| [rng.gen_range(0..8) as f64, rng.gen_range(0..8) as f64])
+            .collect();
+        let k = rng.gen_range(1..8);
+        let segs: Vec<[u32; 2]> = (0..k)
+            .map(|_| [rng.gen_range(0..n as u32), rng.gen_range(0..n as u32)])
+            .filter(|s| pts[s[0] as usize] != pts[s[1] as usize])
+            .collect();
+        if segs.is_empty() {
+            continue;
+        }
+        let ctx = format!("seed {seed}");
+        match build_split(&pts, &segs) {
+            Ok(tri) => {
+                assert_split(&pts, &segs, &tri, &ctx);
+                // Without crossings nothing is added and the pieces are the segments.
+                if !brute_crossing(&pts, &segs) {
+                    assert!(tri.added_points.is_empty(), "{ctx}");
+                    assert_eq!(tri.segments, segs, "{ctx}");
+                } else {
+                    split_some += 1;
+                }
+            }
+            Err(e) => {
+                let plain = tingrow::triangulate(&pts).expect_err(&format!("{ctx}: {e}"));
+                assert_eq!(plain.kind(), e.kind(), "{ctx}");
+            }
+        }
+    }
+    assert!(split_some > 50, "{split_some}");
+}
+
+#[test]
+fn the_crossing_is_the_nearest_double_and_z_is_interpolated() {
+    // y = 3x and y = 1 − x/3 cross at (3/10, 9/10): rounded to the nearest doubles 0.3, 0.9.
+    let pts = [
+        [0.0, 0.0],
+        [1.0, 3.0],
+        [0.0, 1.0],
+        [3.0, 0.0],
+        [2.0, 2.0],
+        [-1.0, 2.0],
+    ];
+    let z: Vec<f64> = pts.iter().map(|p| 1.0 + p[0] + 2.0 * p[1]).collect();
+    let tri = Triangulation::builder()
+        .constraints(&[[0, 1], [2, 3]])
+        .crossings(Crossings::Split)
+        .build_with_z(&pts, &z)
+        .expect("split");
+    assert_eq!(tri.added_points, vec![[0.3, 0.9]]);
+    assert_eq!(tri.segments, vec![[0, 6], [6, 1], [2, 6], [6, 3]]);
+    // z of a plane is the plane's value at the new vertex (up to rounding).
+    assert!(
+        (tri.added_z[0] - (1.0 + 0.3 + 1.8)).abs() < 1e-12,
+        "{:?}",
+        tri.added_z
+    );
+    let all = tri.points(&pts);
+    assert!(tingrow::check_constrained_flat(&all, &tri.triangles, &tri.segments).is_valid());
+    // A crossing at an input point reuses it (and is no error without the option either).
+    let pts = [
+        [0.0, 0.0],
+        [2.0, 2.0],
+        [0.0, 2.0],
+        [2.0, 0.0],
+        [1.0, 1.0],
+        [3.0, 1.0],
+    ];
+    for crossings in Crossings::ALL {
+        let tri = Triangulation::builder()
+            .constraints(&[[0, 1], [2, 3]])
+            .crossings(crossings)
+            .build(&pts)
+            .expect("through a point");
+        assert!(tri.added_points.is_empty());
+        assert!(
+            tri.has_edge(0, 4) && tri.has_edge(4, 1) && tri.has_edge(2, 4) && tri.has_edge(4, 3)
+        );
+    }
+    // Overlapping collinear segments are merged in both modes.
+    let pts = [
+        [0.0, 0.0],
+        [1.0, 0.0],
+        [2.0, 0.0],
+        [3.0, 0.0],
+        [1.5, 1.0],
+        [1.5, -1.0],
+    ];
+    for crossings in Crossings::ALL {
+        let segs = [[0, 2], [1, 3], [0, 3]];
+        let tri = Triangulation::builder()
+            .constraints(&segs)
+            .crossings(crossings)
+            .build(&pts)
+            .expect("overlap");
+        assert_cdt(&pts, &segs, &tri, crossings.name());
+        assert_eq!(tri.constrained_edges().len(), 3);
+    }
+}
+
+#[test]
+fn split_mode_keeps_the_errors_of_bad_segments() {
+    let pts = [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 1.0], [1.0, 1.0]];
+    let split = |segs: &[[u32; 2]]| build_split(&pts, segs).expect_err("bad");
+    assert_eq!(
+        split(&[[0, 3], [1, 5]]),
+        Error::ConstraintOutOfRange {
+            constraint: 1,
+            index: 5,
+            points: 5
+        }
+    );
+    assert_eq!(
+        split(&[[0, 1], [3, 4]]),
+        Error::ZeroLengthConstraint {
+            constraint: 1,
+            a: 3,
+            b: 4
+        }
+    );
+    assert_eq!(split(&[[2, 2]]).kind(), "zero-length-constraint");
+}
