@@ -483,28 +483,27 @@ fn assert_split(pts: &[P], segs: &[[u32; 2]], tri: &Triangulation, ctx: &str) {
     for (k, &[a, b]) in segs.iter().enumerate() {
         let (pa, pb) = (all[a as usize], all[b as usize]);
         let (start, goal) = (rep(a), rep(b));
-        // Walk from a, always to the neighbour on the segment that advances the most.
-        let (mut at, mut t_at) = (start, 0.0);
-        let mut steps = 0;
-        while at != goal {
-            let next = adj
-                .get(&at)
-                .into_iter()
-                .flatten()
-                .filter_map(|&w| {
-                    let (d, t) = dist(pa, pb, all[w as usize]);
-                    (d <= tol && t > t_at && t <= 1.0 + 1e-12).then_some((t, w))
-                })
-                .min_by(|x, y| x.0.partial_cmp(&y.0).unwrap());
-            let Some((t, w)) = next else {
-                panic!(
-                    "{ctx}: segment {k} ({a} -> {b}) not covered past vertex {at} at t = {t_at}"
-                );
-            };
-            (at, t_at) = (w, t);
-            steps += 1;
-            assert!(steps <= all.len(), "{ctx}");
+        // A search from a over constrained edges to vertices near the segment, each step
+        // forward along it.
+        let mut stack = vec![(start, 0.0f64)];
+        let mut seen = std::collections::HashSet::from([start]);
+        let mut found = false;
+        while let Some((at, t_at)) = stack.pop() {
+            if at == goal {
+                found = true;
+                break;
+            }
+            for &w in adj.get(&at).into_iter().flatten() {
+                let (d, t) = dist(pa, pb, all[w as usize]);
+                if d <= tol && t > t_at && t <= 1.0 + 1e-12 && seen.insert(w) {
+                    stack.push((w, t));
+                }
+            }
         }
+        assert!(
+            found,
+            "{ctx}: segment {k} ({a} -> {b}) is not covered by a chain of constrained edges"
+        );
     }
 }
 
@@ -577,6 +576,9 @@ proptest! {
         let b: BTreeSet<_> = other.added_points.iter().map(|p| (p[0].to_bits(), p[1].to_bits())).collect();
         prop_assert_eq!(a, b);
         prop_assert_eq!(coord_triangles(&tri.points(&pts), &tri), coord_triangles(&other.points(&pts), &other));
+        // ... and on two threads.
+        let two = Triangulation::builder().threads(2).tiles_per_thread(2).constraints(&segs).crossings(Crossings::Split).build(&pts).expect("two threads");
+        prop_assert_eq!(coord_triangles(&tri.points(&pts), &tri), coord_triangles(&two.points(&pts), &two));
         // Without the option the first crossing is an error.
         prop_assert_eq!(build(&pts, &segs, 1).expect_err("crossing").kind(), "constraints-cross");
     }
@@ -650,10 +652,10 @@ fn random_integer_segments_split_like_the_brute_force_says() {
         match build_split(&pts, &segs) {
             Ok(tri) => {
                 assert_split(&pts, &segs, &tri, &ctx);
-                // Without crossings nothing is added and the pieces are the segments.
+                // Without crossings (but maybe crossings at input points, which the pieces then
+                // end at) nothing is added.
                 if !brute_crossing(&pts, &segs) {
                     assert!(tri.added_points.is_empty(), "{ctx}");
-                    assert_eq!(tri.segments, segs, "{ctx}");
                 } else {
                     split_some += 1;
                 }
