@@ -17,7 +17,26 @@ use crate::commands::triangulate::Build;
 use crate::error::CliError;
 
 /// Help text of the `--breaklines` option (one wording for every command).
-pub const HELP: &str = "Breakline files (.geojson, .gpkg): LineStrings and Polygons (rings are closed) whose segments the TIN must contain (constrained Delaunay). Their vertices join the points; a vertex at the same (x, y) as a point replaces it (the line's z wins; 2-D lines take z from the points' TIN, linearly)";
+pub const HELP: &str = "Breakline files (.geojson, .gpkg, .shp): LineStrings and Polygons (rings are closed) whose segments the TIN must contain (constrained Delaunay). Their vertices join the points; a vertex at the same (x, y) as a point replaces it (the line's z wins; 2-D lines take z from the points' TIN, linearly)";
+
+/// Help text of the `--crossings` option.
+pub const CROSSINGS_HELP: &str = "Breaklines that cross away from a vertex: `error` refuses them (constraints-cross), `split` splits both at the crossing rounded to the nearest double, added as a new vertex (z interpolated along both lines; an existing point at exactly those coordinates is reused)";
+
+/// The added vertices of a triangulation with split crossings join the cloud (after every
+/// other row, in their order, so the mesh's indices are rows): z from the triangulation (0
+/// without z), class 0, intensity 0.
+pub fn add_crossing_vertices(cloud: &mut PointCloud, tri: &tingrow::Triangulation) {
+    for (i, &p) in tri.added_points.iter().enumerate() {
+        cloud.xy.push(p);
+        cloud.z.push(tri.added_z.get(i).copied().unwrap_or(0.0));
+        if let Some(c) = cloud.classification.as_mut() {
+            c.push(0);
+        }
+        if let Some(c) = cloud.intensity.as_mut() {
+            c.push(0);
+        }
+    }
+}
 
 /// What joining the breaklines did.
 #[derive(Debug, Default)]

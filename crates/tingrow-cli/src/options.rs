@@ -5,7 +5,7 @@
 use std::str::FromStr;
 
 use clap::builder::{PossibleValuesParser, TypedValueParser};
-use tingrow::Duplicates;
+use tingrow::{Crossings, Duplicates};
 
 use crate::error::CliError;
 
@@ -34,6 +34,10 @@ pub struct TinOptions {
 
     #[arg(long, value_name = "LINES", num_args = 1.., help = crate::breaklines::HELP)]
     pub breaklines: Vec<std::path::PathBuf>,
+
+    #[arg(long, value_name = "MODE", default_value_t = Crossings::Error,
+          value_parser = named(&Crossings::ALL, Crossings::name), help = crate::breaklines::CROSSINGS_HELP)]
+    pub crossings: Crossings,
 }
 
 /// Refuses a `--max-edge` that is not a positive length.

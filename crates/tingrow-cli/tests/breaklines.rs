@@ -216,3 +216,102 @@ fn bad_breakline_files_are_one_line_errors_and_write_nothing() {
     let names = listing(dir.path());
     assert!(names.iter().all(|n| !n.starts_with("out")), "{names:?}");
 }
+
+/// Two roads crossing each other and the footprint away from a vertex: refused by default,
+/// split with `--crossings split`; the TIN with its new vertices validates, and `dem` and
+/// `contours` take the option too.
+#[test]
+fn crossing_breaklines_are_refused_or_split() {
+    const CROSSING: &str = r#"{"type":"FeatureCollection","features":[
+{"type":"Feature","properties":{},"geometry":{"type":"LineString","coordinates":[[85702.0,447200.0,1.5],[85738.0,447240.0,1.5]]}},
+{"type":"Feature","properties":{},"geometry":{"type":"LineString","coordinates":[[85702.0,447240.0,1.0],[85738.3,447201.7,2.0]]}},
+{"type":"Feature","properties":{},"geometry":{"type":"Polygon","coordinates":[[[85715.1,447215.0,2.0],[85725.0,447215.0,2.0],[85725.0,447225.3,2.0],[85715.1,447225.3,2.0],[85715.1,447215.0,2.0]]]}}
+]}"#;
+    let dir = tempfile::tempdir().expect("tempdir");
+    let laz = sample("lidar_delft_small/small.laz");
+    let lines = dir.path().join("crossing.geojson");
+    std::fs::write(&lines, CROSSING).expect("write");
+    let ply = dir.path().join("cdt.ply");
+    let base = [
+        "triangulate",
+        s(&laz),
+        "--class",
+        "ground",
+        "--duplicates",
+        "lowest",
+        "--breaklines",
+        s(&lines),
+        "-o",
+        s(&ply),
+    ];
+    let refused = tingrow(&base);
+    assert_ne!(refused.code, 0);
+    assert!(
+        refused.stderr.contains("constraints-cross"),
+        "{}",
+        refused.stderr
+    );
+    assert_eq!(
+        refused.stderr.trim().lines().count(),
+        1,
+        "{}",
+        refused.stderr
+    );
+    assert!(!ply.exists());
+    let mut split = base.to_vec();
+    split.extend(["--crossings", "split", "--stats", "json"]);
+    let run = tingrow(&split).ok();
+    // The two roads cross each other and the footprint twice each: 5 crossings.
+    assert!(
+        run.stderr.contains("5 crossings split (5 vertices added)"),
+        "{}",
+        run.stderr
+    );
+    let stats: serde_json::Value = serde_json::from_str(&run.stdout).expect("json");
+    let c = &stats["constraints"];
+    assert_eq!(c["crossings"], 5, "{c}");
+    assert_eq!(c["added_vertices"], 5, "{c}");
+    assert_eq!(c["segments"], 6, "{c}");
+    assert_eq!(c["pieces"], 16, "{c}");
+    assert!(c["edges_crossed"].as_u64().unwrap() > 0, "{c}");
+    let check = |crossings: &str| {
+        tingrow(&[
+            "check",
+            s(&laz),
+            s(&ply),
+            "--class",
+            "ground",
+            "--breaklines",
+            s(&lines),
+            "--crossings",
+            crossings,
+        ])
+    };
+    let ok = check("split").ok();
+    assert!(
+        ok.stderr
+            .contains("valid constrained Delaunay triangulation"),
+        "{}",
+        ok.stderr
+    );
+    // Without the split the new vertices are no points: rejected.
+    assert_ne!(check("error").code, 0);
+    for (cmd, out, extra) in [
+        ("dem", "dem.tif", ["--resolution", "0.5"]),
+        ("contours", "contours.gpkg", ["--interval", "0.25"]),
+    ] {
+        let out = dir.path().join(out);
+        let mut args = vec![cmd, s(&laz), "--class", "ground", "--duplicates", "lowest"];
+        args.extend(extra);
+        args.extend([
+            "--breaklines",
+            s(&lines),
+            "--crossings",
+            "split",
+            "-o",
+            s(&out),
+        ]);
+        tingrow(&args).ok();
+        assert!(out.is_file());
+    }
+}

@@ -524,3 +524,43 @@ fn round_ratio(num: &BigInt, den: &BigInt, e: i64) -> f64 {
         v
     }
 }
+
+/// Constraint segments with their crossings split, as [`split_crossings`] returns them.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SplitSegments {
+    /// The vertices added at crossings, numbered after the points (vertex `n + i`).
+    pub added_points: Vec<[f64; 2]>,
+    /// The pieces, in indices of the points followed by the added vertices (the segments as
+    /// given when none cross).
+    pub segments: Vec<[u32; 2]>,
+    /// Crossing pairs split.
+    pub crossings: usize,
+}
+
+/// Splits crossing constraint segments exactly as
+/// [`TriangulationBuilder::crossings`](crate::TriangulationBuilder::crossings)`(Crossings::Split)`
+/// does (the same added vertices and pieces), without triangulating: for validators that
+/// check a constrained triangulation made with split crossings against its points.
+///
+/// ```
+/// let points = [[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0]];
+/// let split = tingrow::split_crossings(&points, &[[0, 2], [1, 3]]).unwrap();
+/// assert_eq!(split.added_points, vec![[1.0, 1.0]]);
+/// assert_eq!(split.segments.len(), 4);
+/// ```
+pub fn split_crossings(points: &[[f64; 2]], segments: &[[u32; 2]]) -> Result<SplitSegments, Error> {
+    let set = crate::input::PointSet::new(points)?;
+    Ok(
+        match split(&set.coords, None, set.scale_exponent, segments)? {
+            None => SplitSegments {
+                segments: segments.to_vec(),
+                ..SplitSegments::default()
+            },
+            Some(s) => SplitSegments {
+                added_points: s.points,
+                segments: s.pieces,
+                crossings: s.crossings,
+            },
+        },
+    )
+}

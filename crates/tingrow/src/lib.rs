@@ -69,6 +69,7 @@ pub use check::{
 };
 pub use contour::{contour_levels, contours, ContourLine};
 pub use control::{Control, NoControl};
+pub use crossings::{split_crossings, SplitSegments};
 pub use error::{Error, Invariant};
 pub use geometry::{circumcentre, Circumcentre};
 pub use input::{PointSet, MAX_POINTS, MAX_SPREAD_BITS};

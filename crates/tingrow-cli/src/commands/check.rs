@@ -53,6 +53,11 @@ pub struct Args {
     #[arg(long, value_name = "LINES", num_args = 1.., help = crate::breaklines::HELP)]
     pub breaklines: Vec<PathBuf>,
 
+    #[arg(long, value_name = "MODE", default_value_t = tingrow::Crossings::Error,
+          value_parser = crate::options::named(&tingrow::Crossings::ALL, tingrow::Crossings::name),
+          help = crate::breaklines::CROSSINGS_HELP)]
+    pub crossings: tingrow::Crossings,
+
     /// Check in bounded memory (MESH a binary PLY or a folder of tiles with tiles.json): points and the mesh's vertices and edges bucketed into temporary files, each chunk checked exactly (local Delaunay under the perturbation, edge pairing, hull, counts).
     #[arg(long)]
     pub stream: bool,
@@ -110,7 +115,19 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
     let segments = if args.breaklines.is_empty() {
         None
     } else {
-        Some(crate::breaklines::join(&args.breaklines, &mut cloud)?.segments)
+        let segments = crate::breaklines::join(&args.breaklines, &mut cloud)?.segments;
+        if args.crossings == tingrow::Crossings::Split {
+            // The vertices the triangulation added at crossings, and the pieces.
+            let split = tingrow::split_crossings(&cloud.xy, &segments)
+                .map_err(|e| CliError::core(&args.breaklines[0], e))?;
+            for p in split.added_points {
+                cloud.xy.push(p);
+                cloud.z.push(0.0);
+            }
+            Some(split.segments)
+        } else {
+            Some(segments)
+        }
     };
     let mesh = tingrow_io::read_mesh(mesh_path, format)?;
     // `constraints`: the segments in the indices of `pts`.

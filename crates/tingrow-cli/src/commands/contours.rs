@@ -124,8 +124,7 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
         &input.label,
         &mut build,
     )?;
-    let cloud = &input.cloud;
-    if !cloud.has_z {
+    if !input.cloud.has_z {
         return Err(CliError::new(format!(
             "{}: contours need z, and the input has none",
             input.label
@@ -135,10 +134,12 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
     let (all, t_tri) = match input.triangles.take() {
         Some(t) => (t, 0.0),
         None => {
-            let (tri, t) = triangulate(ctx, &input.first, cloud, &build)?;
+            let (tri, t) = triangulate(ctx, &input.first, &input.cloud, &build)?;
+            crate::breaklines::add_crossing_vertices(&mut input.cloud, &tri);
             (tri.triangles, t)
         }
     };
+    let cloud = &input.cloud;
     let triangles = match args.max_edge {
         Some(l) => drop_long_edges(&cloud.xy, &all, l),
         None => all,

@@ -176,6 +176,7 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
         CliError::new(format!("{label}: {flag}{e}"))
     })?;
     let (tri, t_tri) = triangulate(ctx, &first, &cloud, &build)?;
+    crate::breaklines::add_crossing_vertices(&mut cloud, &tri);
     let t = Instant::now();
     // A mesh INPUT: only its own triangles carry values.
     let mut keep = given

@@ -132,6 +132,7 @@ fn make(
             duplicates,
             threads: 1,
             constraints: Vec::new(),
+            crossings: tingrow::Crossings::Error,
         },
     )?;
     let t = Instant::now();

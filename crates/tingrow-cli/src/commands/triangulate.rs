@@ -30,11 +30,12 @@ Examples:
   tingrow triangulate tiles/ -o tin.ply --stream --memory-limit 1GiB   (a folder of LAZ tiles, streamed)
   tingrow triangulate 'tiles/*.laz' --tile-size 1000 -o tin/   (one PLY per 1 km tile + tin/tiles.json)
 
-Breaklines (--breaklines, GeoJSON or GeoPackage LineStrings and Polygons): every segment is an
+Breaklines (--breaklines, GeoJSON, GeoPackage or Shapefile LineStrings and Polygons): every segment is an
 edge of the TIN, or a union of edges where it passes through points (the constrained Delaunay
 triangulation). The line vertices join the points; a vertex at the same (x, y) as a point
 replaces it: the line's z wins (2-D lines take z from the points' TIN). Crossing lines are an
-error (constraints-cross). PLY marks the constrained edges in an `edge` element, GeoPackage in
+error (constraints-cross), or with --crossings split both are split at the crossing rounded to
+the nearest double, a new vertex (z interpolated along both lines) written after the points. PLY marks the constrained edges in an `edge` element, GeoPackage in
 the attribute `constrained_edges` (bit k: the edge from the ring's vertex k to k + 1).
 
 Output formats (from the extension or --format):
@@ -126,6 +127,8 @@ pub struct Build {
     pub threads: usize,
     /// Constraint segments (point indices; from `--breaklines`).
     pub constraints: Vec<[u32; 2]>,
+    /// What crossing segments do (`--crossings`).
+    pub crossings: tingrow::Crossings,
 }
 
 impl Build {
@@ -140,6 +143,7 @@ impl Build {
             duplicates: tin.duplicates,
             threads: tin.threads,
             constraints: Vec::new(),
+            crossings: tin.crossings,
         }
     }
 }
@@ -165,8 +169,11 @@ pub fn triangulate(
         .duplicates(build.duplicates)
         .threads(build.threads)
         .constraints(&build.constraints)
+        .crossings(build.crossings)
         .control(&progress);
-    let result = if build.duplicates.needs_z() {
+    // Split crossings get z for their new vertices from the points' z.
+    let split = build.crossings == tingrow::Crossings::Split && !build.constraints.is_empty();
+    let result = if build.duplicates.needs_z() || (split && cloud.has_z) {
         builder.build_with_z(&cloud.xy, &cloud.z)
     } else {
         builder.build(&cloud.xy)
@@ -296,6 +303,7 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
         Some(_) => (None, 0.0),
         None => {
             let (tri, t) = triangulate(ctx, &first, &cloud, &build)?;
+            crate::breaklines::add_crossing_vertices(&mut cloud, &tri);
             (Some(tri), t)
         }
     };
@@ -383,6 +391,13 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
             if let Some(j) = &joined {
                 line.push_str(&format!("{}, ", j.describe()));
                 extend(&mut value, json!({ "breaklines": j.stats() }));
+                if let Some(c) = s.constraints.filter(|c| c.crossings > 0) {
+                    line.push_str(&format!(
+                        "{} crossings split ({} vertices added), ",
+                        thousands(c.crossings as u64),
+                        thousands(c.added_vertices as u64)
+                    ));
+                }
             }
             line.push_str(&format!(
                 "{} triangles",
