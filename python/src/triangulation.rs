@@ -29,6 +29,10 @@ pub struct Triangulation {
     neighbors: PyOnceLock<Py<PyAny>>,
     /// Boolean flag of every half-edge (made on first use, all false, without constraints).
     constrained: PyOnceLock<Py<PyAny>>,
+    /// (k, 2) int32: the constraint segments the triangulation contains.
+    segments: Py<PyAny>,
+    /// (m, 2) float64: vertices added at split crossings.
+    added_points: Py<PyAny>,
 }
 
 #[pymethods]
@@ -75,6 +79,20 @@ impl Triangulation {
             .into_any()
             .unbind();
         Ok(self.constrained.get_or_init(py, || array).clone_ref(py))
+    }
+
+    /// (k, 2) int32: the constraint segments the result contains (the pieces of split
+    /// crossings); (0, 2) without constraints.
+    #[getter]
+    fn segments(&self, py: Python<'_>) -> Py<PyAny> {
+        self.segments.clone_ref(py)
+    }
+
+    /// (m, 2) float64: the vertices added at crossings with `crossings="split"`, rows n.. of
+    /// `points`.
+    #[getter]
+    fn added_points(&self, py: Python<'_>) -> Py<PyAny> {
+        self.added_points.clone_ref(py)
     }
 
     /// Counters and timings of the run.
@@ -190,6 +208,8 @@ impl Triangulation {
             Py<PyAny>,
             Bound<'py, PyDict>,
             Py<PyAny>,
+            Py<PyAny>,
+            Py<PyAny>,
         ),
     )> {
         let rebuild = py
@@ -205,6 +225,8 @@ impl Triangulation {
                 self.vertex_of.clone_ref(py),
                 self.stats.get().as_dict(py)?,
                 self.constrained(py)?,
+                self.segments.clone_ref(py),
+                self.added_points.clone_ref(py),
             ),
         ))
     }
@@ -263,8 +285,25 @@ pub fn wrap(
         vertex_of,
         constrained,
         stats,
+        segments,
+        added_points,
+        added_z,
         ..
     } = tri;
+    let points = if added_points.is_empty() {
+        points
+    } else {
+        with_added(py, points, &added_points, &added_z)?
+    };
+    let segments = segments_array(py, &segments)?;
+    let added_points = Array2::from_shape_vec(
+        (added_points.len(), 2),
+        added_points.iter().flatten().copied().collect(),
+    )
+    .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?
+    .into_pyarray(py)
+    .into_any()
+    .unbind();
     let flags = PyOnceLock::new();
     if !constrained.is_empty() {
         let array = Array1::from_vec(constrained)
@@ -291,12 +330,50 @@ pub fn wrap(
         stats: Py::new(py, Stats::new(stats))?,
         neighbors: PyOnceLock::new(),
         constrained: flags,
+        segments,
+        added_points,
     })
+}
+
+/// (k, 2) int32 of segments.
+fn segments_array(py: Python<'_>, segments: &[[u32; 2]]) -> PyResult<Py<PyAny>> {
+    let flat: Vec<i32> = segments.iter().flatten().map(|&v| v as i32).collect();
+    Ok(Array2::from_shape_vec((segments.len(), 2), flat)
+        .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?
+        .into_pyarray(py)
+        .into_any()
+        .unbind())
+}
+
+/// The input points with the added vertices as rows after them (float64; a z column, when the
+/// input has one, holds the added vertices' interpolated z), so that `points[triangles]`
+/// holds for every vertex.
+fn with_added(
+    py: Python<'_>,
+    points: Py<PyAny>,
+    added: &[[f64; 2]],
+    added_z: &[f64],
+) -> PyResult<Py<PyAny>> {
+    let np = py.import("numpy")?;
+    let input = np.call_method1("asarray", (points.bind(py), "float64"))?;
+    let columns: usize = input.getattr("shape")?.get_item(1)?.extract()?;
+    let rows: Vec<f64> = added
+        .iter()
+        .enumerate()
+        .flat_map(|(i, p)| {
+            let z = added_z.get(i).copied().unwrap_or(f64::NAN);
+            [p[0], p[1], z].into_iter().take(columns)
+        })
+        .collect();
+    let extra = Array2::from_shape_vec((added.len(), columns), rows)
+        .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?
+        .into_pyarray(py);
+    Ok(np.call_method1("concatenate", ((input, extra),))?.unbind())
 }
 
 /// Unpickling of a `Triangulation` (the arrays as pickled; see `__reduce__`).
 #[pyfunction]
-#[pyo3(name = "_rebuild_triangulation", signature = (points, triangles, halfedges, hull, vertex_of, stats, constrained = None))]
+#[pyo3(name = "_rebuild_triangulation", signature = (points, triangles, halfedges, hull, vertex_of, stats, constrained = None, segments = None, added_points = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn rebuild_triangulation(
     py: Python<'_>,
@@ -307,11 +384,24 @@ pub fn rebuild_triangulation(
     vertex_of: Py<PyAny>,
     stats: &Bound<'_, PyDict>,
     constrained: Option<Py<PyAny>>,
+    segments: Option<Py<PyAny>>,
+    added_points: Option<Py<PyAny>>,
 ) -> PyResult<Triangulation> {
     let flags = PyOnceLock::new();
     if let Some(c) = constrained {
         let _ = flags.set(py, c);
     }
+    let segments = match segments {
+        Some(s) => s,
+        None => segments_array(py, &[])?,
+    };
+    let added_points = match added_points {
+        Some(a) => a,
+        None => Array2::<f64>::zeros((0, 2))
+            .into_pyarray(py)
+            .into_any()
+            .unbind(),
+    };
     Ok(Triangulation {
         points,
         triangles,
@@ -321,6 +411,8 @@ pub fn rebuild_triangulation(
         stats: Py::new(py, Stats::from_dict(stats)?)?,
         neighbors: PyOnceLock::new(),
         constrained: flags,
+        segments,
+        added_points,
     })
 }
 
@@ -359,7 +451,9 @@ pub fn parse_options(algorithm: &str, duplicates: &str, threads: i64) -> PyResul
 /// default, 0 for all cores. `progress(done, total)` is called about every 65 536 triangles
 /// (returning False cancels); `cancel` is a `CancelToken`. `constraints`: a (k, 2) integer
 /// array of point indices, segments every one of which the result contains as a union of
-/// edges (the constrained Delaunay triangulation).
+/// edges (the constrained Delaunay triangulation). `crossings`: "error" (default) refuses
+/// crossing constraints, "split" splits them at their rounded crossing, a new vertex appended
+/// to `points` (see `_core.pyi`).
 ///
 /// Returns a `Triangulation` whose `triangles` (int32, counter-clockwise) index `points`.
 /// Raises a `TriangulationError` subclass named after the core's error kind, `ValueError` or
@@ -369,7 +463,7 @@ pub fn parse_options(algorithm: &str, duplicates: &str, threads: i64) -> PyResul
 /// >>> tingrow.triangulate([[0, 0], [1, 0], [0, 1], [1, 1]]).triangles.shape
 /// (2, 3)
 #[pyfunction]
-#[pyo3(signature = (points, *, algorithm = "growth", duplicates = "first", threads = 1, progress = None, cancel = None, constraints = None))]
+#[pyo3(signature = (points, *, algorithm = "growth", duplicates = "first", threads = 1, progress = None, cancel = None, constraints = None, crossings = "error"))]
 #[allow(clippy::too_many_arguments)]
 pub fn triangulate(
     py: Python<'_>,
@@ -380,8 +474,12 @@ pub fn triangulate(
     progress: Option<Bound<'_, PyAny>>,
     cancel: Option<Bound<'_, CancelToken>>,
     constraints: Option<Bound<'_, PyAny>>,
+    crossings: &str,
 ) -> PyResult<Triangulation> {
     let options = parse_options(algorithm, duplicates, threads)?;
+    let crossings: tingrow::Crossings = crossings
+        .parse()
+        .map_err(|e| errors::unknown_name("crossings", &e))?;
     let segments = match &constraints {
         Some(c) => points::constraints_copy(c)?,
         None => Vec::new(),
@@ -398,7 +496,9 @@ pub fn triangulate(
         progress.map(Bound::unbind),
     )?;
     // The one copy, made while the GIL is held.
-    let set = match points::engine_input(&input, options.duplicates.needs_z())? {
+    // Split crossings take z for their new vertices from a z column.
+    let split = crossings == tingrow::Crossings::Split && !segments.is_empty();
+    let set = match points::engine_input(&input, options.duplicates.needs_z() || split)? {
         Ok(engine_input) => engine_input.set,
         Err(e) => return Err(errors::triangulation_error(py, &e)),
     };
@@ -409,6 +509,7 @@ pub fn triangulate(
             .threads(options.threads)
             .control(&control)
             .constraints(&segments)
+            .crossings(crossings)
             .build_point_set(set)
     });
     if let Some(e) = control.take_error() {

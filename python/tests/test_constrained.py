@@ -139,3 +139,67 @@ def test_check_reports_an_uncovered_constraint():
     assert report.problems[0].data["constraint"] == 0
     bad = tingrow.check(points, plain.triangles, constraints=[[1, 7]])
     assert bad.problems[0].kind == "constraint-out-of-range"
+
+
+def street_grid(m, seed):
+    """Two overlapping grids of block segments at different angles, with random points."""
+    rng = np.random.default_rng(seed)
+    pts = [rng.uniform(-1, m + 1, size=(4 * m * m, 2))]
+    segs = []
+    base = len(pts[0])
+    for angle in (0.0, rng.uniform(0.1, 1.4)):
+        c, s = np.cos(angle), np.sin(angle)
+        i, j = np.meshgrid(np.arange(m + 1), np.arange(m + 1), indexing="ij")
+        x, y = 0.8 * i.ravel(), 0.8 * j.ravel()
+        pts.append(np.column_stack([c * x - s * y, s * x + c * y]) + rng.uniform(0, 0.5, 2))
+        ids = base + np.arange((m + 1) ** 2).reshape(m + 1, m + 1)
+        segs += [np.column_stack([ids[:-1].ravel(), ids[1:].ravel()]),
+                 np.column_stack([ids[:, :-1].ravel(), ids[:, 1:].ravel()])]
+        base += (m + 1) ** 2
+    return np.concatenate(pts), np.concatenate(segs)
+
+
+@pytest.mark.parametrize("m, seed", [(3, 1), (6, 2), (12, 3)])
+def test_split_crossings_street_grid(m, seed):
+    points, segs = street_grid(m, seed)
+    with pytest.raises(tingrow.ConstraintsCrossError):
+        tingrow.triangulate(points, constraints=segs)
+    tri = tingrow.triangulate(points, constraints=segs, crossings="split")
+    n, added = len(points), len(tri.added_points)
+    assert added > 0
+    # The shapes agree: points grows by the added vertices, every index is a row of it.
+    assert tri.points.shape == (n + added, 2)
+    assert np.array_equal(tri.points[:n], points)
+    assert np.array_equal(tri.points[n:], tri.added_points)
+    assert tri.vertex_of.shape == (n + added,)
+    assert tri.triangles.max() < n + added
+    assert tri.stats.constraints["added_vertices"] == added
+    assert len(tri.segments) == tri.stats.constraints["pieces"] > len(segs)
+    assert_cdt(tri.points, tri, tri.segments)
+    # Every added vertex lies within the rounding of two of the original segments.
+    a, b = points[segs[:, 0]], points[segs[:, 1]]
+    d = b - a
+    for p in tri.added_points:
+        t = np.clip(((p - a) * d).sum(1) / (d * d).sum(1), 0, 1)
+        dist = np.hypot(*(a + t[:, None] * d - p).T)
+        assert (dist < 1e-12).sum() >= 2
+    # Pickling keeps the added vertices and the pieces.
+    again = pickle.loads(pickle.dumps(tri))
+    assert np.array_equal(again.points, tri.points)
+    assert np.array_equal(again.segments, tri.segments)
+    assert np.array_equal(again.added_points, tri.added_points)
+
+
+def test_split_crossing_z_is_interpolated_and_names_are_checked():
+    pts = np.array([[0, 0, 0], [2, 2, 4], [0, 2, 2], [2, 0, 2], [3, 1, 0]], dtype=float)
+    tri = tingrow.triangulate(pts, constraints=[[0, 1], [2, 3]], crossings="split")
+    # The diagonals cross at (1, 1), z = 2 along both.
+    assert tri.points.shape == (6, 3)
+    assert tri.points[5].tolist() == [1.0, 1.0, 2.0]
+    with pytest.raises(ValueError, match="crossings"):
+        tingrow.triangulate(pts, constraints=[[0, 1]], crossings="snap")
+    # Without crossings nothing changes: the input array itself, the segments as given.
+    tri = tingrow.triangulate(pts, constraints=[[0, 1]], crossings="split")
+    assert tri.points is pts
+    assert tri.segments.tolist() == [[0, 1]]
+    assert tri.added_points.shape == (0, 2)

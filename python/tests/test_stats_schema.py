@@ -64,7 +64,7 @@ def test_attributes_and_dict_have_the_schema_fields(threads):
         got = d[name]
         assert getattr(stats, name) == got
         if isinstance(want, dict):
-            if name == "parallel" and threads == 1:
+            if (name == "parallel" and threads == 1) or name == "constraints":
                 assert got is None
                 continue
             assert list(got) == list(want), name
@@ -88,3 +88,13 @@ def test_pickle_and_dict_round_trip_through_the_core():
     with pytest.raises(ValueError, match="parallel.tiles"):
         _core._rebuild_stats(broken)
 
+
+
+def test_the_constraints_group_has_the_schema_keys():
+    pts = [[0, 0], [2, 0], [2, 2], [0, 2], [3, 1]]
+    stats = tingrow.triangulate(pts, constraints=[[0, 2], [1, 3]], crossings="split").stats
+    c = stats.constraints
+    assert list(c) == list(SCHEMA["constraints"])
+    assert (c["segments"], c["crossings"], c["added_vertices"], c["pieces"]) == (2, 1, 1, 4)
+    assert c["constrained_edges"] == 4
+    assert stats.as_dict()["constraints"] == c

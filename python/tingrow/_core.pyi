@@ -210,6 +210,13 @@ class Stats:
     summed over tiles: ``tile_prep_seconds`` (loading points, own index and hull),
     ``tile_growth_seconds``, ``tile_keep_seconds`` (choosing final triangles),
     ``tile_merge_seconds`` (handing finished tiles over)."""
+    constraints: dict[str, float] | None
+    """What inserting the constraint segments did (``None`` without constraint segments):
+    ``segments`` (given), ``crossings`` (crossing pairs split with ``crossings="split"``),
+    ``added_vertices`` (new vertices at crossings), ``pieces`` (segments after splitting, the
+    rows of ``Triangulation.segments``), ``constrained_edges`` (in the result),
+    ``edges_crossed`` (Delaunay edges the segments crossed), ``triangles_remade``
+    (re-triangulated) and ``seconds``."""
     def exact_share(self) -> float:
         """Share of predicate calls that needed the exact stage."""
     def as_dict(self) -> dict[str, object]:
@@ -282,6 +289,28 @@ class Triangulation:
         >>> tri = tingrow.triangulate(pts, constraints=[[1, 3]])
         >>> int(tri.constrained.sum())  # the edge 1-3, both half-edges
         2
+        """
+    @property
+    def segments(self) -> npt.NDArray[np.int32]:
+        """(k, 2) int32: the constraint segments the triangulation contains, as rows of
+        ``points``: the ``constraints`` given, or with ``crossings="split"`` the pieces they
+        were split into at their crossings; (0, 2) without constraints."""
+    @property
+    def added_points(self) -> npt.NDArray[np.float64]:
+        """(m, 2) float64: the vertices added where constraints cross (``crossings="split"``;
+        (0, 2) otherwise). They are also rows ``n .. n + m`` of ``points`` (which is then a
+        float64 copy of the input with them appended; a z column holds their z, interpolated
+        along the two crossing segments), and ``vertex_of`` has ``n + m`` entries.
+
+        >>> import tingrow
+        >>> tri = tingrow.triangulate([[0, 0], [2, 0], [2, 2], [0, 2]],
+        ...                           constraints=[[0, 2], [1, 3]], crossings="split")
+        >>> tri.added_points
+        array([[1., 1.]])
+        >>> tri.points.shape, tri.segments.shape
+        ((5, 2), (4, 2))
+        >>> tingrow.check(tri.points, tri.triangles, constraints=tri.segments).is_valid()
+        True
         """
     @property
     def stats(self) -> Stats:
@@ -357,6 +386,7 @@ def triangulate(
     progress: Optional[Callable[[int, int], object]] = None,
     cancel: Optional[CancelToken] = None,
     constraints: Optional[npt.ArrayLike] = None,
+    crossings: str = "error",
 ) -> Triangulation:
     """The Delaunay triangulation of the x, y columns of ``points``, computed exactly.
 
@@ -399,6 +429,14 @@ def triangulate(
         True
         >>> tingrow.check(pts, tri.triangles).is_valid()  # not Delaunay without the constraint
         False
+
+    crossings
+        What constraints that cross away from input points do: ``"error"`` (the default)
+        raises :class:`ConstraintsCrossError`; ``"split"`` splits both at their crossing,
+        each coordinate rounded to the nearest float64 (the one place coordinates are
+        constructed), added as a new vertex — or an input point at exactly those coordinates,
+        reused. See ``Triangulation.added_points`` and ``Triangulation.segments``.
+        Overlapping collinear constraints are merged in both modes.
 
     Returns
     -------
@@ -648,6 +686,8 @@ def _rebuild_triangulation(
     vertex_of: npt.ArrayLike,
     stats: dict[str, object],
     constrained: Optional[npt.ArrayLike] = None,
+    segments: Optional[npt.ArrayLike] = None,
+    added_points: Optional[npt.ArrayLike] = None,
 ) -> Triangulation:
     """Unpickles a :class:`Triangulation` (what its ``__reduce__`` returns)."""
 

@@ -1,5 +1,5 @@
-//! Breaklines: the constraint segments of a constrained TIN, read from GeoJSON or GeoPackage
-//! LineStrings and Polygons.
+//! Breaklines: the constraint segments of a constrained TIN, read from GeoJSON, GeoPackage or
+//! Shapefile LineStrings and Polygons.
 //!
 //! Every LineString (also the parts of a MultiLineString and of a GeometryCollection) gives a
 //! segment between each two consecutive vertices; every Polygon ring (exterior and holes, also
@@ -8,7 +8,10 @@
 //! segment. z comes from the third coordinate where the file has one (NaN where not). Any
 //! other geometry (Point, MultiPoint, ...) is an error, and so is a file without a single
 //! segment: a breakline file that contributes nothing is a mistake, not an empty constraint.
-//! Shapefiles are not read yet.
+//! Shapefiles (the `shapefile` crate): PolyLine, PolyLineM and PolyLineZ parts are lines,
+//! Polygon(M/Z) rings are closed lines, z from the Z types (M is no height); null shapes are
+//! skipped; the `.shx` and `.dbf` beside the `.shp` must exist (the format's three mandatory
+//! parts), and any other shape type is an error.
 
 use std::collections::HashMap;
 use std::path::Path;
@@ -67,11 +70,12 @@ pub fn read_breaklines(paths: &[impl AsRef<Path>]) -> Result<Breaklines, IoError
         match ext.as_deref() {
             Some("geojson") | Some("json") => read_geojson(path, &mut out)?,
             Some("gpkg") => crate::gpkg::read_lines(path, &mut out)?,
+            Some("shp") => read_shapefile(path, &mut out)?,
             _ => {
                 return Err(IoError::new(
                     IoErrorKind::UnknownFormat,
                     path,
-                    "breaklines are read from GeoJSON (.geojson, .json) or GeoPackage (.gpkg)",
+                    "breaklines are read from GeoJSON (.geojson, .json), GeoPackage (.gpkg) or Shapefile (.shp)",
                 ))
             }
         }
@@ -123,6 +127,105 @@ fn read_geojson(path: &Path, out: &mut Breaklines) -> Result<(), IoError> {
                 format!("feature {feature}: {m}"),
             )
         })?;
+    }
+    Ok(())
+}
+
+/// Adds the lines of a shapefile's shapes.
+fn read_shapefile(path: &Path, out: &mut Breaklines) -> Result<(), IoError> {
+    use shapefile::Shape;
+    let upper = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e == "SHP");
+    for part in ["shx", "dbf"] {
+        let sibling = path.with_extension(if upper {
+            part.to_ascii_uppercase()
+        } else {
+            part.to_string()
+        });
+        if !sibling.is_file() {
+            return Err(IoError::new(
+                IoErrorKind::Unsupported,
+                path,
+                format!(
+                    "missing {}: a shapefile is a .shp with its .shx and .dbf beside it",
+                    sibling.display()
+                ),
+            ));
+        }
+    }
+    if !path.is_file() {
+        return Err(IoError::from_io(
+            path,
+            std::io::Error::new(std::io::ErrorKind::NotFound, "no such file"),
+        ));
+    }
+    let bad = |msg: String| IoError::new(IoErrorKind::Parse, path, msg);
+    let mut reader = shapefile::ShapeReader::from_path(path)
+        .map_err(|e| bad(format!("not a shapefile: {e}")))?;
+    let xy = |p: &shapefile::Point| [p.x, p.y, f64::NAN];
+    let xym = |p: &shapefile::PointM| [p.x, p.y, f64::NAN];
+    let xyz = |p: &shapefile::PointZ| [p.x, p.y, p.z];
+    for (i, shape) in reader.iter_shapes().enumerate() {
+        let shape = shape.map_err(|e| bad(format!("shape {i}: {e}")))?;
+        let mut line = |v: Vec<[f64; 3]>, closed: bool| -> Result<(), IoError> {
+            if let Some(p) = v.iter().find(|p| !(p[0].is_finite() && p[1].is_finite())) {
+                return Err(bad(format!(
+                    "shape {i}: a vertex is not finite: ({}, {})",
+                    p[0], p[1]
+                )));
+            }
+            let v: Vec<[f64; 3]> = v
+                .into_iter()
+                .map(|p| [p[0], p[1], if p[2].is_finite() { p[2] } else { f64::NAN }])
+                .collect();
+            out.add_line(&v, closed);
+            Ok(())
+        };
+        match &shape {
+            Shape::NullShape => {}
+            Shape::Polyline(l) => {
+                for part in l.parts() {
+                    line(part.iter().map(xy).collect(), false)?;
+                }
+            }
+            Shape::PolylineM(l) => {
+                for part in l.parts() {
+                    line(part.iter().map(xym).collect(), false)?;
+                }
+            }
+            Shape::PolylineZ(l) => {
+                for part in l.parts() {
+                    line(part.iter().map(xyz).collect(), false)?;
+                }
+            }
+            Shape::Polygon(p) => {
+                for ring in p.rings() {
+                    line(ring.points().iter().map(xy).collect(), true)?;
+                }
+            }
+            Shape::PolygonM(p) => {
+                for ring in p.rings() {
+                    line(ring.points().iter().map(xym).collect(), true)?;
+                }
+            }
+            Shape::PolygonZ(p) => {
+                for ring in p.rings() {
+                    line(ring.points().iter().map(xyz).collect(), true)?;
+                }
+            }
+            other => {
+                return Err(IoError::new(
+                    IoErrorKind::Unsupported,
+                    path,
+                    format!(
+                        "shape {i}: unknown geometry {}: breaklines are PolyLine or Polygon shapes",
+                        other.shapetype()
+                    ),
+                ))
+            }
+        }
     }
     Ok(())
 }
