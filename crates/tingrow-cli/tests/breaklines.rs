@@ -315,3 +315,102 @@ fn crossing_breaklines_are_refused_or_split() {
         assert!(out.is_file());
     }
 }
+
+/// Shapefiles written by GDAL (pyogrio), an independent writer: PolyLineZ and PolygonZ give the
+/// same constrained TIN as the same lines in GeoJSON (each validates against the other's lines); 2-D shapefiles validate
+/// too; a Point shapefile, an empty one and one without its `.shx` or `.dbf` are one-line
+/// errors that write nothing.
+#[test]
+fn shapefile_breaklines_from_gdal() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let laz = sample("lidar_delft_small/small.laz");
+    let geojson = dir.path().join("lines.geojson");
+    std::fs::write(&geojson, LINES).expect("write");
+    let shp = dir.path().join("shp");
+    std::fs::create_dir(&shp).expect("dir");
+    interop("write_shapefiles.py", &[s(&geojson), s(&shp)]);
+    let triangulate = |lines: &[&str], out: &std::path::Path| {
+        let mut args = vec![
+            "triangulate",
+            s(&laz),
+            "--class",
+            "ground",
+            "--duplicates",
+            "lowest",
+            "--breaklines",
+        ];
+        args.extend(lines);
+        args.extend(["-o", s(out)]);
+        tingrow(&args)
+    };
+    let from_json = dir.path().join("json.ply");
+    triangulate(&[s(&geojson)], &from_json).ok();
+    let (lines, rings) = (shp.join("lines.shp"), shp.join("rings.shp"));
+    let from_shp = dir.path().join("shp.ply");
+    let run = triangulate(&[s(&lines), s(&rings)], &from_shp).ok();
+    assert!(
+        run.stderr.contains("2 breaklines (6 segments"),
+        "{}",
+        run.stderr
+    );
+    let lines_shp = shp.join("lines.shp");
+    // The same constraints (GDAL writes the rings clockwise, so the vertex order differs):
+    // each TIN is the CDT of the other file's lines.
+    for (tin, lines) in [(&from_shp, &geojson), (&from_json, &rings)] {
+        let mut args = vec![
+            "check",
+            s(&laz),
+            s(tin),
+            "--class",
+            "ground",
+            "--breaklines",
+            s(lines),
+        ];
+        if lines == &rings {
+            args.push(s(&lines_shp));
+        }
+        tingrow(&args).ok();
+    }
+    let (lines2d, rings2d) = (shp.join("lines2d.shp"), shp.join("rings2d.shp"));
+    let flat = dir.path().join("flat.ply");
+    triangulate(&[s(&lines2d), s(&rings2d)], &flat).ok();
+    tingrow(&[
+        "check",
+        s(&laz),
+        s(&flat),
+        "--class",
+        "ground",
+        "--breaklines",
+        s(&lines2d),
+        s(&rings2d),
+    ])
+    .ok();
+
+    let out = dir.path().join("out.ply");
+    std::fs::copy(&lines, dir.path().join("no_shx.shp")).expect("copy");
+    std::fs::copy(shp.join("lines.dbf"), dir.path().join("no_shx.dbf")).expect("copy");
+    std::fs::copy(&lines, dir.path().join("no_dbf.shp")).expect("copy");
+    std::fs::copy(shp.join("lines.shx"), dir.path().join("no_dbf.shx")).expect("copy");
+    for (path, needle) in [
+        (shp.join("points.shp"), "unknown geometry Point"),
+        (shp.join("empty.shp"), "no lines"),
+        (dir.path().join("no_shx.shp"), "no_shx.shx"),
+        (dir.path().join("no_dbf.shp"), "no_dbf.dbf"),
+        (dir.path().join("absent.shp"), "absent.shp"),
+    ] {
+        let run = triangulate(&[s(&path)], &out);
+        assert_ne!(run.code, 0, "{}", path.display());
+        assert!(
+            run.stderr.contains(needle),
+            "{}: {}",
+            path.display(),
+            run.stderr
+        );
+        assert_eq!(run.stderr.trim().lines().count(), 1, "{}", run.stderr);
+        assert!(
+            !out.exists(),
+            "{}: a partial output was left",
+            path.display()
+        );
+    }
+}
