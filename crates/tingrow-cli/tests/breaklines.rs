@@ -268,6 +268,18 @@ fn crossing_breaklines_are_refused_or_split() {
         run.stderr
     );
     let stats: serde_json::Value = serde_json::from_str(&run.stdout).expect("json");
+    let schema = tingrow::Stats::schema();
+    let Some(tingrow::StatValue::Record(group)) = schema.get("constraints") else {
+        panic!("the core's schema has a constraints group")
+    };
+    let keys: std::collections::BTreeSet<&str> = group.names().collect();
+    let got: std::collections::BTreeSet<&str> = stats["constraints"]
+        .as_object()
+        .expect("constraints group")
+        .keys()
+        .map(String::as_str)
+        .collect();
+    assert_eq!(keys, got);
     let c = &stats["constraints"];
     assert_eq!(c["crossings"], 5, "{c}");
     assert_eq!(c["added_vertices"], 5, "{c}");

@@ -247,7 +247,8 @@ fn quiet_silences_the_summary_and_stats_json_goes_to_stdout() {
 }
 
 /// Checks that `json` carries every field of the core's record `schema` with the same nesting
-/// and kind of value (`parallel` may be null: a one-thread run has none).
+/// and kind of value (`parallel` may be null: a one-thread run has none; so may `constraints`:
+/// a run without breaklines has none, `tests/breaklines.rs` checks the group's fields).
 fn assert_has_record(json: &serde_json::Value, schema: &tingrow::StatRecord, path: &str) {
     use tingrow::StatValue;
     for (name, want) in &schema.0 {
@@ -259,7 +260,7 @@ fn assert_has_record(json: &serde_json::Value, schema: &tingrow::StatRecord, pat
             StatValue::Seconds(_) => got.is_number(),
             StatValue::Absent => true,
             StatValue::Record(r) => {
-                if !(got.is_null() && name == "parallel") {
+                if !(got.is_null() && (name == "parallel" || name == "constraints")) {
                     assert!(got.is_object(), "{path}{name} is not an object: {got}");
                     assert_has_record(got, r, &format!("{path}{name}."));
                 }
@@ -296,6 +297,7 @@ fn stats_json_has_every_field_of_the_core_stats() {
         let v = stats_json(&["triangulate", s(&pts), "-o", s(&out), "--threads", threads]);
         assert_has_record(&v, &schema, "");
         assert_eq!(v["parallel"].is_null(), threads == "1", "{}", v["parallel"]);
+        assert!(v["constraints"].is_null(), "{}", v["constraints"]);
         // The command's own members, as they were before the stats came from the core's record.
         for key in [
             "input",
