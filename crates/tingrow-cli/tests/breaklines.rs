@@ -216,3 +216,213 @@ fn bad_breakline_files_are_one_line_errors_and_write_nothing() {
     let names = listing(dir.path());
     assert!(names.iter().all(|n| !n.starts_with("out")), "{names:?}");
 }
+
+/// Two roads crossing each other and the footprint away from a vertex: refused by default,
+/// split with `--crossings split`; the TIN with its new vertices validates, and `dem` and
+/// `contours` take the option too.
+#[test]
+fn crossing_breaklines_are_refused_or_split() {
+    const CROSSING: &str = r#"{"type":"FeatureCollection","features":[
+{"type":"Feature","properties":{},"geometry":{"type":"LineString","coordinates":[[85702.0,447200.0,1.5],[85738.0,447240.0,1.5]]}},
+{"type":"Feature","properties":{},"geometry":{"type":"LineString","coordinates":[[85702.0,447240.0,1.0],[85738.3,447201.7,2.0]]}},
+{"type":"Feature","properties":{},"geometry":{"type":"Polygon","coordinates":[[[85715.1,447215.0,2.0],[85725.0,447215.0,2.0],[85725.0,447225.3,2.0],[85715.1,447225.3,2.0],[85715.1,447215.0,2.0]]]}}
+]}"#;
+    let dir = tempfile::tempdir().expect("tempdir");
+    let laz = sample("lidar_delft_small/small.laz");
+    let lines = dir.path().join("crossing.geojson");
+    std::fs::write(&lines, CROSSING).expect("write");
+    let ply = dir.path().join("cdt.ply");
+    let base = [
+        "triangulate",
+        s(&laz),
+        "--class",
+        "ground",
+        "--duplicates",
+        "lowest",
+        "--breaklines",
+        s(&lines),
+        "-o",
+        s(&ply),
+    ];
+    let refused = tingrow(&base);
+    assert_ne!(refused.code, 0);
+    assert!(
+        refused.stderr.contains("constraints-cross"),
+        "{}",
+        refused.stderr
+    );
+    assert_eq!(
+        refused.stderr.trim().lines().count(),
+        1,
+        "{}",
+        refused.stderr
+    );
+    assert!(!ply.exists());
+    let mut split = base.to_vec();
+    split.extend(["--crossings", "split", "--stats", "json"]);
+    let run = tingrow(&split).ok();
+    // The two roads cross each other and the footprint twice each: 5 crossings.
+    assert!(
+        run.stderr.contains("5 crossings split (5 vertices added)"),
+        "{}",
+        run.stderr
+    );
+    let stats: serde_json::Value = serde_json::from_str(&run.stdout).expect("json");
+    let schema = tingrow::Stats::schema();
+    let Some(tingrow::StatValue::Record(group)) = schema.get("constraints") else {
+        panic!("the core's schema has a constraints group")
+    };
+    let keys: std::collections::BTreeSet<&str> = group.names().collect();
+    let got: std::collections::BTreeSet<&str> = stats["constraints"]
+        .as_object()
+        .expect("constraints group")
+        .keys()
+        .map(String::as_str)
+        .collect();
+    assert_eq!(keys, got);
+    let c = &stats["constraints"];
+    assert_eq!(c["crossings"], 5, "{c}");
+    assert_eq!(c["added_vertices"], 5, "{c}");
+    assert_eq!(c["segments"], 6, "{c}");
+    assert_eq!(c["pieces"], 16, "{c}");
+    assert!(c["edges_crossed"].as_u64().unwrap() > 0, "{c}");
+    let check = |crossings: &str| {
+        tingrow(&[
+            "check",
+            s(&laz),
+            s(&ply),
+            "--class",
+            "ground",
+            "--breaklines",
+            s(&lines),
+            "--crossings",
+            crossings,
+        ])
+    };
+    let ok = check("split").ok();
+    assert!(
+        ok.stderr
+            .contains("valid constrained Delaunay triangulation"),
+        "{}",
+        ok.stderr
+    );
+    // Without the split the new vertices are no points: rejected.
+    assert_ne!(check("error").code, 0);
+    for (cmd, out, extra) in [
+        ("dem", "dem.tif", ["--resolution", "0.5"]),
+        ("contours", "contours.gpkg", ["--interval", "0.25"]),
+    ] {
+        let out = dir.path().join(out);
+        let mut args = vec![cmd, s(&laz), "--class", "ground", "--duplicates", "lowest"];
+        args.extend(extra);
+        args.extend([
+            "--breaklines",
+            s(&lines),
+            "--crossings",
+            "split",
+            "-o",
+            s(&out),
+        ]);
+        tingrow(&args).ok();
+        assert!(out.is_file());
+    }
+}
+
+/// Shapefiles written by GDAL (pyogrio), an independent writer: PolyLineZ and PolygonZ give the
+/// same constrained TIN as the same lines in GeoJSON (each validates against the other's lines); 2-D shapefiles validate
+/// too; a Point shapefile, an empty one and one without its `.shx` or `.dbf` are one-line
+/// errors that write nothing.
+#[test]
+fn shapefile_breaklines_from_gdal() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let laz = sample("lidar_delft_small/small.laz");
+    let geojson = dir.path().join("lines.geojson");
+    std::fs::write(&geojson, LINES).expect("write");
+    let shp = dir.path().join("shp");
+    std::fs::create_dir(&shp).expect("dir");
+    interop("write_shapefiles.py", &[s(&geojson), s(&shp)]);
+    let triangulate = |lines: &[&str], out: &std::path::Path| {
+        let mut args = vec![
+            "triangulate",
+            s(&laz),
+            "--class",
+            "ground",
+            "--duplicates",
+            "lowest",
+            "--breaklines",
+        ];
+        args.extend(lines);
+        args.extend(["-o", s(out)]);
+        tingrow(&args)
+    };
+    let from_json = dir.path().join("json.ply");
+    triangulate(&[s(&geojson)], &from_json).ok();
+    let (lines, rings) = (shp.join("lines.shp"), shp.join("rings.shp"));
+    let from_shp = dir.path().join("shp.ply");
+    let run = triangulate(&[s(&lines), s(&rings)], &from_shp).ok();
+    assert!(
+        run.stderr.contains("2 breaklines (6 segments"),
+        "{}",
+        run.stderr
+    );
+    let lines_shp = shp.join("lines.shp");
+    // The same constraints (GDAL writes the rings clockwise, so the vertex order differs):
+    // each TIN is the CDT of the other file's lines.
+    for (tin, lines) in [(&from_shp, &geojson), (&from_json, &rings)] {
+        let mut args = vec![
+            "check",
+            s(&laz),
+            s(tin),
+            "--class",
+            "ground",
+            "--breaklines",
+            s(lines),
+        ];
+        if lines == &rings {
+            args.push(s(&lines_shp));
+        }
+        tingrow(&args).ok();
+    }
+    let (lines2d, rings2d) = (shp.join("lines2d.shp"), shp.join("rings2d.shp"));
+    let flat = dir.path().join("flat.ply");
+    triangulate(&[s(&lines2d), s(&rings2d)], &flat).ok();
+    tingrow(&[
+        "check",
+        s(&laz),
+        s(&flat),
+        "--class",
+        "ground",
+        "--breaklines",
+        s(&lines2d),
+        s(&rings2d),
+    ])
+    .ok();
+
+    let out = dir.path().join("out.ply");
+    std::fs::copy(&lines, dir.path().join("no_shx.shp")).expect("copy");
+    std::fs::copy(shp.join("lines.dbf"), dir.path().join("no_shx.dbf")).expect("copy");
+    std::fs::copy(&lines, dir.path().join("no_dbf.shp")).expect("copy");
+    std::fs::copy(shp.join("lines.shx"), dir.path().join("no_dbf.shx")).expect("copy");
+    for (path, needle) in [
+        (shp.join("points.shp"), "unknown geometry Point"),
+        (shp.join("empty.shp"), "no lines"),
+        (dir.path().join("no_shx.shp"), "no_shx.shx"),
+        (dir.path().join("no_dbf.shp"), "no_dbf.dbf"),
+        (dir.path().join("absent.shp"), "absent.shp"),
+    ] {
+        let run = triangulate(&[s(&path)], &out);
+        assert_ne!(run.code, 0, "{}", path.display());
+        assert!(
+            run.stderr.contains(needle),
+            "{}: {}",
+            path.display(),
+            run.stderr
+        );
+        assert_eq!(run.stderr.trim().lines().count(), 1, "{}", run.stderr);
+        assert!(
+            !out.exists(),
+            "{}: a partial output was left",
+            path.display()
+        );
+    }
+}

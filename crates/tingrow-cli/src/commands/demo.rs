@@ -188,6 +188,7 @@ fn make(
             duplicates,
             threads: 1,
             constraints: Vec::new(),
+            crossings: tingrow::Crossings::Error,
         },
     )?;
     let t = Instant::now();
