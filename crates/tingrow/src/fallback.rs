@@ -40,6 +40,15 @@ pub(crate) fn budget(n: usize) -> u64 {
     WORK_PER_POINT * n as u64 + (1 << 20)
 }
 
+/// The work budget of one tile of the multi-core engine ([`crate::parallel`]) that loads
+/// `loaded` of the `n` working points: [`WORK_PER_POINT`] a loaded point plus its share of
+/// [`budget`]'s constant term. Summed over the tiles it is at most `budget(n)` times the
+/// tiles' duplication (loaded points over `n`), so the multi-core engine's wasted work before
+/// it gives way is linear in `n` too.
+pub(crate) fn tile_budget(loaded: usize, n: usize) -> u64 {
+    WORK_PER_POINT * loaded as u64 + (1u64 << 20) * loaded as u64 / n.max(1) as u64
+}
+
 /// Work allowed per point before growth gives way (see [`budget`]).
 const WORK_PER_POINT: u64 = 64;
 

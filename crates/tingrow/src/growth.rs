@@ -25,6 +25,7 @@
 
 use rustc_hash::FxHashMap;
 use std::collections::VecDeque;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use crate::error::{Error, Invariant};
 use crate::geometry::{Disk, Rect};
@@ -135,6 +136,9 @@ pub(crate) struct Engine<'a> {
     budget: u64,
     /// The run stopped because it exceeded its budget (the mesh is incomplete).
     over_budget: bool,
+    /// Set by another run sharing the work (a tile of [`crate::parallel`] past its budget):
+    /// [`Engine::grow`] stops as if over its own budget.
+    stop: Option<&'a AtomicBool>,
     pub counters: GrowthCounters,
 }
 
@@ -188,6 +192,7 @@ impl<'a> Engine<'a> {
             frontier: Frontier::default(),
             budget: u64::MAX,
             over_budget: false,
+            stop: None,
             counters: GrowthCounters::default(),
         }
     }
@@ -302,6 +307,11 @@ impl<'a> Engine<'a> {
         self.budget = budget;
     }
 
+    /// Makes [`Engine::grow`] also stop (as if over budget) once `stop` is set.
+    pub fn set_stop(&mut self, stop: &'a AtomicBool) {
+        self.stop = Some(stop);
+    }
+
     /// True if the last run stopped at its work budget, leaving the mesh incomplete.
     pub fn over_budget(&self) -> bool {
         self.over_budget
@@ -326,8 +336,10 @@ impl<'a> Engine<'a> {
             if self.counters.points_evaluated
                 + crate::fallback::EXACT_WEIGHT * self.preds.counts.incircle_exact
                 > self.budget
+                || self.stop.is_some_and(|s| s.load(Ordering::Relaxed))
             {
                 self.over_budget = true;
+                self.counters.predicates = self.preds.counts;
                 return Ok(());
             }
             let made = self.triangles.len() / 3;

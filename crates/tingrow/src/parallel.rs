@@ -13,9 +13,20 @@
 //!
 //! The perturbed Delaunay triangulation is unique, so the result is the same triangle set as
 //! the single-threaded run for every thread count and tile size.
+//!
+//! **Work budget.** On the shapes where exact growth is quadratic (points on one circle,
+//! nearly collinear hull runs: [`crate::fallback`]) a tile's growth is quadratic in its points
+//! and the final pass in all of them. With [`Split::budgeted`], each tile's growth gets
+//! [`crate::fallback::tile_budget`] of its loaded points and the final pass
+//! [`crate::fallback::budget`]`(n)`; the first tile past its budget stops the others (a shared
+//! flag, seen after their next triangle) and no further tile starts, and the output says
+//! [`ParallelOutput::over_budget`]: the caller then triangulates the whole set with the second
+//! engine. The work spent before giving way is at most the sum of those budgets (plus one
+//! search per run), linear in `n`. Loading, keeping and stitching are linear in the loaded
+//! points and the kept triangles whatever the shape.
 
 use std::collections::BTreeMap;
-use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::sync::Mutex;
 use std::time::Instant;
 
@@ -39,6 +50,9 @@ pub(crate) struct Split {
     pub tiles_per_thread: usize,
     /// Halo width in mean point spacings.
     pub halo_spacings: f64,
+    /// Give the tiles and the final pass work budgets (see the module notes); only when the
+    /// second engine can take the points ([`crate::fallback::accepts`]).
+    pub budgeted: bool,
 }
 
 /// Tile layout: `nx × ny` tiles over the domain, half-open except at the far edges.
@@ -225,6 +239,9 @@ struct TileOutput {
     loaded: usize,
     made: usize,
     counters: GrowthCounters,
+    /// The tile's growth stopped at its work budget (or because another tile's did): it kept
+    /// nothing.
+    over_budget: bool,
     /// Seconds of preparation, growth and keeping.
     seconds: [f64; 3],
 }
@@ -236,6 +253,9 @@ pub(crate) struct ParallelOutput {
     pub halfedges: Vec<u32>,
     pub counters: GrowthCounters,
     pub stats: ParallelStats,
+    /// A tile or the final pass exceeded its work budget: `triangles` and `halfedges` are
+    /// incomplete and the caller must triangulate the points another way.
+    pub over_budget: bool,
 }
 
 /// Triangulates the working points (distinct, in index order) on `split.threads` threads:
@@ -262,16 +282,20 @@ pub(crate) fn triangulate(
         tiles: tiles.count(),
         ..ParallelStats::default()
     };
+    let stop = AtomicBool::new(false);
     let context = TileContext {
         pts,
         index: &index,
         tiles: &tiles,
         domain,
         halo: split.halo_spacings * spacing,
+        budgeted: split.budgeted,
+        stop: &stop,
     };
     let t0 = Instant::now();
     let merged = context.run_all(split.threads, expected, control, seeds)?;
     stats.tile_seconds = t0.elapsed().as_secs_f64();
+    let tiles_over_budget = stop.load(Ordering::Relaxed);
     let t1 = Instant::now();
     let Merge {
         seeds,
@@ -291,6 +315,15 @@ pub(crate) fn triangulate(
     stats.loaded_points = loaded;
     stats.tile_triangles_made = made;
     stats.tile_triangles = seeds.len() / 3;
+    if tiles_over_budget {
+        return Ok(ParallelOutput {
+            triangles: seeds,
+            halfedges,
+            counters,
+            stats,
+            over_budget: true,
+        });
+    }
     let mut engine = Engine::with_mesh(Setup {
         pts,
         index,
@@ -300,6 +333,9 @@ pub(crate) fn triangulate(
         halfedges,
     })?;
     stats.stitch_seconds = t1.elapsed().as_secs_f64();
+    if split.budgeted {
+        engine.set_budget(crate::fallback::budget(n));
+    }
 
     let t2 = Instant::now();
     if stats.tile_triangles == 0 {
@@ -309,6 +345,7 @@ pub(crate) fn triangulate(
         engine.grow(control)?;
     }
     stats.final_pass_seconds = t2.elapsed().as_secs_f64();
+    let over_budget = engine.over_budget();
     let (triangles, halfedges, c) = engine.into_output();
     stats.final_pass_triangles = triangles.len() / 3 - stats.tile_triangles;
     counters.add_work(&c);
@@ -318,6 +355,7 @@ pub(crate) fn triangulate(
         halfedges,
         counters,
         stats,
+        over_budget,
     })
 }
 
@@ -331,6 +369,10 @@ struct TileContext<'a> {
     domain: Rect,
     /// Halo width (coordinate units).
     halo: f64,
+    /// Tiles grow within [`crate::fallback::tile_budget`].
+    budgeted: bool,
+    /// Set by the first tile past its budget: the others stop, and no tile starts.
+    stop: &'a AtomicBool,
 }
 
 /// A tile's own triangulation, in its local ids.
@@ -338,6 +380,8 @@ struct TileMesh {
     triangles: Vec<u32>,
     halfedges: Vec<u32>,
     counters: GrowthCounters,
+    /// The growth stopped at its budget (or at the shared stop flag): the mesh is incomplete.
+    over_budget: bool,
     /// When the tile's index and hull were ready.
     growth_began: Instant,
 }
@@ -394,6 +438,9 @@ impl TileContext<'_> {
     fn worker(&self, next_tile: &AtomicUsize, progress: &SharedProgress<'_>, merge: &Mutex<Merge>) {
         let mut buffers = TileBuffers::default();
         loop {
+            if self.stop.load(Ordering::Relaxed) {
+                break;
+            }
             let t = next_tile.fetch_add(1, Ordering::Relaxed);
             if t >= self.tiles.count() {
                 break;
@@ -403,6 +450,9 @@ impl TileContext<'_> {
                 last: AtomicU64::new(0),
             };
             let out = self.work(t, &tile_control, &mut buffers);
+            if out.as_ref().is_ok_and(|o| o.over_budget) {
+                self.stop.store(true, Ordering::Relaxed);
+            }
             let handover = Instant::now();
             let mut m = merge.lock().unwrap_or_else(|e| e.into_inner());
             if m.error.is_some() {
@@ -440,7 +490,13 @@ impl TileContext<'_> {
         let mut coords = std::mem::take(&mut buffers.coords);
         coords.clear();
         coords.extend(ids.iter().map(|&i| self.pts[i as usize]));
-        let mesh = grow_tile(&mut coords, &mut ids, buffers, control);
+        let budget = self.budgeted.then(|| {
+            (
+                crate::fallback::tile_budget(loaded, self.pts.len()),
+                self.stop,
+            )
+        });
+        let mesh = grow_tile(&mut coords, &mut ids, buffers, budget, control);
         let keeping = Instant::now();
         let mut out = TileOutput {
             kept: Vec::new(),
@@ -448,15 +504,25 @@ impl TileContext<'_> {
             loaded,
             made: 0,
             counters: GrowthCounters::default(),
+            over_budget: false,
             seconds: [0.0; 3],
         };
         // Preparation (loading, the tile's index and hull) until its growth began.
         let mut grown = keeping;
         if let Some(mesh) = mesh? {
             grown = mesh.growth_began;
-            out.made = mesh.triangles.len() / 3;
-            (out.kept, out.twins) = self.keep(t, &loaded_box, &coords, &ids, &mesh, buffers);
             out.counters = mesh.counters;
+            out.over_budget = mesh.over_budget;
+            if mesh.over_budget {
+                // An incomplete mesh: its triangles may not be final. The run gives way.
+                out.kept = std::mem::take(&mut buffers.kept);
+                out.kept.clear();
+                out.twins = std::mem::take(&mut buffers.twins);
+                out.twins.clear();
+            } else {
+                out.made = mesh.triangles.len() / 3;
+                (out.kept, out.twins) = self.keep(t, &loaded_box, &coords, &ids, &mesh, buffers);
+            }
             (buffers.triangles, buffers.halfedges) = (mesh.triangles, mesh.halfedges);
         }
         (buffers.ids, buffers.coords) = (ids, coords);
@@ -528,11 +594,13 @@ impl TileContext<'_> {
 
 /// Triangulates a tile's loaded points (`coords`, with their global working ids `ids`; both
 /// are reordered by the tile's own index): `None` when they have no triangle (fewer than three,
-/// or collinear: the final pass covers them). A broken invariant names global working ids.
+/// or collinear: the final pass covers them). `budget`: the growth's work budget and the flag
+/// that stops it early. A broken invariant names global working ids.
 fn grow_tile(
     coords: &mut Vec<Point>,
     ids: &mut [u32],
     buffers: &mut TileBuffers,
+    budget: Option<(u64, &AtomicBool)>,
     control: &dyn Control,
 ) -> Result<Option<TileMesh>, Error> {
     if coords.len() < 3 {
@@ -560,15 +628,21 @@ fn grow_tile(
         triangles: buffer,
         halfedges: std::mem::take(&mut buffers.halfedges),
     });
+    if let Some((work, stop)) = budget {
+        engine.set_budget(work);
+        engine.set_stop(stop);
+    }
     let growth_began = Instant::now();
     engine
         .run(control)
         .map_err(|e| e.map_points(|v| ids[v as usize]))?;
+    let over_budget = engine.over_budget();
     let (triangles, halfedges, counters) = engine.into_output();
     Ok(Some(TileMesh {
         triangles,
         halfedges,
         counters,
+        over_budget,
         growth_began,
     }))
 }

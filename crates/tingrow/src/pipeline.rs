@@ -4,7 +4,7 @@
 //!    duplicate policy, the hull and the triangle count `2V − H − 2`;
 //! 2. [`grow`]: one engine makes the triangles, in working ids: one thread (with the second
 //!    engine past the work budget, [`crate::fallback`]), tiles on several threads
-//!    ([`crate::parallel`]), a growth from a seed edge (for [`crate::region`]) or one of the
+//!    ([`crate::parallel`], with the same second engine past its budgets), a growth from a seed edge (for [`crate::region`]) or one of the
 //!    paper's algorithms ([`crate::paper`]);
 //! 3. with constraint segments, [`crate::constrain`] inserts them into the grown mesh (the
 //!    constrained Delaunay triangulation, still in working ids);
@@ -277,7 +277,7 @@ fn grow(
     preds: &mut Predicates,
 ) -> Result<Grown, Error> {
     let grown = match options.algorithm {
-        Algorithm::Growth if threads > 1 => grow_tiles(work, input, options, threads)?,
+        Algorithm::Growth if threads > 1 => grow_tiles(work, input, options, threads, preds)?,
         Algorithm::Growth => grow_one_thread(work, input, seed, options.control, preds)?,
         paper_algorithm => {
             drop(input);
@@ -363,15 +363,19 @@ fn grow_from_seed(
     engine.grow(control)
 }
 
-/// The multi-core engine: tiles with halos, then one final pass.
+/// The multi-core engine: tiles with halos, then one final pass; a run where a tile or the
+/// final pass exceeds its work budget is finished by the second engine ([`crate::fallback`]),
+/// as on one thread.
 fn grow_tiles(
     work: &Working,
     input: EngineInput,
     options: &RunOptions<'_>,
     threads: usize,
+    preds: &mut Predicates,
 ) -> Result<Grown, Error> {
     let engine_bytes = input.index.heap_bytes();
-    let out = crate::parallel::triangulate(
+    let coords = &work.coords;
+    let mut out = crate::parallel::triangulate(
         &work.coords,
         input.index,
         &work.hull,
@@ -380,10 +384,21 @@ fn grow_tiles(
             threads,
             tiles_per_thread: options.tiles_per_thread,
             halo_spacings: options.halo,
+            budgeted: crate::fallback::accepts(coords),
         },
         options.control,
         input.buffer,
     )?;
+    if out.over_budget {
+        // A shape where exact growth is quadratic (crate::fallback): the second engine (the
+        // incomplete mesh is freed first).
+        drop((
+            std::mem::take(&mut out.triangles),
+            std::mem::take(&mut out.halfedges),
+        ));
+        (out.triangles, out.halfedges) = crate::fallback::triangulate(coords, work.expected, preds)
+            .map_err(|f| f.into_error(work.expected))?;
+    }
     Ok(Grown {
         triangles: out.triangles,
         halfedges: out.halfedges,

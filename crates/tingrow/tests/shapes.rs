@@ -61,18 +61,48 @@ fn families_give_the_same_triangles_on_two_threads() {
         let pts = tingrow_gen::shapes::family(name).expect("known family")(20_000, 2);
         let one = Triangulation::builder().threads(1).build(&pts).unwrap();
         let two = Triangulation::builder().threads(2).build(&pts).unwrap();
-        let set = |t: &Triangulation| {
-            let mut v: Vec<[u32; 3]> = t
-                .triangle_iter()
-                .map(|mut x| {
-                    let k = (0..3).min_by_key(|&i| x[i]).unwrap();
-                    x.rotate_left(k);
-                    x
-                })
-                .collect();
-            v.sort_unstable();
-            v
-        };
-        assert_eq!(set(&one), set(&two), "{name}");
+        assert_eq!(triangle_set(&one), triangle_set(&two), "{name}");
     }
+}
+
+/// The multi-core engine on the families where exact growth is quadratic: its tiles and its
+/// final pass have work budgets (`crate::parallel`), so the points evaluated stay within a
+/// linear bound — the budgets, `64` a loaded point plus `64 n + 2^21`, with room for the one
+/// search each run may finish past its budget — and the result is the one-thread triangle set,
+/// proven by the validator. Without the budgets two rows of 20k points evaluate billions.
+#[test]
+fn multi_core_runs_on_quadratic_shapes_stay_linear() {
+    for name in ["circle", "two-rows-float", "two-rows-mm"] {
+        let n = 20_000;
+        let pts = tingrow_gen::shapes::family(name).expect("known family")(n, 3);
+        let one = Triangulation::builder().threads(1).build(&pts).unwrap();
+        let two = Triangulation::builder()
+            .threads(2)
+            .build(&pts)
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
+        let report = tingrow::check_flat(&pts, &two.triangles);
+        assert!(report.is_valid(), "{name}: {report:?}");
+        let split = two.stats.parallel.expect("two threads split the work");
+        let bound = 100 * (split.loaded_points + n) as u64 + (1 << 22);
+        assert!(
+            two.stats.points_evaluated <= bound,
+            "{name}: {} points evaluated on two threads, linear bound {bound}",
+            two.stats.points_evaluated
+        );
+        assert_eq!(triangle_set(&one), triangle_set(&two), "{name}");
+    }
+}
+
+/// The triangles as sorted vertex triples, each rotated to start at its smallest vertex.
+fn triangle_set(t: &Triangulation) -> Vec<[u32; 3]> {
+    let mut v: Vec<[u32; 3]> = t
+        .triangle_iter()
+        .map(|mut x| {
+            let k = (0..3).min_by_key(|&i| x[i]).unwrap();
+            x.rotate_left(k);
+            x
+        })
+        .collect();
+    v.sort_unstable();
+    v
 }
