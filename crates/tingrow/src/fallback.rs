@@ -3,8 +3,9 @@
 //! On points all on one circle, or along a nearly (not exactly) collinear hull run, every
 //! point lies within rounding of the answer's circle for many base edges, so an exact growth
 //! search must examine all of them: growth is quadratic there (README, "Known limits"). The
-//! production engine therefore runs with a work budget ([`budget`]); when a single-thread run
-//! exceeds it, the pipeline triangulates the working points here instead:
+//! production engine therefore runs with a work budget ([`budget`]; on several threads each
+//! tile gets [`tile_budget`] and the final pass [`budget`]); when a run exceeds it, the
+//! pipeline triangulates the working points here instead (on one thread):
 //!
 //! 1. incremental insertion into `spade`'s triangulation (exact predicates) in a biased
 //!    randomised order ([`insertion_order`]): expected `O(n log n)` work for every input, as
