@@ -398,6 +398,9 @@ fn grow_tiles(
         ));
         (out.triangles, out.halfedges) = crate::fallback::triangulate(coords, work.expected, preds)
             .map_err(|f| f.into_error(work.expected))?;
+        // Every output triangle comes from the pass after the tiles (here the second engine).
+        out.stats.tile_triangles = 0;
+        out.stats.final_pass_triangles = out.triangles.len() / 3;
     }
     Ok(Grown {
         triangles: out.triangles,

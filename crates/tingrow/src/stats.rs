@@ -77,7 +77,8 @@ pub struct ParallelStats {
     pub tiles: usize,
     /// Triangles kept from the tiles.
     pub tile_triangles: usize,
-    /// Triangles made by the final pass.
+    /// Triangles made by the final pass (all of them, with `tile_triangles` 0, when a work
+    /// budget was exceeded and the second engine made the triangulation).
     pub final_pass_triangles: usize,
     /// Points loaded over all tiles (each point counts once per tile that loads it).
     pub loaded_points: usize,
