@@ -3,8 +3,9 @@
 //! On points all on one circle, or along a nearly (not exactly) collinear hull run, every
 //! point lies within rounding of the answer's circle for many base edges, so an exact growth
 //! search must examine all of them: growth is quadratic there (README, "Known limits"). The
-//! production engine therefore runs with a work budget ([`budget`]); when a single-thread run
-//! exceeds it, the pipeline triangulates the working points here instead:
+//! production engine therefore runs with a work budget ([`budget`]; on several threads each
+//! tile gets [`tile_budget`] and the final pass [`budget`]); when a run exceeds it, the
+//! pipeline triangulates the working points here instead (on one thread):
 //!
 //! 1. incremental insertion into `spade`'s triangulation (exact predicates) in a biased
 //!    randomised order ([`insertion_order`]): expected `O(n log n)` work for every input, as
@@ -38,6 +39,15 @@ use crate::Algorithm;
 /// most this much work, so the wasted part of a fallback run is linear in `n`.
 pub(crate) fn budget(n: usize) -> u64 {
     WORK_PER_POINT * n as u64 + (1 << 20)
+}
+
+/// The work budget of one tile of the multi-core engine ([`crate::parallel`]) that loads
+/// `loaded` of the `n` working points: [`WORK_PER_POINT`] a loaded point plus its share of
+/// [`budget`]'s constant term. Summed over the tiles it is at most `budget(n)` times the
+/// tiles' duplication (loaded points over `n`), so the multi-core engine's wasted work before
+/// it gives way is linear in `n` too.
+pub(crate) fn tile_budget(loaded: usize, n: usize) -> u64 {
+    WORK_PER_POINT * loaded as u64 + (1u64 << 20) * loaded as u64 / n.max(1) as u64
 }
 
 /// Work allowed per point before growth gives way (see [`budget`]).
