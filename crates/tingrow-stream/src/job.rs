@@ -622,7 +622,8 @@ pub fn gather(
         halfedges,
         hull,
         vertex_of,
-        constrained: Vec::new(),
         stats,
+        // No constraints, so no constrained flags, added vertices or segments.
+        ..tingrow::Triangulation::default()
     })
 }

@@ -120,6 +120,7 @@ fn constrained(
             duplicates: Duplicates::Lowest,
             threads: 1,
             constraints: joined.segments.clone(),
+            crossings: tingrow::Crossings::Error,
         },
     )?;
     let check = tingrow::check_constrained_flat(&cloud.xy, &tri.triangles, &joined.segments);
