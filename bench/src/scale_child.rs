@@ -384,8 +384,12 @@ fn validate(points: &[[f64; 2]], tri: Triangulation) -> String {
         vertex_of,
         constrained,
         stats,
+        segments,
+        added_points,
+        added_z,
     } = tri;
     drop((halfedges, hull, vertex_of, constrained, stats));
+    drop((segments, added_points, added_z));
     let t_count = triangles.len() / 3;
     // `check_flat` would copy the flat list into triples while keeping the flat list; make the
     // triples and free the flat list first (the same validator, 12 B/pt less at its peak).
