@@ -18,6 +18,8 @@
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/version.h>
 
+#include "adapter_io.hpp"
+
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
@@ -30,37 +32,6 @@
 typedef CGAL::Exact_predicates_inexact_constructions_kernel K;
 typedef CGAL::Constrained_Delaunay_triangulation_2<K> CDT;
 typedef K::Point_2 Point;
-
-static std::string next_line() {
-    std::string line;
-    if (!std::getline(std::cin, line)) return "exit";
-    while (!line.empty() && (line.back() == '\r' || line.back() == ' ')) line.pop_back();
-    return line;
-}
-
-static bool load_points(const char* path, std::vector<Point>& pts) {
-    FILE* f = std::fopen(path, "rb");
-    if (!f) return false;
-    std::uint64_t n = 0;
-    if (std::fread(&n, 8, 1, f) != 1) {
-        std::fclose(f);
-        return false;
-    }
-    pts.reserve(n);
-    double buf[2 * 4096];
-    std::uint64_t left = n;
-    while (left > 0) {
-        std::size_t k = left < 4096 ? (std::size_t)left : 4096;
-        if (std::fread(buf, 16, k, f) != k) {
-            std::fclose(f);
-            return false;
-        }
-        for (std::size_t i = 0; i < k; ++i) pts.emplace_back(buf[2 * i], buf[2 * i + 1]);
-        left -= k;
-    }
-    std::fclose(f);
-    return true;
-}
 
 static bool load_segments(const char* path, std::size_t n, std::vector<std::pair<std::size_t, std::size_t>>& segs) {
     FILE* f = std::fopen(path, "rb");
@@ -81,28 +52,6 @@ static bool load_segments(const char* path, std::size_t n, std::vector<std::pair
     }
     std::fclose(f);
     return true;
-}
-
-static bool dump(const CDT& cdt, const std::string& path) {
-    FILE* f = std::fopen(path.c_str(), "wb");
-    if (!f) return false;
-    std::unordered_map<const void*, std::uint32_t> index;
-    index.reserve(cdt.number_of_vertices());
-    std::uint64_t nv = cdt.number_of_vertices();
-    std::fwrite(&nv, 8, 1, f);
-    std::uint32_t next = 0;
-    for (auto v = cdt.finite_vertices_begin(); v != cdt.finite_vertices_end(); ++v) {
-        double xy[2] = {v->point().x(), v->point().y()};
-        std::fwrite(xy, 8, 2, f);
-        index[&*v] = next++;
-    }
-    std::uint64_t nt = cdt.number_of_faces();
-    std::fwrite(&nt, 8, 1, f);
-    for (auto fc = cdt.finite_faces_begin(); fc != cdt.finite_faces_end(); ++fc) {
-        std::uint32_t t[3] = {index[&*fc->vertex(0)], index[&*fc->vertex(1)], index[&*fc->vertex(2)]};
-        std::fwrite(t, 4, 3, f);
-    }
-    return std::fclose(f) == 0;
 }
 
 int main(int argc, char** argv) {
