@@ -108,6 +108,15 @@ impl Grid {
         (self.nx() / self.m, self.ny() / self.m)
     }
 
+    /// The points tile `(tx, ty)` holds, from the chunk counts `counts`.
+    pub fn tile_points(&self, counts: &[u64], tx: usize, ty: usize) -> u64 {
+        let m = self.m;
+        (ty * m..(ty + 1) * m)
+            .flat_map(|y| (tx * m..(tx + 1) * m).map(move |x| (x, y)))
+            .map(|(x, y)| counts[self.chunk_id(x, y)])
+            .sum()
+    }
+
     /// The chunk column and row of `p`.
     pub fn chunk_of(&self, p: [f64; 2]) -> (usize, usize) {
         let find = |e: &[f64], v: f64| e[1..e.len() - 1].partition_point(|&b| b <= v);

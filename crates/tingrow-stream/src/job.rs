@@ -172,13 +172,7 @@ fn prepare_in(
     let mut tiles = Vec::new();
     for ty in 0..rows {
         for tx in 0..columns {
-            let mut own = 0;
-            for y in ty * g.m..(ty + 1) * g.m {
-                for x in tx * g.m..(tx + 1) * g.m {
-                    own += b.counts[g.chunk_id(x, y)];
-                }
-            }
-            if own > 0 {
+            if g.tile_points(&b.counts, tx, ty) > 0 {
                 tiles.push((tx, ty));
             }
         }
@@ -546,7 +540,7 @@ pub fn gather(
         )
         .into()
     };
-    let next = |e: usize| if e % 3 == 2 { e - 2 } else { e + 1 };
+    let next = |e: usize| tingrow::Triangulation::next_halfedge(e as u32) as usize;
     let mut directed: FxHashMap<(u32, u32), u32> = FxHashMap::default();
     directed.reserve(triangles.len());
     for e in 0..triangles.len() {

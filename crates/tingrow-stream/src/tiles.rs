@@ -241,12 +241,7 @@ impl<'a> Sweep<'a> {
         let g = &self.plan.grid;
         let m = g.m;
         let (cx, cy) = ((tx * m, (tx + 1) * m), (ty * m, (ty + 1) * m));
-        let mut own = 0u64;
-        for y in cy.0..cy.1 {
-            for x in cx.0..cx.1 {
-                own += self.b.counts[g.chunk_id(x, y)];
-            }
-        }
+        let own = g.tile_points(&self.b.counts, tx, ty);
         if own == 0 {
             return Ok(None);
         }

@@ -52,6 +52,18 @@ fn undirected(u: u32, v: u32) -> u64 {
     edge_key(u.min(v), u.max(v))
 }
 
+/// `ConstraintOutOfRange` unless both ends of segment `k` are among the `n` input points.
+pub(crate) fn in_range(k: usize, ends: [u32; 2], n: usize) -> Result<(), Error> {
+    match ends.into_iter().find(|&index| index as usize >= n) {
+        Some(index) => Err(Error::ConstraintOutOfRange {
+            constraint: k,
+            index,
+            points: n,
+        }),
+        None => Ok(()),
+    }
+}
+
 /// Maps constraint segments given in input indices to working ids: through the duplicate
 /// merge (`pos_of_input[i]` is the working id of input point `i`'s representative).
 /// Out-of-range indices and segments whose endpoints are one point (the same index, or exact
@@ -63,15 +75,7 @@ pub(crate) fn to_working(
     let n = pos_of_input.len();
     let mut out = Vec::with_capacity(constraints.len());
     for (k, &[a, b]) in constraints.iter().enumerate() {
-        for index in [a, b] {
-            if index as usize >= n {
-                return Err(Error::ConstraintOutOfRange {
-                    constraint: k,
-                    index,
-                    points: n,
-                });
-            }
-        }
+        in_range(k, [a, b], n)?;
         let (wa, wb) = (pos_of_input[a as usize], pos_of_input[b as usize]);
         if wa == wb {
             return Err(Error::ZeroLengthConstraint {

@@ -74,15 +74,7 @@ pub(crate) struct Split {
 pub(crate) fn validate(coords: &[Point], segments: &[[u32; 2]]) -> Result<(), Error> {
     let n = coords.len();
     for (k, &[a, b]) in segments.iter().enumerate() {
-        for index in [a, b] {
-            if index as usize >= n {
-                return Err(Error::ConstraintOutOfRange {
-                    constraint: k,
-                    index,
-                    points: n,
-                });
-            }
-        }
+        crate::constrain::in_range(k, [a, b], n)?;
         if coords[a as usize] == coords[b as usize] {
             return Err(Error::ZeroLengthConstraint {
                 constraint: k,
