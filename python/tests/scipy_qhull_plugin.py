@@ -49,10 +49,6 @@ EXCLUDED = {
     "TestConvexHull::test_good2d[False]": "asserts Qhull's order of the hull edges of a square "
     "(cocircular corners): good marks the same edge, at another index",
     "TestConvexHull::test_good2d[True]": "as test_good2d[False]",
-    "TestConvexHull::test_good2d_incremental_changes[new_gen3-expected3-QG4]": "asserts the "
-    "order of Qhull's hull edges after add_points on exactly collinear input (points 4, 5, 6 "
-    "on y = 0.6): the same one visible edge [5, 1], third in Qhull's list, fifth in tingrow's",
-    "TestConvexHull::test_good2d_incremental_changes[new_gen3-expected3-QG-4]": "as the QG4 case",
     "TestDelaunay::test_furthest_site": "asserts Qhull's order of the vertices in each of the two "
     "furthest-site triangles (general position): tingrow gives the same triangles, clockwise "
     "as Qhull, the first one starting at another vertex",

@@ -260,7 +260,7 @@ GOOD_SQUARE = np.array([[0.2, 0.2], [0.2, 0.4], [0.4, 0.4], [0.4, 0.2], [0.3, 0.
     "new", [None, [[0.3, 0.7]], [[0.3, -0.7]], [[0.3, 0.41]], [[0.5, 0.6], [0.6, 0.6]], [[0.3, 0.6 + 1e-16]]]
 )
 def test_good_marks_the_same_edges_as_qhull(visibility, new):
-    """test_good2d and test_good2d_incremental_changes[new_gen3]: ``good`` marks exactly the
+    """test_good2d and test_good2d_incremental_changes: ``good`` marks exactly the
     edges Qhull marks (as a map edge -> good); only the edges' order differs."""
     ours = tingrow.ConvexHull(GOOD_SQUARE, incremental=new is not None, qhull_options=visibility)
     ref = reference("ConvexHull", GOOD_SQUARE, incremental=new is not None, qhull_options=visibility)

@@ -359,6 +359,25 @@ def test_incremental_hull_keeps_the_surviving_edges_in_place():
     check_hull(hull.points, hull)
 
 
+@pytest.mark.parametrize("name", ["uniform-200", "circle-60", "square-grid"])
+def test_incremental_hull_adds_points_one_at_a_time(name):
+    """A batch of add_points orders the hull edges as adding its points one call each would
+    (Qhull adds them one at a time): survivors first, in their order, then each new edge
+    in the order its later end arrived. Checked against the one-point-at-a-time run itself."""
+    points = {"uniform-200": uniform(200, seed=81), "circle-60": circle(60), "square-grid": grid(8)}[name]
+    rng = np.random.default_rng(82)
+    points = points[rng.permutation(len(points))]
+    start = next(k for k in range(3, len(points)) if abs(orient(*points[k - 3 : k])) > 0)
+    batch = tingrow.ConvexHull(points[:start], incremental=True)
+    single = tingrow.ConvexHull(points[:start], incremental=True)
+    batch.add_points(points[start:])
+    for p in points[start:]:
+        single.add_points([p])
+    assert batch.simplices.tolist() == single.simplices.tolist()
+    np.testing.assert_array_equal(batch.neighbors, single.neighbors)
+    check_hull(points, batch)
+
+
 # --- furthest_site --------------------------------------------------------------------------
 
 

@@ -484,7 +484,8 @@ class ConvexHull(_Incremental, scipy.spatial.ConvexHull):
     in ``good`` the edges that point ``n`` sees (does not see) strictly, point ``n`` left out
     of the hull, as Qhull does. ``incremental``, ``add_points`` and ``close`` work as in
     Delaunay (the hull is recomputed, O(n) plus a sort of the points outside the filter;
-    edges that survive keep their place, new edges follow them, as Qhull appends); other
+    edges that survive keep their place, new edges follow them in the order of their
+    later-added end, as Qhull, adding points one at a time, appends them); other
     options raise ValueError as there.
 
     Examples
@@ -524,9 +525,15 @@ class ConvexHull(_Incremental, scipy.spatial.ConvexHull):
         edges = np.column_stack([vertices, np.roll(vertices, -1)])
         order = np.arange(h)
         if self.simplices is not None:
-            # Incremental: edges that survive keep their order, new ones are appended.
+            # Incremental, as Qhull adds the new points one at a time in order: edges that
+            # survive keep their order, and each new edge follows in the order its later end
+            # was added (its larger index; the two edges a point makes in cycle order). A
+            # final hull edge is an edge of every hull between, once both its ends are in:
+            # every point is on its closed left and none beyond its ends on its line.
             old = {(int(a), int(b)): i for i, (a, b) in enumerate(self.simplices.tolist())}
-            rank = np.array([old.get((int(a), int(b)), len(old) + i) for i, (a, b) in enumerate(edges.tolist())])
+            late = len(old) + h * np.maximum(edges[:, 0], edges[:, 1]).astype(np.int64)
+            rank = np.array([old.get((int(a), int(b)), -1) for a, b in edges.tolist()], dtype=np.int64)
+            rank = np.where(rank >= 0, rank, late + np.arange(h))
             order = np.argsort(rank, kind="stable")
         position = np.empty(h, dtype=np.intp)
         position[order] = np.arange(h)
