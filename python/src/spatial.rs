@@ -178,24 +178,28 @@ struct Dual {
 fn dual(coords: &[Point], tris: &[u32], halfedges: &[u32]) -> Dual {
     let n = coords.len();
     let mut local = vec![NONE; n];
-    let mut input_of: Vec<u32> = Vec::with_capacity(n);
+    // Without a branch on "first use" (once per point, unpredictable): the next id is written
+    // to every vertex's slot of `input_of` and kept only when the slot was new.
+    let mut input_of: Vec<u32> = vec![0; n + 1];
+    let mut used = 0usize;
     let local_tris: Vec<u32> = tris
         .iter()
         .map(|&v| {
             let slot = &mut local[v as usize];
-            if *slot == NONE {
-                *slot = input_of.len() as u32;
-                input_of.push(v);
-            }
-            *slot
+            let new = *slot == NONE;
+            let id = if new { used as u32 } else { *slot };
+            *slot = id;
+            input_of[used] = v;
+            used += new as usize;
+            id
         })
         .collect();
+    input_of.truncate(used);
     let local_coords: Vec<Point> = input_of.iter().map(|&v| coords[v as usize]).collect();
     let mut d = dual_in_walk_order(&local_coords, &local_tris, halfedges);
     drop((local_coords, local_tris));
     let to_input = |v: &mut u32| *v = input_of[*v as usize];
     d.ridge_points.iter_mut().flatten().for_each(to_input);
-    let used = input_of.len();
     let mut region_start = vec![0u32; n];
     let mut region_end = vec![0u32; n];
     for (l, &v) in input_of.iter().enumerate() {
@@ -233,6 +237,7 @@ fn dual_in_walk_order(coords: &[Point], tris: &[u32], halfedges: &[u32]) -> Dual
     // and `fl(fl(b_t + b_u)·(1 + 4u)) ≥ (b_t + b_u)(1 − u)²(1 + 4u)`, so
     // `|D| > (b_t + b_u)(1 − u)²(1 + 4u)/(1 + u) > b_t + b_u`. An infinite bound never skips.
     let mut parent: Vec<u32> = (0..m as u32).collect();
+    let mut merged = false;
     for (e, &twin) in halfedges.iter().enumerate() {
         if twin == NONE || (twin as usize) < e {
             continue;
@@ -251,77 +256,91 @@ fn dual_in_walk_order(coords: &[Point], tris: &[u32], halfedges: &[u32]) -> Dual
                 // The smaller triangle id is the root: group ids follow the first triangle.
                 let (lo, hi) = if ra < rb { (ra, rb) } else { (rb, ra) };
                 parent[hi as usize] = lo;
+                merged = true;
             }
         }
     }
     // 3. Group ids in the order of their first triangle, each with the best-conditioned
     // centre of its triangles (the first on ties). Compacted in place: group `g` of a triangle
     // `t` satisfies `g ≤ t`, and slots below `t` are only read for groups already started.
-    let mut group = vec![NONE; m];
-    let mut k = 0usize;
-    for t in 0..m {
-        let root = find(&mut parent, t as u32) as usize;
-        let (centre, bound) = (centres[t], bounds[t]);
-        if root == t {
-            group[t] = k as u32;
-            centres[k] = centre;
-            bounds[k] = bound;
-            k += 1;
-        } else {
-            let g = group[root];
-            group[t] = g;
-            if bound < bounds[g as usize] {
-                centres[g as usize] = centre;
-                bounds[g as usize] = bound;
+    // Without a merge every triangle is its own group, in order.
+    let group = if merged {
+        let mut group = vec![NONE; m];
+        let mut k = 0usize;
+        for t in 0..m {
+            let root = find(&mut parent, t as u32) as usize;
+            let (centre, bound) = (centres[t], bounds[t]);
+            if root == t {
+                group[t] = k as u32;
+                centres[k] = centre;
+                bounds[k] = bound;
+                k += 1;
+            } else {
+                let g = group[root];
+                group[t] = g;
+                if bound < bounds[g as usize] {
+                    centres[g as usize] = centre;
+                    bounds[g as usize] = bound;
+                }
             }
         }
-    }
-    centres.truncate(k);
-    bounds.truncate(k);
+        centres.truncate(k);
+        bounds.truncate(k);
+        group
+    } else {
+        parent
+    };
     let (vertices, error) = (centres, bounds);
     // 4. Ridges: edges between different groups; boundary edges are infinite ridges.
     // Every edge once: the interior ones by their larger half-edge, the boundary ones alone.
+    // Written without a branch on which half-edge of a pair comes first (a coin toss on
+    // every edge): each candidate is stored at the next free slot, which advances only when
+    // it is kept; one spare slot takes the last write.
     let boundary_edges = halfedges.iter().filter(|&&t| t == NONE).count();
     let edges = (tris.len() + boundary_edges) / 2;
-    let mut ridge_points = Vec::with_capacity(edges);
-    let mut ridge_vertices = Vec::with_capacity(edges);
-    for e in 0..tris.len() {
-        let twin = halfedges[e];
-        let ends = [tris[e], tris[next(e)]];
-        let g = group[e / 3];
-        if twin == NONE {
-            ridge_points.push(ends);
-            ridge_vertices.push([NONE, g]);
-        } else if (twin as usize) > e {
-            let h = group[twin as usize / 3];
-            if g != h {
-                ridge_points.push(ends);
-                ridge_vertices.push([g, h]);
-            }
+    let mut ridge_points = vec![[0u32; 2]; edges + 1];
+    let mut ridge_vertices = vec![[0u32; 2]; edges + 1];
+    let mut r = 0usize;
+    for t in 0..m {
+        let g = group[t];
+        for k in 0..3 {
+            let e = 3 * t + k;
+            let twin = halfedges[e];
+            let ends = [tris[e], tris[3 * t + (k + 1) % 3]];
+            let (other, keep) = if twin == NONE {
+                (NONE, true)
+            } else {
+                let h = group[twin as usize / 3];
+                (h, ((twin as usize) > e) & (g != h))
+            };
+            ridge_points[r] = ends;
+            // The infinite end first, as scipy lists it.
+            ridge_vertices[r] = if other == NONE { [NONE, g] } else { [g, other] };
+            r += keep as usize;
         }
     }
+    ridge_points.truncate(r);
+    ridge_vertices.truncate(r);
     // 5. Regions: around each point, counter-clockwise; a boundary point starts at its
     // outgoing boundary edge and ends with the infinite part. Points are visited in the order
-    // of the triangles (the growth order, spatially coherent), not in index order, so the walk
-    // around each one touches triangles near the previous one in memory.
+    // the triangles first use them (the growth order, spatially coherent), which is their
+    // index order here, so the walk around each one touches triangles near the previous one
+    // in memory.
     let mut start = vec![NONE; n];
     for (e, &twin) in halfedges.iter().enumerate() {
         let v = tris[e] as usize;
-        if start[v] == NONE || twin == NONE {
-            start[v] = e as u32;
-        }
+        let here = (start[v] == NONE) | (twin == NONE);
+        start[v] = if here { e as u32 } else { start[v] };
     }
     let mut region_start = vec![0u32; n];
     let mut region_end = vec![0u32; n];
     let mut region = Vec::with_capacity(tris.len() + n);
     let mut region_order = Vec::with_capacity(n);
-    for &v in tris {
-        let v = v as usize;
+    for v in 0..n {
         let s = start[v];
         if s == NONE {
-            continue; // done already
+            continue; // in no triangle
         }
-        start[v] = NONE;
         let s = s as usize;
         let boundary = halfedges[s] == NONE;
         let first = region.len();
