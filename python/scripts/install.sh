@@ -19,4 +19,8 @@ trap 'rm -rf "$wheels"' EXIT
 echo "==> building the tingrow wheel (maturin, release)" >&2
 "$VENV_BIN/maturin" build --release --quiet --interpreter "$PYTHON" --out "$wheels" >&2
 "$PYTHON" -m pip install -q --force-reinstall --no-deps "$wheels"/tingrow-*.whl >&2
+# The wheel is kept for the other test venvs (python/scripts/test-scipy-versions.sh).
+mkdir -p out/wheel
+rm -f out/wheel/tingrow-*.whl
+cp "$wheels"/tingrow-*.whl out/wheel/
 echo "$PYTHON"
