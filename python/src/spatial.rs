@@ -195,29 +195,51 @@ fn dual(coords: &[Point], tris: &[u32], halfedges: &[u32]) -> Dual {
         })
         .collect();
     input_of.truncate(used);
+    drop(local);
     let local_coords: Vec<Point> = input_of.iter().map(|&v| coords[v as usize]).collect();
     let mut d = dual_in_walk_order(&local_coords, &local_tris, halfedges);
     drop((local_coords, local_tris));
-    let to_input = |v: &mut u32| *v = input_of[*v as usize];
-    d.ridge_points.iter_mut().flatten().for_each(to_input);
-    let mut region_start = vec![0u32; n];
-    let mut region_end = vec![0u32; n];
-    for (l, &v) in input_of.iter().enumerate() {
-        region_start[v as usize] = d.region_start[l];
-        region_end[v as usize] = d.region_end[l];
-    }
-    d.region_start = region_start;
-    d.region_end = region_end;
-    // Every used point has a region (the walk's part of the order); the rest follow by index.
-    d.region_order.truncate(used);
-    d.region_order.iter_mut().for_each(to_input);
-    d.region_order
-        .extend((0..n as u32).filter(|&v| local[v as usize] == NONE));
+    remap_points(&mut d, &input_of, n);
     d
 }
 
-/// The dual of a triangulation whose points are all numbered in the order the triangles use
-/// them (see [`dual`]); points in no triangle may follow.
+/// The dual of the engine's own mesh ([`tingrow::WorkingMesh`]: distinct points in the
+/// index's spatially coherent order), in input ids: [`dual_in_walk_order`] on it as it is, then
+/// the points mapped to their input indices. Every working point is a vertex; the input points
+/// left out of the working copy (merged duplicates) get empty regions, after the others.
+fn dual_of_working(mesh: tingrow::WorkingMesh<'_>, input_points: usize) -> Dual {
+    let mut d = dual_in_walk_order(mesh.coords, mesh.triangles, mesh.halfedges);
+    remap_points(&mut d, mesh.input_ids, input_points);
+    d
+}
+
+/// Maps the point ids of a dual made over renumbered points back to the input's: `input_of`
+/// is the input index of each renumbered point, `n` the number of input points; the points
+/// without a number follow the others in the region order, by index.
+fn remap_points(d: &mut Dual, input_of: &[u32], n: usize) {
+    let to_input = |v: &mut u32| *v = input_of[*v as usize];
+    d.ridge_points.iter_mut().flatten().for_each(to_input);
+    let used = input_of.len();
+    let mut region_start = vec![0u32; n];
+    let mut region_end = vec![0u32; n];
+    let mut numbered = vec![false; n];
+    for (l, &v) in input_of.iter().enumerate() {
+        region_start[v as usize] = d.region_start[l];
+        region_end[v as usize] = d.region_end[l];
+        numbered[v as usize] = true;
+    }
+    d.region_start = region_start;
+    d.region_end = region_end;
+    // Every numbered point has a region (the walk's part of the order); the rest follow by index.
+    d.region_order.truncate(used);
+    d.region_order.iter_mut().for_each(to_input);
+    d.region_order
+        .extend((0..n as u32).filter(|&v| !numbered[v as usize]));
+}
+
+/// The dual of a triangulation whose points are numbered in a spatially coherent order (that
+/// of first use by the triangles, see [`dual`], or the engine's own); points in no triangle
+/// may follow.
 fn dual_in_walk_order(coords: &[Point], tris: &[u32], halfedges: &[u32]) -> Dual {
     let m = tris.len() / 3;
     let n = coords.len();
@@ -476,19 +498,14 @@ pub fn voronoi_triangulation<'py>(
         Err(e) => return Err(errors::triangulation_error(py, &e)),
     };
     let exponent = set.scale_exponent();
-    let coords: Vec<Point> = set.working_coords().to_vec();
+    let input_points = set.len();
     let built = py.detach(|| {
         tingrow::Triangulation::builder()
             .algorithm(options.algorithm)
             .duplicates(options.duplicates)
             .threads(options.threads)
-            .build_point_set(set)
-            .map(|tri| {
-                let d = dual(&coords, &tri.triangles, &tri.halfedges);
-                (tri, d)
-            })
+            .build_point_set_observed(set, |mesh| dual_of_working(mesh, input_points))
     });
-    drop(coords);
     match built {
         Ok((tri, d)) => {
             let dict = dual_dict(py, d, exponent)?;

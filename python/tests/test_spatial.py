@@ -128,6 +128,26 @@ def test_voronoi_is_the_exact_dual(name):
     check_voronoi(points, tingrow.Voronoi(points))
 
 
+@pytest.mark.parametrize("name", list(VORONOI_INPUTS))
+def test_both_dual_paths_agree(name):
+    """Voronoi takes the dual of the engine's own mesh (working order); ``_core._voronoi``
+    takes it from given triangles (renumbered by first use). The same diagram, array for array
+    (the regions' order is free, so they are compared point by point)."""
+    points = VORONOI_INPUTS[name]
+    vor = tingrow.Voronoi(points)
+    tri = vor.triangulation
+    given = tingrow._core._voronoi(points, tri.triangles, tri.halfedges)
+    np.testing.assert_array_equal(vor.vertices, given["vertices"])
+    np.testing.assert_array_equal(vor.vertex_error, given["vertex_error"])
+    np.testing.assert_array_equal(vor.ridge_points, given["ridge_points"])
+    np.testing.assert_array_equal(vor._ridge_array, given["ridge_vertices"])
+    region = lambda d, p: d["region"][d["region_start"][p] : d["region_end"][p]].tolist()  # noqa: E731
+    ours = {"region": vor._region_csr[2], "region_start": vor._region_csr[0], "region_end": vor._region_csr[1]}
+    for p in range(len(points)):
+        assert region(ours, p) == region(given, p), p
+    assert sorted(given["region_order"].tolist()) == list(range(len(points)))
+
+
 def test_cocircular_sets_give_the_true_diagram():
     # 20 x 20 grid: (19 x 19) unit squares, each one Voronoi vertex at its centre.
     points = grid(20)

@@ -5,7 +5,7 @@ use std::fmt;
 use crate::error::Error;
 use crate::input::PointSet;
 use crate::options::{Algorithm, Crossings, Duplicates, RunOptions};
-use crate::pipeline;
+use crate::pipeline::{self, WorkingMesh};
 use crate::triangulation::Triangulation;
 use crate::Control;
 
@@ -157,12 +157,35 @@ impl<'c> TriangulationBuilder<'c> {
 
     /// Triangulates a prepared working copy (consumed: its arrays become the engine's).
     pub fn build_point_set(&self, set: PointSet) -> Result<Triangulation, Error> {
+        self.build_point_set_observed(set, |_| ())
+            .map(|(tri, ())| tri)
+    }
+
+    /// [`Self::build_point_set`], lending the finished mesh in the engine's own numbering to
+    /// `observe` before it is mapped to input indices: for structures derived from the mesh
+    /// (the Voronoi dual of the Python package) that run faster over the working points' order,
+    /// which is spatially coherent, than over the input's. Returns what `observe` made too.
+    /// With crossings split, the mesh is that of the points and the added vertices.
+    ///
+    /// ```
+    /// # fn main() -> Result<(), tingrow::Error> {
+    /// let set = tingrow::PointSet::new(&[[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 1.0]])?;
+    /// let (tri, working) = tingrow::Triangulation::builder()
+    ///     .build_point_set_observed(set, |mesh| mesh.triangles.len() / 3)?;
+    /// assert_eq!(working, tri.num_triangles());
+    /// # Ok(()) }
+    /// ```
+    pub fn build_point_set_observed<R: Send>(
+        &self,
+        set: PointSet,
+        observe: impl FnOnce(WorkingMesh<'_>) -> R + Send,
+    ) -> Result<(Triangulation, R), Error> {
         if self.options.duplicates.needs_z() && set.z.is_none() {
             return Err(Error::MissingZ);
         }
         let constraints = self.options.constraints;
         if constraints.is_empty() {
-            return pipeline::run(set, &self.options, None);
+            return pipeline::run_observed(set, &self.options, None, observe);
         }
         if self.options.crossings == Crossings::Split {
             let split = crate::crossings::split(
@@ -172,21 +195,22 @@ impl<'c> TriangulationBuilder<'c> {
                 constraints,
             )?;
             if let Some(split) = split {
-                return self.build_split(set, split);
+                return self.build_split(set, split, observe);
             }
         }
-        let mut tri = pipeline::run(set, &self.options, None)?;
+        let (mut tri, observed) = pipeline::run_observed(set, &self.options, None, observe)?;
         tri.segments = constraints.to_vec();
-        Ok(tri)
+        Ok((tri, observed))
     }
 
     /// Triangulates the points and the added vertices of `split` with its pieces (a new
     /// working copy: the added vertices may change the scale).
-    fn build_split(
+    fn build_split<R: Send>(
         &self,
         set: PointSet,
         split: crate::crossings::Split,
-    ) -> Result<Triangulation, Error> {
+        observe: impl FnOnce(WorkingMesh<'_>) -> R + Send,
+    ) -> Result<(Triangulation, R), Error> {
         let e = set.scale_exponent;
         let mut raw: Vec<[f64; 2]> = set
             .coords
@@ -205,7 +229,7 @@ impl<'c> TriangulationBuilder<'c> {
         }
         let mut options = self.options;
         options.constraints = &split.pieces;
-        let mut tri = pipeline::run(all, &options, None)?;
+        let (mut tri, observed) = pipeline::run_observed(all, &options, None, observe)?;
         if let Some(c) = tri.stats.constraints.as_mut() {
             c.segments = self.options.constraints.len();
             c.crossings = split.crossings;
@@ -215,7 +239,7 @@ impl<'c> TriangulationBuilder<'c> {
         tri.added_points = split.points;
         tri.added_z = split.z;
         tri.segments = split.pieces;
-        Ok(tri)
+        Ok((tri, observed))
     }
 }
 

@@ -77,7 +77,7 @@ pub use interpolate::{Interpolator, Method};
 pub use locate::{Location, Locator};
 pub use mesh::NONE;
 pub use options::{Algorithm, Crossings, Duplicates, UnknownName};
-pub use pipeline::PARALLEL_MIN_POINTS;
+pub use pipeline::{WorkingMesh, PARALLEL_MIN_POINTS};
 pub use raster::{GridError, RasterGrid, MAX_CELLS};
 pub use stats::{
     ConstraintStats, ParallelStats, PhaseTimes, StatFieldError, StatRecord, StatValue, Stats,

@@ -8,7 +8,8 @@
 //!    paper's algorithms ([`crate::paper`]);
 //! 3. with constraint segments, [`crate::constrain`] inserts them into the grown mesh (the
 //!    constrained Delaunay triangulation, still in working ids);
-//! 4. [`finish`]: the output mapped to input indices, `vertex_of`, and the [`Stats`] (the
+//! 4. an observer may see the finished mesh in working ids ([`WorkingMesh`]);
+//! 5. [`finish`]: the output mapped to input indices, `vertex_of`, and the [`Stats`] (the
 //!    engines' counters are copied into them in one place, [`record_counters`]).
 
 use std::time::Instant;
@@ -36,6 +37,34 @@ pub(crate) fn run(
     options: &RunOptions<'_>,
     seed: Option<(u32, u32)>,
 ) -> Result<Triangulation, Error> {
+    run_observed(set, options, seed, |_| ()).map(|(tri, ())| tri)
+}
+
+/// The finished mesh in the engine's own numbering, lent to an observer before [`finish`]
+/// maps it to input indices ([`crate::TriangulationBuilder::build_point_set_observed`]).
+/// Working points are the distinct points, in the index's order (spatially coherent, so a pass
+/// over them or over the triangles reads memory near the previous access), in working units
+/// (the input times `2^scale_exponent`, exact).
+#[derive(Clone, Copy, Debug)]
+pub struct WorkingMesh<'a> {
+    /// The working points.
+    pub coords: &'a [Point],
+    /// Counter-clockwise triangles, in working ids.
+    pub triangles: &'a [u32],
+    /// The twin of each half-edge ([`crate::NONE`] on the hull).
+    pub halfedges: &'a [u32],
+    /// The input index of each working point.
+    pub input_ids: &'a [u32],
+}
+
+/// [`run`], lending the finished mesh to `observe` (see [`WorkingMesh`]) before the mapping
+/// to input indices; returns what it made beside the triangulation.
+pub(crate) fn run_observed<R: Send>(
+    set: PointSet,
+    options: &RunOptions<'_>,
+    seed: Option<(u32, u32)>,
+    observe: impl FnOnce(WorkingMesh<'_>) -> R + Send,
+) -> Result<(Triangulation, R), Error> {
     let threads = if options.algorithm == Algorithm::Growth && seed.is_none() {
         threads_for(options.threads, set.len())
     } else {
@@ -47,9 +76,9 @@ pub(crate) fn run(
             .num_threads(threads)
             .build()
             .map_err(|_| Error::ThreadPool { threads })?;
-        pool.install(|| run_steps(set, options, seed, threads))
+        pool.install(|| run_steps(set, options, seed, threads, observe))
     } else {
-        run_steps(set, options, seed, 1)
+        run_steps(set, options, seed, 1, observe)
     }
 }
 
@@ -65,12 +94,13 @@ fn threads_for(requested: usize, points: usize) -> usize {
     }
 }
 
-fn run_steps(
+fn run_steps<R>(
     set: PointSet,
     options: &RunOptions<'_>,
     seed: Option<(u32, u32)>,
     threads: usize,
-) -> Result<Triangulation, Error> {
+    observe: impl FnOnce(WorkingMesh<'_>) -> R,
+) -> Result<(Triangulation, R), Error> {
     let mut preds = Predicates::default();
     let (work, engine_input) = prepare(set, options.duplicates, threads > 1, &mut preds)?;
     let mut grown = grow(&work, engine_input, options, seed, threads, &mut preds)
@@ -93,9 +123,15 @@ fn run_steps(
         };
         (inserted.flags, Some(stats))
     };
+    let observed = observe(WorkingMesh {
+        coords: &work.coords,
+        triangles: &grown.triangles,
+        halfedges: &grown.halfedges,
+        input_ids: &work.ids,
+    });
     let mut tri = finish(work, grown, options.algorithm, preds, constrained);
     tri.stats.constraints = constraint_stats;
-    Ok(tri)
+    Ok((tri, observed))
 }
 
 /// Inserts the constraint segments (input indices) into the grown mesh; returns the flag of

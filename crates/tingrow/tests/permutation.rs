@@ -85,3 +85,48 @@ fn reversed_grid_gives_the_same_triangles() {
         props::coord_triangles(&rev, &b.triangles)
     );
 }
+
+/// What `build_point_set_observed` lends is the result before its renumbering: the same
+/// triangles and twins once mapped by `input_ids`, over the input's points in working units,
+/// each distinct point once (merged duplicates are not working points).
+fn observed_mesh_is_the_result(pts: &[[f64; 2]], threads: usize) {
+    let set = tingrow::PointSet::new(pts).unwrap();
+    let e = set.scale_exponent();
+    let scaled: Vec<[f64; 2]> = set.working_coords().to_vec();
+    let Ok((tri, (triangles, halfedges, coords, ids))) = tingrow::Triangulation::builder()
+        .threads(threads)
+        .build_point_set_observed(set, |m| {
+            (
+                m.triangles.to_vec(),
+                m.halfedges.to_vec(),
+                m.coords.to_vec(),
+                m.input_ids.to_vec(),
+            )
+        })
+    else {
+        return; // too few or collinear points: refused alike by every build (other tests)
+    };
+    let mapped: Vec<u32> = triangles.iter().map(|&v| ids[v as usize]).collect();
+    assert_eq!(mapped, tri.triangles);
+    assert_eq!(halfedges, tri.halfedges);
+    assert_eq!(ids.len(), tri.stats.vertices);
+    for (w, &i) in ids.iter().enumerate() {
+        assert_eq!(
+            coords[w], scaled[i as usize],
+            "working point {w} (input {i}), exponent {e}"
+        );
+        assert_eq!(
+            tri.vertex_of[i as usize], i,
+            "a working point is its own representative"
+        );
+    }
+}
+
+proptest! {
+    #![proptest_config(sets::config(64))]
+
+    #[test]
+    fn the_observed_working_mesh_is_the_result((kind, n, seed) in sets::any_set(sets::ALL, 3000), threads in 1usize..3) {
+        observed_mesh_is_the_result(&sets::make(kind, n, seed), threads);
+    }
+}
