@@ -52,7 +52,7 @@ use std::str::FromStr;
 use crate::geometry::{circumcentre_offset, Disk};
 use crate::locate::{Location, Locator};
 use crate::options::UnknownName;
-use crate::predicates::{incircle, Point};
+use crate::predicates::{incircle, orient2d, Point, U};
 use crate::triangulation::Triangulation;
 use crate::NONE;
 
@@ -113,20 +113,21 @@ pub struct Interpolator<'a> {
 /// is allocated per query once the vectors have grown to the largest cavity seen).
 struct Scratch {
     /// The cavity's triangles in discovery order (also the search's queue), each with its
-    /// circumcentre offset (from its first vertex) and, bit `i`, whether its edge `i` is on
-    /// the cavity's boundary.
+    /// record in `disks` and, bit `i`, whether its edge `i` is on the cavity's boundary.
     cavity: Vec<CavityTriangle>,
-    /// Per-triangle circumdisk data and this query's membership (see [`DiskCache`]).
+    /// Per-triangle records (corners, values, neighbours, circumdisk) and this query's
+    /// membership (see [`DiskCache`]).
     disks: DiskCache,
 }
 
 #[derive(Clone, Copy)]
 struct CavityTriangle {
     triangle: u32,
+    /// Where its record is ([`DiskCache::record`]).
+    record: u32,
     boundary: u8,
     /// The edge the search entered through (its twin is in the cavity), or 3.
     entered: u8,
-    offset: Point,
 }
 
 impl Default for Scratch {
@@ -138,23 +139,28 @@ impl Default for Scratch {
     }
 }
 
-/// A small direct-mapped cache of per-triangle circumcircle data, so that the triangles a
-/// run of nearby queries tests are set up once, not once per query; it also records which
+/// A small direct-mapped cache of per-triangle records, so that the triangles a run of
+/// nearby queries tests are set up once, not once per query; it also records which
 /// triangles the current query has tested, and with what answer.
 ///
-/// Each entry holds the triangle's float circumcentre *offset from its first vertex* (used
-/// by the Sibson weights) and the conservative thresholds of [`Disk::enclosing_with_inner`]
-/// (used only to skip the exact incircle when the float answer is certain). The data depend
-/// only on the triangle, never on a query, so a hit and a miss give identical answers.
-/// Membership: an entry whose `stamp` is the current query's was tested by this query and is
-/// never evicted during it; a triangle whose slot is taken by another triangle of the same
-/// query goes to the `overflow` list (a hash map once large, so cocircular data with huge
-/// cavities stay linear). 512 entries of 64 bytes: 32 KiB per thread.
+/// Each record holds everything the cavity search and the Sibson sum read about a triangle,
+/// in one place (the scattered loads of vertex indices, points, values and neighbours are
+/// done once, when the record is made): its corners, their values, its three twin
+/// half-edges, its float circumcentre *offset from its first vertex* (used by the Sibson
+/// weights) and the conservative thresholds of [`Disk::enclosing_with_inner`] (used only to
+/// skip the exact incircle when the float answer is certain). The data depend only on the
+/// triangle, never on a query, so a hit and a miss give identical answers.
+/// Membership: an entry whose `stamp` is the current query's is one of its cavity triangles
+/// and is never evicted during it; a triangle whose slot holds such an entry gets a record in
+/// `overflow` (found through a hash map once there are many, so cocircular data with huge
+/// cavities stay linear). 2048 entries of 160 bytes: 320 KiB per thread (fewer entries
+/// make each triangle's record several times per band of rows, see
+/// [`crate::RasterGrid::fill_rows`]).
 struct DiskCache {
     entries: Box<[DiskEntry]>,
     stamp: u32,
-    overflow: Vec<(u32, bool)>,
-    overflow_set: rustc_hash::FxHashMap<u32, bool>,
+    overflow: Vec<DiskEntry>,
+    overflow_index: rustc_hash::FxHashMap<u32, u32>,
 }
 
 #[derive(Clone, Copy)]
@@ -162,8 +168,17 @@ struct DiskEntry {
     triangle: u32,
     /// The query that last tested this triangle.
     stamp: u32,
+    /// The twins of the triangle's three half-edges (`NONE` on the hull).
+    twins: [u32; 3],
     /// That query's answer.
     inside: bool,
+    /// The corners (working coordinates).
+    corners: [Point; 3],
+    /// The corners' values.
+    z: [f64; 3],
+    /// `½ Σᵢ zᵢ·(pᵢ₊₁ − pᵢ₋₁)`, the triangle's part of the Sibson sum (see
+    /// [`Interpolator::natural`]).
+    gradient: Point,
     /// Circumcentre minus the first vertex (float formula, [`crate::geometry::circumcentre_offset`]).
     offset: Point,
     /// Float centre of the enclosing disk.
@@ -174,7 +189,9 @@ struct DiskEntry {
     accept: f64,
 }
 
-const DISK_CACHE_BITS: u32 = 9;
+const DISK_CACHE_BITS: u32 = 11;
+const _: () = assert!(std::mem::size_of::<DiskEntry>() == 160);
+const DISK_CACHE_LEN: u32 = 1 << DISK_CACHE_BITS;
 /// Overflow lists up to this length are searched linearly.
 const SMALL_OVERFLOW: usize = 16;
 
@@ -182,19 +199,48 @@ impl DiskEntry {
     const EMPTY: DiskEntry = DiskEntry {
         triangle: NONE,
         stamp: 0,
+        twins: [NONE; 3],
         inside: false,
+        corners: [[0.0; 2]; 3],
+        z: [0.0; 3],
+        gradient: [0.0; 2],
         offset: [0.0; 2],
         centre: [0.0; 2],
         reject: f64::INFINITY,
         accept: 0.0,
     };
 
+    /// Makes `self` the record of triangle `t` (in place: a record is 160 bytes).
     #[inline(never)]
-    fn new(t: u32, [a, b, c]: [Point; 3]) -> DiskEntry {
+    fn fill(&mut self, t: u32, interp: &Interpolator<'_>) {
+        *self = DiskEntry::new(t, interp);
+    }
+
+    #[inline(always)]
+    fn new(t: u32, interp: &Interpolator<'_>) -> DiskEntry {
+        let base = 3 * t as usize;
+        let tri = &interp.locator.triangles[base..base + 3];
+        let corners = [0, 1, 2].map(|j| interp.locator.point(tri[j]));
+        let z = [0, 1, 2].map(|j| interp.values[tri[j] as usize]);
+        let h = &interp.locator.halfedges[base..base + 3];
+        let twins = [h[0], h[1], h[2]];
+        let [a, b, c] = corners;
         let offset = circumcentre_offset([b[0] - a[0], b[1] - a[1]], [c[0] - a[0], c[1] - a[1]]);
+        let mut gradient = [0.0; 2];
+        for i in 0..3 {
+            let (next, prev) = (corners[(i + 1) % 3], corners[(i + 2) % 3]);
+            for k in 0..2 {
+                gradient[k] += z[i] * (next[k] - prev[k]);
+            }
+        }
+        let gradient = [0.5 * gradient[0], 0.5 * gradient[1]];
         match Disk::enclosing_with_inner(a, b, c) {
             Some((d, accept)) => DiskEntry {
                 triangle: t,
+                twins,
+                corners,
+                z,
+                gradient,
                 offset,
                 centre: [d.cx, d.cy],
                 reject: d.reject,
@@ -204,14 +250,20 @@ impl DiskEntry {
             // Too flat for a float bound: every test goes to the exact incircle.
             None => DiskEntry {
                 triangle: t,
+                twins,
+                corners,
+                z,
+                gradient,
                 offset,
                 ..DiskEntry::EMPTY
             },
         }
     }
 
-    /// Whether `q` is strictly inside the circumcircle of `(a, b, c)` (exact).
-    fn contains(&self, [a, b, c]: [Point; 3], q: Point) -> bool {
+    /// Whether `q` is strictly inside the circumcircle of the triangle (exact): the float
+    /// thresholds when they decide, else the exact `incircle`.
+    #[inline(always)]
+    fn contains(&self, q: Point) -> bool {
         let (dx, dy) = (q[0] - self.centre[0], q[1] - self.centre[1]);
         let d2 = dx * dx + dy * dy;
         if d2 > self.reject {
@@ -219,6 +271,7 @@ impl DiskEntry {
         } else if d2 < self.accept {
             true
         } else {
+            let [a, b, c] = self.corners;
             incircle(a, b, c, q) > 0.0
         }
     }
@@ -231,7 +284,7 @@ impl DiskCache {
             entries: Box::default(),
             stamp: 0,
             overflow: Vec::new(),
-            overflow_set: Default::default(),
+            overflow_index: Default::default(),
         }
     }
 
@@ -240,10 +293,32 @@ impl DiskCache {
         (t.wrapping_mul(0x9E37_79B1) >> (32 - DISK_CACHE_BITS)) as usize
     }
 
+    /// The record `test` returned: a slot of the cache, or past them, an overflow record.
+    #[inline(always)]
+    fn record(&self, r: u32) -> &DiskEntry {
+        if r < DISK_CACHE_LEN {
+            &self.entries[r as usize]
+        } else {
+            &self.overflow[(r - DISK_CACHE_LEN) as usize]
+        }
+    }
+
+    /// Triangle `t`'s record in its slot (made if the slot holds another triangle), for the
+    /// walk that precedes a query's tests ([`Interpolator::locate_by_records`]).
+    #[inline(always)]
+    fn walk_record(&mut self, t: u32, interp: &Interpolator<'_>) -> &DiskEntry {
+        let e = &mut self.entries[DiskCache::slot(t)];
+        debug_assert!(e.stamp != self.stamp || e.triangle == t);
+        if e.triangle != t {
+            e.fill(t, interp);
+        }
+        e
+    }
+
     /// Starts a query: nothing is tested yet.
     fn begin(&mut self) {
         if self.entries.is_empty() {
-            self.entries = vec![DiskEntry::EMPTY; 1 << DISK_CACHE_BITS].into_boxed_slice();
+            self.entries = vec![DiskEntry::EMPTY; DISK_CACHE_LEN as usize].into_boxed_slice();
         }
         if self.stamp == u32::MAX {
             for e in self.entries.iter_mut() {
@@ -253,51 +328,50 @@ impl DiskCache {
         }
         self.stamp += 1;
         self.overflow.clear();
-        self.overflow_set.clear();
+        self.overflow_index.clear();
     }
 
-    /// Tests triangle `t` against `q` for this query, or returns this query's earlier answer:
-    /// `(inside, Some(offset))` the first time, `(inside, None)` after. `known` skips the test
-    /// (the start triangle); `corners` gives the triangle's vertices, loaded only on a miss or
-    /// when the float thresholds cannot decide.
+    /// Tests triangle `t` against `q` for this query: `(true, Some(record))` when `q` is
+    /// inside and the triangle is not yet one of this query's cavity triangles (it is one
+    /// from now on), `(true, None)` when it already is, `(false, None)` when `q` is not
+    /// inside. `known` skips the test (the start triangle).
+    ///
+    /// Only cavity triangles are marked (`stamp`): their records must stay until the Sibson
+    /// sum has read them, so a triangle whose slot holds one gets its record apart
+    /// (`overflow`). A triangle outside the cavity may be tested again by the same query
+    /// (when it borders two cavity triangles): the test is deterministic, so the answer is
+    /// the same.
     #[inline(always)]
     fn test(
         &mut self,
         t: u32,
         q: Point,
         known: Option<bool>,
-        corners: impl Fn(u32) -> [Point; 3],
-    ) -> (bool, Option<Point>) {
+        interp: &Interpolator<'_>,
+    ) -> (bool, Option<u32>) {
         let stamp = self.stamp;
-        let e = &mut self.entries[DiskCache::slot(t)];
-        if e.stamp == stamp {
-            if e.triangle == t {
-                return (e.inside, None);
-            }
-            // The slot belongs to another triangle of this query: keep it, list this one.
-            return self.overflow_test(t, q, known, corners(t));
-        }
+        let slot = DiskCache::slot(t);
+        let e = &mut self.entries[slot];
         if e.triangle != t {
-            *e = DiskEntry::new(t, corners(t));
+            if e.stamp == stamp {
+                // The slot holds a cavity triangle of this query: keep it, record this one
+                // apart.
+                return self.overflow_test(t, q, known, interp);
+            }
+            e.fill(t, interp);
         }
         let inside = match known {
             Some(inside) => inside,
-            None => {
-                let (dx, dy) = (q[0] - e.centre[0], q[1] - e.centre[1]);
-                let d2 = dx * dx + dy * dy;
-                if d2 > e.reject {
-                    false
-                } else if d2 < e.accept {
-                    true
-                } else {
-                    let [a, b, c] = corners(t);
-                    incircle(a, b, c, q) > 0.0
-                }
-            }
+            None => e.contains(q),
         };
+        if !inside {
+            return (false, None);
+        }
+        if e.stamp == stamp {
+            return (true, None);
+        }
         e.stamp = stamp;
-        e.inside = inside;
-        (inside, Some(e.offset))
+        (true, Some(slot as u32))
     }
 
     #[cold]
@@ -307,28 +381,31 @@ impl DiskCache {
         t: u32,
         q: Point,
         known: Option<bool>,
-        corners: [Point; 3],
-    ) -> (bool, Option<Point>) {
+        interp: &Interpolator<'_>,
+    ) -> (bool, Option<u32>) {
         let found = if self.overflow.len() > SMALL_OVERFLOW {
-            self.overflow_set.get(&t).copied()
+            self.overflow_index.get(&t).copied()
         } else {
-            self.overflow.iter().find(|o| o.0 == t).map(|o| o.1)
+            (0..self.overflow.len() as u32).find(|&i| self.overflow[i as usize].triangle == t)
         };
-        if let Some(inside) = found {
-            return (inside, None);
+        if let Some(i) = found {
+            // Tested by this query already: its answer, and a cavity triangle only once.
+            return (self.overflow[i as usize].inside, None);
         }
-        let fresh = DiskEntry::new(t, corners);
-        let inside = known.unwrap_or_else(|| fresh.contains(corners, q));
-        self.overflow.push((t, inside));
+        let mut fresh = DiskEntry::new(t, interp);
+        let inside = known.unwrap_or_else(|| fresh.contains(q));
+        fresh.inside = inside;
+        let i = self.overflow.len() as u32;
+        self.overflow.push(fresh);
         if self.overflow.len() == SMALL_OVERFLOW + 1 {
-            self.overflow_set.extend(self.overflow.iter().copied());
+            self.overflow_index
+                .extend((0..=i).map(|k| (self.overflow[k as usize].triangle, k)));
         } else if self.overflow.len() > SMALL_OVERFLOW {
-            self.overflow_set.insert(t, inside);
+            self.overflow_index.insert(t, i);
         }
-        (inside, Some(fresh.offset))
+        (inside, Some(DISK_CACHE_LEN + i))
     }
 }
-
 impl<'a> Interpolator<'a> {
     /// Interpolates `values` (one per input point, indexed like the points the locator was
     /// built from).
@@ -448,12 +525,22 @@ impl<'a> Interpolator<'a> {
             }
             return self.linear(q, tri);
         }
-        let Some(loc) = self.locator.locate_working(q, *hint) else {
+        let found = if method == Method::Natural {
+            scratch.disks.begin();
+            self.locate_by_records(q, *hint, &mut scratch.disks)
+        } else {
+            self.locator.locate_working(q, *hint)
+        };
+        let Some(loc) = found else {
             return f64::NAN;
         };
         *hint = Some(loc.triangle);
-        let Some(loc) = self.kept(q, loc) else {
-            return f64::NAN;
+        let loc = match self.keep {
+            None => loc,
+            Some(_) => match self.kept(q, loc) {
+                Some(loc) => loc,
+                None => return f64::NAN,
+            },
         };
         let t = loc.triangle as usize;
         let tri = &self.locator.triangles[3 * t..3 * t + 3];
@@ -466,6 +553,7 @@ impl<'a> Interpolator<'a> {
         match method {
             Method::Linear => self.linear(q, tri),
             Method::Nearest => {
+                scratch.disks.begin();
                 self.cavity(q, loc.triangle, scratch);
                 self.nearest(q, scratch)
             }
@@ -598,6 +686,61 @@ impl<'a> Interpolator<'a> {
         (la * za + lb * zb + lc * zc) / sum
     }
 
+    /// [`Locator::locate_working`]'s answer for natural neighbours, walking over the
+    /// triangles' records in `disks` (made on the way; the cavity search that follows reads
+    /// the same records) instead of the vertex and point arrays: the visibility walk of
+    /// [`crate::locate`] from the same start, crossing the first edge (in index order) that
+    /// has `q` strictly on its other side, with each orientation's sign taken from the float
+    /// determinant when it exceeds Shewchuk's stage-A bound `(3u + 16u²)(|l| + |r|)` (the
+    /// bound of [`crate::predicates`], as in [`Locator::locate_areas`]), else from the exact
+    /// [`orient2d`]. Ends in a triangle that contains `q` (closed), with `on_edge` exactly
+    /// the edges whose exact orientation is zero, or `None` when `q` is outside; past the
+    /// walk's step cap, the locator's own walk and scan decide.
+    ///
+    /// Called after [`DiskCache::begin`] and before the query tests anything, so making a
+    /// record here never evicts one the query has tested.
+    fn locate_by_records(&self, q: Point, hint: Option<u32>, disks: &mut DiskCache) -> Option<Location> {
+        const BOUND: f64 = (3.0 + 16.0 * U) * U;
+        let mut t = self.locator.walk_start(q, hint)?;
+        let cap = 2 * self.locator.num_triangles() + 8;
+        for _ in 0..cap {
+            let e = disks.walk_record(t, self);
+            let mut on_edge = [false; 3];
+            let mut next = NONE;
+            for i in 0..3 {
+                let (a, b) = (e.corners[i], e.corners[if i == 2 { 0 } else { i + 1 }]);
+                let l = (a[0] - q[0]) * (b[1] - q[1]);
+                let r = (a[1] - q[1]) * (b[0] - q[0]);
+                let d = l - r;
+                let bound = BOUND * (l.abs() + r.abs());
+                let sign = if d > bound {
+                    1.0
+                } else if -d > bound {
+                    -1.0
+                } else {
+                    orient2d(a, b, q)
+                };
+                if sign < 0.0 {
+                    next = i as u32;
+                    break;
+                }
+                on_edge[i] = sign == 0.0;
+            }
+            if next == NONE {
+                return Some(Location {
+                    triangle: t,
+                    on_edge,
+                });
+            }
+            let twin = e.twins[next as usize];
+            if twin == NONE {
+                return None;
+            }
+            t = twin / 3;
+        }
+        self.locator.locate_working(q, hint)
+    }
+
     /// Fills `scratch.cavity` with the triangles whose circumcircle has `q` strictly inside,
     /// starting from `start` (which contains `q`, not at a vertex, so it is one of them), and
     /// `scratch.boundary` with their cavity-boundary edges.
@@ -607,45 +750,39 @@ impl<'a> Interpolator<'a> {
     /// proof there), and only when those cannot tell, by the exact `incircle`. So the set is
     /// exactly the one exact `incircle > 0` defines.
     fn cavity(&self, q: Point, start: u32, scratch: &mut Scratch) {
-        let tris = self.locator.triangles;
-        let halfedges = self.locator.halfedges;
-        let corners = |t: u32| {
-            let base = 3 * t as usize;
-            [0, 1, 2].map(|j| self.locator.point(tris[base + j]))
-        };
         scratch.cavity.clear();
-        scratch.disks.begin();
-        let (_, offset) = scratch.disks.test(start, q, Some(true), corners);
+        let (_, record) = scratch.disks.test(start, q, Some(true), self);
         scratch.cavity.push(CavityTriangle {
             triangle: start,
+            record: record.unwrap_or_default(),
             boundary: 0,
             entered: 3,
-            offset: offset.unwrap_or_default(),
         });
         let mut k = 0;
         while k < scratch.cavity.len() {
-            let t = scratch.cavity[k].triangle as usize;
-            let entered = scratch.cavity[k].entered as usize;
+            let ct = scratch.cavity[k];
+            let twins = scratch.disks.record(ct.record).twins;
+            let entered = ct.entered as usize;
             let mut boundary = 0u8;
             for i in 0..3 {
                 if i == entered {
                     continue;
                 }
-                let twin = halfedges[3 * t + i];
+                let twin = twins[i];
                 if twin == NONE {
                     boundary |= 1 << i;
                     continue;
                 }
                 let u = twin / 3;
-                let (inside, first) = scratch.disks.test(u, q, None, corners);
+                let (inside, first) = scratch.disks.test(u, q, None, self);
                 if !inside {
                     boundary |= 1 << i;
-                } else if let Some(offset) = first {
+                } else if let Some(record) = first {
                     scratch.cavity.push(CavityTriangle {
                         triangle: u,
+                        record,
                         boundary: 0,
                         entered: (twin % 3) as u8,
-                        offset,
                     });
                 }
             }
@@ -707,37 +844,37 @@ impl<'a> Interpolator<'a> {
     /// adds, with `c` the circumcentre of `(q, pᵢ, pᵢ₊₁)`, `½ c × pᵢ₊₁` to vertex `i` and
     /// `½ pᵢ × c` to vertex `i + 1`. Every piece belongs to one vertex, so the value is
     /// `Σ piece·z / Σ piece` over all pieces, without grouping them by vertex first.
+    ///
+    /// A cavity triangle's three pieces sum to `½(Σᵢ (pᵢ₊₁ − pᵢ₋₁)) × C = 0`, so only the
+    /// boundary pieces count in `Σ piece`, and its part of `Σ piece·z` is
+    /// `(½ Σᵢ zᵢ(pᵢ₊₁ − pᵢ₋₁)) × C`, whose first factor (edge vectors are differences of
+    /// corners, the same relative to any origin) depends only on the triangle and is kept in
+    /// its record (`gradient`). Rounding: the factor is within `4u·½Σ|zᵢ||pᵢ₊₁ − pᵢ₋₁|` of
+    /// its true value (one rounding for each difference, product and sum), the cross product
+    /// adds `2u·|gradient||C|`, and `C = (p₀ − q) + o` carries `u(|p₀| + |o| + |C|)`: the
+    /// same scale, `u·|edges|·|C|·max|z|`, as the three pieces summed one by one, which the
+    /// accuracy statement of the module docs (and its unit test) covers.
     fn natural(&self, q: Point, scratch: &mut Scratch) -> f64 {
-        let tris = self.locator.triangles;
         let (mut total, mut weighted) = (0.0, 0.0);
         for ct in &scratch.cavity {
-            let base = 3 * ct.triangle as usize;
-            let vs = [tris[base], tris[base + 1], tris[base + 2]];
-            let p = vs.map(|v| {
-                let a = self.locator.point(v);
-                [a[0] - q[0], a[1] - q[1]]
-            });
-            let o = ct.offset;
-            let cc = [p[0][0] + o[0], p[0][1] + o[1]];
-            let mut piece = [0.0; 3];
-            for i in 0..3 {
-                let (next, prev) = (p[(i + 1) % 3], p[(i + 2) % 3]);
-                piece[i] = 0.5 * cross([next[0] - prev[0], next[1] - prev[1]], cc);
-            }
+            let e = scratch.disks.record(ct.record);
+            let p0 = [e.corners[0][0] - q[0], e.corners[0][1] - q[1]];
+            let cc = [p0[0] + e.offset[0], p0[1] + e.offset[1]];
+            weighted += cross(e.gradient, cc);
             let boundary = ct.boundary;
             if boundary != 0 {
+                let p = [p0, e.corners[1], e.corners[2]];
+                let p = [p[0], [p[1][0] - q[0], p[1][1] - q[1]], [p[2][0] - q[0], p[2][1] - q[1]]];
                 for i in 0..3 {
                     if boundary & (1 << i) != 0 {
-                        let (pu, pv) = (p[i], p[(i + 1) % 3]);
+                        let j = if i == 2 { 0 } else { i + 1 };
+                        let (pu, pv) = (p[i], p[j]);
                         let c = circumcentre_offset(pu, pv);
-                        piece[i] += 0.5 * cross(c, pv);
-                        piece[(i + 1) % 3] += 0.5 * cross(pu, c);
+                        let (au, av) = (0.5 * cross(c, pv), 0.5 * cross(pu, c));
+                        total += au + av;
+                        weighted += au * e.z[i] + av * e.z[j];
                     }
                 }
-            }
-            for i in 0..3 {
-                total += piece[i];
-                weighted += piece[i] * self.values[vs[i] as usize];
             }
         }
         weighted / total
@@ -1017,7 +1154,8 @@ mod tests {
             let base = 3 * ct.triangle as usize;
             let abs = [0, 1, 2].map(|j| interp.locator.point(tris[base + j]));
             let p = abs.map(|a| [a[0] - q[0], a[1] - q[1]]);
-            let cc = [p[0][0] + ct.offset[0], p[0][1] + ct.offset[1]];
+            let offset = scratch.disks.record(ct.record).offset;
+            let cc = [p[0][0] + offset[0], p[0][1] + offset[1]];
             let e_centre =
                 Disk::enclosing(abs[0], abs[1], abs[2]).map_or(f64::INFINITY, |d| d.slack);
             for i in 0..3 {
@@ -1025,7 +1163,7 @@ mod tests {
                 let edge = norm([next[0] - prev[0], next[1] - prev[1]]);
                 scale += 0.5
                     * edge
-                    * (f64::EPSILON * (norm(cc) + norm(p[0]) + norm(ct.offset)) + e_centre);
+                    * (f64::EPSILON * (norm(cc) + norm(p[0]) + norm(offset)) + e_centre);
                 if ct.boundary & (1 << i) != 0 {
                     let (pu, pv) = (p[i], p[(i + 1) % 3]);
                     let c = circumcentre_offset(pu, pv);
@@ -1063,6 +1201,7 @@ mod tests {
                 if at_vertex {
                     continue;
                 }
+                scratch.disks.begin();
                 interp.cavity(q, loc.triangle, &mut scratch);
                 let mut fast: Vec<u32> = scratch.cavity.iter().map(|c| c.triangle).collect();
                 let mut reference = interp.cavity_reference(q, loc.triangle);

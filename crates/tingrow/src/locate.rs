@@ -185,6 +185,16 @@ impl<'a> Locator<'a> {
         }
     }
 
+    /// Where a walk for `q` starts ([`Locator::start`]), or `None` when `q` is outside the
+    /// points' box (or NaN) or there are no triangles: then it is outside the triangulation.
+    #[inline]
+    pub(crate) fn walk_start(&self, q: Point, hint: Option<u32>) -> Option<u32> {
+        if !self.bbox.contains(q) || self.triangles.is_empty() {
+            return None;
+        }
+        Some(self.start(q, hint))
+    }
+
     /// The walk's start: the hint (the previous query's triangle) is a good start only near
     /// q: raster-ordered queries walk a step from it, random ones would walk O(√n) steps. It
     /// is used when its first vertex is within two grid cells of q each way (a float test:

@@ -195,7 +195,7 @@ impl RasterGrid {
         // for natural neighbours, in the interpolator's per-thread circumdisk cache): each
         // triangle is loaded about once per band instead of once per row. Each query's value
         // does not depend on the order.
-        const BAND: u32 = 8;
+        const BAND: u32 = 32;
         let band_order = |emit: &mut dyn FnMut(u32, u32)| {
             let mut r0 = first_row;
             while r0 < first_row + rows {
