@@ -21,9 +21,8 @@ fn main() {
         .collect();
     let tri = tingrow::triangulate(&points).unwrap();
     let interp = Interpolator::new(tingrow::Locator::new(&points, &tri), &z).unwrap();
-    let fold = |f: fn(f64, f64) -> f64, k: usize, init: f64| {
-        points.iter().map(|p| p[k]).fold(init, f)
-    };
+    let fold =
+        |f: fn(f64, f64) -> f64, k: usize, init: f64| points.iter().map(|p| p[k]).fold(init, f);
     let data = [
         fold(f64::min, 0, f64::INFINITY),
         fold(f64::min, 1, f64::INFINITY),

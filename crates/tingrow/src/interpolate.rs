@@ -14,11 +14,13 @@
 //!   whose circumcircle has `q` strictly inside, found by exact `incircle` signs from the
 //!   containing triangle across edges (the cavity is connected and star-shaped from `q`;
 //!   triangles with `q` exactly on their circumcircle steal no area, so leaving them out does
-//!   not change any coordinate). Each triangle next to the cavity is tested once a query;
-//!   most tests are decided by the float thresholds of its circumdisk
-//!   ([`crate::geometry::Disk::enclosing_with_inner`], conservative both ways, proof there),
-//!   kept with its circumcentre in a small per-thread cache (`DiskCache`) so that nearby
-//!   queries set a triangle up once; the rest by the exact `incircle`. The set is exactly
+//!   not change any coordinate). Each triangle next to the cavity is tested once a query
+//!   (twice when it borders two cavity triangles); most tests are decided by the float
+//!   thresholds of its circumdisk ([`crate::geometry::Disk::enclosing_with_inner`],
+//!   conservative both ways, proof there), kept in a per-thread cache of triangle records
+//!   (`DiskCache`: corners, values, neighbours, circumcentre, thresholds, 160 bytes each)
+//!   so that nearby queries set a triangle up once; the rest by the exact `incircle`. The
+//!   walk that finds the containing triangle reads the same records. The set is exactly
 //!   the one `incircle > 0` defines (tested against the plain search in the unit tests).
 //!   The Sibson coordinate of a neighbour `p` is the area `q`'s new Voronoi cell takes from
 //!   `p`'s cell, divided by the cell's area. Those areas are computed in `f64` from
@@ -27,7 +29,9 @@
 //!   edge adds, with `c` the circumcentre of `(q, u, v)`, `½ c × v` to `u` and `½ u × c` to
 //!   `v` (shoelace pieces of the stolen polygons, split at points that lie on the same
 //!   Voronoi edge, so no neighbour order is needed; each piece belongs to one neighbour, so
-//!   the value `Σ piece·z / Σ piece` needs no grouping by neighbour). **Accuracy**: the
+//!   the value `Σ piece·z / Σ piece` needs no grouping by neighbour; a cavity triangle's
+//!   pieces sum to zero, and their `Σ piece·z` is one cross product with a per-triangle
+//!   vector, see [`Interpolator::natural`]). **Accuracy**: the
 //!   neighbours are exact; the value carries the rounding of the circumcentres and of the
 //!   sum: an absolute error of about `(u·Σ|cross-product operands| + Σ_T e_T·|edges of T|) /
 //!   area · max|z|`, where `e_T` is the error of `T`'s float circumcentre (a few units of
@@ -130,11 +134,23 @@ struct CavityTriangle {
     entered: u8,
 }
 
+impl Scratch {
+    /// Scratch space for `n` queries: a record cache of up to `2^DISK_CACHE_BITS` entries,
+    /// smaller for few queries (a single query's cavity needs a dozen records, not 320 KiB).
+    fn for_queries(n: usize) -> Scratch {
+        let bits = (usize::BITS - n.leading_zeros() + 2).clamp(4, DISK_CACHE_BITS);
+        Scratch {
+            cavity: Vec::new(),
+            disks: DiskCache::new(bits),
+        }
+    }
+}
+
 impl Default for Scratch {
     fn default() -> Self {
         Scratch {
             cavity: Vec::new(),
-            disks: DiskCache::new(),
+            disks: DiskCache::new(DISK_CACHE_BITS),
         }
     }
 }
@@ -158,6 +174,8 @@ impl Default for Scratch {
 /// [`crate::RasterGrid::fill_rows`]).
 struct DiskCache {
     entries: Box<[DiskEntry]>,
+    /// `32 − log₂(entries)`: a triangle's slot is the top bits of its hash.
+    shift: u32,
     stamp: u32,
     overflow: Vec<DiskEntry>,
     overflow_index: rustc_hash::FxHashMap<u32, u32>,
@@ -278,8 +296,10 @@ impl DiskEntry {
 }
 
 impl DiskCache {
-    fn new() -> DiskCache {
+    /// A cache of `2^bits` entries (`bits ≤ DISK_CACHE_BITS`).
+    fn new(bits: u32) -> DiskCache {
         DiskCache {
+            shift: 32 - bits.min(DISK_CACHE_BITS),
             // Allocated by the first query that searches a cavity (`begin`).
             entries: Box::default(),
             stamp: 0,
@@ -289,8 +309,8 @@ impl DiskCache {
     }
 
     #[inline]
-    fn slot(t: u32) -> usize {
-        (t.wrapping_mul(0x9E37_79B1) >> (32 - DISK_CACHE_BITS)) as usize
+    fn slot(&self, t: u32) -> usize {
+        (t.wrapping_mul(0x9E37_79B1) >> self.shift) as usize
     }
 
     /// The record `test` returned: a slot of the cache, or past them, an overflow record.
@@ -307,7 +327,8 @@ impl DiskCache {
     /// walk that precedes a query's tests ([`Interpolator::locate_by_records`]).
     #[inline(always)]
     fn walk_record(&mut self, t: u32, interp: &Interpolator<'_>) -> &DiskEntry {
-        let e = &mut self.entries[DiskCache::slot(t)];
+        let slot = self.slot(t);
+        let e = &mut self.entries[slot];
         debug_assert!(e.stamp != self.stamp || e.triangle == t);
         if e.triangle != t {
             e.fill(t, interp);
@@ -318,7 +339,7 @@ impl DiskCache {
     /// Starts a query: nothing is tested yet.
     fn begin(&mut self) {
         if self.entries.is_empty() {
-            self.entries = vec![DiskEntry::EMPTY; DISK_CACHE_LEN as usize].into_boxed_slice();
+            self.entries = vec![DiskEntry::EMPTY; 1 << (32 - self.shift)].into_boxed_slice();
         }
         if self.stamp == u32::MAX {
             for e in self.entries.iter_mut() {
@@ -350,7 +371,7 @@ impl DiskCache {
         interp: &Interpolator<'_>,
     ) -> (bool, Option<u32>) {
         let stamp = self.stamp;
-        let slot = DiskCache::slot(t);
+        let slot = self.slot(t);
         let e = &mut self.entries[slot];
         if e.triangle != t {
             if e.stamp == stamp {
@@ -485,7 +506,7 @@ impl<'a> Interpolator<'a> {
 
     fn run_serial(&self, queries: &[[f64; 2]], method: Method, out: &mut [f64]) {
         let mut hint = None;
-        let mut scratch = Scratch::default();
+        let mut scratch = Scratch::for_queries(queries.len());
         for (slot, &q) in out.iter_mut().zip(queries) {
             *slot = self.value_at(q, method, &mut hint, &mut scratch);
         }
@@ -493,7 +514,7 @@ impl<'a> Interpolator<'a> {
 
     /// The interpolated value at one query (NaN outside).
     pub fn value(&self, q: [f64; 2], method: Method) -> f64 {
-        self.value_at(q, method, &mut None, &mut Scratch::default())
+        self.value_at(q, method, &mut None, &mut Scratch::for_queries(1))
     }
 
     fn value_at(
@@ -699,7 +720,12 @@ impl<'a> Interpolator<'a> {
     ///
     /// Called after [`DiskCache::begin`] and before the query tests anything, so making a
     /// record here never evicts one the query has tested.
-    fn locate_by_records(&self, q: Point, hint: Option<u32>, disks: &mut DiskCache) -> Option<Location> {
+    fn locate_by_records(
+        &self,
+        q: Point,
+        hint: Option<u32>,
+        disks: &mut DiskCache,
+    ) -> Option<Location> {
         const BOUND: f64 = (3.0 + 16.0 * U) * U;
         let mut t = self.locator.walk_start(q, hint)?;
         let cap = 2 * self.locator.num_triangles() + 8;
@@ -864,7 +890,11 @@ impl<'a> Interpolator<'a> {
             let boundary = ct.boundary;
             if boundary != 0 {
                 let p = [p0, e.corners[1], e.corners[2]];
-                let p = [p[0], [p[1][0] - q[0], p[1][1] - q[1]], [p[2][0] - q[0], p[2][1] - q[1]]];
+                let p = [
+                    p[0],
+                    [p[1][0] - q[0], p[1][1] - q[1]],
+                    [p[2][0] - q[0], p[2][1] - q[1]],
+                ];
                 for i in 0..3 {
                     if boundary & (1 << i) != 0 {
                         let j = if i == 2 { 0 } else { i + 1 };
@@ -1161,9 +1191,8 @@ mod tests {
             for i in 0..3 {
                 let (next, prev) = (p[(i + 1) % 3], p[(i + 2) % 3]);
                 let edge = norm([next[0] - prev[0], next[1] - prev[1]]);
-                scale += 0.5
-                    * edge
-                    * (f64::EPSILON * (norm(cc) + norm(p[0]) + norm(offset)) + e_centre);
+                scale +=
+                    0.5 * edge * (f64::EPSILON * (norm(cc) + norm(p[0]) + norm(offset)) + e_centre);
                 if ct.boundary & (1 << i) != 0 {
                     let (pu, pv) = (p[i], p[(i + 1) % 3]);
                     let c = circumcentre_offset(pu, pv);
