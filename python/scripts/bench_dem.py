@@ -3,7 +3,7 @@ GDAL's `gdal_grid -a linear`, startinpy's interpolation given its own TIN, and s
 LinearNDInterpolator given the same Delaunay. One thread everywhere. Prints a Markdown
 section for BENCHMARKS.md.
 
-    .venv/bin/python python/scripts/bench_dem.py [--repeats 3] [--skip-gdal]
+    .venv/bin/python python/scripts/bench_dem.py [--repeats 3] [--skip-gdal] [--skip-scipy]
 
 Needs the release CLI (target/release/tingrow), the tingrow wheel in the venv, and
 Debian's gdal-bin (`apt-get install -y gdal-bin`) for gdal_grid.
@@ -225,17 +225,19 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--skip-gdal", action="store_true")
+    ap.add_argument("--skip-scipy", action="store_true", help="leave out the 1M random queries against scipy")
     ap.add_argument("--write", action="store_true", help="replace the bench-dem section of BENCHMARKS.md")
     args = ap.parse_args()
     lines = ["## DEM and interpolation (issue 10)", ""]
-    lines.append(f"Machine: {platform.machine()}, {os.cpu_count()} cores (shared), {platform.platform()}; command: `.venv/bin/python python/scripts/bench_dem.py --repeats {args.repeats}`.")
+    lines.append(f"Machine: {platform.machine()}, {os.cpu_count()} cores (shared), {platform.platform()}; command: `.venv/bin/python python/scripts/bench_dem.py --repeats {args.repeats}{' --skip-scipy' if args.skip_scipy else ''}`.")
     with tempfile.TemporaryDirectory() as d:
         tmp = Path(d)
         bench_input("Delft sample (data/lidar_delft_small)", SAMPLE, "0.5", args.repeats, tmp, args.skip_gdal, lines)
         tile = tmp / "tile.laz"
         subprocess.run([TINGROW, "generate", "-o", tile, "--n", "1000000", "-q"], check=True)
         bench_input("LiDAR-like tile (tingrow generate, 1M)", tile, "0.5", args.repeats, tmp, args.skip_gdal, lines)
-    bench_scipy(lines)
+    if not args.skip_scipy:
+        bench_scipy(lines)
     flush(lines)
     text = "\n".join(lines)
     if args.write:
