@@ -13,6 +13,7 @@ use tingrow_io::{Crs, IoError, PointCloud, ReadOptions};
 
 use crate::grid::Grid;
 use crate::hull::StreamingHull;
+use crate::lines::Lines;
 use crate::StreamError;
 
 /// One point in a chunk file: x, y, z (`f64`), input file number and point number (`u32`,
@@ -192,6 +193,7 @@ pub(crate) fn bucket(
     grid: &Grid,
     dir: &Path,
     budget: u64,
+    mut lines: Option<&mut Lines>,
     control: &dyn Control,
 ) -> Result<Bucketed, StreamError> {
     let mut buffers = Buffers {
@@ -236,9 +238,13 @@ pub(crate) fn bucket(
                 b[2].max(p[0]),
                 b[3].max(p[1]),
             ];
+            let mut z = cloud.z[i];
+            if let Some(lines) = lines.as_deref_mut() {
+                lines.meet(p, &mut z);
+            }
             let r = Rec {
                 xy: p,
-                z: cloud.z[i],
+                z,
                 file: fi as u32,
                 point: i as u32,
                 class: cloud.classification.as_ref().map_or(0, |c| c[i]),
@@ -253,8 +259,28 @@ pub(crate) fn bucket(
             return Err(StreamError::Core(tingrow::Error::Cancelled));
         }
     }
-    buffers.flush()?;
     let all = tingrow_io::concatenate(stubs)?;
+    if let Some(lines) = lines {
+        // Breakline vertices that met no point: records of one more "file" after the inputs.
+        let added = lines.added(paths.len() as u32, all.has_z)?;
+        let xy: Vec<[f64; 2]> = added.iter().map(|r| r.xy).collect();
+        for r in &added {
+            let p = r.xy;
+            let (cx, cy) = grid.chunk_of(p);
+            let id = grid.chunk_id(cx, cy);
+            counts[id] += 1;
+            b = [
+                b[0].min(p[0]),
+                b[1].min(p[1]),
+                b[2].max(p[0]),
+                b[3].max(p[1]),
+            ];
+            buffers.push(id, r)?;
+        }
+        points += added.len() as u64;
+        hull.add(&xy);
+    }
+    buffers.flush()?;
     Ok(Bucketed {
         counts,
         domain: (points > 0).then(|| Rect::new([b[0], b[1]], [b[2], b[3]])),

@@ -99,6 +99,12 @@ pub fn prepare<P: AsRef<Path>>(
             "tile_size: {size} is not a positive length"
         )));
     }
+    if options.breaklines.is_some() {
+        // The job folder does not carry the segments yet; a tile task could not load them.
+        return Err(StreamError::Options(
+            "breaklines: the distributed run makes Delaunay TINs only (stream with tingrow triangulate --tile-size --breaklines)".into(),
+        ));
+    }
     let paths = tingrow_io::expand_inputs(inputs)?;
     if paths.is_empty() {
         return Err(StreamError::Options("no input".into()));
@@ -128,7 +134,7 @@ fn prepare_in(
 ) -> Result<Prepared, StreamError> {
     let (extent, n_est) = bucket::estimate(paths, read, control)?;
     let plan = Plan::new(options, extent, n_est);
-    let b = bucket::bucket(paths, read, &plan.grid, chunks, plan.bucket_budget, control)?;
+    let b = bucket::bucket(paths, read, &plan.grid, chunks, plan.bucket_budget, None, control)?;
     // The same refusals as the single-process run, before any tile is started.
     Sweep::new(&plan, &b, chunks, options)?;
     let crs = options.crs.clone().or_else(|| b.crs.clone());

@@ -40,6 +40,7 @@ pub mod check;
 mod grid;
 mod hull;
 pub mod job;
+mod lines;
 mod sink;
 mod tiles;
 
@@ -76,6 +77,9 @@ pub struct StreamOptions {
     pub crs: Option<Crs>,
     /// Points a chunk should hold (the halo is one ring of chunks).
     pub chunk_points: usize,
+    /// Breaklines: the constrained Delaunay triangulation of the points and these segments
+    /// (their vertices join the points; see the crate documentation).
+    pub breaklines: Option<std::sync::Arc<tingrow_io::Breaklines>>,
 }
 
 impl Default for StreamOptions {
@@ -88,6 +92,7 @@ impl Default for StreamOptions {
             max_edge: None,
             crs: None,
             chunk_points: 4096,
+            breaklines: None,
         }
     }
 }
@@ -119,6 +124,10 @@ impl StreamOptions {
     }
     pub fn chunk_points(mut self, k: usize) -> Self {
         self.chunk_points = k;
+        self
+    }
+    pub fn breaklines(mut self, lines: Option<std::sync::Arc<tingrow_io::Breaklines>>) -> Self {
+        self.breaklines = lines;
         self
     }
 }
@@ -306,16 +315,32 @@ pub fn triangulate<P: AsRef<Path>>(
         )
     })?;
     let t1 = Instant::now();
+    let mut lines = match &options.breaklines {
+        Some(b) => Some(lines::Lines::new(b)?),
+        None => None,
+    };
     let bucketed = bucket::bucket(
         &paths,
         read,
         &plan.grid,
         temp.path(),
         plan.bucket_budget,
+        lines.as_mut(),
         control,
     )?;
+    if let Some(l) = lines.as_mut() {
+        l.index(&plan.grid);
+    }
     let t_bucket = t1.elapsed().as_secs_f64();
-    let mut summary = tiles::run(&plan, &bucketed, temp.path(), options, output, control)?;
+    let mut summary = tiles::run(
+        &plan,
+        &bucketed,
+        temp.path(),
+        options,
+        lines.as_ref(),
+        output,
+        control,
+    )?;
     let s = &mut summary.stats;
     s.files = paths.len();
     s.seconds[0] = t_estimate;

@@ -6,12 +6,13 @@ use std::time::Instant;
 
 use rustc_hash::{FxHashMap, FxHashSet};
 use tingrow::predicates::lex_less;
-use tingrow::region::{triangulate_region, Rect, Seed};
+use tingrow::region::{triangulate_region, triangulate_region_constrained, Rect, Seed};
 use tingrow::{Control, Duplicates, NONE};
 
 use crate::bucket::{read_chunk, Bucketed, Rec};
 use crate::grid::Grid;
-use crate::hull::{key, HullNeighbours};
+use crate::hull::{key, HullNeighbours, Key};
+use crate::lines::Lines;
 use crate::sink::{write_tile, Layout, MeshSink};
 use crate::{
     Output, StreamError, StreamOptions, StreamStats, StreamSummary, FILE_BYTES_PER_POINT,
@@ -140,6 +141,8 @@ pub(crate) struct Sweep<'a> {
     /// The whole set's hull vertices as window records.
     extras: Vec<Rec>,
     policy: Duplicates,
+    /// The breaklines, when the TIN is constrained.
+    lines: Option<&'a Lines>,
     pub stats: StreamStats,
 }
 
@@ -185,8 +188,15 @@ impl<'a> Sweep<'a> {
             hull,
             extras: b.hull.records(),
             policy: options.duplicates,
+            lines: None,
             stats,
         })
+    }
+
+    /// The sweep of a constrained TIN with the segments of `lines`.
+    pub fn with_lines(mut self, lines: Option<&'a Lines>) -> Sweep<'a> {
+        self.lines = lines;
+        self
     }
 
     /// Whether tile `(cx0..cx1, cy0..cy1)` (chunk ranges) holds chunk `(cx, cy)`.
@@ -230,6 +240,68 @@ impl<'a> Sweep<'a> {
         true
     }
 
+    /// The segments a window loads, into `segments`, and their endpoints outside the window's
+    /// chunks as added records ([`EXTRA`]) in `records`.
+    ///
+    /// **Which segments, and why that is enough.** The window loads every segment registered
+    /// in a chunk of `B`, the rectangle of chunk columns and rows its chunks span (empty
+    /// chunks included; [`Lines::index`] registers a segment in every chunk it may meet). A
+    /// triangle `t` written by a tile is final by one of two tests: its circumdisk `D`
+    /// clipped to the domain lies in the tile-and-ring rectangle `R ⊂ B`, or no point-holding
+    /// chunk outside the window meets `D`. Either way each vertex of `t` is in a chunk of the
+    /// window (a vertex is a point of a point-holding chunk, inside `D`), so `t`, the convex
+    /// hull of its vertices, lies in `B`'s closed box and in the domain; a segment meeting
+    /// `t`'s interior meets it in a chunk of `B`, where it is registered: every segment that
+    /// can cross `t` was loaded. Every point inside `D` was loaded (the point test, as
+    /// without segments), and one the loaded CDT found hidden behind a loaded segment is
+    /// hidden in the whole set too. So `t` is a triangle of the whole CDT
+    /// ([`tingrow::region::triangulate_region_constrained`] has the argument). A segment
+    /// passing through an unloaded point (split there only in the whole CDT) or ending far
+    /// away only changes triangles whose disk reaches an unloaded point-holding chunk: never
+    /// final here. The endpoints outside the window are "possibly more" points for `region`
+    /// (like the hull vertices); their chunks hold points (the vertex's own record), so no
+    /// triangle whose disk reaches them is final, and widening works as without segments: at
+    /// the whole set every triangle is final.
+    fn window_segments(
+        &self,
+        lines: &Lines,
+        ids: &[usize],
+        window: &FxHashSet<usize>,
+        segments: &mut Vec<u32>,
+        records: &mut Vec<Rec>,
+    ) {
+        let g = &self.plan.grid;
+        let (mut x, mut y) = ((usize::MAX, 0), (usize::MAX, 0));
+        for &id in ids {
+            let (cx, cy) = (id % g.nx(), id / g.nx());
+            x = (x.0.min(cx), x.1.max(cx + 1));
+            y = (y.0.min(cy), y.1.max(cy + 1));
+        }
+        if x.0 == usize::MAX {
+            segments.clear();
+            return;
+        }
+        lines.in_chunks(g, x, y, segments);
+        let mut seen: FxHashSet<Key> = FxHashSet::default();
+        for &s in segments.iter() {
+            for v in lines.segments[s as usize] {
+                let p = lines.xy(v);
+                let (cx, cy) = g.chunk_of(p);
+                if window.contains(&g.chunk_id(cx, cy)) || !seen.insert(key(p)) {
+                    continue;
+                }
+                records.push(Rec {
+                    xy: p,
+                    z: 0.0,
+                    file: EXTRA,
+                    point: 0,
+                    class: 0,
+                    intensity: 0,
+                });
+            }
+        }
+    }
+
     /// Grows tile `(tx, ty)` until its window is complete; `None` if it has no points.
     ///
     /// The window is a set of chunks (not always a rectangle: a corner tile needs the strips
@@ -253,6 +325,7 @@ impl<'a> Sweep<'a> {
         add_rect(&mut window, rx, ry, g, &self.b.counts);
         let mut records = Vec::new();
         let mut more: Vec<usize> = Vec::new();
+        let mut segments: Vec<u32> = Vec::new();
         let mut with_extras = false;
         loop {
             records.clear();
@@ -273,12 +346,22 @@ impl<'a> Sweep<'a> {
             if !full && with_extras {
                 records.extend(self.extras.iter().copied());
             }
+            if let Some(lines) = self.lines {
+                self.window_segments(lines, &ids, &window, &mut segments, &mut records);
+            }
             let (reps, duplicates) = distinct(&records, self.policy);
             self.stats.peak_window_points = self.stats.peak_window_points.max(records.len() as u64);
             self.stats.windows += 1;
             let xy: Vec<[f64; 2]> = reps.iter().map(|r| r.xy).collect();
             let region = g.loaded_box(rx, ry, &self.domain);
-            let part = match triangulate_region(&xy, &region, &self.domain, Seed::Hull) {
+            let result = match self.lines {
+                None => triangulate_region(&xy, &region, &self.domain, Seed::Hull),
+                Some(lines) => {
+                    let pairs = constraint_pairs(lines, &segments, &reps)?;
+                    triangulate_region_constrained(&xy, &pairs, &region, &self.domain, Seed::Hull)
+                }
+            };
+            let part = match result {
                 Ok(p) => p,
                 Err(tingrow::Error::TooFewPoints { .. } | tingrow::Error::AllCollinear { .. })
                     if !full =>
@@ -398,6 +481,40 @@ impl<'a> Sweep<'a> {
 
 type Span = (usize, usize);
 
+/// The window's segments as pairs of indices into its distinct points `reps` (every endpoint
+/// is one: loaded with its chunk, or added by [`Sweep::window_segments`]).
+fn constraint_pairs(
+    lines: &Lines,
+    segments: &[u32],
+    reps: &[Rec],
+) -> Result<Vec<[u32; 2]>, StreamError> {
+    let mut at: FxHashMap<Key, u32> = FxHashMap::default();
+    for &s in segments {
+        for v in lines.segments[s as usize] {
+            at.insert(key(lines.xy(v)), NONE);
+        }
+    }
+    for (i, r) in reps.iter().enumerate() {
+        if let Some(slot) = at.get_mut(&key(r.xy)) {
+            *slot = i as u32;
+        }
+    }
+    segments
+        .iter()
+        .map(|&s| {
+            let [a, b] = lines.segments[s as usize];
+            let (ia, ib) = (at[&key(lines.xy(a))], at[&key(lines.xy(b))]);
+            if ia == NONE || ib == NONE {
+                return Err(StreamError::Core(tingrow::Error::Internal {
+                    algorithm: tingrow::Algorithm::Growth,
+                    invariant: tingrow::Invariant::ConstraintWalk { a, b },
+                }));
+            }
+            Ok([ia, ib])
+        })
+        .collect()
+}
+
 /// Adds the point-holding chunks of a rectangle of chunks to a window.
 fn add_rect(window: &mut FxHashSet<usize>, x: Span, y: Span, g: &Grid, counts: &[u64]) {
     for cy in y.0..y.1 {
@@ -495,6 +612,7 @@ pub(crate) fn run(
     b: &Bucketed,
     dir: &Path,
     options: &StreamOptions,
+    lines: Option<&Lines>,
     output: &Output,
     control: &dyn Control,
 ) -> Result<StreamSummary, StreamError> {
@@ -506,7 +624,7 @@ pub(crate) fn run(
         intensity: b.intensity,
         crs: crs.clone(),
     };
-    let mut sweep = Sweep::new(plan, b, dir, options)?;
+    let mut sweep = Sweep::new(plan, b, dir, options)?.with_lines(lines);
     let t0 = Instant::now();
     let mut sink = match output {
         Output::Mesh(_) => Some(MeshSink::new(dir, b.has_z)?),

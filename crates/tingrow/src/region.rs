@@ -95,6 +95,50 @@ pub fn triangulate_region(
     domain: &Rect,
     seed: Seed,
 ) -> Result<RegionTriangulation, Error> {
+    region_run(loaded, &[], region, domain, seed)
+}
+
+/// [`triangulate_region`] with constraint segments: the constrained Delaunay triangulation
+/// (CDT) of the `loaded` points and `constraints` (index pairs into `loaded`, as
+/// [`TriangulationBuilder::constraints`](crate::TriangulationBuilder::constraints) takes them;
+/// crossing segments are [`Error::ConstraintsCross`]), with the triangles that are final for
+/// the CDT of the whole set and all its segments.
+///
+/// The caller's contract grows by one clause: `loaded` holds every point of the whole set in
+/// the closed rectangle `region` (and possibly more), and `constraints` holds **every segment
+/// of the whole set that meets `region`** (and possibly more, each with both endpoints
+/// loaded, wherever they lie).
+///
+/// **Why the same finality test is sound.** A triangle `t` is in the CDT of points `P` and
+/// segments `S` iff its interior meets no segment of `S` and no point of `P` visible from its
+/// interior (no segment of `S` crossing between them) lies inside its circumcircle — under
+/// the one perturbed incircle, which makes the CDT unique (Chew 1989, "Constrained Delaunay
+/// triangulations", Algorithmica 4:97–108; the perturbation as in [`crate::constrain`]). Let
+/// `t` be a triangle of the loaded CDT whose closed circumdisk `D`, clipped to the domain,
+/// lies inside `region`. Then `t ⊂ D ∩ domain ⊂ region`, so every segment of `S` meeting `t`'s
+/// interior meets `region` and was loaded: none crosses `t`. Every point of `P` inside `D` is
+/// in the domain, hence in `region`, hence loaded; the loaded CDT found each of them invisible
+/// from `t` behind a loaded segment, and that segment blocks it in `S` too (more segments only
+/// hide more). So `t` is a triangle of the CDT of `P` and `S`. (A segment through an unloaded
+/// point is split there only in the whole CDT; as a set it is the same, and the point is
+/// outside every final disk.)
+pub fn triangulate_region_constrained(
+    loaded: &[[f64; 2]],
+    constraints: &[[u32; 2]],
+    region: &Rect,
+    domain: &Rect,
+    seed: Seed,
+) -> Result<RegionTriangulation, Error> {
+    region_run(loaded, constraints, region, domain, seed)
+}
+
+fn region_run(
+    loaded: &[[f64; 2]],
+    constraints: &[[u32; 2]],
+    region: &Rect,
+    domain: &Rect,
+    seed: Seed,
+) -> Result<RegionTriangulation, Error> {
     let set = PointSet::new(loaded)?;
     let e = set.scale_exponent();
     let working: Vec<Point> = set.working_coords().to_vec();
@@ -102,7 +146,11 @@ pub fn triangulate_region(
         Seed::Hull => None,
         Seed::Edge(a, b) => Some((a, b)),
     };
-    let triangulation = crate::pipeline::run(set, &RunOptions::default(), seed)?;
+    let options = RunOptions {
+        constraints,
+        ..RunOptions::default()
+    };
+    let triangulation = crate::pipeline::run(set, &options, seed)?;
     let sc = |r: &Rect| {
         Rect::new(
             [scale(r.min[0], e), scale(r.min[1], e)],

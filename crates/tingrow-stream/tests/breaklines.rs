@@ -1,0 +1,311 @@
+//! The streaming engine with breaklines against the in-memory constrained Delaunay
+//! triangulation: the one streamed mesh and the tiled output are exactly the in-memory CDT's
+//! triangle set (as coordinate triples) on LiDAR-like points with a street grid, closed rings,
+//! a long diagonal crossing many tiles (longer than a tile), a line through input points and
+//! lines whose vertices are input points; the result passes the exact constrained validator;
+//! seam vertices agree between tiles; the vertex rule (a line vertex at a point gives it the
+//! line's z, other vertices are added) holds; crossing lines and 2-D vertices off the points
+//! are typed errors that leave no file.
+
+use std::collections::{BTreeSet, HashMap};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use tingrow_io::{Breaklines, PointCloud, ReadOptions};
+use tingrow_stream::{triangulate, Output, StreamError};
+
+mod common;
+use common::*;
+
+const OX: f64 = 85_000.0;
+const OY: f64 = 447_000.0;
+
+/// A street grid over the left half (vertices every 25 m and at every crossing, so streets
+/// meet only at shared vertices), square and octagonal rings inside the blocks, one long
+/// diagonal over the right half (longer than a tile), and a line from point `a` to point `b`
+/// of the cloud (through every point exactly between them on a horizontal line).
+fn lines(pts: &[[f64; 2]]) -> Breaklines {
+    let mut b = Breaklines::default();
+    let z = |x: f64, y: f64| 1.0 + (x - OX) * 0.001 + (y - OY) * 0.002;
+    let v = |x: f64, y: f64| [OX + x, OY + y, z(OX + x, OY + y)];
+    let streets = [50.0, 150.0, 250.0, 350.0, 450.0];
+    for &s in &streets {
+        let along: Vec<f64> = (0..=20).map(|i| 25.0 * i as f64).collect();
+        b.add_line(&along.iter().map(|&t| v(s, t)).collect::<Vec<_>>(), false);
+        b.add_line(&along.iter().map(|&t| v(t, s)).collect::<Vec<_>>(), false);
+    }
+    for bx in 0..4 {
+        for by in 0..4 {
+            let (cx, cy) = (100.0 + 100.0 * bx as f64, 100.0 + 100.0 * by as f64);
+            if (bx + by) % 2 == 0 {
+                let r = 30.0;
+                let ring = [
+                    v(cx - r, cy - r),
+                    v(cx + r, cy - r),
+                    v(cx + r, cy + r),
+                    v(cx - r, cy + r),
+                ];
+                b.add_line(&ring, true);
+            } else {
+                let ring: Vec<[f64; 3]> = (0..8)
+                    .map(|k| {
+                        let a = k as f64 * std::f64::consts::FRAC_PI_4;
+                        v(cx + 35.0 * a.cos(), cy + 35.0 * a.sin())
+                    })
+                    .collect();
+                b.add_line(&ring, true);
+            }
+        }
+    }
+    // The diagonal: two vertices, 600 m apart, over several tiles.
+    b.add_line(&[v(560.0, 20.0), v(980.0, 450.0)], false);
+    // A line from the first to the last point of the row `with_row` adds to the cloud
+    // (through the other points of the row).
+    let row: Vec<&[f64; 2]> = pts.iter().filter(|p| p[1] == OY + 700.25).collect();
+    assert!(row.len() >= 3, "a line through points");
+    let (a, c) = (row[0], row[row.len() - 1]);
+    b.add_line(&[[a[0], a[1], 5.0], [c[0], c[1], 6.0]], false);
+    b
+}
+
+/// `pts` and a row of points at y = 700.25 (exactly) from x = 610 to 950.
+fn with_row(mut pts: Vec<[f64; 2]>) -> Vec<[f64; 2]> {
+    pts.extend((0..=17).map(|k| [OX + 610.0 + 20.0 * k as f64, OY + 700.25]));
+    pts
+}
+
+/// The in-memory CDT of the inputs and the lines, joined by the CLI's rule: the triangle set
+/// as coordinate triples, and the expected z of each line vertex location.
+fn in_memory(paths: &[PathBuf], b: &Breaklines) -> (BTreeSet<TriKey>, HashMap<Key, f64>) {
+    let cloud =
+        tingrow_io::read_points_many(paths, &ReadOptions::default(), &tingrow::NoControl).unwrap();
+    let mut xy = cloud.xy.clone();
+    let mut first: HashMap<Key, u32> = HashMap::new();
+    for (i, &p) in xy.iter().enumerate() {
+        first.entry(key(p)).or_insert(i as u32);
+    }
+    let mut z = HashMap::new();
+    let vertex: Vec<u32> = b
+        .xyz
+        .iter()
+        .map(|&[x, y, vz]| {
+            z.insert(key([x, y]), vz);
+            *first.entry(key([x, y])).or_insert_with(|| {
+                xy.push([x, y]);
+                (xy.len() - 1) as u32
+            })
+        })
+        .collect();
+    let segments: Vec<[u32; 2]> = b
+        .segments
+        .iter()
+        .map(|s| [vertex[s[0] as usize], vertex[s[1] as usize]])
+        .collect();
+    let tri = tingrow::Triangulation::builder()
+        .constraints(&segments)
+        .build(&xy)
+        .unwrap();
+    assert!(tingrow::check_constrained_flat(&xy, &tri.triangles, &segments).is_valid());
+    let set = tri
+        .triangle_iter()
+        .map(|t| tri_key(t.map(|v| xy[v as usize])))
+        .collect();
+    (set, z)
+}
+
+/// Checks one streamed PLY's vertices (a point's source and z, or a line vertex's) and returns
+/// its triangles.
+fn checked_triangles(
+    ply: &Ply,
+    parts: &[PointCloud],
+    b: &Breaklines,
+    line_z: &HashMap<Key, f64>,
+) -> Vec<TriKey> {
+    for (v, s) in ply.xyz.iter().zip(&ply.source) {
+        let at = key([v[0], v[1]]);
+        match parts.get(s[0] as usize) {
+            Some(p) => {
+                assert_eq!(p.xy[s[1] as usize], [v[0], v[1]], "source of a vertex");
+                // A point at a line vertex takes the line's z.
+                let want = line_z.get(&at).copied().unwrap_or(p.z[s[1] as usize]);
+                assert_eq!(want, v[2], "z of {v:?}");
+            }
+            None => {
+                // An added line vertex: one past the inputs, its number among the vertices.
+                assert_eq!(s[0] as usize, parts.len(), "source file of a line vertex");
+                let l = b.xyz[s[1] as usize];
+                assert_eq!(l, *v, "a line vertex as read");
+            }
+        }
+    }
+    ply.faces
+        .iter()
+        .map(|t| {
+            let p = t.map(|v| [ply.xyz[v as usize][0], ply.xyz[v as usize][1]]);
+            assert!(tingrow::predicates::orient2d(p[0], p[1], p[2]) > 0.0, "CCW");
+            tri_key(p)
+        })
+        .collect()
+}
+
+/// The exact constrained validator on a mesh given as coordinate triples, with the lines'
+/// segments.
+fn assert_valid_cdt(tris: &BTreeSet<TriKey>, b: &Breaklines, name: &str) {
+    let mut id: HashMap<Key, u32> = HashMap::new();
+    let mut xy: Vec<[f64; 2]> = Vec::new();
+    let mut vertex = |k: Key, xy: &mut Vec<[f64; 2]>| {
+        *id.entry(k).or_insert_with(|| {
+            xy.push([f64::from_bits(k.0), f64::from_bits(k.1)]);
+            (xy.len() - 1) as u32
+        })
+    };
+    let mut triangles = Vec::new();
+    for t in tris {
+        let v = t.map(|k| vertex(k, &mut xy));
+        let p = v.map(|i| xy[i as usize]);
+        // Keys are sorted; restore counter-clockwise order.
+        if tingrow::predicates::orient2d(p[0], p[1], p[2]) > 0.0 {
+            triangles.extend_from_slice(&v);
+        } else {
+            triangles.extend_from_slice(&[v[0], v[2], v[1]]);
+        }
+    }
+    let segments: Vec<[u32; 2]> = b
+        .segments
+        .iter()
+        .map(|s| s.map(|v| vertex(key([b.xyz[v as usize][0], b.xyz[v as usize][1]]), &mut xy)))
+        .collect();
+    let report = tingrow::check_constrained_flat(&xy, &triangles, &segments);
+    assert!(report.is_valid(), "{name}: {report:?}");
+}
+
+fn run(paths: &[PathBuf], options: &tingrow_stream::StreamOptions, out: &Output) {
+    triangulate(paths, &ReadOptions::default(), options, out, &tingrow::NoControl).unwrap();
+}
+
+/// Streams the points and lines as one mesh and as tiles and compares both with the
+/// in-memory CDT.
+fn compare(name: &str, pts: &[[f64; 2]], b: Breaklines, chunk_points: usize, tile: f64) {
+    let dir = tempfile::tempdir().unwrap();
+    let inputs = dir.path().join("in");
+    std::fs::create_dir(&inputs).unwrap();
+    let paths = write_inputs(&inputs, pts, 3);
+    let parts: Vec<PointCloud> = paths
+        .iter()
+        .map(|p| tingrow_io::read_points(p, &ReadOptions::default()).unwrap())
+        .collect();
+    let (want, line_z) = in_memory(&paths, &b);
+    let lines = Some(Arc::new(b.clone()));
+
+    let out = dir.path().join("one.ply");
+    let options = stream_options(chunk_points, pts.len()).breaklines(lines.clone());
+    run(&paths, &options, &Output::Mesh(out.clone()));
+    let ply = read_ply(&out);
+    let got = checked_triangles(&ply, &parts, &b, &line_z);
+    let got_set: BTreeSet<TriKey> = got.iter().copied().collect();
+    assert_eq!(got.len(), got_set.len(), "{name}: a triangle written twice");
+    assert_eq!(got_set.len(), want.len(), "{name}: triangle count");
+    assert_eq!(got_set, want, "{name}: the one streamed mesh");
+    assert_valid_cdt(&got_set, &b, name);
+
+    let tiles = dir.path().join("tiles");
+    let options = stream_options(chunk_points, pts.len())
+        .tile_size(Some(tile))
+        .breaklines(lines);
+    let t = triangulate(
+        &paths,
+        &ReadOptions::default(),
+        &options,
+        &Output::Tiles(tiles.clone()),
+        &tingrow::NoControl,
+    )
+    .unwrap();
+    assert!(t.tiles.len() > 4, "{name}: several tiles");
+    let mut union: Vec<TriKey> = Vec::new();
+    let mut seam: HashMap<Key, [u64; 3]> = HashMap::new();
+    for info in &t.tiles {
+        let ply = read_ply(&info.path);
+        for (v, s) in ply.xyz.iter().zip(&ply.source) {
+            let rec = [v[2].to_bits(), s[0] as u64, s[1] as u64];
+            let old = seam.insert(key([v[0], v[1]]), rec);
+            assert!(old.is_none_or(|o| o == rec), "{name}: seam vertex differs");
+        }
+        union.extend(checked_triangles(&ply, &parts, &b, &line_z));
+    }
+    let union_set: BTreeSet<TriKey> = union.iter().copied().collect();
+    assert_eq!(union.len(), union_set.len(), "{name}: a triangle in two tiles");
+    assert_eq!(union_set, want, "{name}: the tiles");
+}
+
+#[test]
+fn streamed_cdt_is_the_in_memory_cdt() {
+    let pts = with_row(tingrow_gen::lidar_tile(20_000, 3));
+    let b = lines(&pts);
+    assert!(b.segments.len() > 250);
+    compare("lidar-like streets", &pts, b, 256, 250.0);
+    // Larger chunks and tiles of another size: other windows, the same triangles.
+    let pts = with_row(tingrow_gen::lidar_tile(12_000, 8));
+    compare("lidar-like, other tiles", &pts, lines(&pts), 512, 170.0);
+}
+
+#[test]
+fn sparse_windows_with_long_segments_widen_and_stay_exact() {
+    // Few points a chunk: windows widen; the diagonal and the grid reach far outside them.
+    let pts: Vec<[f64; 2]> = with_row(
+        tingrow_gen::uniform(1500, 9)
+            .iter()
+            .map(|p| [OX + 1000.0 * p[0], OY + 1000.0 * p[1]])
+            .collect(),
+    );
+    let mut b = lines(&pts);
+    // Vertices of a point of the cloud (the line takes it, with its z).
+    // (Two points in the band 505 < x < 555, which no other line enters.)
+    let band: Vec<[f64; 2]> = pts
+        .iter()
+        .filter(|p| (OX + 505.0..OX + 555.0).contains(&p[0]))
+        .copied()
+        .collect();
+    b.add_line(
+        &[
+            [band[0][0], band[0][1], 42.0],
+            [band[1][0], band[1][1], 43.0],
+        ],
+        false,
+    );
+    compare("sparse", &pts, b, 8, 200.0);
+}
+
+fn error_of(paths: &[PathBuf], b: Breaklines, out: &Path) -> StreamError {
+    let options = stream_options(64, 2000).breaklines(Some(Arc::new(b)));
+    let e = triangulate(
+        paths,
+        &ReadOptions::default(),
+        &options,
+        &Output::Mesh(out.to_path_buf()),
+        &tingrow::NoControl,
+    )
+    .unwrap_err();
+    assert!(!out.exists(), "no file on error");
+    e
+}
+
+#[test]
+fn crossing_lines_and_vertices_without_z_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let pts: Vec<[f64; 2]> = tingrow_gen::uniform(2000, 4)
+        .iter()
+        .map(|p| [100.0 * p[0], 100.0 * p[1]])
+        .collect();
+    let paths = write_inputs(dir.path(), &pts, 2);
+    let out = dir.path().join("out.ply");
+    let mut b = Breaklines::default();
+    b.add_line(&[[10.0, 10.0, 1.0], [90.0, 90.0, 1.0]], false);
+    b.add_line(&[[10.0, 90.0, 1.0], [90.0, 10.0, 1.0]], false);
+    let e = error_of(&paths, b, &out).to_string();
+    assert!(e.contains("constraints-cross"), "{e}");
+    assert!(e.contains("(10, 10) - (90, 90)"), "names both segments: {e}");
+    let mut b = Breaklines::default();
+    b.add_line(&[[10.0, 10.0, f64::NAN], [90.0, 20.0, 1.0]], false);
+    let e = error_of(&paths, b, &out).to_string();
+    assert!(e.contains("(10, 10) has no z"), "{e}");
+}
