@@ -134,7 +134,15 @@ fn prepare_in(
 ) -> Result<Prepared, StreamError> {
     let (extent, n_est) = bucket::estimate(paths, read, control)?;
     let plan = Plan::new(options, extent, n_est);
-    let b = bucket::bucket(paths, read, &plan.grid, chunks, plan.bucket_budget, None, control)?;
+    let b = bucket::bucket(
+        paths,
+        read,
+        &plan.grid,
+        chunks,
+        plan.bucket_budget,
+        None,
+        control,
+    )?;
     // The same refusals as the single-process run, before any tile is started.
     Sweep::new(&plan, &b, chunks, options)?;
     let crs = options.crs.clone().or_else(|| b.crs.clone());
@@ -340,7 +348,7 @@ pub fn run_tile(dir: &Path, col: usize, row: usize, out: &Path) -> Result<TileRe
     let Some(owned) = sweep.tile(col, row)? else {
         return Ok(TileResult::default());
     };
-    let (verts, faces) = tile_mesh(&owned, job.options.max_edge);
+    let (verts, faces, edges) = tile_mesh(&owned, job.options.max_edge);
     let s = &sweep.stats;
     let mut result = TileResult {
         tile: None,
@@ -361,7 +369,7 @@ pub fn run_tile(dir: &Path, col: usize, row: usize, out: &Path) -> Result<TileRe
         intensity: job.b.intensity,
         crs: job.crs.clone(),
     };
-    write_tile(&path, &layout, job.b.has_z, &verts, &faces)?;
+    write_tile(&path, &layout, job.b.has_z, &verts, &faces, &edges)?;
     result.tile = Some(TileInfo {
         col,
         row,

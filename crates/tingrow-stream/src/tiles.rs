@@ -128,6 +128,9 @@ pub(crate) struct Owned {
     /// The full degree of each window vertex in the tile.
     degree: Vec<u32>,
     pub triangles: Vec<[u32; 3]>,
+    /// The constrained edges the tile lists: `(k, [u, v])` for the edge `u → v` of
+    /// `triangles[k]`, each edge of the whole TIN once (see [`Sweep::tile`]).
+    edges: Vec<(usize, [u32; 2])>,
     pub duplicates: u64,
 }
 
@@ -445,9 +448,10 @@ impl<'a> Sweep<'a> {
                     continue;
                 }
             }
-            let triangles: Vec<[u32; 3]> = tri
+            let owned_here: Vec<usize> = tri
                 .triangle_iter()
-                .filter(|t| {
+                .enumerate()
+                .filter(|(_, t)| {
                     let mut low = xy[t[0] as usize];
                     for &v in &t[1..] {
                         if lex_less(xy[v as usize], low) {
@@ -456,7 +460,33 @@ impl<'a> Sweep<'a> {
                     }
                     self.in_tile(low, cx, cy)
                 })
+                .map(|(k, _)| k)
                 .collect();
+            let triangles: Vec<[u32; 3]> = owned_here
+                .iter()
+                .map(|&k| [0, 1, 2].map(|i| tri.triangles[3 * k + i]))
+                .collect();
+            // A constrained edge is listed by the triangle on its left when it runs from its
+            // lexicographically smaller end, or else (a hull edge of the whole set, with no
+            // triangle on that side) by its one triangle: each edge once, by the owner of
+            // that triangle.
+            let mut edges = Vec::new();
+            if !tri.constrained.is_empty() {
+                for (slot, &k) in owned_here.iter().enumerate() {
+                    for i in 0..3 {
+                        let e = 3 * k + i;
+                        if !tri.constrained[e] {
+                            continue;
+                        }
+                        let (u, v) = (tri.triangles[e], tri.triangles[3 * k + (i + 1) % 3]);
+                        let (pu, pv) = (xy[u as usize], xy[v as usize]);
+                        let hull_edge = self.hull.get(&key(pu)).is_some_and(|h| h.1 == key(pv));
+                        if lex_less(pu, pv) || hull_edge {
+                            edges.push((slot, [u, v]));
+                        }
+                    }
+                }
+            }
             // Duplicates are counted once: by the tile that holds their location.
             let duplicates_here = if duplicates > 0 {
                 let mine: Vec<Rec> = records
@@ -473,6 +503,7 @@ impl<'a> Sweep<'a> {
                 in_tile,
                 degree,
                 triangles,
+                edges,
                 duplicates: duplicates_here,
             }));
         }
@@ -671,7 +702,8 @@ pub(crate) fn run(
                             touched.push(k);
                         }
                     }
-                    for t in &owned.triangles {
+                    let mut next_edge = 0;
+                    for (slot, t) in owned.triangles.iter().enumerate() {
                         let keep = short_enough(reps, *t, options.max_edge);
                         let mut ids = [0u32; 3];
                         for (slot, &v) in ids.iter_mut().zip(t) {
@@ -687,6 +719,18 @@ pub(crate) fn run(
                         if keep {
                             sink.face(ids)?;
                         }
+                        // This triangle's listed edges (in triangle order), while its
+                        // vertices are surely in the front.
+                        while let Some(&(k, [u, v])) = owned.edges.get(next_edge) {
+                            if k != slot {
+                                break;
+                            }
+                            next_edge += 1;
+                            if keep {
+                                let id = |w: u32| front[&key(reps[w as usize].xy)].id;
+                                sink.edge([id(u), id(v)])?;
+                            }
+                        }
                     }
                     sweep.stats.peak_front_vertices =
                         sweep.stats.peak_front_vertices.max(front.len() as u64);
@@ -698,7 +742,7 @@ pub(crate) fn run(
                 }
                 None => {
                     let staging = staging.as_ref().expect("tiled output");
-                    let (verts, faces) = tile_mesh(&owned, options.max_edge);
+                    let (verts, faces, edges) = tile_mesh(&owned, options.max_edge);
                     if faces.is_empty() {
                         continue;
                     }
@@ -709,6 +753,7 @@ pub(crate) fn run(
                         b.has_z,
                         &verts,
                         &faces,
+                        &edges,
                     )?;
                     sweep.stats.vertices += verts.len() as u64;
                     tiles.push(TileInfo {
@@ -773,16 +818,27 @@ pub(crate) fn run(
 }
 
 /// The mesh of a tile's owned triangles (those `max_edge` keeps): its vertices, numbered in
-/// the order the triangles first use them, and the triangles in those numbers.
-pub(crate) fn tile_mesh(owned: &Owned, max_edge: Option<f64>) -> (Vec<Rec>, Vec<[u32; 3]>) {
+/// the order the triangles first use them, the triangles in those numbers, and the listed
+/// constrained edges of the kept triangles.
+pub(crate) fn tile_mesh(
+    owned: &Owned,
+    max_edge: Option<f64>,
+) -> (Vec<Rec>, Vec<[u32; 3]>, Vec<[u32; 2]>) {
     let reps = &owned.reps;
     let mut local: FxHashMap<u32, u32> = FxHashMap::default();
     let mut verts: Vec<Rec> = Vec::new();
     let mut faces: Vec<[u32; 3]> = Vec::new();
+    let kept: Vec<bool> = owned
+        .triangles
+        .iter()
+        .map(|t| short_enough(reps, *t, max_edge))
+        .collect();
     for t in owned
         .triangles
         .iter()
-        .filter(|t| short_enough(reps, **t, max_edge))
+        .zip(&kept)
+        .filter(|(_, &k)| k)
+        .map(|(t, _)| t)
     {
         let mut ids = [0u32; 3];
         for (slot, &v) in ids.iter_mut().zip(t) {
@@ -793,7 +849,13 @@ pub(crate) fn tile_mesh(owned: &Owned, max_edge: Option<f64>) -> (Vec<Rec>, Vec<
         }
         faces.push(ids);
     }
-    (verts, faces)
+    let edges = owned
+        .edges
+        .iter()
+        .filter(|(k, _)| kept[*k])
+        .map(|(_, e)| e.map(|v| local[&v]))
+        .collect();
+    (verts, faces, edges)
 }
 
 /// `tiles.json`: the grid (origin, tile size, columns, rows), the CRS, the format and every

@@ -74,9 +74,33 @@ fn with_row(mut pts: Vec<[f64; 2]>) -> Vec<[f64; 2]> {
     pts
 }
 
-/// The in-memory CDT of the inputs and the lines, joined by the CLI's rule: the triangle set
-/// as coordinate triples, and the expected z of each line vertex location.
-fn in_memory(paths: &[PathBuf], b: &Breaklines) -> (BTreeSet<TriKey>, HashMap<Key, f64>) {
+type EdgeKey = [Key; 2];
+
+fn edge_key(p: [f64; 2], q: [f64; 2]) -> EdgeKey {
+    let mut e = [key(p), key(q)];
+    e.sort();
+    e
+}
+
+/// The constrained edges of a streamed PLY (its `edge` element).
+fn ply_edges(ply: &Ply) -> Vec<EdgeKey> {
+    let at = |v: u32| [ply.xyz[v as usize][0], ply.xyz[v as usize][1]];
+    ply.edges
+        .iter()
+        .map(|e| edge_key(at(e[0]), at(e[1])))
+        .collect()
+}
+
+/// What the in-memory run gives: triangles and constrained edges as coordinates, and the z of
+/// each line vertex location.
+struct Reference {
+    triangles: BTreeSet<TriKey>,
+    edges: BTreeSet<EdgeKey>,
+    line_z: HashMap<Key, f64>,
+}
+
+/// The in-memory CDT of the inputs and the lines, joined by the CLI's rule.
+fn in_memory(paths: &[PathBuf], b: &Breaklines) -> Reference {
     let cloud =
         tingrow_io::read_points_many(paths, &ReadOptions::default(), &tingrow::NoControl).unwrap();
     let mut xy = cloud.xy.clone();
@@ -106,11 +130,20 @@ fn in_memory(paths: &[PathBuf], b: &Breaklines) -> (BTreeSet<TriKey>, HashMap<Ke
         .build(&xy)
         .unwrap();
     assert!(tingrow::check_constrained_flat(&xy, &tri.triangles, &segments).is_valid());
-    let set = tri
+    let triangles = tri
         .triangle_iter()
         .map(|t| tri_key(t.map(|v| xy[v as usize])))
         .collect();
-    (set, z)
+    let edges = tri
+        .constrained_edges()
+        .iter()
+        .map(|e| edge_key(xy[e[0] as usize], xy[e[1] as usize]))
+        .collect();
+    Reference {
+        triangles,
+        edges,
+        line_z: z,
+    }
 }
 
 /// Checks one streamed PLY's vertices (a point's source and z, or a line vertex's) and returns
@@ -179,8 +212,27 @@ fn assert_valid_cdt(tris: &BTreeSet<TriKey>, b: &Breaklines, name: &str) {
     assert!(report.is_valid(), "{name}: {report:?}");
 }
 
+/// The two triangle sets are equal (else: how many differ, and a few of them).
+fn same(got: &BTreeSet<TriKey>, want: &BTreeSet<TriKey>, what: &str) {
+    let extra: Vec<_> = got.difference(want).take(3).collect();
+    let missing: Vec<_> = want.difference(got).take(3).collect();
+    assert!(
+        extra.is_empty() && missing.is_empty(),
+        "{what}: {} triangles not in the in-memory CDT (e.g. {extra:?}), {} missing (e.g. {missing:?})",
+        got.difference(want).count(),
+        want.difference(got).count()
+    );
+}
+
 fn run(paths: &[PathBuf], options: &tingrow_stream::StreamOptions, out: &Output) {
-    triangulate(paths, &ReadOptions::default(), options, out, &tingrow::NoControl).unwrap();
+    triangulate(
+        paths,
+        &ReadOptions::default(),
+        options,
+        out,
+        &tingrow::NoControl,
+    )
+    .unwrap();
 }
 
 /// Streams the points and lines as one mesh and as tiles and compares both with the
@@ -194,19 +246,23 @@ fn compare(name: &str, pts: &[[f64; 2]], b: Breaklines, chunk_points: usize, til
         .iter()
         .map(|p| tingrow_io::read_points(p, &ReadOptions::default()).unwrap())
         .collect();
-    let (want, line_z) = in_memory(&paths, &b);
+    let reference = in_memory(&paths, &b);
+    let (want, line_z) = (&reference.triangles, &reference.line_z);
     let lines = Some(Arc::new(b.clone()));
 
     let out = dir.path().join("one.ply");
     let options = stream_options(chunk_points, pts.len()).breaklines(lines.clone());
     run(&paths, &options, &Output::Mesh(out.clone()));
     let ply = read_ply(&out);
-    let got = checked_triangles(&ply, &parts, &b, &line_z);
+    let got = checked_triangles(&ply, &parts, &b, line_z);
     let got_set: BTreeSet<TriKey> = got.iter().copied().collect();
     assert_eq!(got.len(), got_set.len(), "{name}: a triangle written twice");
-    assert_eq!(got_set.len(), want.len(), "{name}: triangle count");
-    assert_eq!(got_set, want, "{name}: the one streamed mesh");
+    same(&got_set, want, &format!("{name}: the one streamed mesh"));
     assert_valid_cdt(&got_set, &b, name);
+    let edges = ply_edges(&ply);
+    let edge_set: BTreeSet<EdgeKey> = edges.iter().copied().collect();
+    assert_eq!(edges.len(), edge_set.len(), "{name}: an edge listed twice");
+    assert!(edge_set == reference.edges, "{name}: the constrained edges");
 
     let tiles = dir.path().join("tiles");
     let options = stream_options(chunk_points, pts.len())
@@ -222,6 +278,7 @@ fn compare(name: &str, pts: &[[f64; 2]], b: Breaklines, chunk_points: usize, til
     .unwrap();
     assert!(t.tiles.len() > 4, "{name}: several tiles");
     let mut union: Vec<TriKey> = Vec::new();
+    let mut union_edges: Vec<EdgeKey> = Vec::new();
     let mut seam: HashMap<Key, [u64; 3]> = HashMap::new();
     for info in &t.tiles {
         let ply = read_ply(&info.path);
@@ -230,11 +287,26 @@ fn compare(name: &str, pts: &[[f64; 2]], b: Breaklines, chunk_points: usize, til
             let old = seam.insert(key([v[0], v[1]]), rec);
             assert!(old.is_none_or(|o| o == rec), "{name}: seam vertex differs");
         }
-        union.extend(checked_triangles(&ply, &parts, &b, &line_z));
+        union.extend(checked_triangles(&ply, &parts, &b, line_z));
+        union_edges.extend(ply_edges(&ply));
     }
+    let edge_set: BTreeSet<EdgeKey> = union_edges.iter().copied().collect();
+    assert_eq!(
+        union_edges.len(),
+        edge_set.len(),
+        "{name}: an edge in two tiles"
+    );
+    assert!(
+        edge_set == reference.edges,
+        "{name}: the tiles' constrained edges"
+    );
     let union_set: BTreeSet<TriKey> = union.iter().copied().collect();
-    assert_eq!(union.len(), union_set.len(), "{name}: a triangle in two tiles");
-    assert_eq!(union_set, want, "{name}: the tiles");
+    assert_eq!(
+        union.len(),
+        union_set.len(),
+        "{name}: a triangle in two tiles"
+    );
+    same(&union_set, want, &format!("{name}: the tiles"));
 }
 
 #[test]
@@ -303,7 +375,10 @@ fn crossing_lines_and_vertices_without_z_are_refused() {
     b.add_line(&[[10.0, 90.0, 1.0], [90.0, 10.0, 1.0]], false);
     let e = error_of(&paths, b, &out).to_string();
     assert!(e.contains("constraints-cross"), "{e}");
-    assert!(e.contains("(10, 10) - (90, 90)"), "names both segments: {e}");
+    assert!(
+        e.contains("(10, 10) - (90, 90)"),
+        "names both segments: {e}"
+    );
     let mut b = Breaklines::default();
     b.add_line(&[[10.0, 10.0, f64::NAN], [90.0, 20.0, 1.0]], false);
     let e = error_of(&paths, b, &out).to_string();

@@ -9,7 +9,7 @@ use std::collections::{BTreeSet, HashMap};
 use std::path::{Path, PathBuf};
 
 use tingrow::Duplicates;
-use tingrow_io::{PointCloud, ReadOptions, WritePointsOptions};
+use tingrow_io::{PointCloud, ReadOptions};
 use tingrow_stream::{triangulate, Output, StreamError, StreamOptions};
 
 mod common;

@@ -128,6 +128,19 @@ pub fn run(ctx: &Context, args: &Args, reason: Option<String>) -> CliResult {
     }
     let label = label_of(&paths);
     let read = args.points.read_options()?;
+    let breaklines = if args.tin.breaklines.is_empty() {
+        None
+    } else {
+        if args.tin.crossings == tingrow::Crossings::Split {
+            return Err(CliError::new(
+                "--crossings split: the streaming engine takes breaklines that meet only at their vertices; split crossings in memory (without --stream)",
+            ));
+        }
+        Some(std::sync::Arc::new(tingrow_io::read_breaklines(
+            &args.tin.breaklines,
+        )?))
+    };
+    let segments = breaklines.as_ref().map(|b| (b.lines, b.segments.len()));
     let limit = args
         .memory_limit
         .unwrap_or_else(tingrow_stream::default_memory_limit);
@@ -138,7 +151,8 @@ pub fn run(ctx: &Context, args: &Args, reason: Option<String>) -> CliResult {
         .tile_size(args.tile_size)
         .max_edge(args.max_edge)
         .crs(args.crs.map(tingrow_io::Crs::from_epsg))
-        .chunk_points(args.chunk_points.max(1));
+        .chunk_points(args.chunk_points.max(1))
+        .breaklines(breaklines);
     let progress = ctx.progress("streaming");
     let result = tingrow_stream::triangulate(&paths, &read, &options, &output, &progress);
     progress.finish();
@@ -162,6 +176,13 @@ pub fn run(ctx: &Context, args: &Args, reason: Option<String>) -> CliResult {
             "{} duplicate xy merged (kept {}), ",
             thousands(s.duplicates),
             args.tin.duplicates.name()
+        ));
+    }
+    if let Some((lines, segments)) = segments {
+        line.push_str(&format!(
+            "{} breaklines ({} segments), ",
+            thousands(lines as u64),
+            thousands(segments as u64)
         ));
     }
     line.push_str(&format!("{} triangles", thousands(s.triangles)));
@@ -201,6 +222,7 @@ pub fn run(ctx: &Context, args: &Args, reason: Option<String>) -> CliResult {
             "points": s.points,
             "filtered_out": s.filtered_out,
             "duplicates": s.duplicates,
+            "breaklines": segments.map(|(lines, segments)| json!({"lines": lines, "segments": segments})),
             "triangles_written": s.triangles,
             "vertices_written": s.vertices,
             "triangles_dropped_by_max_edge": s.dropped_by_max_edge,

@@ -261,21 +261,10 @@ pub fn mesh_format(output: &Path, format: Option<&str>) -> Result<MeshFormat, Cl
 }
 
 pub fn run(ctx: &Context, args: &Args) -> CliResult {
-    let breaklines = !args.tin.breaklines.is_empty();
     if args.stream || args.tile_size.is_some() {
-        if breaklines {
-            return Err(CliError::new(
-                "--breaklines: the streaming engine (--stream, --tile-size) makes Delaunay TINs only; triangulate with breaklines in memory",
-            ));
-        }
         return crate::commands::stream::run(ctx, args, None);
     }
     if let Some(reason) = crate::commands::stream::too_big_for_memory(args)? {
-        if breaklines {
-            return Err(CliError::new(format!(
-                "--breaklines: {reason}, and the streaming engine makes Delaunay TINs only; raise --memory-limit to triangulate with breaklines in memory"
-            )));
-        }
         return crate::commands::stream::run(ctx, args, Some(reason));
     }
     let format = mesh_format(&args.output, args.format.as_deref())?;

@@ -100,7 +100,12 @@ pub fn read_ply(path: &Path) -> Ply {
         source.push([u(of), u(op)]);
     }
     let base = end + nv * stride;
-    assert_eq!(bytes.len(), base + 13 * nf + 8 * ne, "{}: size", path.display());
+    assert_eq!(
+        bytes.len(),
+        base + 13 * nf + 8 * ne,
+        "{}: size",
+        path.display()
+    );
     let faces = (0..nf)
         .map(|t| {
             let r = &bytes[base + 13 * t..base + 13 * (t + 1)];
@@ -166,4 +171,3 @@ pub fn stream_options(chunk_points: usize, n: usize) -> StreamOptions {
         .memory_limit(window * tingrow_stream::WINDOW_BYTES_PER_POINT * 4 / 3 + 4)
         .chunk_points(chunk_points)
 }
-
