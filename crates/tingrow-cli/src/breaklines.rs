@@ -5,7 +5,8 @@
 //! the line's z wins (every point at that (x, y) takes it, so every duplicate policy keeps
 //! it); the other vertices are added after the points. A vertex without z (a 2-D line) keeps
 //! the point's z where it meets a point, and elsewhere gets z interpolated linearly on the
-//! Delaunay TIN of the points (a vertex outside the points' hull is then an error). Added
+//! Delaunay TIN of the points ([`tingrow_stream::linear_z`], the streaming engine's formula
+//! too); outside the points' hull, the nearest point's z (up to a thousand such vertices). Added
 //! vertices have class 0 ("created, never classified") and intensity 0.
 
 use std::collections::HashMap;
@@ -101,11 +102,17 @@ pub fn join(paths: &[PathBuf], cloud: &mut PointCloud) -> Result<Joined, CliErro
         let tri = tingrow::triangulate(&cloud.xy)
             .map_err(|e| CliError::new(format!("breaklines without z: the points' TIN: {e}")))?;
         let locator = tingrow::Locator::new(&cloud.xy, &tri);
-        let interpolator = tingrow::Interpolator::new(locator, &cloud.z)
-            .map_err(|e| CliError::new(e.to_string()))?;
         let mut outside = 0usize;
         for q in needs_z {
-            let mut z = interpolator.value(q, tingrow::Method::Linear);
+            // Linear on the triangle holding q, by the one formula the streaming engine
+            // uses too (independent of the triangle's rotation: the same bits).
+            let mut z = match locator.locate(q) {
+                Some(t) => {
+                    let v = [0, 1, 2].map(|j| tri.triangles[3 * t as usize + j] as usize);
+                    tingrow_stream::linear_z(v.map(|w| cloud.xy[w]), v.map(|w| cloud.z[w]), q)
+                }
+                None => f64::NAN,
+            };
             if z.is_nan() {
                 // Outside the hull (a line end on the boundary, rounded outwards): the
                 // nearest point's z, by a scan; only for a few such vertices.

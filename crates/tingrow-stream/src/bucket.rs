@@ -32,7 +32,7 @@ pub(crate) struct Rec {
 pub(crate) const REC_BYTES: usize = 35;
 
 impl Rec {
-    fn put(&self, out: &mut Vec<u8>) {
+    pub(crate) fn put(&self, out: &mut Vec<u8>) {
         out.extend_from_slice(&self.xy[0].to_le_bytes());
         out.extend_from_slice(&self.xy[1].to_le_bytes());
         out.extend_from_slice(&self.z.to_le_bytes());
@@ -70,6 +70,58 @@ pub(crate) fn read_chunk(dir: &Path, id: usize, out: &mut Vec<Rec>) -> Result<()
         Err(e) => return Err(IoError::from_io(&path, e).into()),
     };
     out.extend(bytes.chunks_exact(REC_BYTES).map(Rec::get));
+    Ok(())
+}
+
+/// Appends `recs` to their chunk files after the bucketing, with the counts, box and hull.
+pub(crate) fn append(
+    dir: &Path,
+    grid: &Grid,
+    b: &mut Bucketed,
+    recs: &[Rec],
+) -> Result<(), StreamError> {
+    let mut by_chunk: Vec<(usize, Vec<u8>)> = Vec::new();
+    let mut order: Vec<(usize, usize)> = recs
+        .iter()
+        .enumerate()
+        .map(|(i, r)| {
+            let (cx, cy) = grid.chunk_of(r.xy);
+            (grid.chunk_id(cx, cy), i)
+        })
+        .collect();
+    order.sort_unstable();
+    for (id, i) in order {
+        if by_chunk.last().is_none_or(|(c, _)| *c != id) {
+            by_chunk.push((id, Vec::new()));
+        }
+        recs[i].put(&mut by_chunk.last_mut().expect("one").1);
+        b.counts[id] += 1;
+    }
+    for (id, bytes) in &by_chunk {
+        let path = chunk_path(dir, *id);
+        let mut f = OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(&path)
+            .map_err(|e| IoError::from_io(&path, e))?;
+        f.write_all(bytes).map_err(|e| IoError::from_io(&path, e))?;
+        b.chunk_bytes += bytes.len() as u64;
+    }
+    if recs.is_empty() {
+        return Ok(());
+    }
+    let xy: Vec<[f64; 2]> = recs.iter().map(|r| r.xy).collect();
+    let mut bx = b
+        .domain
+        .map_or([f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY], |d| {
+            [d.min[0], d.min[1], d.max[0], d.max[1]]
+        });
+    for p in &xy {
+        bx = [bx[0].min(p[0]), bx[1].min(p[1]), bx[2].max(p[0]), bx[3].max(p[1])];
+    }
+    b.domain = Some(Rect::new([bx[0], bx[1]], [bx[2], bx[3]]));
+    b.hull.add(&xy);
+    b.points += recs.len() as u64;
     Ok(())
 }
 
@@ -260,26 +312,6 @@ pub(crate) fn bucket(
         }
     }
     let all = tingrow_io::concatenate(stubs)?;
-    if let Some(lines) = lines {
-        // Breakline vertices that met no point: records of one more "file" after the inputs.
-        let added = lines.added(paths.len() as u32, all.has_z)?;
-        let xy: Vec<[f64; 2]> = added.iter().map(|r| r.xy).collect();
-        for r in &added {
-            let p = r.xy;
-            let (cx, cy) = grid.chunk_of(p);
-            let id = grid.chunk_id(cx, cy);
-            counts[id] += 1;
-            b = [
-                b[0].min(p[0]),
-                b[1].min(p[1]),
-                b[2].max(p[0]),
-                b[3].max(p[1]),
-            ];
-            buffers.push(id, r)?;
-        }
-        points += added.len() as u64;
-        hull.add(&xy);
-    }
     buffers.flush()?;
     Ok(Bucketed {
         counts,

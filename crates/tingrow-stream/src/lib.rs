@@ -232,6 +232,47 @@ pub struct StreamSummary {
     pub tiles: Vec<TileInfo>,
 }
 
+/// The z of a breakline vertex `q` without z, linear on the triangle `tri` (counter-clockwise,
+/// closed, containing `q`) of the points' Delaunay TIN with vertex values `z`: one formula,
+/// independent of the triangle's rotation (it starts at the lexicographically smallest
+/// vertex), so the in-memory and the streamed run give the same bits. On an edge (exact
+/// `orient2d` zero) the value depends on that edge only (both triangles of the edge agree):
+/// along its longer axis from its smaller end; at a vertex, that vertex's value.
+pub fn linear_z(tri: [[f64; 2]; 3], z: [f64; 3], q: [f64; 2]) -> f64 {
+    use tingrow::predicates::{lex_less, orient2d};
+    let first = (0..3)
+        .min_by(|&i, &j| {
+            if lex_less(tri[i], tri[j]) {
+                std::cmp::Ordering::Less
+            } else {
+                std::cmp::Ordering::Greater
+            }
+        })
+        .unwrap_or(0);
+    let p = [0, 1, 2].map(|k| tri[(first + k) % 3]);
+    let w = [0, 1, 2].map(|k| z[(first + k) % 3]);
+    // Edge k runs from vertex k to k + 1; `on[k]`: q is on its line.
+    let on = [0, 1, 2].map(|k| orient2d(p[k], p[(k + 1) % 3], q) == 0.0);
+    for k in 0..3 {
+        if on[k] && on[(k + 2) % 3] {
+            return w[k];
+        }
+    }
+    if let Some(k) = (0..3).find(|&k| on[k]) {
+        let (mut a, mut b, mut za, mut zb) = (p[k], p[(k + 1) % 3], w[k], w[(k + 1) % 3]);
+        if lex_less(b, a) {
+            std::mem::swap(&mut a, &mut b);
+            std::mem::swap(&mut za, &mut zb);
+        }
+        let axis = usize::from((b[1] - a[1]).abs() > (b[0] - a[0]).abs());
+        let t = (q[axis] - a[axis]) / (b[axis] - a[axis]);
+        return za + t * (zb - za);
+    }
+    let area = |a: [f64; 2], b: [f64; 2]| (b[0] - a[0]) * (q[1] - a[1]) - (b[1] - a[1]) * (q[0] - a[0]);
+    let (la, lb, lc) = (area(p[1], p[2]), area(p[2], p[0]), area(p[0], p[1]));
+    (la * w[0] + lb * w[1] + lc * w[2]) / (la + lb + lc)
+}
+
 /// The process's peak resident set in bytes (Linux), for reports.
 pub fn peak_rss_bytes() -> Option<u64> {
     let status = std::fs::read_to_string("/proc/self/status").ok()?;
@@ -328,7 +369,10 @@ pub fn triangulate<P: AsRef<Path>>(
         lines.as_mut(),
         control,
     )?;
+    let mut bucketed = bucketed;
     if let Some(l) = lines.as_mut() {
+        // The vertices that met no point join the chunks (z of 2-D ones from the points' TIN).
+        l.add_vertices(&mut bucketed, &plan.grid, temp.path(), paths.len() as u32)?;
         l.index(&plan.grid);
     }
     let t_bucket = t1.elapsed().as_secs_f64();

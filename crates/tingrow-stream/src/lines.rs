@@ -4,11 +4,12 @@
 //! **Vertices** follow the in-memory rule: a breakline vertex at the same (x, y) as a point
 //! replaces it — every point at that location takes the line's z when the line has one
 //! ([`Lines::meet`], while bucketing); the other vertices are added after every input point
-//! as records of their chunks ([`Lines::added`]): `source_file` one past the last input,
-//! `source_point` the vertex's number among the breakline vertices, class 0, intensity 0.
-//! A vertex without z that meets no point needs z from the points' TIN; the streaming engine
-//! refuses it (the in-memory engine interpolates it), so the result never depends on a
-//! window.
+//! as records of their chunks ([`Lines::add_vertices`]): `source_file` one past the last
+//! input, `source_point` the vertex's number among the breakline vertices, class 0,
+//! intensity 0. A vertex without z that meets no point gets z linearly from the points'
+//! Delaunay TIN, found in a final triangle of a window around it ([`z_from_points`]), by the
+//! one formula the in-memory join uses ([`crate::linear_z`]): the same bits. One outside the
+//! points' hull is refused (the in-memory join takes the nearest point's z).
 //!
 //! **Crossings** are found once, before bucketing, on the segments alone
 //! ([`tingrow::split_crossings`]): any proper crossing is refused as `constraints-cross`
@@ -25,8 +26,14 @@
 use rustc_hash::FxHashMap;
 use tingrow::predicates::orient2d;
 
-use crate::bucket::Rec;
+use std::path::Path;
+
+use tingrow::region::{triangulate_region, Seed};
+use tingrow::Duplicates;
+
+use crate::bucket::{append, read_chunk, Bucketed, Rec};
 use crate::grid::Grid;
+use crate::tiles::distinct;
 use crate::StreamError;
 
 type Key = (u64, u64);
@@ -121,21 +128,27 @@ impl Lines {
         }
     }
 
-    /// The records of the vertices that met no point (after bucketing), as input file `file`.
-    /// A vertex without z is refused when the points have z.
-    pub fn added(&mut self, file: u32, has_z: bool) -> Result<Vec<Rec>, StreamError> {
+    /// Adds the vertices that met no point to the chunks (after bucketing), as records of
+    /// input file `file` (one past the last input). A vertex without z, when the points have
+    /// z, gets it linearly from the points' Delaunay TIN ([`Lines::z_from_points`]).
+    pub fn add_vertices(
+        &mut self,
+        b: &mut Bucketed,
+        g: &Grid,
+        dir: &Path,
+        file: u32,
+    ) -> Result<(), StreamError> {
         self.at = FxHashMap::default();
-        let mut out = Vec::new();
+        let mut recs = Vec::new();
+        let mut pending = Vec::new();
         for (v, &[x, y, z]) in self.xyz.iter().enumerate() {
             if self.met[v] {
                 continue;
             }
-            if z.is_nan() && has_z {
-                return Err(StreamError::Options(format!(
-                    "--breaklines: the vertex ({x}, {y}) has no z and meets no point; the streaming engine needs z on such vertices (give the lines z, or triangulate in memory, which interpolates it on the points' TIN)"
-                )));
+            if z.is_nan() && b.has_z {
+                pending.push(recs.len());
             }
-            out.push(Rec {
+            recs.push(Rec {
                 xy: [x, y],
                 z: if z.is_nan() { 0.0 } else { z },
                 file,
@@ -144,7 +157,10 @@ impl Lines {
                 intensity: 0,
             });
         }
-        Ok(out)
+        if !pending.is_empty() {
+            z_from_points(b, g, dir, &mut recs, &pending)?;
+        }
+        append(dir, g, b, &recs)
     }
 
     /// Registers every segment in every chunk its path may meet (a superset, never less).
@@ -203,6 +219,111 @@ impl Lines {
         out.sort_unstable();
         out.dedup();
     }
+}
+
+/// The z of the vertices `recs[pending]` (2-D, meeting no point): linear on the Delaunay TIN
+/// of the points (duplicates keep the first, as the in-memory join's TIN does), by
+/// [`crate::linear_z`] — the in-memory path's formula, so the same bits.
+///
+/// The vertices are taken chunk by chunk: the points of the chunk and its ring are
+/// triangulated with `region`, the vertex located in that triangulation, and its z taken when
+/// the triangle found is final (a triangle of the whole set's TIN that contains the vertex);
+/// otherwise the ring doubles (at the whole set everything is final). A vertex outside the
+/// points' hull is refused (the in-memory path gives it the nearest point's z, which a
+/// streamed run cannot find without a search over all chunks).
+fn z_from_points(
+    b: &Bucketed,
+    g: &Grid,
+    dir: &Path,
+    recs: &mut [Rec],
+    pending: &[usize],
+) -> Result<(), StreamError> {
+    let hull = b.hull.vertices();
+    let inside = |q: [f64; 2]| {
+        hull.len() >= 3
+            && (0..hull.len()).all(|k| orient2d(hull[k], hull[(k + 1) % hull.len()], q) >= 0.0)
+    };
+    let Some(domain) = b.domain else {
+        return Err(tingrow::Error::TooFewPoints { distinct: 0 }.into());
+    };
+    let mut by_chunk: Vec<(usize, usize)> = Vec::with_capacity(pending.len());
+    for &i in pending {
+        let q = recs[i].xy;
+        if !inside(q) {
+            return Err(StreamError::Options(format!(
+                "--breaklines: the vertex ({}, {}) has no z and lies outside the points' hull; the streaming engine cannot give it the nearest point's z (give the lines z, or triangulate in memory)",
+                q[0], q[1]
+            )));
+        }
+        let (cx, cy) = g.chunk_of(q);
+        by_chunk.push((g.chunk_id(cx, cy), i));
+    }
+    by_chunk.sort_unstable();
+    let mut records = Vec::new();
+    let mut s = 0;
+    while s < by_chunk.len() {
+        let id = by_chunk[s].0;
+        let mut e = s;
+        while e < by_chunk.len() && by_chunk[e].0 == id {
+            e += 1;
+        }
+        let mut todo: Vec<usize> = by_chunk[s..e].iter().map(|&(_, i)| i).collect();
+        let (cx, cy) = (id % g.nx(), id / g.nx());
+        let mut k = 1usize;
+        while !todo.is_empty() {
+            let x = (cx.saturating_sub(k), (cx + k + 1).min(g.nx()));
+            let y = (cy.saturating_sub(k), (cy + k + 1).min(g.ny()));
+            let whole = x == (0, g.nx()) && y == (0, g.ny());
+            records.clear();
+            for yy in y.0..y.1 {
+                for xx in x.0..x.1 {
+                    let c = g.chunk_id(xx, yy);
+                    if b.counts[c] > 0 {
+                        read_chunk(dir, c, &mut records)?;
+                    }
+                }
+            }
+            let (reps, _) = distinct(&records, Duplicates::First);
+            let xy: Vec<[f64; 2]> = reps.iter().map(|r| r.xy).collect();
+            let region = g.loaded_box(x, y, &domain);
+            let part = match triangulate_region(&xy, &region, &domain, Seed::Hull) {
+                Ok(p) => Some(p),
+                Err(tingrow::Error::TooFewPoints { .. } | tingrow::Error::AllCollinear { .. })
+                    if !whole =>
+                {
+                    None
+                }
+                Err(e) => return Err(e.into()),
+            };
+            if let Some(part) = part {
+                let tri = &part.triangulation;
+                let locator = tingrow::Locator::from_parts(&xy, &tri.triangles, &tri.halfedges);
+                todo.retain(|&i| {
+                    let q = recs[i].xy;
+                    let Some(t) = locator.locate(q) else {
+                        return true;
+                    };
+                    if !part.is_final[t as usize] {
+                        return true;
+                    }
+                    let v = [0, 1, 2].map(|j| tri.triangles[3 * t as usize + j] as usize);
+                    recs[i].z = crate::linear_z(v.map(|w| xy[w]), v.map(|w| reps[w].z), q);
+                    false
+                });
+            }
+            if !todo.is_empty() && whole {
+                // Inside the hull of the whole set, every triangle final: cannot happen.
+                let q = recs[todo[0]].xy;
+                return Err(StreamError::Options(format!(
+                    "--breaklines: no triangle of the points' TIN holds the vertex ({}, {})",
+                    q[0], q[1]
+                )));
+            }
+            k *= 2;
+        }
+        s = e;
+    }
+    Ok(())
 }
 
 /// The chunks the segment `p — q` may meet (see [`Lines::index`]).

@@ -91,7 +91,7 @@ pub(crate) const EXTRA: u32 = u32::MAX;
 /// The distinct points of a window's records: exact duplicates merged by the policy
 /// (records of one location come in input order, as their chunk holds them); an added hull
 /// vertex ([`EXTRA`]) only stands for a location no loaded record has.
-fn distinct(records: &[Rec], policy: Duplicates) -> (Vec<Rec>, u64) {
+pub(crate) fn distinct(records: &[Rec], policy: Duplicates) -> (Vec<Rec>, u64) {
     let mut order: Vec<u32> = (0..records.len() as u32).collect();
     order.sort_by_key(|&i| key(records[i as usize].xy));
     let mut reps = Vec::with_capacity(records.len());

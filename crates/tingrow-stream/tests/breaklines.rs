@@ -4,8 +4,9 @@
 //! a long diagonal crossing many tiles (longer than a tile), a line through input points and
 //! lines whose vertices are input points; the result passes the exact constrained validator;
 //! seam vertices agree between tiles; the vertex rule (a line vertex at a point gives it the
-//! line's z, other vertices are added) holds; crossing lines and 2-D vertices off the points
-//! are typed errors that leave no file.
+//! line's z, other vertices are added, 2-D ones with z from the points' TIN, bit for bit the
+//! in-memory join's) holds; crossing lines and 2-D vertices outside the points' hull are typed
+//! errors that leave no file.
 
 use std::collections::{BTreeSet, HashMap};
 use std::path::{Path, PathBuf};
@@ -20,19 +21,21 @@ use common::*;
 const OX: f64 = 85_000.0;
 const OY: f64 = 447_000.0;
 
-/// A street grid over the left half (vertices every 25 m and at every crossing, so streets
+/// A street grid over the left half (from 25 m to 475 m, vertices every 25 m and at every crossing, so streets
 /// meet only at shared vertices), square and octagonal rings inside the blocks, one long
 /// diagonal over the right half (longer than a tile), and a line from point `a` to point `b`
 /// of the cloud (through every point exactly between them on a horizontal line).
-fn lines(pts: &[[f64; 2]]) -> Breaklines {
+/// With `flat`, the streets are 2-D (z from the points' TIN).
+fn lines(pts: &[[f64; 2]], flat: bool) -> Breaklines {
     let mut b = Breaklines::default();
     let z = |x: f64, y: f64| 1.0 + (x - OX) * 0.001 + (y - OY) * 0.002;
     let v = |x: f64, y: f64| [OX + x, OY + y, z(OX + x, OY + y)];
+    let flat_v = |x: f64, y: f64| [OX + x, OY + y, if flat { f64::NAN } else { z(OX + x, OY + y) }];
     let streets = [50.0, 150.0, 250.0, 350.0, 450.0];
     for &s in &streets {
-        let along: Vec<f64> = (0..=20).map(|i| 25.0 * i as f64).collect();
-        b.add_line(&along.iter().map(|&t| v(s, t)).collect::<Vec<_>>(), false);
-        b.add_line(&along.iter().map(|&t| v(t, s)).collect::<Vec<_>>(), false);
+        let along: Vec<f64> = (1..=19).map(|i| 25.0 * i as f64).collect();
+        b.add_line(&along.iter().map(|&t| flat_v(s, t)).collect::<Vec<_>>(), false);
+        b.add_line(&along.iter().map(|&t| flat_v(t, s)).collect::<Vec<_>>(), false);
     }
     for bx in 0..4 {
         for by in 0..4 {
@@ -96,6 +99,8 @@ fn ply_edges(ply: &Ply) -> Vec<EdgeKey> {
 struct Reference {
     triangles: BTreeSet<TriKey>,
     edges: BTreeSet<EdgeKey>,
+    /// z of every line vertex location: the line's, or for a 2-D vertex the point's where it
+    /// meets one, else linear on the points' TIN (the CLI's join).
     line_z: HashMap<Key, f64>,
 }
 
@@ -108,14 +113,42 @@ fn in_memory(paths: &[PathBuf], b: &Breaklines) -> Reference {
     for (i, &p) in xy.iter().enumerate() {
         first.entry(key(p)).or_insert(i as u32);
     }
+    // The points' z with the lines' z where a vertex with z meets them, and the points'
+    // TIN (first duplicate kept) for 2-D vertices that meet none.
+    let mut pz = cloud.z.clone();
+    let at_line: HashMap<Key, f64> = b.xyz.iter().map(|v| (key([v[0], v[1]]), v[2])).collect();
+    for (i, &p) in cloud.xy.iter().enumerate() {
+        if let Some(&lz) = at_line.get(&key(p)) {
+            if !lz.is_nan() {
+                pz[i] = lz;
+            }
+        }
+    }
+    let dt = tingrow::triangulate(&cloud.xy).unwrap();
+    let locator = tingrow::Locator::new(&cloud.xy, &dt);
     let mut z = HashMap::new();
     let vertex: Vec<u32> = b
         .xyz
         .iter()
         .map(|&[x, y, vz]| {
-            z.insert(key([x, y]), vz);
-            *first.entry(key([x, y])).or_insert_with(|| {
-                xy.push([x, y]);
+            let q = [x, y];
+            let want = match (vz.is_nan(), first.get(&key(q))) {
+                (false, _) => vz,
+                (true, Some(&i)) => pz[i as usize],
+                (true, None) => {
+                    let t = locator.locate(q).expect("inside the points' hull") as usize;
+                    let v = [0, 1, 2].map(|j| dt.triangles[3 * t + j] as usize);
+                    let (tz, txy) = (v.map(|w| pz[w]), v.map(|w| cloud.xy[w]));
+                    let got = tingrow_stream::linear_z(txy, tz, q);
+                    // Linear: between the corners' values.
+                    let (lo, hi) = (tz[0].min(tz[1]).min(tz[2]), tz[0].max(tz[1]).max(tz[2]));
+                    assert!((lo..=hi).contains(&got), "{got} outside {tz:?}");
+                    got
+                }
+            };
+            z.insert(key(q), want);
+            *first.entry(key(q)).or_insert_with(|| {
+                xy.push(q);
                 (xy.len() - 1) as u32
             })
         })
@@ -167,7 +200,8 @@ fn checked_triangles(
                 // An added line vertex: one past the inputs, its number among the vertices.
                 assert_eq!(s[0] as usize, parts.len(), "source file of a line vertex");
                 let l = b.xyz[s[1] as usize];
-                assert_eq!(l, *v, "a line vertex as read");
+                assert_eq!([l[0], l[1]], [v[0], v[1]], "a line vertex as read");
+                assert_eq!(line_z[&at].to_bits(), v[2].to_bits(), "z of line vertex {v:?}");
             }
         }
     }
@@ -312,12 +346,13 @@ fn compare(name: &str, pts: &[[f64; 2]], b: Breaklines, chunk_points: usize, til
 #[test]
 fn streamed_cdt_is_the_in_memory_cdt() {
     let pts = with_row(tingrow_gen::lidar_tile(20_000, 3));
-    let b = lines(&pts);
+    let b = lines(&pts, false);
     assert!(b.segments.len() > 250);
     compare("lidar-like streets", &pts, b, 256, 250.0);
     // Larger chunks and tiles of another size: other windows, the same triangles.
     let pts = with_row(tingrow_gen::lidar_tile(12_000, 8));
-    compare("lidar-like, other tiles", &pts, lines(&pts), 512, 170.0);
+    // 2-D streets: their vertices take z from the points' TIN.
+    compare("lidar-like, 2-D streets", &pts, lines(&pts, true), 512, 170.0);
 }
 
 #[test]
@@ -329,7 +364,7 @@ fn sparse_windows_with_long_segments_widen_and_stay_exact() {
             .map(|p| [OX + 1000.0 * p[0], OY + 1000.0 * p[1]])
             .collect(),
     );
-    let mut b = lines(&pts);
+    let mut b = lines(&pts, true);
     // Vertices of a point of the cloud (the line takes it, with its z).
     // (Two points in the band 505 < x < 555, which no other line enters.)
     let band: Vec<[f64; 2]> = pts
@@ -380,7 +415,7 @@ fn crossing_lines_and_vertices_without_z_are_refused() {
         "names both segments: {e}"
     );
     let mut b = Breaklines::default();
-    b.add_line(&[[10.0, 10.0, f64::NAN], [90.0, 20.0, 1.0]], false);
+    b.add_line(&[[-10.0, 10.0, f64::NAN], [90.0, 20.0, 1.0]], false);
     let e = error_of(&paths, b, &out).to_string();
-    assert!(e.contains("(10, 10) has no z"), "{e}");
+    assert!(e.contains("(-10, 10) has no z and lies outside"), "{e}");
 }
