@@ -426,3 +426,129 @@ fn shapefile_breaklines_from_gdal() {
         );
     }
 }
+
+/// The triangles of a mesh file as sorted coordinate triples, with the z of every vertex.
+fn mesh_set(
+    path: &std::path::Path,
+) -> (
+    std::collections::BTreeSet<[(u64, u64); 3]>,
+    std::collections::HashMap<(u64, u64), u64>,
+) {
+    let m = tingrow_io::read_mesh(path, None).expect("read mesh");
+    let k = |v: u32| {
+        let p = m.xy[v as usize];
+        ((p[0] + 0.0).to_bits(), (p[1] + 0.0).to_bits())
+    };
+    let tris = m
+        .triangles
+        .chunks_exact(3)
+        .map(|t| {
+            let mut key = [k(t[0]), k(t[1]), k(t[2])];
+            key.sort();
+            key
+        })
+        .collect();
+    let z = m.z.as_ref().expect("z");
+    let zs = (0..m.xy.len() as u32)
+        .map(|v| (k(v), z[v as usize].to_bits()))
+        .collect();
+    (tris, zs)
+}
+
+/// The streamed constrained TIN of the sample with its real (2-D) footprints and roads — one
+/// mesh, automatic streaming and a tile folder — is the in-memory CDT: the same triangles and
+/// the same z at every vertex (2-D line vertices interpolated on the points' TIN, bit for
+/// bit), and it passes the exact constrained validator. The streaming validator still
+/// refuses breaklines, with a message saying why.
+#[test]
+fn streamed_breaklines_give_the_in_memory_cdt() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let laz = sample("lidar_delft_small/small.laz");
+    let footprints = sample("lidar_delft_small/footprints.geojson");
+    let roads = sample("lidar_delft_small/roads.geojson");
+    let common = |out: &str| {
+        vec![
+            "triangulate".to_string(),
+            s(&laz).to_string(),
+            "--class".into(),
+            "ground".into(),
+            "--duplicates".into(),
+            "lowest".into(),
+            "--breaklines".into(),
+            s(&footprints).to_string(),
+            s(&roads).to_string(),
+            "-o".into(),
+            out.to_string(),
+        ]
+    };
+    let run = |args: Vec<String>| {
+        let refs: Vec<&str> = args.iter().map(String::as_str).collect();
+        tingrow(&refs).ok()
+    };
+    let memory = dir.path().join("memory.ply");
+    run(common(s(&memory)));
+    let (want, want_z) = mesh_set(&memory);
+    assert!(want.len() > 1000);
+
+    let streamed = dir.path().join("streamed.ply");
+    let mut args = common(s(&streamed));
+    args.extend(["--stream", "--memory-limit", "2MiB", "--chunk-points", "64"].map(String::from));
+    let r = run(args);
+    assert!(r.stderr.contains("breaklines ("), "{}", r.stderr);
+    let auto = dir.path().join("auto.ply");
+    let mut args = common(s(&auto));
+    args.extend(["--memory-limit", "100KiB"].map(String::from));
+    let r = run(args);
+    assert!(
+        r.stderr.contains("streamed: the in-memory peak"),
+        "{}",
+        r.stderr
+    );
+    for mesh in [&streamed, &auto] {
+        let (got, got_z) = mesh_set(mesh);
+        assert!(got == want, "{}: the in-memory CDT", mesh.display());
+        assert!(got_z == want_z, "{}: the same z", mesh.display());
+        tingrow(&[
+            "check",
+            s(&laz),
+            s(mesh),
+            "--class",
+            "ground",
+            "--breaklines",
+            s(&footprints),
+            s(&roads),
+            "-q",
+        ])
+        .ok();
+    }
+
+    let tiles = dir.path().join("tiles");
+    let mut args = common(&format!("{}/", tiles.display()));
+    args.extend(["--tile-size", "10", "--chunk-points", "64"].map(String::from));
+    run(args);
+    let index: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(tiles.join("tiles.json")).expect("index"))
+            .expect("json");
+    let files = index["tiles"].as_array().expect("tiles");
+    assert!(files.len() > 4, "{}", files.len());
+    let mut union = std::collections::BTreeSet::new();
+    let mut total = 0;
+    for f in files {
+        let (got, got_z) = mesh_set(&tiles.join(f["file"].as_str().expect("file")));
+        total += got.len();
+        union.extend(got);
+        assert!(got_z.iter().all(|(k, z)| want_z[k] == *z), "seam z");
+    }
+    assert_eq!(total, union.len(), "a triangle in two tiles");
+    assert!(union == want, "the tiles are the in-memory CDT");
+
+    tingrow(&[
+        "check",
+        "--stream",
+        s(&laz),
+        s(&streamed),
+        "--breaklines",
+        s(&footprints),
+    ])
+    .fails_with("the streaming validator checks Delaunay TINs only");
+}

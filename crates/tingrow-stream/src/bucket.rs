@@ -111,13 +111,22 @@ pub(crate) fn append(
         return Ok(());
     }
     let xy: Vec<[f64; 2]> = recs.iter().map(|r| r.xy).collect();
-    let mut bx = b
-        .domain
-        .map_or([f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY], |d| {
-            [d.min[0], d.min[1], d.max[0], d.max[1]]
-        });
+    let mut bx = b.domain.map_or(
+        [
+            f64::INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NEG_INFINITY,
+        ],
+        |d| [d.min[0], d.min[1], d.max[0], d.max[1]],
+    );
     for p in &xy {
-        bx = [bx[0].min(p[0]), bx[1].min(p[1]), bx[2].max(p[0]), bx[3].max(p[1])];
+        bx = [
+            bx[0].min(p[0]),
+            bx[1].min(p[1]),
+            bx[2].max(p[0]),
+            bx[3].max(p[1]),
+        ];
     }
     b.domain = Some(Rect::new([bx[0], bx[1]], [bx[2], bx[3]]));
     b.hull.add(&xy);

@@ -268,7 +268,8 @@ pub fn linear_z(tri: [[f64; 2]; 3], z: [f64; 3], q: [f64; 2]) -> f64 {
         let t = (q[axis] - a[axis]) / (b[axis] - a[axis]);
         return za + t * (zb - za);
     }
-    let area = |a: [f64; 2], b: [f64; 2]| (b[0] - a[0]) * (q[1] - a[1]) - (b[1] - a[1]) * (q[0] - a[0]);
+    let area =
+        |a: [f64; 2], b: [f64; 2]| (b[0] - a[0]) * (q[1] - a[1]) - (b[1] - a[1]) * (q[0] - a[0]);
     let (la, lb, lc) = (area(p[1], p[2]), area(p[2], p[0]), area(p[0], p[1]));
     (la * w[0] + lb * w[1] + lc * w[2]) / (la + lb + lc)
 }

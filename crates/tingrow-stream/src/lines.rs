@@ -286,15 +286,14 @@ fn z_from_points(
             let (reps, _) = distinct(&records, Duplicates::First);
             let xy: Vec<[f64; 2]> = reps.iter().map(|r| r.xy).collect();
             let region = g.loaded_box(x, y, &domain);
-            let part = match triangulate_region(&xy, &region, &domain, Seed::Hull) {
-                Ok(p) => Some(p),
-                Err(tingrow::Error::TooFewPoints { .. } | tingrow::Error::AllCollinear { .. })
-                    if !whole =>
-                {
-                    None
-                }
-                Err(e) => return Err(e.into()),
-            };
+            let part =
+                match triangulate_region(&xy, &region, &domain, Seed::Hull) {
+                    Ok(p) => Some(p),
+                    Err(
+                        tingrow::Error::TooFewPoints { .. } | tingrow::Error::AllCollinear { .. },
+                    ) if !whole => None,
+                    Err(e) => return Err(e.into()),
+                };
             if let Some(part) = part {
                 let tri = &part.triangulation;
                 let locator = tingrow::Locator::from_parts(&xy, &tri.triangles, &tri.halfedges);

@@ -30,12 +30,24 @@ fn lines(pts: &[[f64; 2]], flat: bool) -> Breaklines {
     let mut b = Breaklines::default();
     let z = |x: f64, y: f64| 1.0 + (x - OX) * 0.001 + (y - OY) * 0.002;
     let v = |x: f64, y: f64| [OX + x, OY + y, z(OX + x, OY + y)];
-    let flat_v = |x: f64, y: f64| [OX + x, OY + y, if flat { f64::NAN } else { z(OX + x, OY + y) }];
+    let flat_v = |x: f64, y: f64| {
+        [
+            OX + x,
+            OY + y,
+            if flat { f64::NAN } else { z(OX + x, OY + y) },
+        ]
+    };
     let streets = [50.0, 150.0, 250.0, 350.0, 450.0];
     for &s in &streets {
         let along: Vec<f64> = (1..=19).map(|i| 25.0 * i as f64).collect();
-        b.add_line(&along.iter().map(|&t| flat_v(s, t)).collect::<Vec<_>>(), false);
-        b.add_line(&along.iter().map(|&t| flat_v(t, s)).collect::<Vec<_>>(), false);
+        b.add_line(
+            &along.iter().map(|&t| flat_v(s, t)).collect::<Vec<_>>(),
+            false,
+        );
+        b.add_line(
+            &along.iter().map(|&t| flat_v(t, s)).collect::<Vec<_>>(),
+            false,
+        );
     }
     for bx in 0..4 {
         for by in 0..4 {
@@ -201,7 +213,11 @@ fn checked_triangles(
                 assert_eq!(s[0] as usize, parts.len(), "source file of a line vertex");
                 let l = b.xyz[s[1] as usize];
                 assert_eq!([l[0], l[1]], [v[0], v[1]], "a line vertex as read");
-                assert_eq!(line_z[&at].to_bits(), v[2].to_bits(), "z of line vertex {v:?}");
+                assert_eq!(
+                    line_z[&at].to_bits(),
+                    v[2].to_bits(),
+                    "z of line vertex {v:?}"
+                );
             }
         }
     }
@@ -352,7 +368,13 @@ fn streamed_cdt_is_the_in_memory_cdt() {
     // Larger chunks and tiles of another size: other windows, the same triangles.
     let pts = with_row(tingrow_gen::lidar_tile(12_000, 8));
     // 2-D streets: their vertices take z from the points' TIN.
-    compare("lidar-like, 2-D streets", &pts, lines(&pts, true), 512, 170.0);
+    compare(
+        "lidar-like, 2-D streets",
+        &pts,
+        lines(&pts, true),
+        512,
+        170.0,
+    );
 }
 
 #[test]
