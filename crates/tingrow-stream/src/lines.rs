@@ -198,6 +198,12 @@ impl Lines {
         self.starts = starts;
     }
 
+    /// Bytes held while the tiles grow (the memory model's share of the lines).
+    pub fn bytes(&self) -> u64 {
+        (self.xyz.len() * 25 + self.segments.len() * 8 + (self.ids.len() + self.starts.len()) * 4)
+            as u64
+    }
+
     pub fn xy(&self, v: u32) -> [f64; 2] {
         let p = self.xyz[v as usize];
         [p[0], p[1]]

@@ -807,7 +807,8 @@ pub(crate) fn run(
             s.peak_window_points * WINDOW_BYTES_PER_POINT
                 + s.peak_front_vertices * FRONT_BYTES
                 + s.hull_vertices * FRONT_BYTES,
-        );
+        )
+        + lines.map_or(0, Lines::bytes);
     Ok(StreamSummary {
         stats: sweep.stats,
         crs,

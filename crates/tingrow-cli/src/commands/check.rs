@@ -99,7 +99,7 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
     if args.stream {
         if !args.breaklines.is_empty() {
             return Err(CliError::new(
-                "--breaklines: the streaming validator checks Delaunay TINs only; check a constrained TIN without --stream",
+                "--breaklines: the streaming validator checks Delaunay TINs only (its proof is local to a chunk, and a segment's chain of edges is not); check a constrained TIN, streamed or not, without --stream",
             ));
         }
         return run_stream(ctx, args, points_files, mesh_path);
