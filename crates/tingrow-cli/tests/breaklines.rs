@@ -427,13 +427,13 @@ fn shapefile_breaklines_from_gdal() {
     }
 }
 
+/// Triangles as sorted coordinate triples.
+type Triangles = std::collections::BTreeSet<[(u64, u64); 3]>;
+/// The z bits of every vertex, by location.
+type Heights = std::collections::HashMap<(u64, u64), u64>;
+
 /// The triangles of a mesh file as sorted coordinate triples, with the z of every vertex.
-fn mesh_set(
-    path: &std::path::Path,
-) -> (
-    std::collections::BTreeSet<[(u64, u64); 3]>,
-    std::collections::HashMap<(u64, u64), u64>,
-) {
+fn mesh_set(path: &std::path::Path) -> (Triangles, Heights) {
     let m = tingrow_io::read_mesh(path, None).expect("read mesh");
     let k = |v: u32| {
         let p = m.xy[v as usize];

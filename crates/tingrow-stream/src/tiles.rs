@@ -802,13 +802,12 @@ pub(crate) fn run(
     }
     sweep.stats.seconds[3] = t1.elapsed().as_secs_f64();
     let s = &mut sweep.stats;
-    s.estimated_peak_bytes = (s.peak_buffer_bytes + s.largest_file_points * FILE_BYTES_PER_POINT)
-        .max(
+    s.estimated_peak_bytes =
+        (s.peak_buffer_bytes + s.largest_file_points * FILE_BYTES_PER_POINT).max(
             s.peak_window_points * WINDOW_BYTES_PER_POINT
                 + s.peak_front_vertices * FRONT_BYTES
                 + s.hull_vertices * FRONT_BYTES,
-        )
-        + lines.map_or(0, Lines::bytes);
+        ) + lines.map_or(0, Lines::bytes);
     Ok(StreamSummary {
         stats: sweep.stats,
         crs,
