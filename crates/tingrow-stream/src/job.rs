@@ -440,7 +440,7 @@ pub fn read_tile(path: &Path) -> Result<TileSources, StreamError> {
         + 11;
     let header =
         std::str::from_utf8(&bytes[..end]).map_err(|_| bad("a PLY header that is not text"))?;
-    let (mut nv, mut nf, mut stride) = (0usize, 0usize, 0usize);
+    let (mut nv, mut nf, mut ne, mut stride) = (0usize, 0usize, 0usize, 0usize);
     let (mut file_at, mut point_at) = (None, None);
     let mut in_vertex = false;
     for line in header.lines() {
@@ -455,6 +455,11 @@ pub fn read_tile(path: &Path) -> Result<TileSources, StreamError> {
             }
             ["element", "face", n] => {
                 nf = n.parse().map_err(|_| bad("bad face count"))?;
+                in_vertex = false;
+            }
+            // The constrained edges of a TIN with breaklines (two ints each), after the faces.
+            ["element", "edge", n] => {
+                ne = n.parse().map_err(|_| bad("bad edge count"))?;
                 in_vertex = false;
             }
             ["property", t, name] if in_vertex => {
@@ -479,7 +484,7 @@ pub fn read_tile(path: &Path) -> Result<TileSources, StreamError> {
         return Err(bad("a PLY without source_file and source_point"));
     };
     let faces_at = end + nv * stride;
-    if bytes.len() != faces_at + 13 * nf {
+    if bytes.len() != faces_at + 13 * nf + 8 * ne {
         return Err(bad("the file's size does not match its header"));
     }
     let u = |o: usize| u32::from_le_bytes(bytes[o..o + 4].try_into().expect("4 bytes"));
