@@ -99,6 +99,12 @@ pub fn prepare<P: AsRef<Path>>(
             "tile_size: {size} is not a positive length"
         )));
     }
+    if options.breaklines.is_some() {
+        // The job folder does not carry the segments yet; a tile task could not load them.
+        return Err(StreamError::Options(
+            "breaklines: the distributed run makes Delaunay TINs only (stream with tingrow triangulate --tile-size --breaklines)".into(),
+        ));
+    }
     let paths = tingrow_io::expand_inputs(inputs)?;
     if paths.is_empty() {
         return Err(StreamError::Options("no input".into()));
@@ -128,7 +134,15 @@ fn prepare_in(
 ) -> Result<Prepared, StreamError> {
     let (extent, n_est) = bucket::estimate(paths, read, control)?;
     let plan = Plan::new(options, extent, n_est);
-    let b = bucket::bucket(paths, read, &plan.grid, chunks, plan.bucket_budget, control)?;
+    let b = bucket::bucket(
+        paths,
+        read,
+        &plan.grid,
+        chunks,
+        plan.bucket_budget,
+        None,
+        control,
+    )?;
     // The same refusals as the single-process run, before any tile is started.
     Sweep::new(&plan, &b, chunks, options)?;
     let crs = options.crs.clone().or_else(|| b.crs.clone());
@@ -334,7 +348,7 @@ pub fn run_tile(dir: &Path, col: usize, row: usize, out: &Path) -> Result<TileRe
     let Some(owned) = sweep.tile(col, row)? else {
         return Ok(TileResult::default());
     };
-    let (verts, faces) = tile_mesh(&owned, job.options.max_edge);
+    let (verts, faces, edges) = tile_mesh(&owned, job.options.max_edge);
     let s = &sweep.stats;
     let mut result = TileResult {
         tile: None,
@@ -355,7 +369,7 @@ pub fn run_tile(dir: &Path, col: usize, row: usize, out: &Path) -> Result<TileRe
         intensity: job.b.intensity,
         crs: job.crs.clone(),
     };
-    write_tile(&path, &layout, job.b.has_z, &verts, &faces)?;
+    write_tile(&path, &layout, job.b.has_z, &verts, &faces, &edges)?;
     result.tile = Some(TileInfo {
         col,
         row,
@@ -426,7 +440,7 @@ pub fn read_tile(path: &Path) -> Result<TileSources, StreamError> {
         + 11;
     let header =
         std::str::from_utf8(&bytes[..end]).map_err(|_| bad("a PLY header that is not text"))?;
-    let (mut nv, mut nf, mut stride) = (0usize, 0usize, 0usize);
+    let (mut nv, mut nf, mut ne, mut stride) = (0usize, 0usize, 0usize, 0usize);
     let (mut file_at, mut point_at) = (None, None);
     let mut in_vertex = false;
     for line in header.lines() {
@@ -441,6 +455,11 @@ pub fn read_tile(path: &Path) -> Result<TileSources, StreamError> {
             }
             ["element", "face", n] => {
                 nf = n.parse().map_err(|_| bad("bad face count"))?;
+                in_vertex = false;
+            }
+            // The constrained edges of a TIN with breaklines (two ints each), after the faces.
+            ["element", "edge", n] => {
+                ne = n.parse().map_err(|_| bad("bad edge count"))?;
                 in_vertex = false;
             }
             ["property", t, name] if in_vertex => {
@@ -465,7 +484,7 @@ pub fn read_tile(path: &Path) -> Result<TileSources, StreamError> {
         return Err(bad("a PLY without source_file and source_point"));
     };
     let faces_at = end + nv * stride;
-    if bytes.len() != faces_at + 13 * nf {
+    if bytes.len() != faces_at + 13 * nf + 8 * ne {
         return Err(bad("the file's size does not match its header"));
     }
     let u = |o: usize| u32::from_le_bytes(bytes[o..o + 4].try_into().expect("4 bytes"));
