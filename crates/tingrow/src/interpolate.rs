@@ -54,9 +54,9 @@ use std::fmt;
 use std::str::FromStr;
 
 use crate::geometry::{circumcentre_offset, Disk};
-use crate::locate::{Location, Locator};
+use crate::locate::{filtered_orient, Location, Locator};
 use crate::options::UnknownName;
-use crate::predicates::{incircle, orient2d, Point, U};
+use crate::predicates::{incircle, Point};
 use crate::triangulation::Triangulation;
 use crate::NONE;
 
@@ -726,7 +726,6 @@ impl<'a> Interpolator<'a> {
         hint: Option<u32>,
         disks: &mut DiskCache,
     ) -> Option<Location> {
-        const BOUND: f64 = (3.0 + 16.0 * U) * U;
         let mut t = self.locator.walk_start(q, hint)?;
         let cap = 2 * self.locator.num_triangles() + 8;
         for _ in 0..cap {
@@ -735,17 +734,7 @@ impl<'a> Interpolator<'a> {
             let mut next = NONE;
             for i in 0..3 {
                 let (a, b) = (e.corners[i], e.corners[if i == 2 { 0 } else { i + 1 }]);
-                let l = (a[0] - q[0]) * (b[1] - q[1]);
-                let r = (a[1] - q[1]) * (b[0] - q[0]);
-                let d = l - r;
-                let bound = BOUND * (l.abs() + r.abs());
-                let sign = if d > bound {
-                    1.0
-                } else if -d > bound {
-                    -1.0
-                } else {
-                    orient2d(a, b, q)
-                };
+                let (sign, _, _) = filtered_orient(a, b, q);
                 if sign < 0.0 {
                     next = i as u32;
                     break;

@@ -237,7 +237,6 @@ impl<'a> Locator<'a> {
         q: Point,
         hint: Option<u32>,
     ) -> Option<(Location, [f64; 3], u8)> {
-        const BOUND: f64 = (3.0 + 16.0 * U) * U;
         if !self.bbox.contains(q) || self.triangles.is_empty() {
             return None;
         }
@@ -257,17 +256,7 @@ impl<'a> Locator<'a> {
             let mut next = None;
             for i in 0..3 {
                 let (a, b) = (v[i], v[(i + 1) % 3]);
-                let l = (a[0] - q[0]) * (b[1] - q[1]);
-                let r = (a[1] - q[1]) * (b[0] - q[0]);
-                let d = l - r;
-                let bound = BOUND * (l.abs() + r.abs());
-                let sign = if d > bound {
-                    1.0
-                } else if -d > bound {
-                    -1.0
-                } else {
-                    orient2d(a, b, q)
-                };
+                let (sign, d, bound) = filtered_orient(a, b, q);
                 if sign < 0.0 {
                     next = Some(3 * t + i);
                     break;
@@ -503,4 +492,27 @@ fn fill_gaps<'s>(items: impl DoubleEndedIterator<Item = &'s mut u32> + ExactSize
     for (slot, v) in items.into_iter().zip(value) {
         *slot = v;
     }
+}
+
+/// The sign of `orient2d(a, b, q)` (positive: `q` left of `a → b`), with the float value `d`
+/// of the determinant and the bound used: the products `l = (a−q)ₓ(b−q)ᵧ` and
+/// `r = (a−q)ᵧ(b−q)ₓ` in `f64`, `d = l − r`, decided when `|d|` exceeds
+/// `(3 + 16u)·u·(|l| + |r|)` (Shewchuk's stage-A bound for this form, which covers the roundings
+/// of the differences, the products and the subtraction), else by the exact predicate. The
+/// walks of [`Locator::locate_areas`] and of the natural-neighbour records share it.
+#[inline(always)]
+pub(crate) fn filtered_orient(a: Point, b: Point, q: Point) -> (f64, f64, f64) {
+    const BOUND: f64 = (3.0 + 16.0 * U) * U;
+    let l = (a[0] - q[0]) * (b[1] - q[1]);
+    let r = (a[1] - q[1]) * (b[0] - q[0]);
+    let d = l - r;
+    let bound = BOUND * (l.abs() + r.abs());
+    let sign = if d > bound {
+        1.0
+    } else if -d > bound {
+        -1.0
+    } else {
+        orient2d(a, b, q)
+    };
+    (sign, d, bound)
 }
