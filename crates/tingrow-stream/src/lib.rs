@@ -197,6 +197,11 @@ pub struct StreamStats {
     /// Region triangulations run, and how many of them were a widened retry.
     pub windows: u64,
     pub widened: u64,
+    /// Points triangulated, summed over every window run (the sweep's growth work: about
+    /// `n` times the ring's overlap for data whose windows never widen far), and the tiles
+    /// taken from the last widened window without a triangulation of their own.
+    pub window_points: u64,
+    pub tiles_reused: u64,
     /// The most points a window held, and the most front vertices held at once.
     pub peak_window_points: u64,
     pub peak_front_vertices: u64,

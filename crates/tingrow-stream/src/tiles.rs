@@ -146,7 +146,127 @@ pub(crate) struct Sweep<'a> {
     policy: Duplicates,
     /// The breaklines, when the TIN is constrained.
     lines: Option<&'a Lines>,
+    /// The window the last tile had to widen, until [`Sweep::tiles_from_kept`] takes the
+    /// tiles it serves ([`Kept`]).
+    kept: Option<Kept>,
     pub stats: StreamStats,
+}
+
+/// A widened window, kept after its tile was complete, with what another tile needs to
+/// take its own share from it: the triangles at each vertex, the vertices of each tile, and
+/// each triangle's finality, decided once.
+///
+/// **Why another tile may use it.** Finality is a property of a triangle, not of the tile
+/// that asks: a triangle of `DT(W)` marked final by `region` (its disk clipped to the domain
+/// inside the rectangle given to `region`, every point of which was loaded) or by the chunk
+/// test against `W` is a triangle of `DT(S)` whichever tile reads it. So a tile whose
+/// point-holding chunks are all in `W` is complete in `DT(W)` by the same test as in a
+/// window of its own (every triangle at its points final, every open fan ending at the two
+/// hull neighbours of the whole set), and then its stars, its owned triangles and its
+/// degrees are those of `DT(S)`.
+///
+/// **Why it keeps the sweep linear.** A window widens when disks are large, and then the
+/// tiles around it widen to about the same window (points on one circle: every window to
+/// the whole set; nearly collinear hull runs: the same; several circles: each to its
+/// circle). Without reuse each such tile grew that window again, `tiles × n` work; with it
+/// the window is grown once and every tile it serves costs its own share (its stars through
+/// the index below; each triangle's finality tested once). Only widened windows are kept: a
+/// tile-and-ring window never holds another tile's chunks unless tiles are one chunk wide,
+/// and its index would be wasted work.
+struct Kept {
+    /// The window's point-holding chunks; `full` when they are all of them.
+    window: FxHashSet<usize>,
+    full: bool,
+    reps: Vec<Rec>,
+    tri: tingrow::Triangulation,
+    /// Per triangle: [`UNKNOWN`], [`FINAL`] or [`OPEN`].
+    state: Vec<u8>,
+    /// The triangles at vertex `v`: `star[start[v]..start[v + 1]]`, ascending.
+    start: Vec<u32>,
+    star: Vec<u32>,
+    /// The vertices in tile `t` (`ty * columns + tx`): `by_tile[tile_start[t]..tile_start[t + 1]]`.
+    tile_start: Vec<u32>,
+    by_tile: Vec<u32>,
+    /// A vertex of the window's hull: its two neighbours on it (previous, next).
+    hull_nb: FxHashMap<u32, (Key, Key)>,
+}
+
+const UNKNOWN: u8 = 0;
+const FINAL: u8 = 1;
+const OPEN: u8 = 2;
+
+impl Kept {
+    fn new(
+        g: &Grid,
+        window: FxHashSet<usize>,
+        full: bool,
+        reps: Vec<Rec>,
+        part: tingrow::region::RegionTriangulation,
+    ) -> Kept {
+        let tri = part.triangulation;
+        let nv = reps.len();
+        let state = part
+            .is_final
+            .iter()
+            .map(|&f| if f || full { FINAL } else { UNKNOWN })
+            .collect();
+        let mut start = vec![0u32; nv + 1];
+        for &v in &tri.triangles {
+            start[v as usize + 1] += 1;
+        }
+        for v in 0..nv {
+            start[v + 1] += start[v];
+        }
+        let mut fill = start.clone();
+        let mut star = vec![0u32; tri.triangles.len()];
+        for (e, &v) in tri.triangles.iter().enumerate() {
+            star[fill[v as usize] as usize] = (e / 3) as u32;
+            fill[v as usize] += 1;
+        }
+        let (cols, rows) = g.tiles();
+        let tile_of = |r: &Rec| {
+            let (cx, cy) = g.chunk_of(r.xy);
+            (cy / g.m) * cols + cx / g.m
+        };
+        let mut tile_start = vec![0u32; cols * rows + 1];
+        for r in &reps {
+            tile_start[tile_of(r) + 1] += 1;
+        }
+        for t in 0..cols * rows {
+            tile_start[t + 1] += tile_start[t];
+        }
+        let mut fill = tile_start.clone();
+        let mut by_tile = vec![0u32; nv];
+        for (v, r) in reps.iter().enumerate() {
+            let t = tile_of(r);
+            by_tile[fill[t] as usize] = v as u32;
+            fill[t] += 1;
+        }
+        let h = &tri.hull;
+        let hull_nb = (0..h.len())
+            .map(|k| {
+                let prev = reps[h[(k + h.len() - 1) % h.len()] as usize].xy;
+                let next = reps[h[(k + 1) % h.len()] as usize].xy;
+                (h[k], (key(prev), key(next)))
+            })
+            .collect();
+        Kept {
+            window,
+            full,
+            reps,
+            tri,
+            state,
+            start,
+            star,
+            tile_start,
+            by_tile,
+            hull_nb,
+        }
+    }
+
+    fn star(&self, v: u32) -> &[u32] {
+        &self.star[self.start[v as usize] as usize..self.start[v as usize + 1] as usize]
+    }
 }
 
 impl<'a> Sweep<'a> {
@@ -192,6 +312,7 @@ impl<'a> Sweep<'a> {
             extras: b.hull.records(),
             policy: options.duplicates,
             lines: None,
+            kept: None,
             stats,
         })
     }
@@ -209,10 +330,26 @@ impl<'a> Sweep<'a> {
     }
 
     /// The non-empty chunks that the circumdisk of `(a, b, c)`, clipped to the domain, may
-    /// meet and that are not in `window`; `None` when the disk has no float bound.
+    /// meet and that are not in `window`; `false` when the disk has no float bound.
+    ///
+    /// `constrained[i]`: the edge from vertex `i` to vertex `i + 1` is a constrained edge. Then
+    /// only the part of the disk on the triangle's own side of that edge matters, and when
+    /// that part is the minor cap it is held in the small box of [`FloatDisk::cap_box`]: a
+    /// chunk counts only if it may meet the disk and every such box. Why the points beyond
+    /// the edge's line do not matter: the closed disk meets that line in the chord (the
+    /// edge) only, so the segment from a point inside the triangle (inside the disk) to a
+    /// point of the disk beyond the line crosses the line inside the disk, that is through
+    /// the edge's interior: such a point is not visible from the triangle, in the loaded CDT
+    /// and in the whole set's alike (a constrained edge of the loaded CDT whose chord holds
+    /// no unloaded point is a constraint of the whole set; a chord point is in the box, so
+    /// its chunk counts), and Chew's condition for a CDT triangle only asks that no visible
+    /// point lies inside the circle. A flat triangle on a breakline, its apex millimetres
+    /// off the line, has a disk of kilometres but a cap of millimetres: without the cap its
+    /// window widened to the whole set (ARCHITECTURE.md, "Streaming beyond memory").
     fn disk_misses(
         &self,
         abc: [[f64; 2]; 3],
+        constrained: [bool; 3],
         window: &FxHashSet<usize>,
         out: &mut Vec<usize>,
     ) -> bool {
@@ -220,14 +357,29 @@ impl<'a> Sweep<'a> {
         let Some(disk) = FloatDisk::of(abc) else {
             return false;
         };
-        let (x0, y0) = g.chunk_of([
+        let mut range = [
             (disk.centre[0] - disk.reach).max(self.domain.min[0]),
             (disk.centre[1] - disk.reach).max(self.domain.min[1]),
-        ]);
-        let (x1, y1) = g.chunk_of([
             (disk.centre[0] + disk.reach).min(self.domain.max[0]),
             (disk.centre[1] + disk.reach).min(self.domain.max[1]),
-        ]);
+        ];
+        let mut caps: Vec<Rect> = Vec::new();
+        for i in 0..3 {
+            if constrained[i] {
+                if let Some(cap) = disk.cap_box(abc[i], abc[(i + 1) % 3], abc[(i + 2) % 3]) {
+                    range[0] = range[0].max(cap.min[0]);
+                    range[1] = range[1].max(cap.min[1]);
+                    range[2] = range[2].min(cap.max[0]);
+                    range[3] = range[3].min(cap.max[1]);
+                    caps.push(cap);
+                }
+            }
+        }
+        if !(range[0] <= range[2] && range[1] <= range[3]) {
+            return true; // the cap misses the domain: no point can be in it
+        }
+        let (x0, y0) = g.chunk_of([range[0], range[1]]);
+        let (x1, y1) = g.chunk_of([range[2], range[3]]);
         for cy in y0..=y1 {
             for cx in x0..=x1 {
                 let id = g.chunk_id(cx, cy);
@@ -235,7 +387,7 @@ impl<'a> Sweep<'a> {
                     continue;
                 }
                 let bx = g.loaded_box((cx, cx + 1), (cy, cy + 1), &self.domain);
-                if disk.may_meet(&bx) {
+                if disk.may_meet(&bx) && caps.iter().all(|c| boxes_meet(c, &bx)) {
                     out.push(id);
                 }
             }
@@ -321,6 +473,8 @@ impl<'a> Sweep<'a> {
             return Ok(None);
         }
         self.stats.tiles_with_points += 1;
+        // A window not taken by [`Sweep::tiles_from_kept`] is dropped before the next one.
+        self.kept = None;
         // The tile and one ring of chunks: always loaded, the rectangle given to `region`.
         let rx = (cx.0.saturating_sub(1), (cx.1 + 1).min(g.nx()));
         let ry = (cy.0.saturating_sub(1), (cy.1 + 1).min(g.ny()));
@@ -330,7 +484,9 @@ impl<'a> Sweep<'a> {
         let mut more: Vec<usize> = Vec::new();
         let mut segments: Vec<u32> = Vec::new();
         let mut with_extras = false;
+        let mut runs = 0u32;
         loop {
+            runs += 1;
             records.clear();
             let mut ids: Vec<usize> = window.iter().copied().collect();
             ids.sort_unstable();
@@ -352,9 +508,10 @@ impl<'a> Sweep<'a> {
             if let Some(lines) = self.lines {
                 self.window_segments(lines, &ids, &window, &mut segments, &mut records);
             }
-            let (reps, duplicates) = distinct(&records, self.policy);
+            let (reps, _) = distinct(&records, self.policy);
             self.stats.peak_window_points = self.stats.peak_window_points.max(records.len() as u64);
             self.stats.windows += 1;
+            self.stats.window_points += records.len() as u64;
             let xy: Vec<[f64; 2]> = reps.iter().map(|r| r.xy).collect();
             let region = g.loaded_box(rx, ry, &self.domain);
             let result = match self.lines {
@@ -396,7 +553,8 @@ impl<'a> Sweep<'a> {
                     }
                     let abc = [0, 1, 2].map(|k| xy[tv[k] as usize]);
                     let before = more.len();
-                    if !self.disk_misses(abc, &window, &mut more) {
+                    let constrained = constrained_edges(tri, t);
+                    if !self.disk_misses(abc, constrained, &window, &mut more) {
                         unbounded = true;
                     } else if more.len() == before {
                         continue; // final: no point-holding chunk outside may meet the disk
@@ -448,7 +606,7 @@ impl<'a> Sweep<'a> {
                     continue;
                 }
             }
-            let owned_here: Vec<usize> = tri
+            let owned: Vec<usize> = tri
                 .triangle_iter()
                 .enumerate()
                 .filter(|(_, t)| {
@@ -462,55 +620,213 @@ impl<'a> Sweep<'a> {
                 })
                 .map(|(k, _)| k)
                 .collect();
-            let triangles: Vec<[u32; 3]> = owned_here
-                .iter()
-                .map(|&k| [0, 1, 2].map(|i| tri.triangles[3 * k + i]))
-                .collect();
+            let tile_vertices: Vec<u32> = (0..nv as u32).filter(|&v| in_tile[v as usize]).collect();
+            let share = self.share(
+                &reps,
+                tri,
+                &tile_vertices,
+                |v| degree[v as usize],
+                &owned,
+                own,
+            );
+            if runs > 1 {
+                self.kept = Some(Kept::new(g, window, full, reps, part));
+            }
+            return Ok(Some(share));
+        }
+    }
+
+    /// The other tiles not yet `done` that are complete in the window the last tile had to
+    /// widen (its chunks hold all their points), each with its share, in row-major order;
+    /// marked done. The window is dropped after. This is what keeps a sweep over windows that
+    /// widen far linear ([`Kept`]): the tiles a widened window serves are taken from it at
+    /// once, out of the sweep's order (the front and the tiles' files do not depend on the
+    /// order), without keeping any window beyond its tile.
+    pub fn tiles_from_kept(&mut self, done: &mut [bool]) -> Vec<(usize, usize, Owned)> {
+        let Some(mut kept) = self.kept.take() else {
+            return Vec::new();
+        };
+        let g = &self.plan.grid;
+        let (cols, rows) = g.tiles();
+        let (mut x, mut y) = ((usize::MAX, 0), (usize::MAX, 0));
+        for &id in &kept.window {
+            let (cx, cy) = (id % g.nx(), id / g.nx());
+            x = (x.0.min(cx / g.m), x.1.max(cx / g.m + 1));
+            y = (y.0.min(cy / g.m), y.1.max(cy / g.m + 1));
+        }
+        let mut out = Vec::new();
+        for ty in y.0..y.1.min(rows) {
+            for tx in x.0..x.1.min(cols) {
+                if done[ty * cols + tx] {
+                    continue;
+                }
+                let own = g.tile_points(&self.b.counts, tx, ty);
+                if own == 0 {
+                    continue;
+                }
+                if let Some(share) = self.from_kept(&mut kept, tx, ty, own) {
+                    done[ty * cols + tx] = true;
+                    self.stats.tiles_with_points += 1;
+                    self.stats.tiles_reused += 1;
+                    out.push((tx, ty, share));
+                }
+            }
+        }
+        out
+    }
+
+    /// Tile `(tx, ty)` from the kept window, when its chunks are in it and it is complete
+    /// there (the argument is at [`Kept`]); `None` otherwise. Each triangle's finality is
+    /// tested once, whichever tile asks first.
+    fn from_kept(&self, kept: &mut Kept, tx: usize, ty: usize, own: u64) -> Option<Owned> {
+        let g = &self.plan.grid;
+        let m = g.m;
+        if !kept.full {
+            for cy in ty * m..(ty + 1) * m {
+                for cx in tx * m..(tx + 1) * m {
+                    let id = g.chunk_id(cx, cy);
+                    if self.b.counts[id] > 0 && !kept.window.contains(&id) {
+                        return None;
+                    }
+                }
+            }
+        }
+        let t = ty * g.tiles().0 + tx;
+        let verts = &kept.by_tile[kept.tile_start[t] as usize..kept.tile_start[t + 1] as usize];
+        if !kept.full {
+            let mut more = Vec::new();
+            for &v in verts {
+                for i in kept.start[v as usize]..kept.start[v as usize + 1] {
+                    let k = kept.star[i as usize] as usize;
+                    match kept.state[k] {
+                        FINAL => continue,
+                        OPEN => return None,
+                        _ => {}
+                    }
+                    let abc = kept.tri.triangle(k).map(|w| kept.reps[w as usize].xy);
+                    more.clear();
+                    let constrained = constrained_edges(&kept.tri, k);
+                    let fin = self.disk_misses(abc, constrained, &kept.window, &mut more)
+                        && more.is_empty();
+                    kept.state[k] = if fin { FINAL } else { OPEN };
+                    if !fin {
+                        return None;
+                    }
+                }
+                if let Some(nb) = kept.hull_nb.get(&v) {
+                    if self.hull.get(&key(kept.reps[v as usize].xy)) != Some(nb) {
+                        return None;
+                    }
+                }
+            }
+        }
+        let mut owned: Vec<usize> = Vec::new();
+        for &v in verts {
+            let p = kept.reps[v as usize].xy;
+            for &k in kept.star(v) {
+                let tv = kept.tri.triangle(k as usize);
+                if tv
+                    .iter()
+                    .all(|&w| w == v || lex_less(p, kept.reps[w as usize].xy))
+                {
+                    owned.push(k as usize);
+                }
+            }
+        }
+        owned.sort_unstable();
+        let degree = |v: u32| kept.star(v).len() as u32;
+        Some(self.share(&kept.reps, &kept.tri, verts, degree, &owned, own))
+    }
+
+    /// A tile's share of a complete window, renumbered compactly: the tile's vertices first
+    /// (`tile_vertices`, window indices, with their full degrees), then the other vertices of
+    /// the owned triangles (`owned`, window triangle indices); the constrained
+    /// edges the tile lists; the duplicates merged in the tile, which holds `own` records
+    /// (each distinct location of the tile is one tile vertex: the tile's chunks are loaded,
+    /// so no added record stands for a location there).
+    fn share(
+        &self,
+        reps: &[Rec],
+        tri: &tingrow::Triangulation,
+        tile_vertices: &[u32],
+        degree: impl Fn(u32) -> u32,
+        owned: &[usize],
+        own: u64,
+    ) -> Owned {
+        let mut local: FxHashMap<u32, u32> = FxHashMap::default();
+        let mut out = Owned {
+            reps: Vec::with_capacity(tile_vertices.len()),
+            in_tile: Vec::with_capacity(tile_vertices.len()),
+            degree: Vec::with_capacity(tile_vertices.len()),
+            triangles: Vec::with_capacity(owned.len()),
+            edges: Vec::new(),
+            duplicates: own - tile_vertices.len() as u64,
+        };
+        for &v in tile_vertices {
+            local.insert(v, out.reps.len() as u32);
+            out.reps.push(reps[v as usize]);
+            out.in_tile.push(true);
+            out.degree.push(degree(v));
+        }
+        let mut id = |v: u32, out: &mut Owned| {
+            *local.entry(v).or_insert_with(|| {
+                out.reps.push(reps[v as usize]);
+                out.in_tile.push(false);
+                out.degree.push(0);
+                (out.reps.len() - 1) as u32
+            })
+        };
+        // One order whichever window the tile came from (so a tile's file is the same bytes
+        // from its own window, from a widened neighbour's, or from a job's task): each
+        // triangle from its lexicographically smallest vertex, the triangles by the exact
+        // keys of their vertices in that order.
+        let mut order: Vec<(usize, usize, [Key; 3])> = owned
+            .iter()
+            .map(|&k| {
+                let p = |i: usize| reps[tri.triangles[3 * k + i % 3] as usize].xy;
+                let r = (0..3)
+                    .reduce(|lo, i| if lex_less(p(i), p(lo)) { i } else { lo })
+                    .unwrap_or(0);
+                (k, r, [key(p(r)), key(p(r + 1)), key(p(r + 2))])
+            })
+            .collect();
+        order.sort_unstable_by_key(|o| o.2);
+        for (slot, &(k, r, _)) in order.iter().enumerate() {
+            let e = |i: usize| 3 * k + (r + i) % 3;
+            let t = [0, 1, 2].map(|i| id(tri.triangles[e(i)], &mut out));
+            out.triangles.push(t);
             // A constrained edge is listed by the triangle on its left when it runs from its
             // lexicographically smaller end, or else (a hull edge of the whole set, with no
             // triangle on that side) by its one triangle: each edge once, by the owner of
             // that triangle.
-            let mut edges = Vec::new();
-            if !tri.constrained.is_empty() {
-                for (slot, &k) in owned_here.iter().enumerate() {
-                    for i in 0..3 {
-                        let e = 3 * k + i;
-                        if !tri.constrained[e] {
-                            continue;
-                        }
-                        let (u, v) = (tri.triangles[e], tri.triangles[3 * k + (i + 1) % 3]);
-                        let (pu, pv) = (xy[u as usize], xy[v as usize]);
-                        let hull_edge = self.hull.get(&key(pu)).is_some_and(|h| h.1 == key(pv));
-                        if lex_less(pu, pv) || hull_edge {
-                            edges.push((slot, [u, v]));
-                        }
-                    }
+            if tri.constrained.is_empty() {
+                continue;
+            }
+            for i in 0..3 {
+                if !tri.constrained[e(i)] {
+                    continue;
+                }
+                let (u, v) = (t[i], t[(i + 1) % 3]);
+                let (pu, pv) = (out.reps[u as usize].xy, out.reps[v as usize].xy);
+                let hull_edge = self.hull.get(&key(pu)).is_some_and(|h| h.1 == key(pv));
+                if lex_less(pu, pv) || hull_edge {
+                    out.edges.push((slot, [u, v]));
                 }
             }
-            // Duplicates are counted once: by the tile that holds their location.
-            let duplicates_here = if duplicates > 0 {
-                let mine: Vec<Rec> = records
-                    .iter()
-                    .filter(|r| self.in_tile(r.xy, cx, cy))
-                    .copied()
-                    .collect();
-                own - distinct(&mine, self.policy).0.len() as u64
-            } else {
-                0
-            };
-            return Ok(Some(Owned {
-                reps,
-                in_tile,
-                degree,
-                triangles,
-                edges,
-                duplicates: duplicates_here,
-            }));
         }
+        out
     }
 }
 
 type Span = (usize, usize);
+
+/// Which edges of triangle `t` are constrained (edge `i`: from its vertex `i` to `i + 1`).
+fn constrained_edges(tri: &tingrow::Triangulation, t: usize) -> [bool; 3] {
+    if tri.constrained.is_empty() {
+        return [false; 3];
+    }
+    [0, 1, 2].map(|i| tri.constrained[3 * t + i])
+}
 
 /// The window's segments as pairs of indices into its distinct points `reps` (every endpoint
 /// is one: loaded with its chunk, or added by [`Sweep::window_segments`]).
@@ -603,6 +919,57 @@ impl FloatDisk {
         })
     }
 
+    /// A box holding the part of the exact closed disk on `r`'s side of the line through
+    /// `p` and `q` (vertices of the triangle, `r` the third), when that part is surely a
+    /// minor cap (or a half-disk); `None` otherwise.
+    ///
+    /// Proof: the cap on `r`'s side is at most a half-disk when the angle at `r` is not
+    /// acute (the inscribed angle over the chord `pq`), that is when
+    /// `(p − r)·(q − r) ≤ 0`; the computed dot product is within `SLACK·(|dx₁dx₂| + |dy₁dy₂|)`
+    /// of the exact one (two rounded differences per factor, two products, a sum: a few
+    /// units of 2⁻⁵³), so "computed + that ≤ 0" proves it. Every point of such a cap lies at
+    /// most its height `h` from the line, and projects into the chord (the cap's slices
+    /// parallel to the chord are chords of the disk no longer than `pq`, centred on the
+    /// foot of the centre, the chord's midpoint); with `L = |pq|` and radius `R`,
+    /// `h (2R − h) = (L/2)²` (intersecting chords) and `h ≤ R`, so `h ≤ L² / (4R)`. A lower
+    /// bound of `R` is `ρ(1 − SLACK) − e` (`ρ` within `1 ± SLACK` of `|c − a|`, and
+    /// `|c − c*| ≤ e`; see [`FloatDisk::may_meet`]), an upper bound of `L²` is its computed
+    /// value times `1 + SLACK`; so the cap lies in the box of `p` and `q` widened by
+    /// `h̄ = L²(1 + SLACK)² / (4(ρ(1 − SLACK) − e))` on every side, computed here with one
+    /// more relative `SLACK` on each side's coordinate for the rounding of the sums.
+    fn cap_box(&self, p: [f64; 2], q: [f64; 2], r: [f64; 2]) -> Option<Rect> {
+        let (dx1, dy1, dx2, dy2) = (p[0] - r[0], p[1] - r[1], q[0] - r[0], q[1] - r[1]);
+        let dot = dx1 * dx2 + dy1 * dy2;
+        let slack = SLACK * ((dx1 * dx2).abs() + (dy1 * dy2).abs());
+        if !(dot + slack <= 0.0) {
+            return None;
+        }
+        let r_low = self.radius * (1.0 - SLACK) - self.error;
+        if !(r_low > 0.0) {
+            return None;
+        }
+        let l2 = (q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2);
+        let h = l2 * (1.0 + SLACK) * (1.0 + SLACK) / (4.0 * r_low);
+        let lo = |a: f64, b: f64| {
+            let v = a.min(b) - h;
+            v - v.abs() * SLACK
+        };
+        let hi = |a: f64, b: f64| {
+            let v = a.max(b) + h;
+            v + v.abs() * SLACK
+        };
+        let cap = Rect::new(
+            [lo(p[0], q[0]), lo(p[1], q[1])],
+            [hi(p[0], q[0]), hi(p[1], q[1])],
+        );
+        (h.is_finite()
+            && cap.min[0].is_finite()
+            && cap.max[0].is_finite()
+            && cap.min[1].is_finite()
+            && cap.max[1].is_finite())
+        .then_some(cap)
+    }
+
     /// False only if the exact closed circumdisk surely misses the closed box `r`.
     ///
     /// Proof: let `c*` be the exact centre, `R = |c* − a|` the exact radius, `c` the computed
@@ -624,6 +991,11 @@ impl FloatDisk {
         let misses = d * (1.0 - SLACK) - 2.0 * self.error > self.radius * (1.0 + SLACK);
         !misses
     }
+}
+
+/// Whether two closed boxes meet.
+fn boxes_meet(a: &Rect, b: &Rect) -> bool {
+    a.min[0] <= b.max[0] && b.min[0] <= a.max[0] && a.min[1] <= b.max[1] && b.min[1] <= a.max[1]
 }
 
 /// True if a triangle survives `max_edge`.
@@ -676,97 +1048,108 @@ pub(crate) fn run(
     let mut front: FxHashMap<(u64, u64), Front> = FxHashMap::default();
     let mut tiles: Vec<TileInfo> = Vec::new();
     let total = (cols * rows) as u64;
+    let mut done = vec![false; cols * rows];
     for ty in 0..rows {
         for tx in 0..cols {
+            if done[ty * cols + tx] {
+                continue;
+            }
             if !control.keep_going((ty * cols + tx) as u64, total) {
                 return Err(tingrow::Error::Cancelled.into());
             }
             let Some(owned) = sweep.tile(tx, ty)? else {
                 continue;
             };
-            sweep.stats.duplicates += owned.duplicates;
-            let reps = &owned.reps;
-            let kept = |t: &&[u32; 3]| short_enough(reps, **t, options.max_edge);
-            let n_kept = owned.triangles.iter().filter(kept).count() as u64;
-            sweep.stats.dropped_by_max_edge += owned.triangles.len() as u64 - n_kept;
-            sweep.stats.triangles += n_kept;
-            match &mut sink {
-                Some(sink) => {
-                    let mut touched: Vec<(u64, u64)> = Vec::new();
-                    for (v, rep) in reps.iter().enumerate() {
-                        if owned.in_tile[v] {
-                            let k = key(rep.xy);
-                            let f = front.entry(k).or_default();
-                            f.done = true;
-                            f.remaining += i64::from(owned.degree[v]);
-                            touched.push(k);
-                        }
-                    }
-                    let mut next_edge = 0;
-                    for (slot, t) in owned.triangles.iter().enumerate() {
-                        let keep = short_enough(reps, *t, options.max_edge);
-                        let mut ids = [0u32; 3];
-                        for (slot, &v) in ids.iter_mut().zip(t) {
-                            let k = key(reps[v as usize].xy);
-                            let f = front.entry(k).or_default();
-                            if keep && f.id == NONE {
-                                f.id = sink.vertex(&layout, &reps[v as usize])?;
+            done[ty * cols + tx] = true;
+            let mut batch = vec![(tx, ty, owned)];
+            batch.extend(sweep.tiles_from_kept(&mut done));
+            for (tx, ty, owned) in batch {
+                sweep.stats.duplicates += owned.duplicates;
+                let reps = &owned.reps;
+                let kept = |t: &&[u32; 3]| short_enough(reps, **t, options.max_edge);
+                let n_kept = owned.triangles.iter().filter(kept).count() as u64;
+                sweep.stats.dropped_by_max_edge += owned.triangles.len() as u64 - n_kept;
+                sweep.stats.triangles += n_kept;
+                match &mut sink {
+                    Some(sink) => {
+                        let mut touched: Vec<(u64, u64)> = Vec::new();
+                        for (v, rep) in reps.iter().enumerate() {
+                            if owned.in_tile[v] {
+                                let k = key(rep.xy);
+                                let f = front.entry(k).or_default();
+                                f.done = true;
+                                f.remaining += i64::from(owned.degree[v]);
+                                touched.push(k);
                             }
-                            f.remaining -= 1;
-                            *slot = f.id;
-                            touched.push(k);
                         }
-                        if keep {
-                            sink.face(ids)?;
-                        }
-                        // This triangle's listed edges (in triangle order), while its
-                        // vertices are surely in the front.
-                        while let Some(&(k, [u, v])) = owned.edges.get(next_edge) {
-                            if k != slot {
-                                break;
+                        let mut next_edge = 0;
+                        for (slot, t) in owned.triangles.iter().enumerate() {
+                            let keep = short_enough(reps, *t, options.max_edge);
+                            let mut ids = [0u32; 3];
+                            for (slot, &v) in ids.iter_mut().zip(t) {
+                                let k = key(reps[v as usize].xy);
+                                let f = front.entry(k).or_default();
+                                if keep && f.id == NONE {
+                                    f.id = sink.vertex(&layout, &reps[v as usize])?;
+                                }
+                                f.remaining -= 1;
+                                *slot = f.id;
+                                touched.push(k);
                             }
-                            next_edge += 1;
                             if keep {
-                                let id = |w: u32| front[&key(reps[w as usize].xy)].id;
-                                sink.edge([id(u), id(v)])?;
+                                sink.face(ids)?;
+                            }
+                            // This triangle's listed edges (in triangle order), while its
+                            // vertices are surely in the front.
+                            while let Some(&(k, [u, v])) = owned.edges.get(next_edge) {
+                                if k != slot {
+                                    break;
+                                }
+                                next_edge += 1;
+                                if keep {
+                                    let id = |w: u32| front[&key(reps[w as usize].xy)].id;
+                                    sink.edge([id(u), id(v)])?;
+                                }
+                            }
+                        }
+                        sweep.stats.peak_front_vertices =
+                            sweep.stats.peak_front_vertices.max(front.len() as u64);
+                        for k in touched {
+                            if front.get(&k).is_some_and(|f| f.done && f.remaining == 0) {
+                                front.remove(&k);
                             }
                         }
                     }
-                    sweep.stats.peak_front_vertices =
-                        sweep.stats.peak_front_vertices.max(front.len() as u64);
-                    for k in touched {
-                        if front.get(&k).is_some_and(|f| f.done && f.remaining == 0) {
-                            front.remove(&k);
+                    None => {
+                        let staging = staging.as_ref().expect("tiled output");
+                        let (verts, faces, edges) = tile_mesh(&owned, options.max_edge);
+                        if faces.is_empty() {
+                            continue;
                         }
+                        let name = format!("{tx}_{ty}.ply");
+                        write_tile(
+                            &staging.path().join(&name),
+                            &layout,
+                            b.has_z,
+                            &verts,
+                            &faces,
+                            &edges,
+                        )?;
+                        sweep.stats.vertices += verts.len() as u64;
+                        tiles.push(TileInfo {
+                            col: tx,
+                            row: ty,
+                            path: PathBuf::from(name),
+                            vertices: verts.len() as u64,
+                            triangles: faces.len() as u64,
+                        });
                     }
-                }
-                None => {
-                    let staging = staging.as_ref().expect("tiled output");
-                    let (verts, faces, edges) = tile_mesh(&owned, options.max_edge);
-                    if faces.is_empty() {
-                        continue;
-                    }
-                    let name = format!("{tx}_{ty}.ply");
-                    write_tile(
-                        &staging.path().join(&name),
-                        &layout,
-                        b.has_z,
-                        &verts,
-                        &faces,
-                        &edges,
-                    )?;
-                    sweep.stats.vertices += verts.len() as u64;
-                    tiles.push(TileInfo {
-                        col: tx,
-                        row: ty,
-                        path: PathBuf::from(name),
-                        vertices: verts.len() as u64,
-                        triangles: faces.len() as u64,
-                    });
                 }
             }
         }
     }
+    // Tiles taken from a widened window came out of the sweep's order.
+    tiles.sort_by_key(|t| (t.row, t.col));
     sweep.stats.seconds[2] = t0.elapsed().as_secs_f64();
     let t1 = Instant::now();
     if sweep.stats.triangles == 0 && sweep.stats.dropped_by_max_edge == 0 {

@@ -174,6 +174,62 @@ fn streamed_meshes_are_the_in_memory_triangle_set() {
     assert!(s.widened > 0 && s.peak_window_points >= 400 + 20, "{s:?}");
 }
 
+/// Shapes whose windows all widen to (nearly) the whole set: points on one circle, two rows
+/// nearly collinear in floating point or at the mm rounding, two circles side by side. The
+/// streamed meshes are the in-memory triangle set, and the sweep's growth work stays a small
+/// multiple of `n` however many tiles there are: a widened window is grown once and the tiles
+/// inside it take their share from it (without that, every tile grew the whole set again:
+/// `window_points` ≈ tiles × n).
+#[test]
+fn windows_that_widen_far_are_grown_once() {
+    let two_circles = |n: usize, seed: u64| {
+        let mut p = tingrow_gen::circle(n / 2, seed);
+        p.extend(
+            tingrow_gen::circle(n - n / 2, seed + 1)
+                .iter()
+                .map(|q| [q[0] + 3.0, q[1]]),
+        );
+        p
+    };
+    let families: [(&str, Vec<[f64; 2]>, f64); 4] = [
+        ("circle", tingrow_gen::circle(4000, 21), 0.3),
+        (
+            "two rows, float",
+            tingrow_gen::shapes::two_rows_float(4000, 22),
+            300.0,
+        ),
+        (
+            "two rows, mm",
+            tingrow_gen::shapes::two_rows_mm(4000, 23),
+            300.0,
+        ),
+        ("two circles", two_circles(4000, 24), 0.4),
+    ];
+    for (name, pts, tile) in families {
+        let n = pts.len() as u64;
+        let s = compare(name, &pts, 16, tile);
+        eprintln!(
+            "{name}: {} tiles with points, {} windows, {} reused, window points {} = {:.2} n, peak {}",
+            s.tiles_with_points,
+            s.windows,
+            s.tiles_reused,
+            s.window_points,
+            s.window_points as f64 / n as f64,
+            s.peak_window_points
+        );
+        assert!(s.tiles_with_points >= 10, "{name}: {s:?}");
+        if name == "two circles" {
+            // Exact, but not yet linear: the tiles on the whole set's hull (the tangents
+            // between the circles) each widen to their own window of about n points before
+            // they are complete (ARCHITECTURE.md, "Streaming beyond memory").
+            continue;
+        }
+        // Without the reuse: about (tiles with points) × n.
+        assert!(s.window_points <= 3 * n, "{name}: {s:?}");
+        assert!(s.tiles_reused + 2 >= s.tiles_with_points, "{name}: {s:?}");
+    }
+}
+
 #[test]
 fn the_memory_model_stays_within_the_limit() {
     let dir = tempfile::tempdir().unwrap();

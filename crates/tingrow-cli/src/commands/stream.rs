@@ -234,6 +234,8 @@ pub fn run(ctx: &Context, args: &Args, reason: Option<String>) -> CliResult {
             "tiles_with_points": s.tiles_with_points,
             "windows": s.windows,
             "widened": s.widened,
+            "window_points": s.window_points,
+            "tiles_reused": s.tiles_reused,
             "peak_window_points": s.peak_window_points,
             "peak_front_vertices": s.peak_front_vertices,
             "hull_vertices": s.hull_vertices,
