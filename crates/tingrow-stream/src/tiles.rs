@@ -664,7 +664,7 @@ impl<'a> Sweep<'a> {
                 if own == 0 {
                     continue;
                 }
-                if let Some(share) = self.from_kept(&mut kept, tx, ty, own) {
+                if let Some(share) = self.kept_share(&mut kept, tx, ty, own) {
                     done[ty * cols + tx] = true;
                     self.stats.tiles_with_points += 1;
                     self.stats.tiles_reused += 1;
@@ -678,7 +678,7 @@ impl<'a> Sweep<'a> {
     /// Tile `(tx, ty)` from the kept window, when its chunks are in it and it is complete
     /// there (the argument is at [`Kept`]); `None` otherwise. Each triangle's finality is
     /// tested once, whichever tile asks first.
-    fn from_kept(&self, kept: &mut Kept, tx: usize, ty: usize, own: u64) -> Option<Owned> {
+    fn kept_share(&self, kept: &mut Kept, tx: usize, ty: usize, own: u64) -> Option<Owned> {
         let g = &self.plan.grid;
         let m = g.m;
         if !kept.full {
@@ -941,11 +941,13 @@ impl FloatDisk {
         let (dx1, dy1, dx2, dy2) = (p[0] - r[0], p[1] - r[1], q[0] - r[0], q[1] - r[1]);
         let dot = dx1 * dx2 + dy1 * dy2;
         let slack = SLACK * ((dx1 * dx2).abs() + (dy1 * dy2).abs());
-        if !(dot + slack <= 0.0) {
+        let not_acute = dot + slack <= 0.0; // false on NaN
+        if !not_acute {
             return None;
         }
         let r_low = self.radius * (1.0 - SLACK) - self.error;
-        if !(r_low > 0.0) {
+        let bounded = r_low > 0.0; // false on NaN
+        if !bounded {
             return None;
         }
         let l2 = (q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2);
