@@ -188,7 +188,21 @@ struct Kept {
     tile_start: Vec<u32>,
     by_tile: Vec<u32>,
     /// A vertex of the window's hull: its two neighbours on it (previous, next).
-    hull_nb: FxHashMap<u32, (Key, Key)>,
+    hull_nb: FxHashMap<u32, (u32, u32)>,
+    /// Whether the whole set's hull vertices were loaded, and the rectangle `region` was
+    /// given (its points all loaded): what a widened round of the window starts from.
+    with_extras: bool,
+    region: Rect,
+}
+
+/// What the tiles that failed in a kept window need: the chunks their non-final disks may
+/// meet or their open fans end near, a disk without a float bound, a fan open at a vertex
+/// whose hull neighbours are not the whole set's.
+#[derive(Default)]
+struct Need {
+    chunks: Vec<usize>,
+    unbounded: bool,
+    open_fan: bool,
 }
 
 const UNKNOWN: u8 = 0;
@@ -202,6 +216,8 @@ impl Kept {
         full: bool,
         reps: Vec<Rec>,
         part: tingrow::region::RegionTriangulation,
+        with_extras: bool,
+        region: Rect,
     ) -> Kept {
         let tri = part.triangulation;
         let nv = reps.len();
@@ -244,11 +260,7 @@ impl Kept {
         }
         let h = &tri.hull;
         let hull_nb = (0..h.len())
-            .map(|k| {
-                let prev = reps[h[(k + h.len() - 1) % h.len()] as usize].xy;
-                let next = reps[h[(k + 1) % h.len()] as usize].xy;
-                (h[k], (key(prev), key(next)))
-            })
+            .map(|k| (h[k], (h[(k + h.len() - 1) % h.len()], h[(k + 1) % h.len()])))
             .collect();
         Kept {
             window,
@@ -261,6 +273,8 @@ impl Kept {
             tile_start,
             by_tile,
             hull_nb,
+            with_extras,
+            region,
         }
     }
 
@@ -395,6 +409,33 @@ impl<'a> Sweep<'a> {
         true
     }
 
+    /// The point-holding chunks outside `window` around an open fan at `v` whose window-hull
+    /// neighbours `nb` are not its hull neighbours in the whole set: the chunk rectangles
+    /// from `v`'s to each neighbour's, one chunk wider on every side.
+    fn fan_chunks(
+        &self,
+        v: [f64; 2],
+        nb: [[f64; 2]; 2],
+        window: &FxHashSet<usize>,
+        out: &mut Vec<usize>,
+    ) {
+        let g = &self.plan.grid;
+        let (x, y) = g.chunk_of(v);
+        for q in [nb[0], v, nb[1]] {
+            let (qx, qy) = g.chunk_of(q);
+            let sx = (x.min(qx).saturating_sub(1), (x.max(qx) + 2).min(g.nx()));
+            let sy = (y.min(qy).saturating_sub(1), (y.max(qy) + 2).min(g.ny()));
+            for yy in sy.0..sy.1 {
+                for xx in sx.0..sx.1 {
+                    let id = g.chunk_id(xx, yy);
+                    if self.b.counts[id] > 0 && !window.contains(&id) {
+                        out.push(id);
+                    }
+                }
+            }
+        }
+    }
+
     /// The segments a window loads, into `segments`, and their endpoints outside the window's
     /// chunks as added records ([`EXTRA`]) in `records`.
     ///
@@ -480,58 +521,18 @@ impl<'a> Sweep<'a> {
         let ry = (cy.0.saturating_sub(1), (cy.1 + 1).min(g.ny()));
         let mut window: FxHashSet<usize> = FxHashSet::default();
         add_rect(&mut window, rx, ry, g, &self.b.counts);
-        let mut records = Vec::new();
         let mut more: Vec<usize> = Vec::new();
-        let mut segments: Vec<u32> = Vec::new();
         let mut with_extras = false;
         let mut runs = 0u32;
+        let region = g.loaded_box(rx, ry, &self.domain);
         loop {
             runs += 1;
-            records.clear();
-            let mut ids: Vec<usize> = window.iter().copied().collect();
-            ids.sort_unstable();
-            for &id in &ids {
-                read_chunk(self.dir, id, &mut records)?;
-            }
-            let full = records.len() as u64 == self.b.points;
-            // The hull vertices of the whole set join every window (after its own records,
-            // marked, never representatives of a loaded point): then the window's hull is the
-            // whole set's, and every fan of a tile point is closed or ends at hull edges of the
-            // whole set. They are outside the loaded chunks or duplicates of loaded points, so
-            // `region`'s finality and the chunk test below stay sound ("the loaded points and
-            // possibly more"), and a final triangle never has one as a vertex unless loaded.
-            // (Only once a fan was found open: far hull vertices make long slivers, slow to
-            // grow, and interior tiles never need them.)
-            if !full && with_extras {
-                records.extend(self.extras.iter().copied());
-            }
-            if let Some(lines) = self.lines {
-                self.window_segments(lines, &ids, &window, &mut segments, &mut records);
-            }
-            let (reps, _) = distinct(&records, self.policy);
-            self.stats.peak_window_points = self.stats.peak_window_points.max(records.len() as u64);
-            self.stats.windows += 1;
-            self.stats.window_points += records.len() as u64;
+            let Some((reps, part, full)) = self.grow(&window, with_extras, &region)? else {
+                grow_window(&mut window, g, &self.b.counts);
+                self.stats.widened += 1;
+                continue;
+            };
             let xy: Vec<[f64; 2]> = reps.iter().map(|r| r.xy).collect();
-            let region = g.loaded_box(rx, ry, &self.domain);
-            let result = match self.lines {
-                None => triangulate_region(&xy, &region, &self.domain, Seed::Hull),
-                Some(lines) => {
-                    let pairs = constraint_pairs(lines, &segments, &reps)?;
-                    triangulate_region_constrained(&xy, &pairs, &region, &self.domain, Seed::Hull)
-                }
-            };
-            let part = match result {
-                Ok(p) => p,
-                Err(tingrow::Error::TooFewPoints { .. } | tingrow::Error::AllCollinear { .. })
-                    if !full =>
-                {
-                    grow_window(&mut window, g, &self.b.counts);
-                    self.stats.widened += 1;
-                    continue;
-                }
-                Err(e) => return Err(e.into()),
-            };
             let in_tile: Vec<bool> = reps.iter().map(|r| self.in_tile(r.xy, cx, cy)).collect();
             let tri = &part.triangulation;
             let nv = xy.len();
@@ -577,20 +578,7 @@ impl<'a> Sweep<'a> {
                         if !extras_before {
                             continue;
                         }
-                        let (x, y) = g.chunk_of(xy[v]);
-                        for q in [prev, xy[v], next] {
-                            let (qx, qy) = g.chunk_of(q);
-                            let sx = (x.min(qx).saturating_sub(1), (x.max(qx) + 2).min(g.nx()));
-                            let sy = (y.min(qy).saturating_sub(1), (y.max(qy) + 2).min(g.ny()));
-                            for yy in sy.0..sy.1 {
-                                for xx in sx.0..sx.1 {
-                                    let id = g.chunk_id(xx, yy);
-                                    if self.b.counts[id] > 0 && !window.contains(&id) {
-                                        more.push(id);
-                                    }
-                                }
-                            }
-                        }
+                        self.fan_chunks(xy[v], [prev, next], &window, &mut more);
                     }
                 }
                 if !more.is_empty() || unbounded || open_fan {
@@ -630,9 +618,66 @@ impl<'a> Sweep<'a> {
                 own,
             );
             if runs > 1 {
-                self.kept = Some(Kept::new(g, window, full, reps, part));
+                self.kept = Some(Kept::new(g, window, full, reps, part, with_extras, region));
             }
             return Ok(Some(share));
+        }
+    }
+
+    /// Loads the chunks of `window` (with the whole set's hull vertices when `with_extras`,
+    /// and the segments it needs) and triangulates them with `region` as the rectangle whose
+    /// points are all loaded: the window's distinct points, the triangulation, and whether
+    /// the window is the whole set. `None` when the window has too few points or all are
+    /// collinear, and is not the whole set (it must widen).
+    fn grow(
+        &mut self,
+        window: &FxHashSet<usize>,
+        with_extras: bool,
+        region: &Rect,
+    ) -> Result<Option<(Vec<Rec>, tingrow::region::RegionTriangulation, bool)>, StreamError> {
+        let mut records = Vec::new();
+        let mut segments: Vec<u32> = Vec::new();
+        let mut ids: Vec<usize> = window.iter().copied().collect();
+        ids.sort_unstable();
+        for &id in &ids {
+            read_chunk(self.dir, id, &mut records)?;
+        }
+        let full = records.len() as u64 == self.b.points;
+        // The hull vertices of the whole set join every window (after its own records,
+        // marked, never representatives of a loaded point): then the window's hull is the
+        // whole set's, and every fan of a tile point is closed or ends at hull edges of the
+        // whole set. They are outside the loaded chunks or duplicates of loaded points, so
+        // `region`'s finality and the chunk test stay sound ("the loaded points and possibly
+        // more"), and a final triangle never has one as a vertex unless loaded. (Only once a
+        // fan was found open: far hull vertices make long slivers, slow to grow, and interior
+        // tiles never need them.)
+        if !full && with_extras {
+            records.extend(self.extras.iter().copied());
+        }
+        if let Some(lines) = self.lines {
+            self.window_segments(lines, &ids, window, &mut segments, &mut records);
+        }
+        let (reps, _) = distinct(&records, self.policy);
+        self.stats.peak_window_points = self.stats.peak_window_points.max(records.len() as u64);
+        self.stats.windows += 1;
+        self.stats.window_points += records.len() as u64;
+        drop(records);
+        let xy: Vec<[f64; 2]> = reps.iter().map(|r| r.xy).collect();
+        let result = match self.lines {
+            None => triangulate_region(&xy, region, &self.domain, Seed::Hull),
+            Some(lines) => {
+                let pairs = constraint_pairs(lines, &segments, &reps)?;
+                triangulate_region_constrained(&xy, &pairs, region, &self.domain, Seed::Hull)
+            }
+        };
+        match result {
+            Ok(part) => Ok(Some((reps, part, full))),
+            Err(tingrow::Error::TooFewPoints { .. } | tingrow::Error::AllCollinear { .. })
+                if !full =>
+            {
+                Ok(None)
+            }
+            Err(e) => Err(e.into()),
         }
     }
 
@@ -642,43 +687,78 @@ impl<'a> Sweep<'a> {
     /// widen far linear ([`Kept`]): the tiles a widened window serves are taken from it at
     /// once, out of the sweep's order (the front and the tiles' files do not depend on the
     /// order), without keeping any window beyond its tile.
-    pub fn tiles_from_kept(&mut self, done: &mut [bool]) -> Vec<(usize, usize, Owned)> {
+    pub fn tiles_from_kept(
+        &mut self,
+        done: &mut [bool],
+    ) -> Result<Vec<(usize, usize, Owned)>, StreamError> {
+        let mut out = Vec::new();
         let Some(mut kept) = self.kept.take() else {
-            return Vec::new();
+            return Ok(out);
         };
         let g = &self.plan.grid;
         let (cols, rows) = g.tiles();
-        let (mut x, mut y) = ((usize::MAX, 0), (usize::MAX, 0));
-        for &id in &kept.window {
-            let (cx, cy) = (id % g.nx(), id / g.nx());
-            x = (x.0.min(cx / g.m), x.1.max(cx / g.m + 1));
-            y = (y.0.min(cy / g.m), y.1.max(cy / g.m + 1));
-        }
-        let mut out = Vec::new();
-        for ty in y.0..y.1.min(rows) {
-            for tx in x.0..x.1.min(cols) {
-                if done[ty * cols + tx] {
-                    continue;
-                }
-                let own = g.tile_points(&self.b.counts, tx, ty);
-                if own == 0 {
-                    continue;
-                }
-                if let Some(share) = self.kept_share(&mut kept, tx, ty, own) {
-                    done[ty * cols + tx] = true;
-                    self.stats.tiles_with_points += 1;
-                    self.stats.tiles_reused += 1;
-                    out.push((tx, ty, share));
+        for round in 1.. {
+            let (mut x, mut y) = ((usize::MAX, 0), (usize::MAX, 0));
+            for &id in &kept.window {
+                let (cx, cy) = (id % g.nx(), id / g.nx());
+                x = (x.0.min(cx / g.m), x.1.max(cx / g.m + 1));
+                y = (y.0.min(cy / g.m), y.1.max(cy / g.m + 1));
+            }
+            let mut need = Need::default();
+            for ty in y.0..y.1.min(rows) {
+                for tx in x.0..x.1.min(cols) {
+                    if done[ty * cols + tx] {
+                        continue;
+                    }
+                    let own = g.tile_points(&self.b.counts, tx, ty);
+                    if own == 0 {
+                        continue;
+                    }
+                    if let Some(share) = self.kept_share(&mut kept, tx, ty, own, &mut need) {
+                        done[ty * cols + tx] = true;
+                        self.stats.tiles_with_points += 1;
+                        self.stats.tiles_reused += 1;
+                        out.push((tx, ty, share));
+                    }
                 }
             }
+            // Tiles inside the window that are not complete in it (their disks reach beyond
+            // it: the shapes that widen far) widen it together, one triangulation for all of
+            // them, as a tile's own window widens; from the third round on it also doubles,
+            // so the rounds are logarithmic. At the whole set every tile is complete.
+            if kept.full || (need.chunks.is_empty() && !need.unbounded && !need.open_fan) {
+                break;
+            }
+            let mut window = kept.window.clone();
+            let before = window.len();
+            window.extend(need.chunks.iter().copied());
+            let first_extras = need.open_fan && !kept.with_extras;
+            let with_extras = kept.with_extras || need.open_fan;
+            if need.unbounded || (window.len() == before && !first_extras) || round >= 3 {
+                grow_window(&mut window, g, &self.b.counts);
+            }
+            self.stats.widened += 1;
+            let region = kept.region;
+            drop(kept);
+            let Some((reps, part, full)) = self.grow(&window, with_extras, &region)? else {
+                break; // too few points to grow: the tiles left load their own windows
+            };
+            kept = Kept::new(g, window, full, reps, part, with_extras, region);
         }
-        out
+        Ok(out)
     }
 
     /// Tile `(tx, ty)` from the kept window, when its chunks are in it and it is complete
     /// there (the argument is at [`Kept`]); `None` otherwise. Each triangle's finality is
     /// tested once, whichever tile asks first.
-    fn kept_share(&self, kept: &mut Kept, tx: usize, ty: usize, own: u64) -> Option<Owned> {
+    fn kept_share(
+        &self,
+        kept: &mut Kept,
+        tx: usize,
+        ty: usize,
+        own: u64,
+        need: &mut Need,
+    ) -> Option<Owned> {
         let g = &self.plan.grid;
         let m = g.m;
         if !kept.full {
@@ -693,31 +773,64 @@ impl<'a> Sweep<'a> {
         }
         let t = ty * g.tiles().0 + tx;
         let verts = &kept.by_tile[kept.tile_start[t] as usize..kept.tile_start[t + 1] as usize];
+        // Only a tile whose own first window (the tile and its ring) is inside this one says
+        // what it needs: one at the window's edge fails for want of its ring, and widening
+        // the window for it would grow it over tiles that need no more than their own.
+        let mut scratch = Need::default();
+        let rx = ((tx * m).saturating_sub(1), ((tx + 1) * m + 1).min(g.nx()));
+        let ry = ((ty * m).saturating_sub(1), ((ty + 1) * m + 1).min(g.ny()));
+        let inside = (ry.0..ry.1).all(|cy| {
+            (rx.0..rx.1).all(|cx| {
+                let id = g.chunk_id(cx, cy);
+                self.b.counts[id] == 0 || kept.window.contains(&id)
+            })
+        });
+        let need = if inside { need } else { &mut scratch };
         if !kept.full {
-            let mut more = Vec::new();
+            // Every triangle at a point of the tile is tested (each once per window, whichever
+            // tile asks first; what a non-final one needs is recorded then), so that a failed
+            // tile tells the next round all it needs.
+            let mut complete = true;
             for &v in verts {
                 for i in kept.start[v as usize]..kept.start[v as usize + 1] {
                     let k = kept.star[i as usize] as usize;
                     match kept.state[k] {
                         FINAL => continue,
-                        OPEN => return None,
+                        OPEN => {
+                            complete = false;
+                            continue;
+                        }
                         _ => {}
                     }
                     let abc = kept.tri.triangle(k).map(|w| kept.reps[w as usize].xy);
-                    more.clear();
                     let constrained = constrained_edges(&kept.tri, k);
-                    let fin = self.disk_misses(abc, constrained, &kept.window, &mut more)
-                        && more.is_empty();
+                    let before = need.chunks.len();
+                    let bounded =
+                        self.disk_misses(abc, constrained, &kept.window, &mut need.chunks);
+                    need.unbounded |= !bounded;
+                    let fin = bounded && need.chunks.len() == before;
                     kept.state[k] = if fin { FINAL } else { OPEN };
-                    if !fin {
-                        return None;
+                    complete &= fin;
+                }
+                if let Some(&(prev, next)) = kept.hull_nb.get(&v) {
+                    let at = |w: u32| kept.reps[w as usize].xy;
+                    let whole = (key(at(prev)), key(at(next)));
+                    if self.hull.get(&key(at(v))) != Some(&whole) {
+                        complete = false;
+                        need.open_fan = true;
+                        if kept.with_extras {
+                            self.fan_chunks(
+                                at(v),
+                                [at(prev), at(next)],
+                                &kept.window,
+                                &mut need.chunks,
+                            );
+                        }
                     }
                 }
-                if let Some(nb) = kept.hull_nb.get(&v) {
-                    if self.hull.get(&key(kept.reps[v as usize].xy)) != Some(nb) {
-                        return None;
-                    }
-                }
+            }
+            if !complete {
+                return None;
             }
         }
         let mut owned: Vec<usize> = Vec::new();
@@ -1064,7 +1177,7 @@ pub(crate) fn run(
             };
             done[ty * cols + tx] = true;
             let mut batch = vec![(tx, ty, owned)];
-            batch.extend(sweep.tiles_from_kept(&mut done));
+            batch.extend(sweep.tiles_from_kept(&mut done)?);
             for (tx, ty, owned) in batch {
                 sweep.stats.duplicates += owned.duplicates;
                 let reps = &owned.reps;

@@ -218,14 +218,12 @@ fn windows_that_widen_far_are_grown_once() {
             s.peak_window_points
         );
         assert!(s.tiles_with_points >= 10, "{name}: {s:?}");
-        if name == "two circles" {
-            // Exact, but not yet linear: the tiles on the whole set's hull (the tangents
-            // between the circles) each widen to their own window of about n points before
-            // they are complete (ARCHITECTURE.md, "Streaming beyond memory").
-            continue;
-        }
-        // Without the reuse: about (tiles with points) × n.
-        assert!(s.window_points <= 3 * n, "{name}: {s:?}");
+        // Without the reuse: about (tiles with points) × n (two circles: 58k window points
+        // at 24 tiles when each tile widened its own window, 121k without any reuse). With
+        // it a few windows of up to n points and the whole set's hull vertices, however many
+        // tiles.
+        assert!(s.windows <= 8, "{name}: {s:?}");
+        assert!(s.window_points <= 6 * n, "{name}: {s:?}");
         assert!(s.tiles_reused + 2 >= s.tiles_with_points, "{name}: {s:?}");
     }
 }
