@@ -141,8 +141,9 @@ pub(crate) struct Sweep<'a> {
     dir: &'a Path,
     domain: Rect,
     hull: HullNeighbours,
-    /// The whole set's hull vertices as window records.
+    /// The whole set's hull vertices as window records, and the tiles that hold one.
     extras: Vec<Rec>,
+    hull_tiles: FxHashSet<usize>,
     policy: Duplicates,
     /// The breaklines, when the TIN is constrained.
     lines: Option<&'a Lines>,
@@ -323,6 +324,7 @@ impl<'a> Sweep<'a> {
             dir,
             domain,
             hull,
+            hull_tiles: hull_tiles(g, &b.hull.records()),
             extras: b.hull.records(),
             policy: options.duplicates,
             lines: None,
@@ -522,7 +524,10 @@ impl<'a> Sweep<'a> {
         let mut window: FxHashSet<usize> = FxHashSet::default();
         add_rect(&mut window, rx, ry, g, &self.b.counts);
         let mut more: Vec<usize> = Vec::new();
-        let mut with_extras = false;
+        // A tile with a hull vertex of the whole set has fans that end at hull edges: its
+        // first window has the hull vertices already (else the first run finds those fans
+        // open and is grown again with them).
+        let mut with_extras = self.hull_tiles.contains(&(ty * g.tiles().0 + tx));
         let mut runs = 0u32;
         let region = g.loaded_box(rx, ry, &self.domain);
         loop {
@@ -971,6 +976,17 @@ fn constraint_pairs(
                 }));
             }
             Ok([ia, ib])
+        })
+        .collect()
+}
+
+/// The tiles (`ty * columns + tx`) that hold a record of `hull`.
+fn hull_tiles(g: &Grid, hull: &[Rec]) -> FxHashSet<usize> {
+    let cols = g.tiles().0;
+    hull.iter()
+        .map(|r| {
+            let (cx, cy) = g.chunk_of(r.xy);
+            (cy / g.m) * cols + cx / g.m
         })
         .collect()
 }
