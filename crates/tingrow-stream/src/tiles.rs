@@ -1401,3 +1401,117 @@ pub(crate) fn tiles_json(
         })).collect::<Vec<_>>(),
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// The lattice points of the circle of radius `r` about the origin.
+    fn lattice_circle(r: i64) -> Vec<[i64; 2]> {
+        let mut pts = Vec::new();
+        for x in -r..=r {
+            let y2 = r * r - x * x;
+            let y = (y2 as f64).sqrt().round() as i64;
+            if y * y == y2 {
+                pts.push([x, y]);
+                if y != 0 {
+                    pts.push([x, -y]);
+                }
+            }
+        }
+        pts
+    }
+
+    fn orient(a: [i64; 2], b: [i64; 2], c: [i64; 2]) -> i128 {
+        let (a, b, c) = (a.map(i128::from), b.map(i128::from), c.map(i128::from));
+        (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(256))]
+
+        /// Exactly known circles (lattice points of x² + y² = R², R = 5525, shifted and
+        /// scaled by exact integers): for a triangle with its apex on the minor arc, the cap
+        /// box holds every point of the exact closed disk on the apex's side of the chord
+        /// (lattice probes tested with integer arithmetic), and it is no higher than about
+        /// `L²/4R`; with the apex on the major arc (an acute angle) there is no cap box.
+        /// (Made to fail once by dividing the box's height by 4.)
+        #[test]
+        fn the_cap_box_holds_the_cap(
+            i in 0usize..10_000, j in 0usize..10_000, k in 0usize..10_000,
+            shift in prop::array::uniform2(-2_000_000i64..2_000_000),
+            scale in 1i64..64,
+            probes in prop::collection::vec(prop::array::uniform2(0.0f64..1.0), 64),
+        ) {
+            const R: i64 = 5525;
+            let circle = lattice_circle(R);
+            let n = circle.len();
+            let (p, q, r) = (circle[i % n], circle[j % n], circle[k % n]);
+            prop_assume!(p != q && q != r && r != p);
+            let at = |v: [i64; 2]| [shift[0] + scale * v[0], shift[1] + scale * v[1]];
+            let (pi, qi, ri) = (at(p), at(q), at(r));
+            let f = |v: [i64; 2]| [v[0] as f64, v[1] as f64];
+            let centre = at([0, 0]);
+            let radius = scale * R;
+            let disk = FloatDisk::of([f(pi), f(qi), f(ri)]).expect("a bounded disk");
+            let side = orient(pi, qi, ri).signum();
+            let centre_side = orient(pi, qi, centre).signum();
+            let cap = disk.cap_box(f(pi), f(qi), f(ri));
+            if centre_side == side {
+                // The centre on the apex's side: the apex angle is acute, the part is major.
+                prop_assert!(cap.is_none());
+                return Ok(());
+            }
+            if centre_side == 0 && cap.is_none() {
+                return Ok(()); // a half-disk: the right angle is not proven obtuse
+            }
+            prop_assert!(cap.is_some(), "apex on the minor arc: a cap box ({pi:?} {qi:?} {ri:?})");
+            let cap = cap.expect("checked");
+            // Lattice probes spread over the chord's box widened by the bound: those in the
+            // closed disk on the apex's side (exact) must be in the cap box.
+            let l2 = ((qi[0] - pi[0]) as f64).powi(2) + ((qi[1] - pi[1]) as f64).powi(2);
+            let h = (l2 / (4.0 * radius as f64)).ceil() as i64 + 2;
+            let (x0, x1) = (pi[0].min(qi[0]) - h, pi[0].max(qi[0]) + h);
+            let (y0, y1) = (pi[1].min(qi[1]) - h, pi[1].max(qi[1]) + h);
+            let in_cap = |v: [i64; 2]| {
+                let (dx, dy) = (i128::from(v[0] - centre[0]), i128::from(v[1] - centre[1]));
+                dx * dx + dy * dy <= i128::from(radius) * i128::from(radius)
+                    && orient(pi, qi, v).signum() * side >= 0
+            };
+            let mut probe_points: Vec<[i64; 2]> = probes
+                .iter()
+                .map(|t| {
+                    [
+                        x0 + ((x1 - x0) as f64 * t[0]) as i64,
+                        y0 + ((y1 - y0) as f64 * t[1]) as i64,
+                    ]
+                })
+                .collect();
+            // The arc's own lattice points on the apex's side, and the apex.
+            probe_points.extend(
+                circle.iter().map(|&v| at(v)).filter(|&v| orient(pi, qi, v).signum() == side),
+            );
+            probe_points.push(ri);
+            for v in probe_points {
+                if in_cap(v) {
+                    let fv = f(v);
+                    prop_assert!(
+                        cap.min[0] <= fv[0] && fv[0] <= cap.max[0]
+                            && cap.min[1] <= fv[1] && fv[1] <= cap.max[1],
+                        "{v:?} in the cap, outside the box {cap:?}"
+                    );
+                }
+            }
+            // Small: the chord's box widened by about L²/4R (for chords not far shorter than
+            // the radius, where the centre's error bound is far below the cap's height).
+            if l2 >= (radius as f64 / 100.0).powi(2) {
+                let bound = l2 / (4.0 * radius as f64) * 1.001 + 1e-3;
+                prop_assert!(pi[0].min(qi[0]) as f64 - cap.min[0] <= bound, "{cap:?} {bound}");
+                prop_assert!(cap.max[0] - pi[0].max(qi[0]) as f64 <= bound, "{cap:?} {bound}");
+                prop_assert!(pi[1].min(qi[1]) as f64 - cap.min[1] <= bound, "{cap:?} {bound}");
+                prop_assert!(cap.max[1] - pi[1].max(qi[1]) as f64 <= bound, "{cap:?} {bound}");
+            }
+        }
+    }
+}
