@@ -194,6 +194,64 @@ struct Kept {
     /// given (its points all loaded): what a widened round of the window starts from.
     with_extras: bool,
     region: Rect,
+    near: Near,
+}
+
+/// The constrained edges of a window's CDT at each vertex (none without breaklines).
+struct Near {
+    at: FxHashMap<u32, Vec<[u32; 2]>>,
+}
+
+impl Near {
+    fn of(tri: &tingrow::Triangulation) -> Near {
+        let mut at: FxHashMap<u32, Vec<[u32; 2]>> = FxHashMap::default();
+        for (e, &c) in tri.constrained.iter().enumerate() {
+            if !c {
+                continue;
+            }
+            let (u, w) = (
+                tri.triangles[e],
+                tri.triangles[3 * (e / 3) + (e % 3 + 1) % 3],
+            );
+            // Each edge once (its twin, when it has one, has the same two ends).
+            if tri.halfedges[e] != NONE && u > w {
+                continue;
+            }
+            at.entry(u).or_default().push([u, w]);
+            at.entry(w).or_default().push([u, w]);
+        }
+        Near { at }
+    }
+
+    /// The constrained edges at the vertices of triangle `t` and at the apexes of its three
+    /// neighbours, as coordinates.
+    fn blockers(
+        &self,
+        tri: &tingrow::Triangulation,
+        t: usize,
+        xy: impl Fn(u32) -> [f64; 2],
+    ) -> Vec<[[f64; 2]; 2]> {
+        if self.at.is_empty() {
+            return Vec::new();
+        }
+        let mut verts: Vec<u32> = tri.triangle(t).to_vec();
+        for i in 0..3 {
+            let twin = tri.halfedges[3 * t + i];
+            if twin != NONE {
+                let twin = twin as usize;
+                verts.push(tri.triangles[3 * (twin / 3) + (twin % 3 + 2) % 3]);
+            }
+        }
+        let mut edges: Vec<[u32; 2]> = verts
+            .iter()
+            .filter_map(|v| self.at.get(v))
+            .flatten()
+            .copied()
+            .collect();
+        edges.sort_unstable();
+        edges.dedup();
+        edges.into_iter().map(|[u, w]| [xy(u), xy(w)]).collect()
+    }
 }
 
 /// What the tiles that failed in a kept window need: the chunks their non-final disks may
@@ -263,7 +321,9 @@ impl Kept {
         let hull_nb = (0..h.len())
             .map(|k| (h[k], (h[(k + h.len() - 1) % h.len()], h[(k + 1) % h.len()])))
             .collect();
+        let near = Near::of(&tri);
         Kept {
+            near,
             window,
             full,
             reps,
@@ -362,10 +422,15 @@ impl<'a> Sweep<'a> {
     /// point lies inside the circle. A flat triangle on a breakline, its apex millimetres
     /// off the line, has a disk of kilometres but a cap of millimetres: without the cap its
     /// window widened to the whole set (ARCHITECTURE.md, "Streaming beyond memory").
+    ///
+    /// `blockers`: constrained edges of the window's CDT near the triangle; a chunk whose
+    /// box lies behind one of them, seen from the triangle ([`hidden_behind`]), holds no
+    /// visible point, so it does not count either.
     fn disk_misses(
         &self,
         abc: [[f64; 2]; 3],
         constrained: [bool; 3],
+        blockers: &[[[f64; 2]; 2]],
         window: &FxHashSet<usize>,
         out: &mut Vec<usize>,
     ) -> bool {
@@ -403,7 +468,10 @@ impl<'a> Sweep<'a> {
                     continue;
                 }
                 let bx = g.loaded_box((cx, cx + 1), (cy, cy + 1), &self.domain);
-                if disk.may_meet(&bx) && caps.iter().all(|c| boxes_meet(c, &bx)) {
+                if disk.may_meet(&bx)
+                    && caps.iter().all(|c| boxes_meet(c, &bx))
+                    && !blockers.iter().any(|&s| hidden_behind(abc, s, &bx))
+                {
                     out.push(id);
                 }
             }
@@ -551,6 +619,7 @@ impl<'a> Sweep<'a> {
             }
             if !full {
                 // Every triangle at a point of the tile must be final.
+                let near = Near::of(tri);
                 more.clear();
                 let mut unbounded = false;
                 for (t, tv) in tri.triangles.chunks_exact(3).enumerate() {
@@ -560,7 +629,8 @@ impl<'a> Sweep<'a> {
                     let abc = [0, 1, 2].map(|k| xy[tv[k] as usize]);
                     let before = more.len();
                     let constrained = constrained_edges(tri, t);
-                    if !self.disk_misses(abc, constrained, &window, &mut more) {
+                    let blockers = near.blockers(tri, t, |w| xy[w as usize]);
+                    if !self.disk_misses(abc, constrained, &blockers, &window, &mut more) {
                         unbounded = true;
                     } else if more.len() == before {
                         continue; // final: no point-holding chunk outside may meet the disk
@@ -809,9 +879,17 @@ impl<'a> Sweep<'a> {
                     }
                     let abc = kept.tri.triangle(k).map(|w| kept.reps[w as usize].xy);
                     let constrained = constrained_edges(&kept.tri, k);
+                    let blockers = kept
+                        .near
+                        .blockers(&kept.tri, k, |w| kept.reps[w as usize].xy);
                     let before = need.chunks.len();
-                    let bounded =
-                        self.disk_misses(abc, constrained, &kept.window, &mut need.chunks);
+                    let bounded = self.disk_misses(
+                        abc,
+                        constrained,
+                        &blockers,
+                        &kept.window,
+                        &mut need.chunks,
+                    );
                     need.unbounded |= !bounded;
                     let fin = bounded && need.chunks.len() == before;
                     kept.state[k] = if fin { FINAL } else { OPEN };
@@ -1122,6 +1200,49 @@ impl FloatDisk {
         let misses = d * (1.0 - SLACK) - 2.0 * self.error > self.radius * (1.0 + SLACK);
         !misses
     }
+}
+
+/// True if every point of the closed box `bx` is hidden from the interior of the triangle
+/// `abc` by the segment `s` (a constrained edge): every segment from a point inside the
+/// triangle to a point of the box crosses the relative interior of `s`. Exact (`orient2d`).
+///
+/// Proof. Let `s = uw`, and let the triangle lie on the closed *near* side of the line `uw`
+/// (its interior then strictly on it). For a point `q` strictly on the far side, the points
+/// `p` strictly on the near side whose segment `pq` crosses the open segment `(u, w)` form an
+/// open convex wedge `C_q` (apex `q`, bounded by the lines `qu`, `qw`). The interior of the
+/// triangle lies in `C_q` iff the closed triangle lies in its closure, that is iff each vertex
+/// `v` is on the closed near side and the line `vq` meets the line `uw` in the closed segment
+/// `[u, w]`, which is `orient(v, q, u) · orient(v, q, w) ≤ 0` (a vertex on `uw` meets it at
+/// itself: inside `[u, w]` exactly when the product is zero or negative). For a fixed `v`,
+/// the far points `q` that pass are a convex set (the open far half-plane cut by the closed
+/// cone from `v` through `[u, w]`, or the whole half-plane when `v ∈ [u, w]`), so the box
+/// passes when its four corners do. A point of the whole set that splits `s` but was not
+/// loaded lies on the line `uw`: the box that holds it is not strictly on the far side, so it
+/// is never discounted, and a sightline within the disk through it needs it in the disk,
+/// where its chunk counts.
+fn hidden_behind(abc: [[f64; 2]; 3], [u, w]: [[f64; 2]; 2], bx: &Rect) -> bool {
+    use tingrow::predicates::orient2d;
+    let sides = abc.map(|v| orient2d(u, w, v));
+    let near = if sides.iter().all(|&o| o >= 0.0) && sides.iter().any(|&o| o > 0.0) {
+        1.0
+    } else if sides.iter().all(|&o| o <= 0.0) && sides.iter().any(|&o| o < 0.0) {
+        -1.0
+    } else {
+        return false;
+    };
+    let corners = [
+        [bx.min[0], bx.min[1]],
+        [bx.max[0], bx.min[1]],
+        [bx.max[0], bx.max[1]],
+        [bx.min[0], bx.max[1]],
+    ];
+    corners.iter().all(|&q| {
+        let far = orient2d(u, w, q) * near < 0.0;
+        far && abc.iter().all(|&v| {
+            let (a, b) = (orient2d(v, q, u), orient2d(v, q, w));
+            !((a > 0.0 && b > 0.0) || (a < 0.0 && b < 0.0))
+        })
+    })
 }
 
 /// Whether two closed boxes meet.

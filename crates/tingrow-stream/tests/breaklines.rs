@@ -274,7 +274,11 @@ fn same(got: &BTreeSet<TriKey>, want: &BTreeSet<TriKey>, what: &str) {
     );
 }
 
-fn run(paths: &[PathBuf], options: &tingrow_stream::StreamOptions, out: &Output) {
+fn run(
+    paths: &[PathBuf],
+    options: &tingrow_stream::StreamOptions,
+    out: &Output,
+) -> tingrow_stream::StreamStats {
     triangulate(
         paths,
         &ReadOptions::default(),
@@ -282,12 +286,19 @@ fn run(paths: &[PathBuf], options: &tingrow_stream::StreamOptions, out: &Output)
         out,
         &tingrow::NoControl,
     )
-    .unwrap();
+    .unwrap()
+    .stats
 }
 
 /// Streams the points and lines as one mesh and as tiles and compares both with the
-/// in-memory CDT.
-fn compare(name: &str, pts: &[[f64; 2]], b: Breaklines, chunk_points: usize, tile: f64) {
+/// in-memory CDT; the one-mesh run's stats.
+fn compare(
+    name: &str,
+    pts: &[[f64; 2]],
+    b: Breaklines,
+    chunk_points: usize,
+    tile: f64,
+) -> tingrow_stream::StreamStats {
     let dir = tempfile::tempdir().unwrap();
     let inputs = dir.path().join("in");
     std::fs::create_dir(&inputs).unwrap();
@@ -302,7 +313,7 @@ fn compare(name: &str, pts: &[[f64; 2]], b: Breaklines, chunk_points: usize, til
 
     let out = dir.path().join("one.ply");
     let options = stream_options(chunk_points, pts.len()).breaklines(lines.clone());
-    run(&paths, &options, &Output::Mesh(out.clone()));
+    let stats = run(&paths, &options, &Output::Mesh(out.clone()));
     let ply = read_ply(&out);
     let got = checked_triangles(&ply, &parts, &b, line_z);
     let got_set: BTreeSet<TriKey> = got.iter().copied().collect();
@@ -357,6 +368,7 @@ fn compare(name: &str, pts: &[[f64; 2]], b: Breaklines, chunk_points: usize, til
         "{name}: a triangle in two tiles"
     );
     same(&union_set, want, &format!("{name}: the tiles"));
+    stats
 }
 
 #[test]
@@ -375,6 +387,53 @@ fn streamed_cdt_is_the_in_memory_cdt() {
         512,
         170.0,
     );
+}
+
+/// Dense breaklines: streets every 40 m (a vertex every 10 m, shared at crossings) and a
+/// 12 m ring in every block over a LiDAR-like tile. Flat triangles along a breakline have
+/// huge disks, on the far side of it or behind it; the finality test looks only at the cap on
+/// the triangle's side of a constrained edge and discounts chunks hidden behind one, so no
+/// window widens to the whole set (before both, the first window did).
+#[test]
+fn dense_breaklines_keep_the_windows_small() {
+    let pts = tingrow_gen::lidar_tile(60_000, 12);
+    let z = |x: f64, y: f64| 1.0 + 0.001 * x + 0.002 * y;
+    let mut b = Breaklines::default();
+    for k in 1..25 {
+        let s = 40.0 * k as f64;
+        let along: Vec<f64> = (1..100).map(|j| 10.0 * j as f64).collect();
+        b.add_line(
+            &along
+                .iter()
+                .map(|&t| [OX + s, OY + t, z(s, t)])
+                .collect::<Vec<_>>(),
+            false,
+        );
+        b.add_line(
+            &along
+                .iter()
+                .map(|&t| [OX + t, OY + s, z(t, s)])
+                .collect::<Vec<_>>(),
+            false,
+        );
+    }
+    for i in 0..24 {
+        for j in 0..24 {
+            let (cx, cy) = (20.0 + 40.0 * i as f64, 20.0 + 40.0 * j as f64);
+            let ring: Vec<[f64; 3]> = [(-6.0, -6.0), (6.0, -6.0), (6.0, 6.0), (-6.0, 6.0)]
+                .iter()
+                .map(|&(dx, dy)| [OX + cx + dx, OY + cy + dy, z(cx + dx, cy + dy)])
+                .collect();
+            b.add_line(&ring, true);
+        }
+    }
+    let segments = b.segments.len();
+    assert!(segments > 7000, "{segments}");
+    let s = compare("dense breaklines", &pts, b, 512, 250.0);
+    let n = s.points;
+    eprintln!("{s:?}");
+    // (Without the shadow test the first windows widened to the whole set: checked once.)
+    assert!(s.peak_window_points < n / 4, "{s:?}");
 }
 
 #[test]
