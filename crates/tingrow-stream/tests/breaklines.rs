@@ -401,21 +401,17 @@ fn dense_breaklines_keep_the_windows_small() {
     let mut b = Breaklines::default();
     for k in 1..25 {
         let s = 40.0 * k as f64;
-        let along: Vec<f64> = (1..100).map(|j| 10.0 * j as f64).collect();
-        b.add_line(
-            &along
-                .iter()
-                .map(|&t| [OX + s, OY + t, z(s, t)])
-                .collect::<Vec<_>>(),
-            false,
-        );
-        b.add_line(
-            &along
-                .iter()
-                .map(|&t| [OX + t, OY + s, z(t, s)])
-                .collect::<Vec<_>>(),
-            false,
-        );
+        // A street along y (x = s), then along x (y = s).
+        for flip in [false, true] {
+            let street: Vec<[f64; 3]> = (1..100)
+                .map(|j| {
+                    let t = 10.0 * j as f64;
+                    let (x, y) = if flip { (t, s) } else { (s, t) };
+                    [OX + x, OY + y, z(x, y)]
+                })
+                .collect();
+            b.add_line(&street, false);
+        }
     }
     for i in 0..24 {
         for j in 0..24 {
