@@ -105,6 +105,13 @@ struct RunArgs {
     /// Only the inputs whose name contains this (for development).
     #[arg(long)]
     only: Option<String>,
+    /// Instead of the peer inputs: every family of `tingrow_gen::shapes` at this many points
+    /// (the hull-run families at `--shapes-hull` at most); writes the "shapes" section.
+    #[arg(long)]
+    shapes: Option<usize>,
+    /// With `--shapes`: the size of the hull-run families (circle, two rows).
+    #[arg(long, default_value_t = 100_000)]
+    shapes_hull: usize,
     /// Only these engines, comma-separated (for development): tingrow,cgal,spade,delaunator.
     #[arg(long, value_delimiter = ',')]
     engines: Option<Vec<String>>,
@@ -232,7 +239,10 @@ fn run(args: RunArgs) -> Result<(), String> {
     } else {
         (args.reps.max(1), args.reps_large.max(1))
     };
-    let mut inputs = points::inputs(args.quick);
+    let mut inputs = match args.shapes {
+        Some(n) => points::shape_inputs(n, args.shapes_hull),
+        None => points::inputs(args.quick),
+    };
     if let Some(only) = &args.only {
         inputs.retain(|i| i.name.contains(only.as_str()));
     }
@@ -325,6 +335,7 @@ fn run(args: RunArgs) -> Result<(), String> {
         engines: &engines,
         results: &results,
         quick: args.quick,
+        shapes: args.shapes.is_some(),
         elapsed,
         validated: !args.no_validate,
     });
@@ -335,7 +346,7 @@ fn run(args: RunArgs) -> Result<(), String> {
         } else {
             std::env::current_dir().unwrap_or(root.clone()).join(path)
         };
-        report::write_section(&path, &section)
+        report::write_section(&path, &section, args.shapes.is_some())
             .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
         eprintln!(
             "tingrow-bench: wrote the section into {} ({:.0} s in all)",

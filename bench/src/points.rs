@@ -40,6 +40,7 @@ enum Source {
     Csv(String),
     RotatedGrid(usize, f64),
     Circle(usize, u64),
+    Family(&'static str, usize, u64),
 }
 
 impl Input {
@@ -65,6 +66,11 @@ impl Input {
             Source::Csv(rel) => read_xy_csv(&root.join(rel))?,
             Source::RotatedGrid(side, angle) => tingrow_gen::rotated_grid(*side, *side, *angle),
             Source::Circle(n, s) => tingrow_gen::circle(*n, *s),
+            Source::Family(name, n, s) => {
+                let generate = tingrow_gen::shapes::family(name)
+                    .ok_or_else(|| format!("no family {name}"))?;
+                generate(*n, *s)
+            }
         })
     }
 }
@@ -82,6 +88,25 @@ pub fn size_label(n: usize) -> String {
 
 /// The real LiDAR sample shipped with the repository.
 pub const LIDAR_SAMPLE: &str = "data/lidar_delft_small/small_xyz.csv";
+
+/// The inputs of a shapes run (`--shapes N`): every family of [`tingrow_gen::shapes::FAMILIES`]
+/// at `n` points, the hull-run families (points on one circle, the two rows) at
+/// `min(n, hull_n)`; seed 1.
+pub fn shape_inputs(n: usize, hull_n: usize) -> Vec<Input> {
+    tingrow_gen::shapes::FAMILIES
+        .iter()
+        .map(|&(name, _, what)| {
+            let hull_run = name == "circle" || name.starts_with("two-rows");
+            let n = if hull_run { n.min(hull_n) } else { n };
+            Input::new(
+                &format!("{name} {}", size_label(n)),
+                &format!("`shapes::family(\"{name}\")({n}, 1)`: {what}"),
+                n,
+                Source::Family(name, n, 1),
+            )
+        })
+        .collect()
+}
 
 /// The inputs of a run. `quick` gives small versions of the same shapes.
 pub fn inputs(quick: bool) -> Vec<Input> {

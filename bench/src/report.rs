@@ -165,6 +165,8 @@ pub struct Run<'a> {
     pub engines: &'a [Engine],
     pub results: &'a [(Input, InputResult)],
     pub quick: bool,
+    /// A shapes run (`--shapes N`): its own title and markers.
+    pub shapes: bool,
     pub elapsed: Duration,
     pub validated: bool,
 }
@@ -184,10 +186,16 @@ fn med_cpu(r: &InputResult, key: &str) -> Option<f64> {
         .filter(|&c| c > 0.0)
 }
 
+/// Whether an engine's output on this input passed the check (or was not checked).
+fn valid(r: &InputResult, key: &str) -> bool {
+    r.verdicts.get(key).is_none_or(|v| v.valid)
+}
+
+/// The fastest peer whose output is valid on this input.
 fn fastest_peer(run: &Run, r: &InputResult) -> Option<(f64, &'static str)> {
     run.engines
         .iter()
-        .filter(|e| e.peer)
+        .filter(|e| e.peer && valid(r, e.key))
         .filter_map(|e| med_seconds(r, e.key).map(|s| (s, e.key)))
         .min_by(|a, b| a.0.total_cmp(&b.0))
 }
@@ -221,7 +229,8 @@ fn engine_cells(
 /// The Markdown section, markers included.
 pub fn section(run: &Run) -> String {
     let mut s = String::new();
-    let _ = writeln!(s, "{START}");
+    let (start, end) = markers(run.shapes);
+    let _ = writeln!(s, "{start}");
     s.push_str(&preamble(run));
     s.push_str(&inputs_table(run));
     s.push_str(&time_table(run));
@@ -233,15 +242,33 @@ pub fn section(run: &Run) -> String {
     }
     s.push_str(&linear_table(run));
     s.push_str(&counters_table(run));
-    let _ = writeln!(s, "{END}");
+    let _ = writeln!(s, "{end}");
     s
 }
+
+/// The section's markers: the peer run's, or the shapes run's.
+fn markers(shapes: bool) -> (&'static str, &'static str) {
+    if shapes {
+        (SHAPES_START, SHAPES_END)
+    } else {
+        (START, END)
+    }
+}
+
+/// The markers of the shapes run's section.
+pub const SHAPES_START: &str = "<!-- bench-shapes:start -->";
+pub const SHAPES_END: &str = "<!-- bench-shapes:end -->";
 
 /// The title, the machine, the engines and the method.
 fn preamble(run: &Run) -> String {
     let env = run.env;
     let mut s = String::new();
-    if run.quick {
+    if run.shapes {
+        let _ = writeln!(
+            s,
+            "## Shapes: tingrow vs CGAL, spade and delaunator on every family of `tingrow_gen::shapes` (one thread)\n"
+        );
+    } else if run.quick {
         let _ = writeln!(s, "## Rust peers — SMOKE RUN (`--quick`: small inputs, 1 repetition; not a measurement)\n");
     } else {
         let _ = writeln!(
@@ -333,7 +360,7 @@ fn time_table(run: &Run) -> String {
     let mut t = engine_table(
         &["input", "points"],
         run.engines,
-        &["fastest peer", "tingrow ÷ fastest peer"],
+        &["fastest valid peer", "tingrow ÷ fastest valid peer"],
     );
     let label = |k: &str| {
         run.engines
@@ -374,8 +401,9 @@ fn time_table(run: &Run) -> String {
         t.row(row);
     }
     format!(
-        "### Time: ns per point (median), and ratio to the fastest peer\n\n{}\n\
-         Bold: the fastest engine on that input. Ratios below 1 are faster than the fastest peer.\n\n",
+        "### Time: ns per point (median), and ratio to the fastest valid peer\n\n{}\n\
+         Bold: the fastest engine on that input. Ratios below 1 are faster than the fastest peer whose output \
+         passed the check on that input (an invalid output does not count as the fastest).\n\n",
         t.render()
     )
 }
@@ -400,12 +428,12 @@ fn raw_table(run: &Run) -> String {
 }
 
 fn cpu_table(run: &Run) -> String {
-    let mut t = engine_table(&["input"], run.engines, &["tingrow ÷ fastest peer, CPU"]);
+    let mut t = engine_table(&["input"], run.engines, &["tingrow ÷ fastest valid peer, CPU"]);
     for (input, r) in run.results {
         let fastest_cpu = run
             .engines
             .iter()
-            .filter(|e| e.peer)
+            .filter(|e| e.peer && valid(r, e.key))
             .filter_map(|e| med_cpu(r, e.key))
             .min_by(f64::total_cmp);
         let mut row = vec![input.name.clone()];
@@ -577,8 +605,9 @@ fn counters_table(run: &Run) -> String {
 }
 
 /// Replaces (or appends) this section in `path`, leaving the rest of the file as it was.
-pub fn write_section(path: &Path, section: &str) -> std::io::Result<()> {
-    write_marked(path, section, START, END)
+pub fn write_section(path: &Path, section: &str, shapes: bool) -> std::io::Result<()> {
+    let (start, end) = markers(shapes);
+    write_marked(path, section, start, end)
 }
 
 /// Replaces the part of `path` from `start` to `end` (markers included) by `section`, or
@@ -622,8 +651,8 @@ mod tests {
             "# Benchmarks\n\nintro\n\n<!-- bench-python:start -->\npy\n<!-- bench-python:end -->\n",
         )
         .unwrap();
-        write_section(&path, &format!("{START}\nfirst\n{END}\n")).unwrap();
-        write_section(&path, &format!("{START}\nsecond\n{END}\n")).unwrap();
+        write_section(&path, &format!("{START}\nfirst\n{END}\n"), false).unwrap();
+        write_section(&path, &format!("{START}\nsecond\n{END}\n"), false).unwrap();
         let text = std::fs::read_to_string(&path).unwrap();
         assert!(text.contains("intro") && text.contains("<!-- bench-python:start -->\npy\n"));
         assert!(text.contains("second") && !text.contains("first"));
