@@ -28,6 +28,9 @@ fuzz: ## long randomized run of the core ("no panic, validator passes"); FUZZ_SE
 bench: ## peer comparison (CGAL, spade, delaunator); writes BENCHMARKS.md
 	bash bench/run.sh
 
+bench-shapes: ## every shape family (contours, scan lines, circle, ...) at 250k against CGAL, spade, delaunator; writes BENCHMARKS.md section
+	bash bench/run.sh --shapes 250000
+
 bench-python: ## Python peer comparison (scipy, triangle, startinpy); writes BENCHMARKS.md section
 	bash python/scripts/bench.sh
 
@@ -52,4 +55,4 @@ lint: ## rustfmt check and clippy with warnings as errors
 fmt: ## format the code
 	$(CARGO) fmt --all
 
-.PHONY: help build demo test test-rust test-python fuzz bench bench-python bench-spatial bench-scale bench-dem bench-cdt lint fmt
+.PHONY: help build demo test test-rust test-python fuzz bench bench-shapes bench-python bench-spatial bench-scale bench-dem bench-cdt lint fmt
