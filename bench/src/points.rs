@@ -67,8 +67,8 @@ impl Input {
             Source::RotatedGrid(side, angle) => tingrow_gen::rotated_grid(*side, *side, *angle),
             Source::Circle(n, s) => tingrow_gen::circle(*n, *s),
             Source::Family(name, n, s) => {
-                let generate = tingrow_gen::shapes::family(name)
-                    .ok_or_else(|| format!("no family {name}"))?;
+                let generate =
+                    tingrow_gen::shapes::family(name).ok_or_else(|| format!("no family {name}"))?;
                 generate(*n, *s)
             }
         })

@@ -428,7 +428,11 @@ fn raw_table(run: &Run) -> String {
 }
 
 fn cpu_table(run: &Run) -> String {
-    let mut t = engine_table(&["input"], run.engines, &["tingrow ÷ fastest valid peer, CPU"]);
+    let mut t = engine_table(
+        &["input"],
+        run.engines,
+        &["tingrow ÷ fastest valid peer, CPU"],
+    );
     for (input, r) in run.results {
         let fastest_cpu = run
             .engines

@@ -10,7 +10,10 @@
 //!    single-process sweep does (the same [`Sweep::tile`], halo widened until complete) and
 //!    writes its mesh `{col}_{row}.ply` by renaming a complete temporary file. A tile run twice
 //!    (a task re-run after its worker died) writes the same bytes to the same name: no
-//!    duplicate, no gap.
+//!    duplicate, no gap. A window the tile had to widen also serves the other tiles complete
+//!    in it: the task writes them too, with their results in the job folder's `shared/`,
+//!    and their own tasks return those results instead of growing the window again (points
+//!    on one circle: one task grows the set, not every task).
 //! 3. [`finish`] (once, after every tile): `tiles.json`, then the job folder is removed.
 //!
 //! Tiles only read the job folder, so they are independent; the triangle set is the same as
@@ -343,20 +346,48 @@ pub fn run_tile(dir: &Path, col: usize, row: usize, out: &Path) -> Result<TileRe
             "tile ({col}, {row}) is outside the job's {columns} × {rows} tiles"
         )));
     }
+    if let Some(result) = read_shared(dir, col, row)? {
+        return Ok(result);
+    }
     let chunks = dir.join(CHUNKS);
     let mut sweep = Sweep::new(&job.plan, &job.b, &chunks, &job.options)?;
     let Some(owned) = sweep.tile(col, row)? else {
         return Ok(TileResult::default());
     };
-    let (verts, faces, edges) = tile_mesh(&owned, job.options.max_edge);
     let s = &sweep.stats;
+    let (windows, widened, peak) = (s.windows, s.widened, s.peak_window_points);
+    let mut result = write_share(&job, &owned, col, row, out)?;
+    (result.windows, result.widened, result.peak_window_points) = (windows, widened, peak);
+    // A window this tile had to widen also serves the tiles complete in it (points on one
+    // circle: every tile): they are written now, each with its result in the job folder, so
+    // that their own tasks return that result instead of growing the window again. A task
+    // running at the same time writes the same bytes (tiles are in one canonical order), by
+    // rename; either way each tile's result is reported once, by its own task.
+    let (columns, _) = job.plan.grid.tiles();
+    let mut done = vec![false; job.plan.grid.tiles().0 * job.plan.grid.tiles().1];
+    done[row * columns + col] = true;
+    for (tx, ty, share) in sweep.tiles_from_kept(&mut done)? {
+        let shared = write_share(&job, &share, tx, ty, out)?;
+        write_shared(dir, tx, ty, &shared)?;
+    }
+    Ok(result)
+}
+
+/// Writes a tile's share to `out/{col}_{row}.ply` (atomically; nothing when it keeps no
+/// triangle); its result without the window counters.
+fn write_share(
+    job: &Job,
+    owned: &tiles::Owned,
+    col: usize,
+    row: usize,
+    out: &Path,
+) -> Result<TileResult, StreamError> {
+    let (verts, faces, edges) = tile_mesh(owned, job.options.max_edge);
     let mut result = TileResult {
         tile: None,
         dropped_by_max_edge: owned.triangles.len() as u64 - faces.len() as u64,
         duplicates: owned.duplicates,
-        windows: s.windows,
-        widened: s.widened,
-        peak_window_points: s.peak_window_points,
+        ..TileResult::default()
     };
     if faces.is_empty() {
         return Ok(result);
@@ -378,6 +409,70 @@ pub fn run_tile(dir: &Path, col: usize, row: usize, out: &Path) -> Result<TileRe
         triangles: faces.len() as u64,
     });
     Ok(result)
+}
+
+/// The folder, inside a job folder, of the results of tiles written by another tile's task.
+const SHARED: &str = "shared";
+
+fn shared_path(dir: &Path, col: usize, row: usize) -> PathBuf {
+    dir.join(SHARED).join(format!("{col}_{row}.json"))
+}
+
+/// Records the result of tile `(col, row)`, written by another tile's task (atomically, after
+/// its mesh).
+fn write_shared(dir: &Path, col: usize, row: usize, r: &TileResult) -> Result<(), StreamError> {
+    let folder = dir.join(SHARED);
+    std::fs::create_dir_all(&folder).map_err(|e| IoError::from_io(&folder, e))?;
+    let value = json!({
+        "tile": r.tile.as_ref().map(|t| json!({
+            "path": t.path.to_string_lossy(),
+            "vertices": t.vertices,
+            "triangles": t.triangles,
+        })),
+        "dropped_by_max_edge": r.dropped_by_max_edge,
+        "duplicates": r.duplicates,
+    });
+    let path = shared_path(dir, col, row);
+    tingrow_io::write_file_atomically(&path, |w| {
+        serde_json::to_writer(&mut *w, &value).map_err(std::io::Error::other)
+    })?;
+    Ok(())
+}
+
+/// The recorded result of tile `(col, row)` if another tile's task wrote it.
+fn read_shared(dir: &Path, col: usize, row: usize) -> Result<Option<TileResult>, StreamError> {
+    let path = shared_path(dir, col, row);
+    let text = match std::fs::read_to_string(&path) {
+        Ok(t) => t,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+        Err(e) => return Err(IoError::from_io(&path, e).into()),
+    };
+    let bad = || -> StreamError {
+        IoError::new(
+            tingrow_io::IoErrorKind::Corrupt,
+            &path,
+            "not a tingrow tile result".to_string(),
+        )
+        .into()
+    };
+    let v: Value = serde_json::from_str(&text).map_err(|_| bad())?;
+    let u = |v: &Value, k: &str| v.get(k).and_then(Value::as_u64).ok_or_else(bad);
+    let tile = match v.get("tile") {
+        Some(Value::Null) | None => None,
+        Some(t) => Some(TileInfo {
+            col,
+            row,
+            path: PathBuf::from(t.get("path").and_then(Value::as_str).ok_or_else(bad)?),
+            vertices: u(t, "vertices")?,
+            triangles: u(t, "triangles")?,
+        }),
+    };
+    Ok(Some(TileResult {
+        tile,
+        dropped_by_max_edge: u(&v, "dropped_by_max_edge")?,
+        duplicates: u(&v, "duplicates")?,
+        ..TileResult::default()
+    }))
 }
 
 /// Writes `out/tiles.json` for the `results` of every tile of the job in `dir`, then removes

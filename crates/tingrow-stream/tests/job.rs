@@ -1,6 +1,7 @@
 //! The staged job (`tingrow_stream::job`, what `tingrow.dask` runs on a cluster) against the
 //! single-process tiled run: tiles run in any order, one of them twice (a task re-run after
-//! its worker died), give byte-identical tile files and the same `tiles.json`; the job folder
+//! its worker died), give byte-identical tile files and the same `tiles.json` (also on points
+//! of one circle, where one task's window serves every tile); the job folder
 //! is gone afterwards; a bad input fails `prepare` and leaves no job folder. (The
 //! single-process tiled output is proven equal to the in-memory triangle set in
 //! `tests/stream.rs`.)
@@ -68,6 +69,9 @@ fn staged_tiles_are_the_single_process_tiles_byte_for_byte() {
         ("uniform", tingrow_gen::uniform(6_000, 11), 0.3),
         ("lidar-like", tingrow_gen::lidar_tile(6_000, 12), 300.0),
         ("grid", tingrow_gen::grid(70, 80), 20.0),
+        // Every window widens to the whole set: the first task grows it and writes every
+        // tile; the other tasks return the results it recorded.
+        ("circle", tingrow_gen::circle(3_000, 13), 0.3),
     ] {
         let dir = tempfile::tempdir().unwrap();
         let inputs = dir.path().join("in");
@@ -85,6 +89,13 @@ fn staged_tiles_are_the_single_process_tiles_byte_for_byte() {
         let out = dir.path().join("staged");
         let results = staged(&paths, tile, dir.path(), &out);
         let written: Vec<_> = results.iter().filter_map(|r| r.tile.clone()).collect();
+        if name == "circle" {
+            let grown = results.iter().filter(|r| r.windows > 0).count();
+            assert!(
+                grown <= 2 && results.len() > 8,
+                "{name}: {grown} tasks grew a window: {results:?}"
+            );
+        }
         assert_eq!(written.len(), summary.tiles.len(), "{name}: tile count");
         for t in &summary.tiles {
             let name_ = t.path.file_name().unwrap();
