@@ -1324,51 +1324,54 @@ pub(crate) fn run(
                 sweep.stats.triangles += n_kept;
                 match &mut sink {
                     Some(sink) => {
-                        let mut touched: Vec<(u64, u64)> = Vec::new();
-                        for (v, rep) in reps.iter().enumerate() {
+                        // One front lookup a vertex of the share (not one a corner): its
+                        // number so far, its full degree if the tile holds it; the corners
+                        // written are subtracted after the triangles.
+                        let keys: Vec<Key> = reps.iter().map(|r| key(r.xy)).collect();
+                        let mut ids: Vec<u32> = Vec::with_capacity(keys.len());
+                        for (v, &k) in keys.iter().enumerate() {
+                            let f = front.entry(k).or_default();
                             if owned.in_tile[v] {
-                                let k = key(rep.xy);
-                                let f = front.entry(k).or_default();
                                 f.done = true;
                                 f.remaining += i64::from(owned.degree[v]);
-                                touched.push(k);
                             }
+                            ids.push(f.id);
                         }
+                        sweep.stats.peak_front_vertices =
+                            sweep.stats.peak_front_vertices.max(front.len() as u64);
+                        let mut uses = vec![0i64; keys.len()];
                         let mut next_edge = 0;
                         for (slot, t) in owned.triangles.iter().enumerate() {
                             let keep = short_enough(reps, *t, options.max_edge);
-                            let mut ids = [0u32; 3];
-                            for (slot, &v) in ids.iter_mut().zip(t) {
-                                let k = key(reps[v as usize].xy);
-                                let f = front.entry(k).or_default();
-                                if keep && f.id == NONE {
-                                    f.id = sink.vertex(&layout, &reps[v as usize])?;
+                            let mut face = [0u32; 3];
+                            for (out, &v) in face.iter_mut().zip(t) {
+                                let v = v as usize;
+                                if keep && ids[v] == NONE {
+                                    ids[v] = sink.vertex(&layout, &reps[v])?;
                                 }
-                                f.remaining -= 1;
-                                *slot = f.id;
-                                touched.push(k);
+                                uses[v] += 1;
+                                *out = ids[v];
                             }
                             if keep {
-                                sink.face(ids)?;
+                                sink.face(face)?;
                             }
-                            // This triangle's listed edges (in triangle order), while its
-                            // vertices are surely in the front.
+                            // This triangle's listed edges (in triangle order).
                             while let Some(&(k, [u, v])) = owned.edges.get(next_edge) {
                                 if k != slot {
                                     break;
                                 }
                                 next_edge += 1;
                                 if keep {
-                                    let id = |w: u32| front[&key(reps[w as usize].xy)].id;
-                                    sink.edge([id(u), id(v)])?;
+                                    sink.edge([ids[u as usize], ids[v as usize]])?;
                                 }
                             }
                         }
-                        sweep.stats.peak_front_vertices =
-                            sweep.stats.peak_front_vertices.max(front.len() as u64);
-                        for k in touched {
-                            if front.get(&k).is_some_and(|f| f.done && f.remaining == 0) {
-                                front.remove(&k);
+                        for (v, k) in keys.iter().enumerate() {
+                            let f = front.get_mut(k).expect("entered above");
+                            f.id = ids[v];
+                            f.remaining -= uses[v];
+                            if f.done && f.remaining == 0 {
+                                front.remove(k);
                             }
                         }
                     }
