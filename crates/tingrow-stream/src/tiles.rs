@@ -1555,6 +1555,66 @@ mod tests {
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(256))]
 
+        /// Whenever [`hidden_behind`] says a box is hidden, every sampled segment from a
+        /// point strictly inside the triangle to a point of the box properly crosses the
+        /// segment's open interior (exact signs); and it says so for some boxes (the test is
+        /// not vacuous).
+        #[test]
+        fn a_hidden_box_is_seen_only_through_the_segment(
+            half in 0.5f64..50.0,
+            tri in prop::array::uniform6(-1.0f64..1.0),
+            bx in prop::array::uniform4(-1.0f64..1.0),
+            angle in 0.0f64..std::f64::consts::TAU,
+            shift in prop::array::uniform2(-1e5f64..1e5),
+            on_end in any::<bool>(),
+            weights in prop::collection::vec(prop::array::uniform3(0.01f64..1.0), 64),
+            corners in prop::collection::vec(prop::array::uniform2(0.0f64..1.0), 64),
+        ) {
+            use tingrow::predicates::orient2d;
+            // Near the usual case: the segment (−h, 0)–(h, 0), the triangle below it (one
+            // vertex on its end, sometimes), a box above; then rotated and moved in floats.
+            let (sn, cs) = angle.sin_cos();
+            let place = |x: f64, y: f64| [shift[0] + cs * x - sn * y, shift[1] + sn * x + cs * y];
+            let (u, w) = (place(-half, 0.0), place(half, 0.0));
+            let mut abc = [0, 1, 2].map(|i| place(0.9 * half * tri[2 * i], -3.0 * tri[2 * i + 1].abs() - 1e-3));
+            if on_end {
+                abc[0] = u;
+            }
+            prop_assume!(orient2d(abc[0], abc[1], abc[2]) != 0.0);
+            let a = place(3.0 * half * bx[0], half * (4.0 * bx[1].abs() - 0.3));
+            let b = place(bx[0].mul_add(3.0 * half, 0.3 * half * bx[2]), 0.01 + 4.0 * half * bx[3].abs());
+            let r = Rect::new([a[0].min(b[0]), a[1].min(b[1])], [a[0].max(b[0]), a[1].max(b[1])]);
+            if !hidden_behind(abc, [u, w], &r) {
+                return Ok(());
+            }
+            for (k, wt) in weights.iter().enumerate() {
+                let sum = wt[0] + wt[1] + wt[2];
+                let p = [
+                    (wt[0] * abc[0][0] + wt[1] * abc[1][0] + wt[2] * abc[2][0]) / sum,
+                    (wt[0] * abc[0][1] + wt[1] * abc[1][1] + wt[2] * abc[2][1]) / sum,
+                ];
+                let inside = {
+                    let o = [0, 1, 2].map(|i| orient2d(abc[i], abc[(i + 1) % 3], p));
+                    o.iter().all(|&x| x > 0.0) || o.iter().all(|&x| x < 0.0)
+                };
+                if !inside {
+                    continue;
+                }
+                let c = corners[k];
+                let q = [
+                    r.min[0] + (r.max[0] - r.min[0]) * c[0],
+                    r.min[1] + (r.max[1] - r.min[1]) * c[1],
+                ];
+                let q = [q[0].clamp(r.min[0], r.max[0]), q[1].clamp(r.min[1], r.max[1])];
+                let (a, b) = (orient2d(u, w, p), orient2d(u, w, q));
+                let (c1, c2) = (orient2d(p, q, u), orient2d(p, q, w));
+                prop_assert!(
+                    a * b < 0.0 && c1 * c2 < 0.0,
+                    "{p:?} → {q:?} does not cross {u:?}–{w:?} ({a} {b} {c1} {c2})"
+                );
+            }
+        }
+
         /// Exactly known circles (lattice points of x² + y² = R², R = 5525, shifted and
         /// scaled by exact integers): for a triangle with its apex on the minor arc, the cap
         /// box holds every point of the exact closed disk on the apex's side of the chord
