@@ -83,13 +83,14 @@ fn run_tingrow(path: &Path, stdin: &mut impl BufRead) -> Result<(), String> {
     let s = &tri.stats;
     let per_tri = |v: u64| v as f64 / s.triangles.max(1) as f64;
     say(&format!(
-        "done {secs:.9} index={:.6} hull={:.6} growth={:.6} output={:.6} cells_per_tri={:.3} evals_per_tri={:.3} \
+        "done {secs:.9} index={:.6} hull={:.6} growth={:.6} output={:.6} cells_per_tri={:.3} bounded_per_tri={:.3} evals_per_tri={:.3} \
          exact_share={:.6} pending_peak={} engine_bytes_per_pt={:.1} vertices={} triangles={}",
         s.seconds.index,
         s.seconds.hull,
         s.seconds.growth,
         s.seconds.output,
         per_tri(s.cells_visited),
+        per_tri(s.cells_bounded),
         per_tri(s.points_evaluated),
         s.exact_share(),
         s.pending_peak,

@@ -188,6 +188,8 @@ class Stats:
     """Candidate points examined by third-point searches."""
     cells_visited: int
     """Index cells scanned by third-point searches (0 for the paper's brute-force algorithms)."""
+    cells_bounded: int
+    """Index cells and blocks of cells whose boxes the best-first phase of third-point searches tested."""
     searches: int
     """Third-point searches made."""
     search_rounds: int

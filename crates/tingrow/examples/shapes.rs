@@ -35,11 +35,12 @@ fn main() {
         let s = &tri.stats;
         let per_tri = |v: u64| v as f64 / s.triangles.max(1) as f64;
         println!(
-            "{name:>17} n={:>8}: {:>9.0} ns/pt  evals/tri {:>7.2}  cells/tri {:>7.2}  rounds/search {:>5.2}  exact {:>6.2}%  valid {valid}",
+            "{name:>17} n={:>8}: {:>9.0} ns/pt  evals/tri {:>7.2}  cells/tri {:>7.2}  bounded/tri {:>7.2}  rounds/search {:>5.2}  exact {:>6.2}%  valid {valid}",
             pts.len(),
             times[times.len() / 2] * 1e9 / pts.len() as f64,
             per_tri(s.points_evaluated),
             per_tri(s.cells_visited),
+            per_tri(s.cells_bounded),
             s.search_rounds as f64 / s.searches.max(1) as f64,
             100.0 * s.exact_share(),
         );

@@ -70,6 +70,7 @@ pub(crate) struct GrowthCounters {
     pub pending_peak: u64,
     pub points_evaluated: u64,
     pub cells_visited: u64,
+    pub cells_bounded: u64,
     pub search_rounds: u64,
     pub searches: u64,
     pub closed_points: u64,
@@ -83,6 +84,7 @@ impl GrowthCounters {
     pub fn add_work(&mut self, other: &GrowthCounters) {
         self.points_evaluated += other.points_evaluated;
         self.cells_visited += other.cells_visited;
+        self.cells_bounded += other.cells_bounded;
         self.searches += other.searches;
         self.search_rounds += other.search_rounds;
         self.predicates.add(&other.predicates);
@@ -669,6 +671,7 @@ impl<'a> Engine<'a> {
             }
         }
         self.counters.cells_visited += cells;
+        self.counters.cells_bounded += std::mem::take(&mut frontier.bounded);
         self.counters.points_evaluated += search.evaluated;
         self.counters.search_rounds += rounds;
         self.counters.searches += 1;

@@ -139,6 +139,16 @@ impl Node {
         )
     }
 
+    /// A box that surely contains every point assigned to the cells of `range`: the cell
+    /// boxes' corners are non-decreasing in the cell index (`x0 + fl(i·cw)` is monotone in
+    /// `i`), so the first and last cells' boxes bound all the others.
+    #[inline(always)]
+    fn block_box(&self, (i0, i1, j0, j1): (u32, u32, u32, u32)) -> Rect {
+        let lo = self.cell_box(i0, j0);
+        let hi = self.cell_box(i1, j1);
+        Rect::new(lo.min, hi.max)
+    }
+
     /// Inclusive cell-index ranges covering the box `q`.
     #[inline(always)]
     fn range(&self, q: &Rect) -> (u32, u32, u32, u32) {
@@ -180,13 +190,15 @@ pub(crate) trait BestFirstVisitor {
     fn scan(&mut self, start: u32, end: u32);
 }
 
-/// A cell of a node's grid waiting in a best-first search, with its lower bound.
+/// A block of cells of one node's grid waiting in a best-first search, with a lower bound
+/// of the key over the block's box. A block is either a rectangle of cells not looked at yet
+/// (split or enumerated when popped) or one cell that passed enumeration ([`CELL`]).
 #[derive(Clone, Copy, Debug)]
 struct Entry {
     lb: f64,
-    /// Node id, with the [`ENTERED`] flag.
+    /// Node id, with the [`ENTERED`] and [`CELL`] flags.
     node: u32,
-    cell: u32,
+    range: Range,
 }
 
 impl PartialEq for Entry {
@@ -210,19 +222,41 @@ impl Ord for Entry {
 /// Inclusive cell ranges `(i0, i1, j0, j1)` of a node's grid.
 type Range = (u32, u32, u32, u32);
 
+/// Cell `(i, j)` lies in the range.
+#[inline(always)]
+fn inside((i0, i1, j0, j1): Range, i: u32, j: u32) -> bool {
+    (i0..=i1).contains(&i) && (j0..=j1).contains(&j)
+}
+
 /// The state of one best-first search over the index: the cells waiting (a min-heap by lower
 /// bound) and the nodes already opened with the cell range of the query box they were opened
 /// with. Owned by the engine and reused from search to search (no allocation per search).
 #[derive(Default, Debug)]
 pub(crate) struct Frontier {
     heap: std::collections::BinaryHeap<Entry>,
+    /// Node ids (with the [`ENTERED`] flag) and the cell range each was queued with.
     opened: Vec<(u32, Range)>,
     /// The query box of the visit that preceded the search, if any.
     scanned: Option<Rect>,
+    /// Cells and blocks whose boxes were tested, summed over searches (taken by the engine's
+    /// counters).
+    pub bounded: u64,
 }
 
-/// Flag on [`Entry::node`]: the preceding visit entered the cell's child grid.
+/// Flag on a node id: the preceding visit entered the node, so its leaf cells in the range of
+/// the visit's box were scanned (or pruned) then.
 const ENTERED: u32 = 1 << 31;
+/// Flag on [`Entry::node`]: the entry is one enumerated cell, not a block.
+const CELL: u32 = 1 << 30;
+/// A popped block of more than this many cells is split in four; a smaller one is
+/// enumerated. Blocks let the search order a large query box by its parts, so that the cells
+/// looked at follow the answer's circle rather than the box: a box far larger than the answer
+/// costs the few blocks on the way down, not its every cell. (Contours, 250k points: 66 cells
+/// enumerated per triangle with every cell queued, 12 with blocks.)
+const BLOCK_CELLS: u64 = 16;
+/// A block of at most this many cells is enumerated at once rather than queued: a heap entry
+/// costs more than the few cells' bounds (a child grid along a scan line has about 7 cells).
+const DIRECT_CELLS: u64 = 8;
 
 impl Frontier {
     /// Bytes held.
@@ -512,6 +546,9 @@ impl GridIndex {
         self.starts.resize(self.starts.len() + ncells + 1, 0);
         self.live.resize(self.live.len() + ncells, 0);
         self.nodes.push(node);
+        // Node ids leave the two flag bits free: every node but the root holds more than
+        // `LEAF_MAX` points, so there are fewer than 2³²/7 < 2³⁰ of them.
+        debug_assert!(self.nodes.len() < CELL as usize);
         (self.nodes.len() - 1) as u32
     }
 
@@ -708,7 +745,7 @@ impl GridIndex {
     }
 
     /// Starts a best-first search whose points of interest all lie in the box `query`: opens
-    /// the root (its live cells in the query's range are queued with their lower bounds).
+    /// the root (its cells in the query's range are queued as one block).
     ///
     /// `scanned` is the query box of a [`GridIndex::visit`] made with the same visitor just
     /// before: the leaf cells that visit scanned are not queued again. (A cell in the range of
@@ -724,6 +761,7 @@ impl GridIndex {
         frontier.heap.clear();
         frontier.opened.clear();
         frontier.scanned = scanned.copied();
+        let entered = if scanned.is_some() { ENTERED } else { 0 };
         // Most queries fall in one root cell: open its grid straight away (as `visit` does).
         let root = &self.nodes[0];
         let (i0, i1, j0, j1) = root.range(query);
@@ -732,20 +770,21 @@ impl GridIndex {
             let child = self.child(root, c);
             if child != NONE {
                 // The root cell is fully in range of any query it holds; the child's own
-                // ranges are recorded when it is opened, so a later widening also covers it
-                // (widening re-enumerates the root range below as well).
-                frontier.opened.push((0, (i0, i1, j0, j1)));
+                // range is recorded when it is opened, so a later widening covers both (the
+                // root's added cells, the child's added cells).
+                frontier.opened.push((entered, (i0, i1, j0, j1)));
                 if self.live[(root.cell_base + c) as usize] != 0 {
-                    self.open(frontier, child, scanned.is_some(), query, visitor);
+                    self.open(frontier, child | entered, query, visitor);
                 }
                 return;
             }
         }
-        self.open(frontier, 0, scanned.is_some(), query, visitor);
+        self.open(frontier, entered, query, visitor);
     }
 
     /// Widens the query box of a running search to `query` (which must contain the earlier
-    /// one): queues the cells of every opened node that the new box adds.
+    /// one): queues, as blocks, the cells the new box adds in every opened node (the new
+    /// range minus the old is at most four rectangles: below, above, left and right).
     pub fn best_first_widen<V: BestFirstVisitor>(
         &self,
         frontier: &mut Frontier,
@@ -753,17 +792,29 @@ impl GridIndex {
         visitor: &V,
     ) {
         for k in 0..frontier.opened.len() {
-            let (node_id, old) = frontier.opened[k];
-            let node = &self.nodes[node_id as usize];
-            let range = node.range(query);
-            self.queue_cells(frontier, node_id, range, Some(old), None, visitor);
-            frontier.opened[k].1 = range;
+            let (tag, (a0, a1, b0, b1)) = frontier.opened[k];
+            let node = &self.nodes[(tag & !ENTERED) as usize];
+            let (i0, i1, j0, j1) = node.range(query);
+            if b0 > j0 {
+                self.push_block(frontier, tag, (i0, i1, j0, b0 - 1), visitor);
+            }
+            if j1 > b1 {
+                self.push_block(frontier, tag, (i0, i1, b1 + 1, j1), visitor);
+            }
+            if a0 > i0 {
+                self.push_block(frontier, tag, (i0, a0 - 1, b0, b1), visitor);
+            }
+            if i1 > a1 {
+                self.push_block(frontier, tag, (a1 + 1, i1, b0, b1), visitor);
+            }
+            frontier.opened[k].1 = (i0, i1, j0, j1);
         }
     }
 
-    /// Pops cells in increasing order of their lower bounds while the bound is at most the
-    /// visitor's limit: leaf cells are scanned, cells holding a child grid are opened with
-    /// `query`. Returns the number of leaf cells scanned.
+    /// Pops blocks and cells in increasing order of their lower bounds while the bound is at
+    /// most the visitor's limit: a large block is split in four, a small one enumerated,
+    /// a leaf cell scanned, a cell holding a child grid opened with `query`. Returns the
+    /// number of leaf cells scanned.
     pub fn best_first_run<V: BestFirstVisitor>(
         &self,
         frontier: &mut Frontier,
@@ -776,84 +827,139 @@ impl GridIndex {
                 break;
             }
             frontier.heap.pop();
-            let node_id = top.node & !ENTERED;
-            let node = &self.nodes[node_id as usize];
-            if !visitor.may_meet(&node.cell_box(top.cell % node.nx, top.cell / node.nx)) {
+            let tag = top.node & !CELL;
+            let node = &self.nodes[(tag & !ENTERED) as usize];
+            if !visitor.may_meet(&node.block_box(top.range)) {
                 continue;
             }
-            let child = self.child(node, top.cell);
+            let (i0, i1, j0, j1) = top.range;
+            if top.node & CELL == 0 {
+                let cells = (i1 - i0 + 1) as u64 * (j1 - j0 + 1) as u64;
+                if cells <= BLOCK_CELLS {
+                    self.queue_cells(frontier, tag, top.range, visitor);
+                } else {
+                    // Halve each side longer than one cell.
+                    let (im, jm) = ((i0 + i1) / 2, (j0 + j1) / 2);
+                    let xs: &[(u32, u32)] = if i1 > i0 {
+                        &[(i0, im), (im + 1, i1)]
+                    } else {
+                        &[(i0, i1)]
+                    };
+                    let ys: &[(u32, u32)] = if j1 > j0 {
+                        &[(j0, jm), (jm + 1, j1)]
+                    } else {
+                        &[(j0, j1)]
+                    };
+                    for &(y0, y1) in ys {
+                        for &(x0, x1) in xs {
+                            self.push_block(frontier, tag, (x0, x1, y0, y1), visitor);
+                        }
+                    }
+                }
+                continue;
+            }
+            let c = j0 * node.nx + i0;
+            let child = self.child(node, c);
             if child == NONE {
                 scanned += 1;
                 let sb = node.start_base as usize;
                 visitor.scan(
-                    self.starts[sb + top.cell as usize],
-                    self.starts[sb + top.cell as usize + 1],
+                    self.starts[sb + c as usize],
+                    self.starts[sb + c as usize + 1],
                 );
             } else {
-                self.open(frontier, child, top.node & ENTERED != 0, query, visitor);
+                // The visit entered the child if it entered this node with the cell in range.
+                let entered = tag & ENTERED != 0
+                    && frontier
+                        .scanned
+                        .is_some_and(|q| inside(node.range(&q), i0, j0));
+                let flag = if entered { ENTERED } else { 0 };
+                self.open(frontier, child | flag, query, visitor);
             }
         }
         scanned
     }
 
-    /// Opens a node: queues its cells in the query's range. `entered`: the earlier visit
-    /// entered this node, so its leaf cells in the range of the visit's box are done.
+    /// Opens a node (`tag`: its id with the [`ENTERED`] flag): queues its cells in the
+    /// query's range as one block.
     fn open<V: BestFirstVisitor>(
         &self,
         frontier: &mut Frontier,
-        node_id: u32,
-        entered: bool,
+        tag: u32,
         query: &Rect,
         visitor: &V,
     ) {
-        let node = &self.nodes[node_id as usize];
+        let node = &self.nodes[(tag & !ENTERED) as usize];
         if node.live == 0 {
             return;
         }
         let range = node.range(query);
-        let done = match (entered, frontier.scanned) {
-            (true, Some(q)) => Some(node.range(&q)),
-            _ => None,
-        };
-        self.queue_cells(frontier, node_id, range, None, done, visitor);
-        frontier.opened.push((node_id, range));
+        self.push_block(frontier, tag, range, visitor);
+        frontier.opened.push((tag, range));
     }
 
-    /// Queues the live cells of `range` that may hold a point of interest and whose lower
+    /// Queues a block of a node's cells if it may hold a point of interest and its lower
     /// bound is within the visitor's limit (the limit never grows and `may_meet` only gets
-    /// stricter, so a cell rejected now never matters). Cells of `queued` are skipped (queued
-    /// before); leaf cells of `done` are skipped (scanned before) and node cells of `done` are
-    /// queued as entered.
+    /// stricter, so a block rejected now never matters); a block of at most [`DIRECT_CELLS`]
+    /// cells is enumerated at once.
+    #[inline]
+    fn push_block<V: BestFirstVisitor>(
+        &self,
+        frontier: &mut Frontier,
+        tag: u32,
+        range: Range,
+        visitor: &V,
+    ) {
+        let node = &self.nodes[(tag & !ENTERED) as usize];
+        let (i0, i1, j0, j1) = range;
+        if (i1 - i0 + 1) as u64 * (j1 - j0 + 1) as u64 <= DIRECT_CELLS {
+            self.queue_cells(frontier, tag, range, visitor);
+            return;
+        }
+        let bx = node.block_box(range);
+        frontier.bounded += 1;
+        if !visitor.may_meet(&bx) {
+            return;
+        }
+        let lb = visitor.lower_bound(&bx);
+        if lb <= visitor.limit() && lb < f64::INFINITY {
+            frontier.heap.push(Entry {
+                lb,
+                node: tag,
+                range,
+            });
+        }
+    }
+
+    /// Enumerates a small block: queues its live cells that may hold a point of interest and
+    /// whose lower bound is within the visitor's limit, each as a [`CELL`] entry. In a node
+    /// the visit entered, leaf cells in the range of the visit's box are skipped (scanned
+    /// before).
     fn queue_cells<V: BestFirstVisitor>(
         &self,
         frontier: &mut Frontier,
-        node_id: u32,
+        tag: u32,
         (i0, i1, j0, j1): Range,
-        queued: Option<Range>,
-        done: Option<Range>,
         visitor: &V,
     ) {
-        let inside = |r: Option<Range>, i: u32, j: u32| {
-            r.is_some_and(|(a0, a1, b0, b1)| (a0..=a1).contains(&i) && (b0..=b1).contains(&j))
+        let node = &self.nodes[(tag & !ENTERED) as usize];
+        let done = match frontier.scanned {
+            Some(q) if tag & ENTERED != 0 => Some(node.range(&q)),
+            _ => None,
         };
-        let node = &self.nodes[node_id as usize];
         let cb = node.cell_base as usize;
         let limit = visitor.limit();
         for j in j0..=j1 {
             let row = j * node.nx;
             for i in i0..=i1 {
                 let c = row + i;
-                if self.live[cb + c as usize] == 0 || inside(queued, i, j) {
+                if self.live[cb + c as usize] == 0
+                    || done.is_some_and(|d| inside(d, i, j)) && self.child(node, c) == NONE
+                {
                     continue;
                 }
-                let mut tag = node_id;
-                if inside(done, i, j) {
-                    if self.child(node, c) == NONE {
-                        continue;
-                    }
-                    tag |= ENTERED;
-                }
                 let bx = node.cell_box(i, j);
+                frontier.bounded += 1;
                 if !visitor.may_meet(&bx) {
                     continue;
                 }
@@ -861,8 +967,8 @@ impl GridIndex {
                 if lb <= limit && lb < f64::INFINITY {
                     frontier.heap.push(Entry {
                         lb,
-                        node: tag,
-                        cell: c,
+                        node: tag | CELL,
+                        range: (i, i, j, j),
                     });
                 }
             }

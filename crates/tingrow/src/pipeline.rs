@@ -593,6 +593,7 @@ fn record_counters(stats: &mut Stats, c: &GrowthCounters) {
     stats.pending_peak = c.pending_peak;
     stats.points_evaluated = c.points_evaluated;
     stats.cells_visited = c.cells_visited;
+    stats.cells_bounded = c.cells_bounded;
     stats.searches = c.searches;
     stats.search_rounds = c.search_rounds;
     stats.closed_points = c.closed_points;

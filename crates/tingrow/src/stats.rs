@@ -37,6 +37,10 @@ pub struct Stats {
     pub points_evaluated: u64,
     /// Index cells scanned by third-point searches (0 for the paper's brute-force algorithms).
     pub cells_visited: u64,
+    /// Index cells and blocks of cells whose boxes the best-first phase of third-point
+    /// searches tested (against the search's disk, then for a lower bound of `s`): the cost of
+    /// ordering the search, beside the cells it scanned.
+    pub cells_bounded: u64,
     /// Third-point searches made.
     pub searches: u64,
     /// Search rounds (query boxes) over all searches.
@@ -379,6 +383,7 @@ record_type!(Stats {
     pending_peak,
     points_evaluated,
     cells_visited,
+    cells_bounded,
     searches,
     search_rounds,
     closed_points,
@@ -435,6 +440,7 @@ mod tests {
             pending_peak: 6,
             points_evaluated: 7,
             cells_visited: 8,
+            cells_bounded: 33,
             searches: 9,
             search_rounds: 10,
             closed_points: 11,
@@ -488,6 +494,7 @@ mod tests {
         // Every value lands in its own field (no two fields swapped).
         let r = distinct().to_record();
         assert_eq!(r.get("search_rounds"), Some(&StatValue::Count(10)));
+        assert_eq!(r.get("cells_bounded"), Some(&StatValue::Count(33)));
         assert_eq!(r.get("scale_exponent"), Some(&StatValue::Integer(-16)));
         assert_eq!(r.get("algorithm"), Some(&StatValue::Text("paper-b".into())));
         let Some(StatValue::Record(c)) = r.get("constraints") else {
@@ -510,7 +517,7 @@ mod tests {
         assert_eq!(group("seconds"), ["index", "hull", "growth", "output"]);
         assert_eq!(group("parallel").len(), 13);
         assert_eq!(group("constraints").len(), 8);
-        assert_eq!(schema.names().count(), 18);
+        assert_eq!(schema.names().count(), 19);
     }
 
     #[test]

@@ -2,6 +2,11 @@
 //! third-point search stays within its documented cost: points evaluated per triangle (a
 //! machine-independent, deterministic counter on one thread) at most the bound below.
 //!
+//! The same for the cells and blocks of cells the best-first phase bounded per triangle (the
+//! cost of ordering the search): a search that queued every live cell of its query box, as the
+//! engine did before blocks (`index::BLOCK_CELLS`), bounds 12.4 cells a triangle on the
+//! contours at 20k points and 30 at 250k (it grows with n); with blocks 6.9 and 7.7.
+//!
 //! The bounds are the measured counts with about 20% of room (BENCHMARKS.md, "Shapes"). On the
 //! families where an exact growth search is quadratic (points on one circle; two rows whose
 //! hull runs are nearly collinear) growth gives way to the second engine once its work budget
@@ -10,22 +15,22 @@
 
 use tingrow::Triangulation;
 
-/// (family, n, most points evaluated per triangle).
-const BOUNDS: &[(&str, usize, f64)] = &[
-    ("uniform", 20_000, 10.0),
-    ("clustered", 20_000, 12.0),
-    ("multiscale", 20_000, 12.0),
-    ("grid", 20_000, 6.0),
-    ("lidar-like", 20_000, 10.0),
-    ("contours", 20_000, 21.0),
-    ("scan-lines", 20_000, 27.0),
-    ("corridor", 20_000, 12.0),
-    ("clipped-tile", 20_000, 12.0),
-    ("cocircular-rings", 20_000, 13.5),
-    ("collinear-runs", 20_000, 10.0),
-    ("circle", 50_000, 43.0),
-    ("two-rows-float", 50_000, 43.0),
-    ("two-rows-mm", 50_000, 43.0),
+/// (family, n, most points evaluated per triangle, most cells bounded per triangle).
+const BOUNDS: &[(&str, usize, f64, f64)] = &[
+    ("uniform", 20_000, 10.0, 1.0),
+    ("clustered", 20_000, 12.0, 1.0),
+    ("multiscale", 20_000, 12.0, 1.0),
+    ("grid", 20_000, 6.0, 1.0),
+    ("lidar-like", 20_000, 10.0, 1.0),
+    ("contours", 20_000, 21.0, 8.5),
+    ("scan-lines", 20_000, 27.0, 13.5),
+    ("corridor", 20_000, 12.0, 2.5),
+    ("clipped-tile", 20_000, 12.0, 3.5),
+    ("cocircular-rings", 20_000, 13.5, 1.5),
+    ("collinear-runs", 20_000, 10.0, 1.0),
+    ("circle", 50_000, 43.0, 3.0),
+    ("two-rows-float", 50_000, 43.0, 3.0),
+    ("two-rows-mm", 50_000, 43.0, 45.0),
 ];
 
 #[test]
@@ -37,7 +42,7 @@ fn every_family_has_a_bound() {
 
 #[test]
 fn families_are_exact_and_within_their_search_bounds() {
-    for &(name, n, bound) in BOUNDS {
+    for &(name, n, bound, bounded_bound) in BOUNDS {
         let generate = tingrow_gen::shapes::family(name).expect("known family");
         let pts = generate(n, 1);
         let tri = Triangulation::builder()
@@ -51,6 +56,11 @@ fn families_are_exact_and_within_their_search_bounds() {
         assert!(
             per_triangle <= bound,
             "{name} (n = {n}): {per_triangle:.2} points evaluated per triangle, bound {bound}"
+        );
+        let bounded = s.cells_bounded as f64 / s.triangles as f64;
+        assert!(
+            bounded <= bounded_bound,
+            "{name} (n = {n}): {bounded:.2} cells bounded per triangle, bound {bounded_bound}"
         );
     }
 }
