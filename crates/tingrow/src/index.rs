@@ -1176,4 +1176,146 @@ mod tests {
         built.index.visit(&q, &mut v);
         assert!(v.found.is_empty());
     }
+
+    /// Nearest live point to `q` by squared distance, as a best-first visitor (the pattern of
+    /// the third-point search with a simpler key). Float box distances are lower bounds of the
+    /// points' distances by monotonicity of rounding.
+    struct Nearest<'a> {
+        pts: &'a [Point],
+        dead: &'a [bool],
+        q: Point,
+        best: f64,
+        evaluated: u64,
+    }
+    impl Nearest<'_> {
+        fn box_d2(&self, bx: &Rect) -> f64 {
+            let dx = (bx.min[0] - self.q[0]).max(self.q[0] - bx.max[0]).max(0.0);
+            let dy = (bx.min[1] - self.q[1]).max(self.q[1] - bx.max[1]).max(0.0);
+            dx * dx + dy * dy
+        }
+    }
+    impl BestFirstVisitor for Nearest<'_> {
+        fn lower_bound(&self, bx: &Rect) -> f64 {
+            self.box_d2(bx)
+        }
+        fn limit(&self) -> f64 {
+            self.best
+        }
+        fn may_meet(&self, bx: &Rect) -> bool {
+            self.box_d2(bx) <= self.best
+        }
+        fn scan(&mut self, s: u32, e: u32) {
+            for i in s..e {
+                if self.dead[i as usize] {
+                    continue;
+                }
+                self.evaluated += 1;
+                let p = self.pts[i as usize];
+                let d = (p[0] - self.q[0]).powi(2) + (p[1] - self.q[1]).powi(2);
+                self.best = self.best.min(d);
+            }
+        }
+    }
+    impl CellVisitor for Nearest<'_> {
+        fn may_meet(&self, bx: &Rect) -> bool {
+            BestFirstVisitor::may_meet(self, bx)
+        }
+        fn scan(&mut self, s: u32, e: u32) {
+            BestFirstVisitor::scan(self, s, e)
+        }
+    }
+
+    /// The search of `find_third` in miniature: a direct visit of a small box, then best
+    /// first over blocks of cells, the box widened 4× while the answer may lie outside it.
+    fn nearest(index: &GridIndex, frontier: &mut Frontier, v: &mut Nearest<'_>, r0: f64) -> f64 {
+        let q = v.q;
+        let around = |r: f64| Rect::new([q[0] - r, q[1] - r], [q[0] + r, q[1] + r]);
+        let mut r = r0;
+        let first = around(r);
+        index.visit(&first, v);
+        let mut begun = false;
+        while v.best > r * r && !around(r).contains_rect(&index.root_box()) {
+            r *= 4.0;
+            let query = around(r);
+            if begun {
+                index.best_first_widen(frontier, &query, v);
+            } else {
+                index.best_first_begin(frontier, &query, Some(&first), v);
+                begun = true;
+            }
+            index.best_first_run(frontier, &query, v);
+        }
+        v.best
+    }
+
+    #[test]
+    fn best_first_over_blocks_finds_the_nearest_live_point() {
+        // Clusters at three scales, a uniform square and thin rotated lines (cells of child
+        // grids mostly empty), each with a third of the points removed (closed).
+        let lines: Vec<Point> = (0..20_000)
+            .map(|i| {
+                let (l, k) = ((i / 500) as f64, (i % 500) as f64);
+                let (u, v) = (k * 0.01, l + 1e-3 * ((i * 7919 % 13) as f64 - 6.0));
+                [u * 0.98 - v * 0.2, u * 0.2 + v * 0.98]
+            })
+            .collect();
+        let mut seed = 12345u64;
+        let mut rnd = move || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let uniform: Vec<Point> = (0..20_000).map(|_| [rnd(), rnd()]).collect();
+        for set in [clustered(6000), uniform, lines] {
+            let mut pts = set;
+            let mut ids: Vec<u32> = (0..pts.len() as u32).collect();
+            let bbox = crate::geometry::Rect::of_points(&pts);
+            let mut index = GridIndex::build(&mut pts, &mut ids, bbox, &mut Vec::new()).index;
+            let dead: Vec<bool> = ids.iter().map(|&id| id % 3 == 0).collect();
+            for (k, &p) in pts.iter().enumerate() {
+                if dead[k] {
+                    index.remove(p);
+                }
+            }
+            let (w, h) = (bbox.width(), bbox.height());
+            let mut frontier = Frontier::default();
+            let mut bounded_total = 0;
+            for t in 0..300 {
+                // Queries inside and around the box, some on points (live or dead).
+                let q = if t % 3 == 0 {
+                    pts[(t * 7919) % pts.len()]
+                } else {
+                    [
+                        bbox.min[0] + (1.4 * rnd() - 0.2) * w,
+                        bbox.min[1] + (1.4 * rnd() - 0.2) * h,
+                    ]
+                };
+                let mut v = Nearest {
+                    pts: &pts,
+                    dead: &dead,
+                    q,
+                    best: f64::INFINITY,
+                    evaluated: 0,
+                };
+                let r0 = [1e-6, 1e-3, 1e-2][t % 3] * w.max(h);
+                let got = nearest(&index, &mut frontier, &mut v, r0);
+                bounded_total += std::mem::take(&mut frontier.bounded);
+                let want = pts
+                    .iter()
+                    .zip(&dead)
+                    .filter(|(_, &d)| !d)
+                    .map(|(p, _)| (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2))
+                    .fold(f64::INFINITY, f64::min);
+                assert_eq!(got, want, "query {q:?}, start radius {r0}");
+                // The search's cost follows the answer: a few cells' points, not the set.
+                assert!(
+                    v.evaluated < pts.len() as u64 / 20,
+                    "{} evaluated",
+                    v.evaluated
+                );
+            }
+            assert!(bounded_total > 0, "the best-first phase ran");
+        }
+    }
 }
