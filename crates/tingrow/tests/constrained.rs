@@ -520,16 +520,27 @@ fn street_grids(m: usize, seed: u64) -> (Vec<P>, Vec<[u32; 2]>) {
         })
         .collect();
     let mut segs = Vec::new();
+    // The second grid is the first turned about its centre by a = 0.1–1.4 rad and moved by
+    // s ∈ [0, 0.1)² so that their outer streets always cross: with half-side h = 0.4m ≥ 0.8,
+    // the turned square's corner at 45° + a lies h(sin a + cos a − 1) ≥ 0.07 beyond the first
+    // square's top side (raised by s_y ≥ 0), while its side midpoint opposite the direction a
+    // lies strictly inside the first square (coordinates s − h(cos a, sin a)), so its boundary
+    // leaves the first square. (Turned about the origin, as before, the grids could miss each
+    // other: m = 2, seed 207910.)
+    let centre = m as f64 * 0.4;
     for g in 0..2 {
         let angle: f64 = if g == 0 { 0.0 } else { rng.gen_range(0.1..1.4) };
-        let shift = [rng.gen_range(0.0..0.5), rng.gen_range(0.0..0.5)];
+        let shift = [rng.gen_range(0.0..0.1), rng.gen_range(0.0..0.1)];
         let (c, s) = (angle.cos(), angle.sin());
         let base = pts.len() as u32;
         let side = m + 1;
         for i in 0..side {
             for j in 0..side {
-                let (x, y) = (i as f64 * 0.8, j as f64 * 0.8);
-                pts.push([c * x - s * y + shift[0], s * x + c * y + shift[1]]);
+                let (x, y) = (i as f64 * 0.8 - centre, j as f64 * 0.8 - centre);
+                pts.push([
+                    c * x - s * y + centre + shift[0],
+                    s * x + c * y + centre + shift[1],
+                ]);
             }
         }
         let id = |i: usize, j: usize| base + (i * side + j) as u32;
