@@ -9,7 +9,8 @@
 //!   groups of such triangles (union-find over the exactly cocircular edges) are the vertices
 //!   of the true Voronoi diagram, which is unique even where the triangulation is not. Ridges
 //!   are the edges between different groups (and the boundary edges, as infinite ridges);
-//!   regions are the groups around each point, counter-clockwise.
+//!   regions are the groups around each point, counter-clockwise (an unbounded one: −1, then
+//!   its chain from the end with the larger vertex id).
 //! * [`exact_hull`]: the convex hull, every boundary point counter-clockwise with the corners
 //!   (strictly convex points) marked, by exact orientations (Akl–Toussaint filter, Andrew's
 //!   monotone chain).
@@ -343,8 +344,8 @@ fn dual_in_walk_order(coords: &[Point], tris: &[u32], halfedges: &[u32]) -> Dual
     }
     ridge_points.truncate(r);
     ridge_vertices.truncate(r);
-    // 5. Regions: around each point, counter-clockwise; a boundary point starts at its
-    // outgoing boundary edge and ends with the infinite part. Points are visited in the order
+    // 5. Regions: around each point, counter-clockwise; a boundary point's starts with the
+    // infinite part, then its chain of vertices from the chain's end with the larger id. Points are visited in the order
     // the triangles first use them (the growth order, spatially coherent), which is their
     // index order here, so the walk around each one touches triangles near the previous one
     // in memory.
@@ -384,6 +385,12 @@ fn dual_in_walk_order(coords: &[Point], tris: &[u32], halfedges: &[u32]) -> Dual
         // A closed region whose walk ends in the group it began with lists it once.
         if !boundary && region.len() > first + 1 && region[first] == region[region.len() - 1] {
             region.pop();
+        }
+        // An unbounded region runs from its chain's end with the larger vertex id (Qhull's
+        // direction around such a region varies; this one is fixed, and agrees with the
+        // qvoronoi outputs quoted in scipy's tests).
+        if boundary && region[region.len() - 1] > region[first + 1] {
+            region[first + 1..].reverse();
         }
         region_start[v] = first as u32;
         region_end[v] = region.len() as u32;

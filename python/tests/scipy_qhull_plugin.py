@@ -49,12 +49,6 @@ EXCLUDED = {
     "TestConvexHull::test_good2d[False]": "asserts Qhull's order of the hull edges of a square "
     "(cocircular corners): good marks the same edge, at another index",
     "TestConvexHull::test_good2d[True]": "as test_good2d[False]",
-    "TestDelaunay::test_furthest_site": "asserts Qhull's order of the vertices in each of the two "
-    "furthest-site triangles (general position): tingrow gives the same triangles, clockwise "
-    "as Qhull, the first one starting at another vertex",
-    "TestVoronoi::test_furthest_site": "asserts Qhull's order of each region's vertex list "
-    "(general position); Qhull lists the region of point 0 counter-clockwise and that of point "
-    "4 clockwise, tingrow both the same way",
     "TestVoronoi::test_ridges[pathological-2]": "nearly degenerate input that Qhull merges: the "
     "exact diagram has a vertex at y = -4.5e15 (circumcentre of a Delaunay sliver), where the "
     "test's floating-point KDTree check cannot tell the sites apart",

@@ -91,6 +91,12 @@ def incircle(a, b, c, d):
     return (det > 0) - (det < 0)
 
 
+def orient(a, b, c):
+    a, b, c = ([Fraction(float(v)) for v in p] for p in (a, b, c))
+    det = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+    return (det > 0) - (det < 0)
+
+
 SQUARE = np.array([(0, 0), (0, 1), (1, 1), (1, 0)], dtype=np.float64)
 
 
@@ -229,27 +235,35 @@ def test_more_barycentric_transforms_2d_part():
         assert ((j != -1) | at_boundary).all()
 
 
-def test_furthest_site_is_qhulls_up_to_order():
-    """TestDelaunay/TestVoronoi::test_furthest_site: the same two furthest-site triangles as
-    Qhull, clockwise as Qhull's; the same Voronoi vertices, regions and ridges. Qhull starts
-    the first triangle at another vertex and lists one region in the other direction."""
-    points = np.array([(0, 0), (0, 1), (1, 0), (0.5, 0.5), (1.1, 1.1)])
-    ours = tingrow.Delaunay(points, furthest_site=True)
-    expected = [(1, 4, 0), (4, 2, 0)]  # Qhull's, from the test
-    rotations = lambda t: {tuple(t[i:] + t[:i]) for i in range(3)}  # noqa: E731
-    assert [rotations(t) for t in ours.simplices.tolist()] == [rotations(list(t)) for t in expected]
-    for a, b, c in ours.simplices.tolist():  # every point inside each circumcircle (clockwise)
-        assert all(incircle(points[a], points[c], points[b], points[q]) >= 0 for q in range(5) if q not in (a, b, c))
-    vor = tingrow.Voronoi(points, furthest_site=True)
-    np.testing.assert_allclose(vor.vertices, [(0.6, 0.5), (0.5, 0.6)])
-    # Each point's region as a set (scipy's order of the regions themselves is free: Qhull's
-    # here is by point, tingrow's by its walk).
-    by_point = [sorted(vor.regions[vor.point_region[p]]) for p in range(len(points))]
-    assert by_point == [[-1, 0, 1], [-1, 0], [-1, 1], [], [-1, 0, 1]]
-    assert sorted(map(sorted, vor.regions)) == sorted([[-1, 0, 1], [-1, 0], [-1, 1], [], [-1, 0, 1]] + [[]] * (len(vor.regions) - 5))
-    qvoronoi_ridges = {(0, 2): (-1, 1), (0, 4): (0, 1), (0, 1): (-1, 0), (1, 4): (-1, 0), (2, 4): (-1, 1)}
-    got = {tuple(sorted(p)): tuple(sorted(rv)) for p, rv in zip(vor.ridge_points.tolist(), vor.ridge_vertices)}
-    assert got == qvoronoi_ridges
+def test_furthest_site_layout_follows_qhulls_facets():
+    """TestDelaunay/TestVoronoi::test_furthest_site pass in scipy's file; here the conventions
+    that make them pass are checked on random input against their definitions: every
+    furthest-site row clockwise and from its largest index down except for the swap of its
+    first two, every point in every row's circumcircle (exactly); every unbounded region -1
+    first, then its chain from the end with the larger vertex index, and every bounded one
+    counter-clockwise."""
+    rng = np.random.default_rng(7)
+    for trial in range(40):
+        points = rng.random((int(rng.integers(5, 60)), 2))
+        if trial % 4 == 0:
+            points = np.round(points * 8) / 8  # ties: cocircular hull corners
+            points = np.unique(points, axis=0)
+        ours = tingrow.Delaunay(points, furthest_site=True)
+        for a, b, c in ours.simplices.tolist():
+            assert orient(points[a], points[b], points[c]) < 0, "clockwise"
+            assert a > c and b > c and (a > b or (b > a and orient(*points[[b, a, c]]) > 0))
+            assert all(incircle(points[a], points[c], points[b], points[q]) >= 0 for q in range(len(points)))
+        for furthest in (False, True):
+            vor = tingrow.Voronoi(points, furthest_site=furthest)
+            for p_, r in enumerate(vor.point_region.tolist()):
+                region = vor.regions[r]
+                if -1 in region:
+                    assert region[0] == -1 and region.count(-1) == 1
+                    assert len(region) < 3 or region[1] > region[-1]
+                elif len(region) >= 3 and not furthest:
+                    v = vor.vertices[region] - points[p_]
+                    area2 = np.sum(v[:, 0] * np.roll(v[:, 1], -1) - np.roll(v[:, 0], -1) * v[:, 1])
+                    assert area2 > 0, "a bounded region is counter-clockwise"
 
 
 GOOD_SQUARE = np.array([[0.2, 0.2], [0.2, 0.4], [0.4, 0.4], [0.4, 0.2], [0.3, 0.6]])

@@ -195,6 +195,22 @@ def _furthest_triangulation(points64):
     return triangles, halfedges, pairs
 
 
+def _qhull_facet_layout(ccw, neighbors):
+    """Furthest-site triangles laid out as Qhull lays out a facet: its vertices by decreasing
+    index (Qhull keeps ``facet->vertices`` inverse sorted by vertex id; tingrow's ids are the
+    point indices), the first two swapped where that order is counter-clockwise, so every row
+    is clockwise (the orientation of Qhull's upper-hull facets). ``neighbors[i, k]`` follows
+    vertex k. Only the order within a row changes; O(h) for h hull corners."""
+    order = np.argsort(-ccw.astype(np.int64), axis=1, kind="stable")
+    # A permutation of a counter-clockwise row keeps that orientation when it is even; the
+    # three even permutations of (0, 1, 2) are its rotations.
+    even = ((order[:, 1] - order[:, 0]) % 3) == 1
+    order[even, :2] = order[even, 1::-1]
+    simplices = np.ascontiguousarray(np.take_along_axis(ccw, order, axis=1), dtype=np.intc)
+    neighbors = np.ascontiguousarray(np.take_along_axis(neighbors, order, axis=1), dtype=np.intc)
+    return simplices, neighbors
+
+
 class Delaunay(_Incremental, scipy.spatial.Delaunay):
     """Delaunay triangulation of 2-D points, computed exactly by tingrow.
 
@@ -206,8 +222,9 @@ class Delaunay(_Incremental, scipy.spatial.Delaunay):
       ``coplanar`` as ``[point, simplex, representative vertex]`` (Qhull drops points near
       others too, and fails on flat input with QH6154/QH6013);
     * the triangles are the Delaunay triangulation exactly (cocircular ties broken
-      consistently), ``simplices`` counter-clockwise (clockwise for ``furthest_site=True``,
-      as Qhull's upper-hull facets);
+      consistently), ``simplices`` counter-clockwise (for ``furthest_site=True`` clockwise,
+      as Qhull's upper-hull facets, each row from its largest index down as Qhull lays out a
+      facet's vertices, the first two swapped where needed for the orientation);
     * ``incremental=True``: each ``add_points`` call triangulates all points again, exactly
       (O(n), the cost of a fresh object); ``restart`` changes nothing;
     * ``qhull_options``: the options tingrow meets by construction (``Qbb``, ``Qc``, ``Qz``,
@@ -287,10 +304,7 @@ class Delaunay(_Incremental, scipy.spatial.Delaunay):
     def _build(self, points64):
         if self.furthest_site:
             triangles, halfedges, _ = _furthest_triangulation(points64)
-            # Clockwise, as Qhull gives the upper-hull facets: columns 1 and 2 swap, and so do
-            # the neighbours opposite them.
-            simplices = np.ascontiguousarray(triangles[:, [0, 2, 1]], dtype=np.intc)
-            neighbors = np.ascontiguousarray(_neighbors_of(halfedges)[:, [0, 2, 1]])
+            simplices, neighbors = _qhull_facet_layout(triangles, _neighbors_of(halfedges))
             self.triangulation = None
             coplanar = np.empty((0, 3), dtype=np.intc)
         else:
