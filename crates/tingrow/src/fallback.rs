@@ -53,6 +53,23 @@ pub(crate) fn tile_budget(loaded: usize, n: usize) -> u64 {
 /// Work allowed per point before growth gives way (see [`budget`]).
 const WORK_PER_POINT: u64 = 64;
 
+/// Work allowed per triangle made, beyond [`RATE_FLOOR`], before a single-thread growth run
+/// gives way. The budget alone lets a quadratic shape spend `64 n` before the second engine
+/// starts; the rate catches it when the work runs ahead of the triangles. On the quadratic
+/// shapes it does so at once: on points on one circle the first search from a hull edge
+/// evaluates every point, and on two rows of 250k mm-rounded points the work passes the floor
+/// within 120 triangles (about 2,500 a triangle), so the wasted growth is small (two-rows-mm
+/// 250k: 9.1 → 3.3 µs a point). Every other family of `tingrow_gen::shapes` uses at most
+/// about 30 a triangle on average (scan lines: 25.9 points evaluated a triangle, plus the
+/// exact incircle tests' weight), so 96 leaves them three times the room; a run that passes it
+/// by accident is still correct, only slower (the second engine is about 1.6× growth's time
+/// on uniform points).
+pub(crate) const RATE: u64 = 96;
+
+/// Work a single-thread growth run may spend before [`RATE`] applies (the first searches of
+/// a run, from the hull, are larger than the average).
+pub(crate) const RATE_FLOOR: u64 = 1 << 18;
+
 /// Weight of an exact-stage incircle test in the work count (it costs tens of float
 /// evaluations).
 pub(crate) const EXACT_WEIGHT: u64 = 32;

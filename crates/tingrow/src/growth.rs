@@ -136,6 +136,10 @@ pub(crate) struct Engine<'a> {
     /// Work allowed to [`Engine::grow`] (points evaluated plus weighted exact incircle
     /// tests; see [`crate::fallback::budget`]); `u64::MAX`: unlimited.
     budget: u64,
+    /// Work allowed per triangle made, beyond [`crate::fallback::RATE_FLOOR`] (see
+    /// [`crate::fallback::RATE`]); 0: no rate limit.
+    rate: u64,
+    rate_floor: u64,
     /// The run stopped because it exceeded its budget (the mesh is incomplete).
     over_budget: bool,
     /// Set by another run sharing the work (a tile of [`crate::parallel`] past its budget):
@@ -193,6 +197,8 @@ impl<'a> Engine<'a> {
             preds: Predicates::default(),
             frontier: Frontier::default(),
             budget: u64::MAX,
+            rate: 0,
+            rate_floor: 0,
             over_budget: false,
             stop: None,
             counters: GrowthCounters::default(),
@@ -309,6 +315,13 @@ impl<'a> Engine<'a> {
         self.budget = budget;
     }
 
+    /// Also limits the work per triangle made: past `floor + rate · triangles` [`Engine::grow`]
+    /// stops as if over budget (see [`crate::fallback::RATE`]).
+    pub fn set_rate(&mut self, rate: u64, floor: u64) {
+        self.rate = rate;
+        self.rate_floor = floor;
+    }
+
     /// Makes [`Engine::grow`] also stop (as if over budget) once `stop` is set.
     pub fn set_stop(&mut self, stop: &'a AtomicBool) {
         self.stop = Some(stop);
@@ -335,19 +348,20 @@ impl<'a> Engine<'a> {
                 return Err(no_third_point(y, x));
             }
             self.make_triangle(y, x, k, h)?;
-            if self.counters.points_evaluated
-                + crate::fallback::EXACT_WEIGHT * self.preds.counts.incircle_exact
-                > self.budget
+            let work = self.counters.points_evaluated
+                + crate::fallback::EXACT_WEIGHT * self.preds.counts.incircle_exact;
+            let made = (self.triangles.len() / 3) as u64;
+            if work > self.budget
+                || self.rate != 0 && work > self.rate_floor + self.rate * made
                 || self.stop.is_some_and(|s| s.load(Ordering::Relaxed))
             {
                 self.over_budget = true;
                 self.counters.predicates = self.preds.counts;
                 return Ok(());
             }
-            let made = self.triangles.len() / 3;
-            if made >= next_check {
+            if made as usize >= next_check {
                 next_check += CONTROL_EVERY;
-                if !control.keep_going(made as u64, self.limit as u64) {
+                if !control.keep_going(made, self.limit as u64) {
                     return Err(Error::Cancelled);
                 }
             }

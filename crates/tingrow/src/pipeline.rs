@@ -360,6 +360,7 @@ fn grow_one_thread(
         None => {
             if crate::fallback::accepts(coords) {
                 engine.set_budget(crate::fallback::budget(coords.len()));
+                engine.set_rate(crate::fallback::RATE, crate::fallback::RATE_FLOOR);
             }
             engine.run(control)?;
         }

@@ -9,9 +9,11 @@
 //!
 //! The bounds are the measured counts with about 20% of room (BENCHMARKS.md, "Shapes"). On the
 //! families where an exact growth search is quadratic (points on one circle; two rows whose
-//! hull runs are nearly collinear) growth gives way to the second engine once its work budget
-//! is spent (`crate::fallback`), so their bound is the budget's: at most `64 n + 2^20` points
-//! evaluated, about 43 a triangle at 50k points.
+//! hull runs are nearly collinear) growth gives way to the second engine (`crate::fallback`)
+//! once its work runs ahead of the triangles made (`fallback::RATE`, 96 a triangle past a
+//! floor of 2^18) or its budget is spent (`64 n + 2^20`, about 43 a triangle at 50k points).
+//! Their bounds are the rate's measured counts: without the rate, only the budget stops
+//! growth, and two mm-rounded rows of 50k points evaluate 37 points a triangle (bound 4).
 
 use tingrow::Triangulation;
 
@@ -28,9 +30,9 @@ const BOUNDS: &[(&str, usize, f64, f64)] = &[
     ("clipped-tile", 20_000, 12.0, 3.5),
     ("cocircular-rings", 20_000, 13.5, 1.5),
     ("collinear-runs", 20_000, 10.0, 1.0),
-    ("circle", 50_000, 43.0, 3.0),
-    ("two-rows-float", 50_000, 43.0, 3.0),
-    ("two-rows-mm", 50_000, 43.0, 45.0),
+    ("circle", 50_000, 3.0, 2.0),
+    ("two-rows-float", 50_000, 1.0, 1.0),
+    ("two-rows-mm", 50_000, 4.0, 3.5),
 ];
 
 #[test]
