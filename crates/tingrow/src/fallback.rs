@@ -59,11 +59,11 @@ const WORK_PER_POINT: u64 = 64;
 /// shapes it does so at once: on points on one circle the first search from a hull edge
 /// evaluates every point, and on two rows of 250k mm-rounded points the work passes the floor
 /// within 120 triangles (about 2,500 a triangle), so the wasted growth is small (two-rows-mm
-/// 250k, `examples/shapes`: 14.2 → 3.4 µs a point). Every other family of `tingrow_gen::shapes` uses at most
-/// about 30 a triangle on average (scan lines: 25.9 points evaluated a triangle, plus the
-/// exact incircle tests' weight), so 96 leaves them three times the room; a run that passes it
-/// by accident is still correct, only slower (the second engine is about 1.6× growth's time
-/// on uniform points).
+/// 250k, `examples/shapes`: 14.2 → 3.4 µs a point). Every other family of
+/// `tingrow_gen::shapes` uses at most about 30 a triangle on average (scan lines: 25.9
+/// points evaluated a triangle, plus the exact incircle tests' weight), so 96 leaves them
+/// three times the room; a run that passes it by accident is still correct, only slower (the
+/// second engine is about 1.6× growth's time on uniform points).
 pub(crate) const RATE: u64 = 96;
 
 /// Work a single-thread growth run may spend before [`RATE`] applies (the first searches of
