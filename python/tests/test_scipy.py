@@ -249,8 +249,21 @@ def test_valid_where_scipy_drops_points_or_fails(name):
 def test_valid_on_other_degenerate_input(points):
     tri = tingrow.Delaunay(points)
     assert_valid(points, tri.simplices)
-    got = scipy.interpolate.LinearNDInterpolator(tri, points[:, 0] * 2 - points[:, 1])(points)
-    np.testing.assert_allclose(got, points[:, 0] * 2 - points[:, 1], atol=1e-9)
+    linear = lambda p: p[:, 0] * 2 - p[:, 1]  # noqa: E731
+    interpolate = scipy.interpolate.LinearNDInterpolator(tri, linear(points))
+    # Inside every triangle scipy's interpolator over tingrow's triangles is the linear function.
+    centroids = points[tri.simplices].mean(axis=1)
+    np.testing.assert_allclose(interpolate(centroids), linear(centroids), atol=1e-9)
+    # At the input points themselves scipy's walk can give up (NaN) where its float
+    # barycentric test puts a vertex a rounding error outside every triangle it tries, as on
+    # the 3000 points of one circle, whose fan triangles are 0.1 degrees wide; which vertices
+    # it gives up on depends on the triangles' order. Wherever it answers the answer is right,
+    # and it answers at least as often as over scipy's own Delaunay (Qhull) of the same points.
+    got = interpolate(points)
+    answered = np.isfinite(got)
+    np.testing.assert_allclose(got[answered], linear(points)[answered], atol=1e-9)
+    qhull = scipy.interpolate.LinearNDInterpolator(reference_delaunay(points), linear(points))(points)
+    assert answered.sum() >= np.isfinite(qhull).sum()
 
 
 # --- input and errors -----------------------------------------------------------------------
