@@ -40,6 +40,7 @@ mod check;
 mod constrain;
 mod contour;
 mod control;
+mod convex;
 mod crossings;
 mod error;
 mod fallback;

@@ -326,6 +326,15 @@ fn grow(
     preds: &mut Predicates,
 ) -> Result<Grown, Error> {
     let grown = match options.algorithm {
+        // Every point a strict hull corner (points on one circle): Chew's expected-linear
+        // algorithm instead of a growth search that would be quadratic (crate::convex).
+        Algorithm::Growth
+            if seed.is_none()
+                && crate::convex::is_strictly_convex(&work.coords, &work.hull, preds) =>
+        {
+            drop(input);
+            grow_convex(work, preds)?
+        }
         Algorithm::Growth if threads > 1 => grow_tiles(work, input, options, threads, preds)?,
         Algorithm::Growth => grow_one_thread(work, input, seed, options.control, preds)?,
         paper_algorithm => {
@@ -335,6 +344,24 @@ fn grow(
     };
     count_check(options.algorithm, grown.triangles.len() / 3, work.expected)?;
     Ok(grown)
+}
+
+/// Points in strictly convex position: [`crate::convex`] (one thread, expected linear).
+fn grow_convex(work: &Working, preds: &mut Predicates) -> Result<Grown, Error> {
+    let (triangles, halfedges) = crate::convex::triangulate(&work.coords, &work.hull, preds)
+        .map_err(|invariant| Error::Internal {
+            algorithm: Algorithm::Growth,
+            invariant,
+        })?;
+    // Its working lists: 20 B a point beside the output.
+    let engine_bytes = 20 * work.coords.len();
+    Ok(Grown {
+        triangles,
+        halfedges,
+        counters: GrowthCounters::default(),
+        engine_bytes,
+        parallel: None,
+    })
 }
 
 /// The production engine on one thread, from the hull or from a seed edge; a hull run that

@@ -84,7 +84,7 @@ fn families_give_the_same_triangles_on_two_threads() {
 /// proven by the validator. Without the budgets two rows of 20k points evaluate billions.
 #[test]
 fn multi_core_runs_on_quadratic_shapes_stay_linear() {
-    for name in ["circle", "two-rows-float", "two-rows-mm"] {
+    for name in ["two-rows-float", "two-rows-mm"] {
         let n = 20_000;
         let pts = tingrow_gen::shapes::family(name).expect("known family")(n, 3);
         let one = Triangulation::builder().threads(1).build(&pts).unwrap();
@@ -102,6 +102,56 @@ fn multi_core_runs_on_quadratic_shapes_stay_linear() {
             two.stats.points_evaluated
         );
         assert_eq!(triangle_set(&one), triangle_set(&two), "{name}");
+    }
+}
+
+/// Points in strictly convex position (one circle, in floats and on an integer circle with
+/// exact cocircular ties) go to Chew's engine (`crate::convex`) on any thread count: no growth
+/// search runs (no point evaluated), the work is linear in expectation, and the result is the
+/// validator-proven triangulation, the same on one and two threads and the same as an
+/// independent oracle's.
+#[test]
+fn convex_position_skips_the_growth_search() {
+    let mut ring = Vec::new();
+    for x in -74i64..=74 {
+        let y2 = 5525 - x * x;
+        let y = (y2 as f64).sqrt() as i64;
+        if y * y == y2 {
+            ring.push([x as f64, y as f64]);
+            ring.push([x as f64, -y as f64]);
+        }
+    }
+    let circle = tingrow_gen::shapes::family("circle").expect("known family")(20_000, 3);
+    for (name, pts) in [("circle", circle), ("integer ring", ring)] {
+        let one = Triangulation::builder().threads(1).build(&pts).unwrap();
+        let two = Triangulation::builder().threads(2).build(&pts).unwrap();
+        assert!(
+            tingrow::check_flat(&pts, &one.triangles).is_valid(),
+            "{name}"
+        );
+        assert_eq!(one.stats.points_evaluated, 0, "{name}: no growth search");
+        assert_eq!(
+            one.num_triangles(),
+            one.stats.vertices - 2,
+            "{name}: all on the hull"
+        );
+        assert_eq!(triangle_set(&one), triangle_set(&two), "{name}");
+        // Oracles independent of the engines: the brute-force perturbed triangulation for the
+        // ring (exact ties), spade's for the float circle (no exact ties there).
+        let ours = tingrow_testkit::props::coord_triangles(&pts, &one.triangles);
+        if name == "integer ring" {
+            assert_eq!(
+                ours,
+                tingrow_testkit::oracle::brute_force_triangles(&pts),
+                "{name}"
+            );
+        } else {
+            assert!(
+                tingrow_testkit::strictly_delaunay(&pts, &one),
+                "{name}: no exact ties"
+            );
+            assert_eq!(ours, tingrow_testkit::spade_triangles(&pts), "{name}");
+        }
     }
 }
 
