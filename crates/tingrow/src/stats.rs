@@ -55,7 +55,8 @@ pub struct Stats {
     pub engine_bytes: usize,
     /// Time per phase.
     pub seconds: PhaseTimes,
-    /// How the multi-core engine split the work (`None` for one thread).
+    /// How the multi-core engine split the work (`None` for one thread, and for points in
+    /// strictly convex position, which one engine triangulates on any thread count).
     pub parallel: Option<crate::ParallelStats>,
     /// What inserting the constraint segments did (`None` without constraints).
     pub constraints: Option<ConstraintStats>,
