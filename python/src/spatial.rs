@@ -14,9 +14,9 @@
 //! * [`exact_hull`]: the convex hull, every boundary point counter-clockwise with the corners
 //!   (strictly convex points) marked, by exact orientations (Akl–Toussaint filter, Andrew's
 //!   monotone chain).
-//! * [`furthest_site`]: the furthest-site Delaunay triangulation of the hull corners (Chew's
-//!   randomised algorithm for convex polygons with the incircle test reversed; expected linear
-//!   time).
+//! * [`furthest_site`]: the furthest-site Delaunay triangulation of the hull corners, by the
+//!   core's `tingrow::convex::furthest_site` (Chew's randomised algorithm for convex polygons
+//!   with the incircle test reversed; expected linear time).
 
 use ndarray::{Array1, Array2};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods};
@@ -128,15 +128,6 @@ fn find(parent: &mut [u32], mut x: u32) -> u32 {
         x = p;
     }
     x
-}
-
-#[inline]
-fn next(e: usize) -> usize {
-    if e % 3 == 2 {
-        e - 2
-    } else {
-        e + 1
-    }
 }
 
 #[inline]
@@ -799,104 +790,6 @@ pub fn orient<'py>(
     Ok(Array1::from_vec(signs).into_pyarray(py))
 }
 
-/// The furthest-site Delaunay triangulation of a convex polygon (`c`, counter-clockwise,
-/// every vertex a strict corner), as CCW triangles of polygon positions and their twins.
-///
-/// Chew's algorithm: remove the vertices in a random order (a fixed-seed permutation, so the
-/// result is deterministic) from the circular list, remembering each one's neighbours; put
-/// them back in the reverse order. A returning vertex `p` between `q` and `r` sees exactly the
-/// edge `q r` of the current polygon: one new triangle `(r, q, p)`, then Lawson flips of the
-/// edges opposite `p`. An edge is flipped when the far point is strictly *outside* the circle
-/// of `p`'s triangle (the furthest-site criterion: every circumcircle contains every point);
-/// an exact tie is left, either diagonal is then correct. Expected O(h) predicates (Chew 1990,
-/// by backwards analysis).
-fn furthest_polygon(c: &[Point]) -> (Vec<u32>, Vec<u32>) {
-    let h = c.len();
-    let mut next_v: Vec<u32> = (0..h as u32).map(|i| (i + 1) % h as u32).collect();
-    let mut prev_v: Vec<u32> = (0..h as u32)
-        .map(|i| (i + h as u32 - 1) % h as u32)
-        .collect();
-    // Fixed-seed Fisher–Yates (xorshift64*).
-    let mut order: Vec<u32> = (0..h as u32).collect();
-    let mut state: u64 = 0x9E37_79B9_7F4A_7C15;
-    for i in (1..h).rev() {
-        state ^= state >> 12;
-        state ^= state << 25;
-        state ^= state >> 27;
-        let j = (state.wrapping_mul(0x2545_F491_4F6C_DD1D) % (i as u64 + 1)) as usize;
-        order.swap(i, j);
-    }
-    let removed = h - 3;
-    let mut neighbours = Vec::with_capacity(removed);
-    for &v in &order[..removed] {
-        let (q, r) = (prev_v[v as usize], next_v[v as usize]);
-        next_v[q as usize] = r;
-        prev_v[r as usize] = q;
-        neighbours.push((q, r));
-    }
-    let mut tris: Vec<u32> = Vec::with_capacity(3 * (h - 2));
-    let mut twins: Vec<u32> = Vec::with_capacity(3 * (h - 2));
-    // Boundary half-edge leaving each polygon vertex (v -> next on the current polygon).
-    let mut boundary = vec![NONE; h];
-    let first = order[removed];
-    let second = next_v[first as usize];
-    let third = next_v[second as usize];
-    tris.extend([first, second, third]);
-    twins.extend([NONE; 3]);
-    boundary[first as usize] = 0;
-    boundary[second as usize] = 1;
-    boundary[third as usize] = 2;
-    let mut stack: Vec<usize> = Vec::new();
-    for (i, &v) in order[..removed].iter().enumerate().rev() {
-        let (q, r) = neighbours[i];
-        let e_qr = boundary[q as usize] as usize;
-        let t = tris.len();
-        tris.extend([r, q, v]);
-        twins.extend([e_qr as u32, NONE, NONE]);
-        twins[e_qr] = t as u32;
-        boundary[q as usize] = (t + 1) as u32;
-        boundary[v as usize] = (t + 2) as u32;
-        stack.push(t);
-        while let Some(a) = stack.pop() {
-            let b = twins[a];
-            if b == NONE {
-                continue;
-            }
-            let b = b as usize;
-            let (pa, x, y) = (tris[prev(a)], tris[a], tris[next(a)]);
-            let s = tris[prev(b)];
-            let pt = |i: u32| c[i as usize];
-            if incircle(pt(pa), pt(x), pt(y), pt(s)) >= 0.0 {
-                continue;
-            }
-            // Flip x-y to p-s: (p, x, y) + (y, x, s) -> (p, x, s) + (y, p, s).
-            let (na, nb) = (next(a), next(b));
-            let h_xs = twins[nb];
-            let h_yp = twins[na];
-            tris[na] = s;
-            tris[nb] = pa;
-            let link = |twins: &mut Vec<u32>, e: usize, f: u32| {
-                twins[e] = f;
-                if f != NONE {
-                    twins[f as usize] = e as u32;
-                }
-            };
-            link(&mut twins, a, h_xs);
-            link(&mut twins, b, h_yp);
-            link(&mut twins, na, nb as u32);
-            if h_xs == NONE {
-                boundary[x as usize] = a as u32;
-            }
-            if h_yp == NONE {
-                boundary[y as usize] = b as u32;
-            }
-            stack.push(a);
-            stack.push(prev(b));
-        }
-    }
-    (tris, twins)
-}
-
 /// `tingrow._core._furthest_site(points, corners)`: the furthest-site Delaunay triangulation
 /// of the hull corners `corners` (ids into `points`, counter-clockwise, each a strict corner):
 /// `(triangles (m, 3) int32 CCW, halfedges (3m,) int32)` in the ids of `points`.
@@ -924,7 +817,9 @@ pub fn furthest_site<'py>(
         })
         .map_err(|e| errors::triangulation_error(py, &e))?
     };
-    let (tris, twins) = py.detach(|| furthest_polygon(set.working_coords()));
+    let positions: Vec<u32> = (0..corner_ids.len() as u32).collect();
+    let (tris, twins) =
+        py.detach(|| tingrow::convex::furthest_site(set.working_coords(), &positions));
     let m = tris.len() / 3;
     let mapped: Vec<i32> = tris
         .iter()
@@ -941,40 +836,6 @@ pub fn furthest_site<'py>(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn ccw(c: &[Point], t: &[u32]) -> bool {
-        orient2d(c[t[0] as usize], c[t[1] as usize], c[t[2] as usize]) > 0.0
-    }
-
-    #[test]
-    fn furthest_site_triangles_have_every_point_in_their_circle() {
-        // A convex polygon: points on an ellipse (no four cocircular).
-        let h = 40;
-        let c: Vec<Point> = (0..h)
-            .map(|i| {
-                let a = i as f64 / h as f64 * std::f64::consts::TAU;
-                [3.0 * a.cos(), a.sin()]
-            })
-            .collect();
-        let (tris, twins) = furthest_polygon(&c);
-        assert_eq!(tris.len(), 3 * (h - 2));
-        for t in tris.chunks(3) {
-            assert!(ccw(&c, t));
-            for (i, &q) in c.iter().enumerate() {
-                if !t.contains(&(i as u32)) {
-                    let v = incircle(c[t[0] as usize], c[t[1] as usize], c[t[2] as usize], q);
-                    assert!(v > 0.0, "point {i} outside the circle of {t:?}");
-                }
-            }
-        }
-        for (e, &f) in twins.iter().enumerate() {
-            if f != NONE {
-                assert_eq!(twins[f as usize] as usize, e);
-                assert_eq!(tris[e], tris[next(f as usize)]);
-            }
-        }
-        assert_eq!(twins.iter().filter(|&&f| f == NONE).count(), h);
-    }
 
     #[test]
     fn a_square_is_one_voronoi_vertex() {

@@ -239,7 +239,7 @@ def test_furthest_site_layout_follows_qhulls_facets():
     """TestDelaunay/TestVoronoi::test_furthest_site pass in scipy's file; here the conventions
     that make them pass are checked on random input against their definitions: every
     furthest-site row clockwise and from its largest index down except for the swap of its
-    first two, every point in every row's circumcircle (exactly); every unbounded region -1
+    first two, the rows sorted by their vertices in decreasing order, every point in every row's circumcircle (exactly); every unbounded region -1
     first, then its chain from the end with the larger vertex index, and every bounded one
     counter-clockwise."""
     rng = np.random.default_rng(7)
@@ -249,6 +249,8 @@ def test_furthest_site_layout_follows_qhulls_facets():
             points = np.round(points * 8) / 8  # ties: cocircular hull corners
             points = np.unique(points, axis=0)
         ours = tingrow.Delaunay(points, furthest_site=True)
+        keys = [sorted(t, reverse=True) for t in ours.simplices.tolist()]
+        assert keys == sorted(keys), "rows sorted by their vertices in decreasing order"
         for a, b, c in ours.simplices.tolist():
             assert orient(points[a], points[b], points[c]) < 0, "clockwise"
             assert a > c and b > c and (a > b or (b > a and orient(*points[[b, a, c]]) > 0))

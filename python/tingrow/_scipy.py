@@ -188,11 +188,20 @@ def _hull(points64, exclude=None):
 
 def _furthest_triangulation(points64):
     """The furthest-site triangles of the hull's corners (CCW), their twins, and the hull's
-    [duplicate, kept] pairs."""
+    [duplicate, kept] pairs. The rows are in one canonical order whatever the engine's: by
+    their vertices in decreasing order, lexicographically (Qhull keeps a facet's vertices by
+    decreasing id); so are the Voronoi vertices made from them."""
     boundary, corner, pairs = _hull(points64)
     corners = np.ascontiguousarray(boundary[corner], dtype=np.int32)
     triangles, halfedges = _core._furthest_site(points64, corners)
-    return triangles, halfedges, pairs
+    key = -np.sort(-triangles.astype(np.int64), axis=1)
+    order = np.lexsort((key[:, 2], key[:, 1], key[:, 0]))
+    position = np.empty_like(order)
+    position[order] = np.arange(order.size)
+    triangles = np.ascontiguousarray(triangles[order])
+    twins = halfedges.reshape(-1, 3)[order].astype(np.int64)
+    twins = np.where(twins >= 0, 3 * position[twins // 3] + twins % 3, -1)
+    return triangles, np.ascontiguousarray(twins.ravel(), dtype=halfedges.dtype), pairs
 
 
 def _qhull_facet_layout(ccw, neighbors):

@@ -23,6 +23,9 @@
 //! triangulation, the same triangles growth gives. As for every engine, the exact validator
 //! proves the result before it is returned; a failure is an error, never a mesh.
 //!
+//! [`furthest_site`] is the same algorithm with the test reversed: the furthest-site Delaunay
+//! triangulation of a convex polygon (`tingrow.Delaunay(furthest_site=True)` in Python).
+//!
 //! Memory: the output (12 B a triangle, its twins 12 B) and 20 B a point of working lists
 //! (order, the removed vertices' neighbours, each polygon vertex's outgoing boundary edge),
 //! freed on return.
@@ -52,6 +55,43 @@ pub(crate) fn triangulate(
     hull: &[u32],
     preds: &mut Predicates,
 ) -> Result<(Vec<u32>, Vec<u32>), Invariant> {
+    let (triangles, halfedges) = polygon(pts, hull, &mut |a, b, c, d| preds.in_circle(a, b, c, d));
+    let report = crate::check::check_flat(pts, &triangles);
+    if !report.is_valid() {
+        return Err(Invariant::NotDelaunay {
+            problems: report.problem_count.max(1),
+        });
+    }
+    Ok((triangles, halfedges))
+}
+
+/// The furthest-site Delaunay triangulation of a convex polygon: `corners` are ids into
+/// `points`, counter-clockwise, each a strict corner (the caller's promise). Every triangle's
+/// circumcircle contains every corner (closed disk). Returns the CCW triangles (ids of
+/// `points`, `h − 2` of them) and their twins ([`NONE`] on the polygon's boundary).
+///
+/// The same algorithm as the convex engine with the test reversed: an edge is flipped when the
+/// far corner is strictly *outside* the circle of the new corner's triangle (exact
+/// [`incircle`](crate::predicates::incircle)); on an exact tie it is left, and either diagonal
+/// is correct. Exact for any finite coordinates whose squared differences do not overflow
+/// (rescale extreme inputs first, as [`crate::PointSet`] does). Expected `O(h)` predicates.
+///
+/// # Panics
+/// If there are fewer than 3 corners or an id is out of range.
+pub fn furthest_site(points: &[Point], corners: &[u32]) -> (Vec<u32>, Vec<u32>) {
+    assert!(corners.len() >= 3, "a polygon has at least 3 corners");
+    polygon(points, corners, &mut |a, b, c, d| {
+        crate::predicates::incircle(a, b, c, d) < 0.0
+    })
+}
+
+/// Chew's algorithm over the convex polygon `hull` (CCW ids into `pts`): flips edge `(a, b)` of
+/// triangle `(a, b, c)` when `flip(a, b, c, d)` says so for the far vertex `d`.
+fn polygon(
+    pts: &[Point],
+    hull: &[u32],
+    flip: &mut dyn FnMut(Point, Point, Point, Point) -> bool,
+) -> (Vec<u32>, Vec<u32>) {
     let h = hull.len();
     debug_assert!(h >= 3);
     // 1. Removal order: a fixed pseudo-random permutation of the polygon's positions (a
@@ -120,24 +160,17 @@ pub(crate) fn triangulate(
                 &mut halfedges,
                 &mut out,
                 &position,
-                preds,
+                flip,
                 &mut stack,
             );
         }
     }
-    drop((out, position, removed));
-    let report = crate::check::check_flat(pts, &triangles);
-    if !report.is_valid() {
-        return Err(Invariant::NotDelaunay {
-            problems: report.problem_count.max(1),
-        });
-    }
-    Ok((triangles, halfedges))
+    (triangles, halfedges)
 }
 
 /// One Lawson step on half-edge `a`, whose triangle's third vertex is the vertex being put
-/// back: if the vertex across `a` is inside (perturbed) the circle of `a`'s triangle, the
-/// edge is flipped and the two edges now opposite the new vertex are pushed on `stack`.
+/// back: if `flip` says so for the vertex across `a` (for Delaunay: inside, perturbed, the
+/// circle of `a`'s triangle), the edge is flipped and the two edges now opposite the new vertex are pushed on `stack`.
 #[allow(clippy::too_many_arguments)]
 #[inline]
 fn legalize(
@@ -147,7 +180,7 @@ fn legalize(
     halfedges: &mut [u32],
     out: &mut [u32],
     position: &[u32],
-    preds: &mut Predicates,
+    flip: &mut dyn FnMut(Point, Point, Point, Point) -> bool,
     stack: &mut Vec<u32>,
 ) {
     let b = halfedges[a as usize];
@@ -164,7 +197,7 @@ fn legalize(
     );
     let p1 = triangles[bl as usize];
     let p = |v: u32| pts[v as usize];
-    if !preds.in_circle(p(pr), p(pl), p(p0), p(p1)) {
+    if !flip(p(pr), p(pl), p(p0), p(p1)) {
         return;
     }
     // Flip to the diagonal p0–p1: (p1, pl, p0) in a's slots, (p0, pr, p1) in b's.
@@ -289,5 +322,43 @@ mod tests {
         ));
         let with_inner = [[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0], [1.0, 1.0]];
         assert!(!is_strictly_convex(&with_inner, &[0, 1, 2, 3], &mut preds));
+    }
+
+    #[test]
+    fn furthest_site_triangles_have_every_point_in_their_circle() {
+        // A convex polygon: points on an ellipse (no four cocircular).
+        let h = 40;
+        let c: Vec<Point> = (0..h)
+            .map(|i| {
+                let a = i as f64 / h as f64 * std::f64::consts::TAU;
+                [3.0 * a.cos(), a.sin()]
+            })
+            .collect();
+        let (tris, twins) = furthest_site(&c, &(0..c.len() as u32).collect::<Vec<_>>());
+        assert_eq!(tris.len(), 3 * (h - 2));
+        for t in tris.chunks(3) {
+            assert!(
+                crate::predicates::orient2d(c[t[0] as usize], c[t[1] as usize], c[t[2] as usize])
+                    > 0.0
+            );
+            for (i, &q) in c.iter().enumerate() {
+                if !t.contains(&(i as u32)) {
+                    let v = crate::predicates::incircle(
+                        c[t[0] as usize],
+                        c[t[1] as usize],
+                        c[t[2] as usize],
+                        q,
+                    );
+                    assert!(v > 0.0, "point {i} outside the circle of {t:?}");
+                }
+            }
+        }
+        for (e, &f) in twins.iter().enumerate() {
+            if f != NONE {
+                assert_eq!(twins[f as usize] as usize, e);
+                assert_eq!(tris[e], tris[next_halfedge(f) as usize]);
+            }
+        }
+        assert_eq!(twins.iter().filter(|&&f| f == NONE).count(), h);
     }
 }

@@ -40,7 +40,7 @@ mod check;
 mod constrain;
 mod contour;
 mod control;
-mod convex;
+pub mod convex;
 mod crossings;
 mod error;
 mod fallback;
