@@ -128,24 +128,79 @@ pub(crate) fn triangulate(
     if dt.num_vertices() != pts.len() {
         return Err(Failure::Refused);
     }
-    let mut triangles = Vec::with_capacity(3 * dt.num_inner_faces());
-    for face in dt.inner_faces() {
-        let [a, b, c] = face.vertices().map(|v| v.data().id);
-        let (pa, pb, pc) = (pts[a as usize], pts[b as usize], pts[c as usize]);
-        if preds.orient(pa, pb, pc) > 0 {
-            triangles.extend_from_slice(&[a, b, c]);
-        } else {
-            triangles.extend_from_slice(&[a, c, b]);
+    let (mut triangles, mut halfedges) = match spade_mesh(&dt, pts, expected, preds) {
+        Some(mesh) => mesh,
+        None => {
+            // Not spade's usual layout (a face clockwise, or face indices not 1..=m): the
+            // generic path, twins by edge hashing with its structural checks.
+            let mut triangles = Vec::with_capacity(3 * dt.num_inner_faces());
+            for face in dt.inner_faces() {
+                let [a, b, c] = face.vertices().map(|v| v.data().id);
+                let (pa, pb, pc) = (pts[a as usize], pts[b as usize], pts[c as usize]);
+                if preds.orient(pa, pb, pc) > 0 {
+                    triangles.extend_from_slice(&[a, b, c]);
+                } else {
+                    triangles.extend_from_slice(&[a, c, b]);
+                }
+            }
+            let halfedges =
+                checked_twins(&triangles, pts.len(), expected).map_err(Failure::Broken)?;
+            (triangles, halfedges)
         }
-    }
+    };
     drop(dt);
-    let mut halfedges = checked_twins(&triangles, pts.len(), expected).map_err(Failure::Broken)?;
     flip_to_perturbed_delaunay(pts, &mut triangles, &mut halfedges, preds);
     let report = crate::check::check_flat(pts, &triangles);
     if !report.is_valid() {
         return Err(Failure::Invalid(report.problem_count.max(1)));
     }
     Ok((triangles, halfedges))
+}
+
+/// spade's inner faces as tingrow's flat mesh, the twins read off spade's own topology (each
+/// directed edge's reverse and its face) instead of hashed: triangle `i` is spade's face of
+/// index `i + 1` (inner faces are numbered from 1 after insertions only), its half-edge `k` is
+/// the face's adjacent edge `k`, from vertex `k` to vertex `k + 1`. `None` when a face is not
+/// counter-clockwise by the exact orientation or the numbering is not that one; the count
+/// must be `expected` (else `None` too, and the generic path reports it). The validator that
+/// follows proves the result either way.
+fn spade_mesh(
+    dt: &DelaunayTriangulation<Site>,
+    pts: &[Point],
+    expected: usize,
+    preds: &mut Predicates,
+) -> Option<(Vec<u32>, Vec<u32>)> {
+    let m = dt.num_inner_faces();
+    if m != expected {
+        return None;
+    }
+    let mut triangles = vec![NONE; 3 * m];
+    for face in dt.inner_faces() {
+        let i = face.fix().index().checked_sub(1).filter(|&i| i < m)?;
+        let [a, b, c] = face.vertices().map(|v| v.data().id);
+        if preds.orient(pts[a as usize], pts[b as usize], pts[c as usize]) <= 0 {
+            return None;
+        }
+        triangles[3 * i..3 * i + 3].copy_from_slice(&[a, b, c]);
+    }
+    if triangles.contains(&NONE) {
+        return None;
+    }
+    let mut halfedges = vec![NONE; 3 * m];
+    for face in dt.inner_faces() {
+        let i = face.fix().index() - 1;
+        for (k, edge) in face.adjacent_edges().iter().enumerate() {
+            let Some(other) = edge.rev().face().as_inner() else {
+                continue; // a hull edge
+            };
+            let j = other.fix().index().checked_sub(1).filter(|&j| j < m)?;
+            // The reverse runs from this edge's end: that vertex's slot in the other face.
+            let end = triangles[3 * i + (k + 1) % 3];
+            let slot = (0..3).find(|&s| triangles[3 * j + s] == end)?;
+            halfedges[3 * i + k] = (3 * j + slot) as u32;
+        }
+    }
+    Some((triangles, halfedges))
 }
 
 /// A biased randomised insertion order (BRIO, Amenta, Choi & Rote 2003): rounds of doubling

@@ -303,7 +303,17 @@ fn assert_parallel_same_halo(
         props::index_triangles(&single.triangles),
         "{label}: threads {threads} tiles/thread {tiles_per_thread}"
     );
-    let split = par.stats.parallel.expect("multi-core stats");
+    let Some(split) = par.stats.parallel else {
+        // Points in strictly convex position go to the convex engine on any thread count: no
+        // split, no search.
+        assert_eq!(
+            par.num_triangles() + 2,
+            par.stats.vertices,
+            "{label}: all on the hull"
+        );
+        assert_eq!(par.stats.points_evaluated, 0, "{label}");
+        return tingrow::ParallelStats::default();
+    };
     assert_eq!(
         split.tile_triangles + split.final_pass_triangles,
         par.num_triangles(),
