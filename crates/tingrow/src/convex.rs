@@ -31,7 +31,7 @@
 //! freed on return.
 
 use crate::error::Invariant;
-use crate::mesh::{next_halfedge, prev_halfedge, NONE};
+use crate::mesh::{self, next_halfedge, prev_halfedge, NONE};
 use crate::predicates::{Point, Predicates};
 
 /// True if `hull` (CCW, collinear boundary points included) holds all `n` working points and
@@ -188,40 +188,27 @@ fn legalize(
         return;
     }
     // a = pr → pl in (pr, pl, p0); b = pl → pr in (pl, pr, p1); p0 is the new vertex.
-    let (al, ar) = (next_halfedge(a), prev_halfedge(a));
-    let (br, bl) = (next_halfedge(b), prev_halfedge(b));
     let (pr, pl, p0) = (
         triangles[a as usize],
-        triangles[al as usize],
-        triangles[ar as usize],
+        triangles[next_halfedge(a) as usize],
+        triangles[prev_halfedge(a) as usize],
     );
-    let p1 = triangles[bl as usize];
+    let p1 = triangles[prev_halfedge(b) as usize];
     let p = |v: u32| pts[v as usize];
     if !flip(p(pr), p(pl), p(p0), p(p1)) {
         return;
     }
-    // Flip to the diagonal p0–p1: (p1, pl, p0) in a's slots, (p0, pr, p1) in b's.
-    let (hbl, har) = (halfedges[bl as usize], halfedges[ar as usize]);
-    triangles[a as usize] = p1;
-    triangles[b as usize] = p0;
-    let mut link = |x: u32, y: u32| {
-        halfedges[x as usize] = y;
-        if y != NONE {
-            halfedges[y as usize] = x;
-        }
-    };
-    link(a, hbl);
-    link(b, har);
-    link(ar, bl);
+    // The diagonal p0–p1 replaces pr–pl: (pr, p1, p0) at t, (p1, pl, p0) at u.
+    let (t, u) = mesh::flip(triangles, halfedges, a);
     // A polygon edge that moved to another slot: its start's outgoing boundary edge.
-    if hbl == NONE {
-        out[position[p1 as usize] as usize] = a;
+    for s in [t, t + 2, u, u + 1] {
+        if halfedges[s as usize] == NONE {
+            out[position[triangles[s as usize] as usize] as usize] = s;
+        }
     }
-    if har == NONE {
-        out[position[p0 as usize] as usize] = b;
-    }
-    stack.push(a);
-    stack.push(br);
+    // The edges now opposite p0: pr → p1 and p1 → pl.
+    stack.push(t);
+    stack.push(u);
 }
 
 #[cfg(test)]

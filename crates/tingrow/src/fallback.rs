@@ -27,7 +27,7 @@
 use spade::{DelaunayTriangulation, HasPosition, Point2, Triangulation as _};
 
 use crate::error::{Error, Invariant};
-use crate::mesh::{checked_twins, next_halfedge, prev_halfedge, NONE};
+use crate::mesh::{checked_twins, flip, next_halfedge, prev_halfedge, NONE};
 use crate::predicates::{Point, Predicates};
 use crate::Algorithm;
 
@@ -270,41 +270,19 @@ fn flip_to_perturbed_delaunay(
             continue;
         }
         // e = a→b in (a, b, c); f = b→a in (b, a, d).
-        let (e1, e2) = (next_halfedge(e), prev_halfedge(e));
-        let (f1, f2) = (next_halfedge(f), prev_halfedge(f));
         let (a, b, c) = (
             triangles[e as usize],
-            triangles[e1 as usize],
-            triangles[e2 as usize],
+            triangles[next_halfedge(e) as usize],
+            triangles[prev_halfedge(e) as usize],
         );
-        let d = triangles[f2 as usize];
+        let d = triangles[prev_halfedge(f) as usize];
         let p = |v: u32| pts[v as usize];
         if !preds.in_circle(p(a), p(b), p(c), p(d)) {
             continue;
         }
         // d strictly inside (perturbed) the circle of (a, b, c): the quad a, d, b, c is convex
-        // and the diagonal c–d replaces a–b. New triangles (a, d, c) in e's slots and
-        // (d, b, c) in f's slots.
-        let (t, u) = (e - e % 3, f - f % 3);
-        let (out_ad, out_db, out_bc, out_ca) = (
-            halfedges[f1 as usize],
-            halfedges[f2 as usize],
-            halfedges[e1 as usize],
-            halfedges[e2 as usize],
-        );
-        triangles[t as usize..t as usize + 3].copy_from_slice(&[a, d, c]);
-        triangles[u as usize..u as usize + 3].copy_from_slice(&[d, b, c]);
-        let mut set = |h: u32, twin: u32| {
-            halfedges[h as usize] = twin;
-            if twin != NONE {
-                halfedges[twin as usize] = h;
-            }
-        };
-        set(t, out_ad);
-        set(t + 1, u + 2);
-        set(t + 2, out_ca);
-        set(u, out_db);
-        set(u + 1, out_bc);
+        // and the diagonal c–d replaces a–b.
+        let (t, u) = flip(triangles, halfedges, e);
         stack.extend_from_slice(&[t, t + 2, u, u + 1]);
     }
 }

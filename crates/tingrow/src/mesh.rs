@@ -35,6 +35,46 @@ pub(crate) fn prev_halfedge(e: u32) -> u32 {
     }
 }
 
+/// Flips the interior edge `e` (a → b in triangle (a, b, c); its twin b → a in (b, a, d)) to
+/// the diagonal c–d: triangle (a, d, c) in `e`'s slots, (d, b, c) in its twin's, every twin
+/// kept consistent. The caller has decided the flip (the quad a, d, b, c must be convex).
+/// Afterwards the four outer edges are a → d at `t`, c → a at `t + 2`, d → b at `u` and
+/// b → c at `u + 1`, where `t`, `u` are the first slots of the two triangles (returned); the
+/// diagonal is d → c at `t + 1` and c → d at `u + 2`.
+pub(crate) fn flip(triangles: &mut [u32], halfedges: &mut [u32], e: u32) -> (u32, u32) {
+    let f = halfedges[e as usize];
+    debug_assert!(f != NONE);
+    let (e1, e2) = (next_halfedge(e), prev_halfedge(e));
+    let (f1, f2) = (next_halfedge(f), prev_halfedge(f));
+    let (a, b, c) = (
+        triangles[e as usize],
+        triangles[e1 as usize],
+        triangles[e2 as usize],
+    );
+    let d = triangles[f2 as usize];
+    let (t, u) = (e - e % 3, f - f % 3);
+    let (out_ad, out_db, out_bc, out_ca) = (
+        halfedges[f1 as usize],
+        halfedges[f2 as usize],
+        halfedges[e1 as usize],
+        halfedges[e2 as usize],
+    );
+    triangles[t as usize..t as usize + 3].copy_from_slice(&[a, d, c]);
+    triangles[u as usize..u as usize + 3].copy_from_slice(&[d, b, c]);
+    let mut set = |h: u32, twin: u32| {
+        halfedges[h as usize] = twin;
+        if twin != NONE {
+            halfedges[twin as usize] = h;
+        }
+    };
+    set(t, out_ad);
+    set(t + 1, u + 2);
+    set(t + 2, out_ca);
+    set(u, out_db);
+    set(u + 1, out_bc);
+    (t, u)
+}
+
 /// The directed edge `from → to` as one key.
 #[inline(always)]
 pub(crate) fn edge_key(from: u32, to: u32) -> u64 {
