@@ -31,7 +31,7 @@
 //! freed on return.
 
 use crate::error::Invariant;
-use crate::mesh::{self, next_halfedge, prev_halfedge, NONE};
+use crate::mesh::{self, next_halfedge, NONE};
 use crate::predicates::{Point, Predicates};
 
 /// True if `hull` (CCW, collinear boundary points included) holds all `n` working points and
@@ -183,17 +183,10 @@ fn legalize(
     flip: &mut dyn FnMut(Point, Point, Point, Point) -> bool,
     stack: &mut Vec<u32>,
 ) {
-    let b = halfedges[a as usize];
-    if b == NONE {
+    // a = pr → pl in (pr, pl, p0); its twin pl → pr in (pl, pr, p1); p0 is the new vertex.
+    let Some([pr, pl, p0, p1]) = mesh::quad(triangles, halfedges, a) else {
         return;
-    }
-    // a = pr → pl in (pr, pl, p0); b = pl → pr in (pl, pr, p1); p0 is the new vertex.
-    let (pr, pl, p0) = (
-        triangles[a as usize],
-        triangles[next_halfedge(a) as usize],
-        triangles[prev_halfedge(a) as usize],
-    );
-    let p1 = triangles[prev_halfedge(b) as usize];
+    };
     let p = |v: u32| pts[v as usize];
     if !flip(p(pr), p(pl), p(p0), p(p1)) {
         return;
@@ -214,18 +207,7 @@ fn legalize(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn triangle_set(t: &[u32]) -> Vec<[u32; 3]> {
-        let mut v: Vec<[u32; 3]> = t
-            .chunks_exact(3)
-            .map(|c| {
-                let k = (0..3).min_by_key(|&i| c[i]).unwrap();
-                [c[k], c[(k + 1) % 3], c[(k + 2) % 3]]
-            })
-            .collect();
-        v.sort_unstable();
-        v
-    }
+    use crate::mesh::triangle_set;
 
     /// Strictly convex sets, with exact cocircular ties (a regular lattice octagon, integer
     /// points on one circle) and without (random angles): the same triangles as the second

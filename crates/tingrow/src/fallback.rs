@@ -27,7 +27,7 @@
 use spade::{DelaunayTriangulation, HasPosition, Point2, Triangulation as _};
 
 use crate::error::{Error, Invariant};
-use crate::mesh::{checked_twins, flip, next_halfedge, prev_halfedge, NONE};
+use crate::mesh::{checked_twins, flip, quad, NONE};
 use crate::predicates::{Point, Predicates};
 use crate::Algorithm;
 
@@ -265,17 +265,10 @@ fn flip_to_perturbed_delaunay(
         .filter(|&e| halfedges[e as usize] != NONE && halfedges[e as usize] > e)
         .collect();
     while let Some(e) = stack.pop() {
-        let f = halfedges[e as usize];
-        if f == NONE {
+        // e = a→b in (a, b, c); its twin b→a in (b, a, d).
+        let Some([a, b, c, d]) = quad(triangles, halfedges, e) else {
             continue;
-        }
-        // e = a→b in (a, b, c); f = b→a in (b, a, d).
-        let (a, b, c) = (
-            triangles[e as usize],
-            triangles[next_halfedge(e) as usize],
-            triangles[prev_halfedge(e) as usize],
-        );
-        let d = triangles[prev_halfedge(f) as usize];
+        };
         let p = |v: u32| pts[v as usize];
         if !preds.in_circle(p(a), p(b), p(c), p(d)) {
             continue;
@@ -303,17 +296,7 @@ mod tests {
         // 10 × 10 grid: 2·100 − 36 − 2 triangles.
         let (tri, he) = triangulate(&pts, 162, &mut preds).unwrap();
         let growth = crate::triangulate(&pts).unwrap();
-        let set = |t: &[u32]| {
-            let mut v: Vec<[u32; 3]> = t
-                .chunks_exact(3)
-                .map(|c| {
-                    let k = (0..3).min_by_key(|&i| c[i]).unwrap();
-                    [c[k], c[(k + 1) % 3], c[(k + 2) % 3]]
-                })
-                .collect();
-            v.sort_unstable();
-            v
-        };
+        let set = crate::mesh::triangle_set;
         assert_eq!(set(&tri), set(&growth.triangles));
         for (e, &f) in he.iter().enumerate() {
             if f != NONE {

@@ -35,6 +35,22 @@ pub(crate) fn prev_halfedge(e: u32) -> u32 {
     }
 }
 
+/// The quad around half-edge `e` (a → b in triangle (a, b, c)): `[a, b, c, d]` with `d` the
+/// third vertex of the twin's triangle (b, a, d); `None` on the hull.
+#[inline]
+pub(crate) fn quad(triangles: &[u32], halfedges: &[u32], e: u32) -> Option<[u32; 4]> {
+    let f = halfedges[e as usize];
+    if f == NONE {
+        return None;
+    }
+    Some([
+        triangles[e as usize],
+        triangles[next_halfedge(e) as usize],
+        triangles[prev_halfedge(e) as usize],
+        triangles[prev_halfedge(f) as usize],
+    ])
+}
+
 /// Flips the interior edge `e` (a → b in triangle (a, b, c); its twin b → a in (b, a, d)) to
 /// the diagonal c–d: triangle (a, d, c) in `e`'s slots, (d, b, c) in its twin's, every twin
 /// kept consistent. The caller has decided the flip (the quad a, d, b, c must be convex).
@@ -144,6 +160,21 @@ pub(crate) fn checked_twins(
         });
     }
     Ok(halfedges)
+}
+
+/// The triangles as sorted vertex triples, each rotated to start at its smallest vertex (for
+/// tests comparing triangle sets).
+#[cfg(test)]
+pub(crate) fn triangle_set(t: &[u32]) -> Vec<[u32; 3]> {
+    let mut v: Vec<[u32; 3]> = t
+        .chunks_exact(3)
+        .map(|c| {
+            let k = (0..3).min_by_key(|&i| c[i]).unwrap();
+            [c[k], c[(k + 1) % 3], c[(k + 2) % 3]]
+        })
+        .collect();
+    v.sort_unstable();
+    v
 }
 
 #[cfg(test)]
