@@ -34,6 +34,9 @@ use crate::error::Invariant;
 use crate::mesh::{self, next_halfedge, NONE};
 use crate::predicates::{Point, Predicates};
 
+/// Flat CCW triangles and their twins.
+type Mesh = (Vec<u32>, Vec<u32>);
+
 /// True if `hull` (CCW, collinear boundary points included) holds all `n` working points and
 /// every one is a strict corner (exact orientations): the input of [`triangulate`].
 pub(crate) fn is_strictly_convex(pts: &[Point], hull: &[u32], preds: &mut Predicates) -> bool {
@@ -50,19 +53,34 @@ pub(crate) fn is_strictly_convex(pts: &[Point], hull: &[u32], preds: &mut Predic
 /// The Delaunay triangulation of points in strictly convex position ([`is_strictly_convex`]):
 /// `hull` lists them counter-clockwise. Returns the CCW triangles (working ids, `h − 2` of
 /// them) and their twins ([`NONE`] on the hull), proven by the exact validator.
+///
+/// `Ok(None)` when the legalisation runs past [`budget`] incircle tests: expected work is
+/// linear for every input (the order is random), but the order is a fixed one, so an input
+/// made against it could make the flips quadratic; the pipeline then gives the points to
+/// growth and its second engine, whose work is bounded too.
 pub(crate) fn triangulate(
     pts: &[Point],
     hull: &[u32],
     preds: &mut Predicates,
-) -> Result<(Vec<u32>, Vec<u32>), Invariant> {
-    let (triangles, halfedges) = polygon(pts, hull, &mut |a, b, c, d| preds.in_circle(a, b, c, d));
+) -> Result<Option<Mesh>, Invariant> {
+    let flip = &mut |a, b, c, d| preds.in_circle(a, b, c, d);
+    let Some((triangles, halfedges)) = polygon(pts, hull, flip, budget(hull.len())) else {
+        return Ok(None);
+    };
     let report = crate::check::check_flat(pts, &triangles);
     if !report.is_valid() {
         return Err(Invariant::NotDelaunay {
             problems: report.problem_count.max(1),
         });
     }
-    Ok((triangles, halfedges))
+    Ok(Some((triangles, halfedges)))
+}
+
+/// Incircle tests the legalisation of `h` corners may make before [`triangulate`] gives up:
+/// the expected count is below `7h` (each corner put back costs one test plus two a flip, and
+/// its expected flips are its mean degree minus two, below 4, by Chew's backwards analysis).
+pub(crate) fn budget(h: usize) -> u64 {
+    64 * h as u64 + 4096
 }
 
 /// The furthest-site Delaunay triangulation of a convex polygon: `corners` are ids into
@@ -80,18 +98,19 @@ pub(crate) fn triangulate(
 /// If there are fewer than 3 corners or an id is out of range.
 pub fn furthest_site(points: &[Point], corners: &[u32]) -> (Vec<u32>, Vec<u32>) {
     assert!(corners.len() >= 3, "a polygon has at least 3 corners");
-    polygon(points, corners, &mut |a, b, c, d| {
-        crate::predicates::incircle(a, b, c, d) < 0.0
-    })
+    let flip = &mut |a, b, c, d| crate::predicates::incircle(a, b, c, d) < 0.0;
+    polygon(points, corners, flip, u64::MAX).expect("no budget")
 }
 
 /// Chew's algorithm over the convex polygon `hull` (CCW ids into `pts`): flips edge `(a, b)` of
-/// triangle `(a, b, c)` when `flip(a, b, c, d)` says so for the far vertex `d`.
+/// triangle `(a, b, c)` when `flip(a, b, c, d)` says so for the far vertex `d`; `None` after
+/// `budget` calls of `flip`.
 fn polygon(
     pts: &[Point],
     hull: &[u32],
     flip: &mut dyn FnMut(Point, Point, Point, Point) -> bool,
-) -> (Vec<u32>, Vec<u32>) {
+    budget: u64,
+) -> Option<(Vec<u32>, Vec<u32>)> {
     let h = hull.len();
     debug_assert!(h >= 3);
     // 1. Removal order: a fixed pseudo-random permutation of the polygon's positions (a
@@ -140,6 +159,7 @@ fn polygon(
         position[v as usize] = k as u32;
     }
     let mut stack = Vec::new();
+    let mut tests = 0u64;
     for &[q, p, r] in removed.iter().rev() {
         let e = out[q as usize]; // q → r, a polygon edge of the current triangulation
         debug_assert!(
@@ -153,6 +173,10 @@ fn polygon(
         out[p as usize] = t + 1;
         stack.push(t + 2);
         while let Some(a) = stack.pop() {
+            tests += 1;
+            if tests > budget {
+                return None;
+            }
             legalize(
                 a,
                 pts,
@@ -165,7 +189,7 @@ fn polygon(
             );
         }
     }
-    (triangles, halfedges)
+    Some((triangles, halfedges))
 }
 
 /// One Lawson step on half-edge `a`, whose triangle's third vertex is the vertex being put
@@ -257,7 +281,14 @@ mod tests {
             if !is_strictly_convex(&pts, &hull, &mut preds) {
                 continue; // rounding put a point inside: not this engine's input
             }
-            let (tri, he) = triangulate(&pts, &hull, &mut preds).unwrap();
+            let (tri, he) = triangulate(&pts, &hull, &mut preds)
+                .unwrap()
+                .expect("within budget");
+            // A budget too small to legalise: the engine gives up instead of running on.
+            if pts.len() > 8 {
+                let flip = &mut |a, b, c, d| preds.in_circle(a, b, c, d);
+                assert!(polygon(&pts, &hull, flip, pts.len() as u64 / 4).is_none());
+            }
             assert_eq!(tri.len(), 3 * (pts.len() - 2));
             for (e, &f) in he.iter().enumerate() {
                 if f != NONE {

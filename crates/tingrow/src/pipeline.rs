@@ -325,16 +325,19 @@ fn grow(
     threads: usize,
     preds: &mut Predicates,
 ) -> Result<Grown, Error> {
-    let grown = match options.algorithm {
-        // Every point a strict hull corner (points on one circle): Chew's expected-linear
-        // algorithm instead of a growth search that would be quadratic (crate::convex).
-        Algorithm::Growth
-            if seed.is_none()
-                && crate::convex::is_strictly_convex(&work.coords, &work.hull, preds) =>
-        {
-            drop(input);
-            grow_convex(work, preds)?
+    // Every point a strict hull corner (points on one circle): Chew's expected-linear
+    // algorithm instead of a growth search that would be quadratic (crate::convex); past its
+    // work budget, the engines below.
+    let convex = options.algorithm == Algorithm::Growth
+        && seed.is_none()
+        && crate::convex::is_strictly_convex(&work.coords, &work.hull, preds);
+    if convex {
+        if let Some(grown) = grow_convex(work, preds)? {
+            count_check(options.algorithm, grown.triangles.len() / 3, work.expected)?;
+            return Ok(grown);
         }
+    }
+    let grown = match options.algorithm {
         Algorithm::Growth if threads > 1 => grow_tiles(work, input, options, threads, preds)?,
         Algorithm::Growth => grow_one_thread(work, input, seed, options.control, preds)?,
         paper_algorithm => {
@@ -346,22 +349,28 @@ fn grow(
     Ok(grown)
 }
 
-/// Points in strictly convex position: [`crate::convex`] (one thread, expected linear).
-fn grow_convex(work: &Working, preds: &mut Predicates) -> Result<Grown, Error> {
-    let (triangles, halfedges) = crate::convex::triangulate(&work.coords, &work.hull, preds)
-        .map_err(|invariant| Error::Internal {
-            algorithm: Algorithm::Growth,
-            invariant,
+/// Points in strictly convex position: [`crate::convex`] (one thread, expected linear);
+/// `None` past its work budget.
+fn grow_convex(work: &Working, preds: &mut Predicates) -> Result<Option<Grown>, Error> {
+    let made =
+        crate::convex::triangulate(&work.coords, &work.hull, preds).map_err(|invariant| {
+            Error::Internal {
+                algorithm: Algorithm::Growth,
+                invariant,
+            }
         })?;
+    let Some((triangles, halfedges)) = made else {
+        return Ok(None);
+    };
     // Its working lists: 20 B a point beside the output.
     let engine_bytes = 20 * work.coords.len();
-    Ok(Grown {
+    Ok(Some(Grown {
         triangles,
         halfedges,
         counters: GrowthCounters::default(),
         engine_bytes,
         parallel: None,
-    })
+    }))
 }
 
 /// The production engine on one thread, from the hull or from a seed edge; a hull run that
