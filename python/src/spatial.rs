@@ -336,10 +336,10 @@ fn dual_in_walk_order(coords: &[Point], tris: &[u32], halfedges: &[u32]) -> Dual
     ridge_points.truncate(r);
     ridge_vertices.truncate(r);
     // 5. Regions: around each point, counter-clockwise; a boundary point's starts with the
-    // infinite part, then its chain of vertices from the chain's end with the larger id. Points are visited in the order
-    // the triangles first use them (the growth order, spatially coherent), which is their
-    // index order here, so the walk around each one touches triangles near the previous one
-    // in memory.
+    // infinite part, then its chain of vertices from the chain's end with the larger id.
+    // Points are visited in the order the triangles first use them (the growth order,
+    // spatially coherent), which is their index order here, so the walk around each one
+    // touches triangles near the previous one in memory.
     let mut start = vec![NONE; n];
     for (e, &twin) in halfedges.iter().enumerate() {
         let v = tris[e] as usize;

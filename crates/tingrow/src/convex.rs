@@ -110,7 +110,7 @@ fn polygon(
     hull: &[u32],
     flip: &mut dyn FnMut(Point, Point, Point, Point) -> bool,
     budget: u64,
-) -> Option<(Vec<u32>, Vec<u32>)> {
+) -> Option<Mesh> {
     let h = hull.len();
     debug_assert!(h >= 3);
     // 1. Removal order: a fixed pseudo-random permutation of the polygon's positions (a
@@ -194,7 +194,8 @@ fn polygon(
 
 /// One Lawson step on half-edge `a`, whose triangle's third vertex is the vertex being put
 /// back: if `flip` says so for the vertex across `a` (for Delaunay: inside, perturbed, the
-/// circle of `a`'s triangle), the edge is flipped and the two edges now opposite the new vertex are pushed on `stack`.
+/// circle of `a`'s triangle), the edge is flipped and the two edges now opposite the new
+/// vertex are pushed on `stack`.
 #[allow(clippy::too_many_arguments)]
 #[inline]
 fn legalize(

@@ -328,19 +328,21 @@ fn grow(
     // Every point a strict hull corner (points on one circle): Chew's expected-linear
     // algorithm instead of a growth search that would be quadratic (crate::convex); past its
     // work budget, the engines below.
-    let convex = options.algorithm == Algorithm::Growth
+    let convex = if options.algorithm == Algorithm::Growth
         && seed.is_none()
-        && crate::convex::is_strictly_convex(&work.coords, &work.hull, preds);
-    if convex {
-        if let Some(grown) = grow_convex(work, preds)? {
-            count_check(options.algorithm, grown.triangles.len() / 3, work.expected)?;
-            return Ok(grown);
+        && crate::convex::is_strictly_convex(&work.coords, &work.hull, preds)
+    {
+        grow_convex(work, preds)?
+    } else {
+        None
+    };
+    let grown = match (convex, options.algorithm) {
+        (Some(grown), _) => grown,
+        (None, Algorithm::Growth) if threads > 1 => {
+            grow_tiles(work, input, options, threads, preds)?
         }
-    }
-    let grown = match options.algorithm {
-        Algorithm::Growth if threads > 1 => grow_tiles(work, input, options, threads, preds)?,
-        Algorithm::Growth => grow_one_thread(work, input, seed, options.control, preds)?,
-        paper_algorithm => {
+        (None, Algorithm::Growth) => grow_one_thread(work, input, seed, options.control, preds)?,
+        (None, paper_algorithm) => {
             drop(input);
             return grow_paper(work, paper_algorithm, options.control);
         }
