@@ -949,7 +949,9 @@ impl<'a> Sweep<'a> {
         owned: &[usize],
         own: u64,
     ) -> Owned {
-        let mut local: FxHashMap<u32, u32> = FxHashMap::default();
+        // Window vertex → share vertex (a dense table: 4 bytes a window point, fewer than a
+        // hash map's entries for the tile's vertices).
+        let mut local: Vec<u32> = vec![NONE; reps.len()];
         let mut out = Owned {
             reps: Vec::with_capacity(tile_vertices.len()),
             in_tile: Vec::with_capacity(tile_vertices.len()),
@@ -959,35 +961,63 @@ impl<'a> Sweep<'a> {
             duplicates: own - tile_vertices.len() as u64,
         };
         for &v in tile_vertices {
-            local.insert(v, out.reps.len() as u32);
+            local[v as usize] = out.reps.len() as u32;
             out.reps.push(reps[v as usize]);
             out.in_tile.push(true);
             out.degree.push(degree(v));
         }
         let mut id = |v: u32, out: &mut Owned| {
-            *local.entry(v).or_insert_with(|| {
+            let slot = &mut local[v as usize];
+            if *slot == NONE {
+                *slot = out.reps.len() as u32;
                 out.reps.push(reps[v as usize]);
                 out.in_tile.push(false);
                 out.degree.push(0);
-                (out.reps.len() - 1) as u32
-            })
+            }
+            *slot
         };
         // One order whichever window the tile came from (so a tile's file is the same bytes
         // from its own window, from a widened neighbour's, or from a job's task): each
         // triangle from its lexicographically smallest vertex, the triangles by the exact
-        // keys of their vertices in that order.
-        let mut order: Vec<(usize, usize, [Key; 3])> = owned
+        // keys of their vertices in that order. The keys are ranked once (the owned
+        // triangles' vertices sorted by key), so the triangles sort by three ranks, the same
+        // order as by the keys themselves.
+        let mut rank: Vec<u32> = vec![NONE; reps.len()];
+        let mut used: Vec<u32> = Vec::with_capacity(tile_vertices.len());
+        for &k in owned {
+            for &v in &tri.triangles[3 * k..3 * k + 3] {
+                if rank[v as usize] == NONE {
+                    rank[v as usize] = 0;
+                    used.push(v);
+                }
+            }
+        }
+        used.sort_unstable_by_key(|&v| key(reps[v as usize].xy));
+        for (r, &v) in used.iter().enumerate() {
+            rank[v as usize] = r as u32;
+        }
+        drop(used);
+        let mut order: Vec<(u64, u32, u32, u8)> = owned
             .iter()
             .map(|&k| {
-                let p = |i: usize| reps[tri.triangles[3 * k + i % 3] as usize].xy;
+                let v = |i: usize| tri.triangles[3 * k + i % 3] as usize;
+                let p = |i: usize| reps[v(i)].xy;
                 let r = (0..3)
                     .reduce(|lo, i| if lex_less(p(i), p(lo)) { i } else { lo })
                     .unwrap_or(0);
-                (k, r, [key(p(r)), key(p(r + 1)), key(p(r + 2))])
+                let rk = |i: usize| rank[v(r + i)];
+                (
+                    (rk(0) as u64) << 32 | rk(1) as u64,
+                    rk(2),
+                    k as u32,
+                    r as u8,
+                )
             })
             .collect();
-        order.sort_unstable_by_key(|o| o.2);
-        for (slot, &(k, r, _)) in order.iter().enumerate() {
+        drop(rank);
+        order.sort_unstable_by_key(|o| (o.0, o.1));
+        for (slot, &(_, _, k, r)) in order.iter().enumerate() {
+            let (k, r) = (k as usize, r as usize);
             let e = |i: usize| 3 * k + (r + i) % 3;
             let t = [0, 1, 2].map(|i| id(tri.triangles[e(i)], &mut out));
             out.triangles.push(t);
@@ -1328,8 +1358,25 @@ pub(crate) fn run(
                         // number so far, its full degree if the tile holds it; the corners
                         // written are subtracted after the triangles.
                         let keys: Vec<Key> = reps.iter().map(|r| key(r.xy)).collect();
+                        let mut uses = vec![0i64; keys.len()];
+                        for t in &owned.triangles {
+                            for &v in t {
+                                uses[v as usize] += 1;
+                            }
+                        }
+                        // A tile vertex whose triangles are all in this share (its full
+                        // degree) is in no other share (each triangle is owned by one
+                        // tile), so it never enters the front: it is numbered when written
+                        // here. The others are looked up (written before?) and stay until
+                        // their last triangle is out.
+                        let complete =
+                            |v: usize| owned.in_tile[v] && uses[v] == i64::from(owned.degree[v]);
                         let mut ids: Vec<u32> = Vec::with_capacity(keys.len());
                         for (v, &k) in keys.iter().enumerate() {
+                            if complete(v) {
+                                ids.push(NONE);
+                                continue;
+                            }
                             let f = front.entry(k).or_default();
                             if owned.in_tile[v] {
                                 f.done = true;
@@ -1339,7 +1386,6 @@ pub(crate) fn run(
                         }
                         sweep.stats.peak_front_vertices =
                             sweep.stats.peak_front_vertices.max(front.len() as u64);
-                        let mut uses = vec![0i64; keys.len()];
                         let mut next_edge = 0;
                         for (slot, t) in owned.triangles.iter().enumerate() {
                             let keep = short_enough(reps, *t, options.max_edge);
@@ -1349,7 +1395,6 @@ pub(crate) fn run(
                                 if keep && ids[v] == NONE {
                                     ids[v] = sink.vertex(&layout, &reps[v])?;
                                 }
-                                uses[v] += 1;
                                 *out = ids[v];
                             }
                             if keep {
@@ -1367,6 +1412,9 @@ pub(crate) fn run(
                             }
                         }
                         for (v, k) in keys.iter().enumerate() {
+                            if complete(v) {
+                                continue;
+                            }
                             let f = front.get_mut(k).expect("entered above");
                             f.id = ids[v];
                             f.remaining -= uses[v];
