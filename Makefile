@@ -45,6 +45,9 @@ bench-dem: ## DEM/interpolation vs triangulate, gdal_grid, startinpy, scipy (ins
 	command -v gdal_grid >/dev/null || (apt-get update && apt-get install -y gdal-bin)
 	"$$(bash python/scripts/install.sh | tail -n 1)" python/scripts/bench_dem.py --write
 
+bench-stream: ## streaming, tiled output and Dask at 50M and 500M points (generated LAZ tiles; hours at 500M, ~60 GB of disk); writes BENCHMARKS.md section
+	bash python/scripts/install.sh >/dev/null && .venv/bin/python python/scripts/bench_stream.py run
+
 bench-cdt: ## constrained Delaunay (breaklines) vs CGAL, spade, Triangle at 1M points + 0-200k segments (installs libcgal-dev); writes BENCHMARKS.md section
 	bash bench/cdt.sh
 
@@ -55,4 +58,4 @@ lint: ## rustfmt check and clippy with warnings as errors
 fmt: ## format the code
 	$(CARGO) fmt --all
 
-.PHONY: help build demo test test-rust test-python fuzz bench bench-shapes bench-python bench-spatial bench-scale bench-dem bench-cdt lint fmt
+.PHONY: help build demo test test-rust test-python fuzz bench bench-shapes bench-python bench-spatial bench-scale bench-dem bench-stream bench-cdt lint fmt
