@@ -181,9 +181,12 @@ def triangle_set(paths, reference_keys):
         del v, f, keys, rank
     tris = np.concatenate(parts) if len(parts) > 1 else parts[0]
     del parts
-    first = tris.argmin(axis=1)
-    rows = np.arange(len(tris))[:, None]
-    tris = tris[rows, (first[:, None] + np.arange(3)) % 3]
+    first = tris.argmin(axis=1).astype(np.uint8)
+    for k in (1, 2):
+        sel = first == k
+        tris[sel] = np.roll(tris[sel], -k, axis=1)
+        del sel
+    del first
     order = np.lexsort((tris[:, 2], tris[:, 1], tris[:, 0]))
     return tris[order]
 
