@@ -62,15 +62,23 @@ def tree_bytes(paths):
 
 
 class DiskPeak:
-    """Polls the bytes under some paths in a thread while a command runs."""
+    """Polls the bytes under some paths, and the child's peak RSS, in a thread while a command
+    runs. The RSS is the child's own ``VmHWM`` after its exec (``os.wait4``'s ``ru_maxrss``
+    would also count the forked copy of this Python process before the exec)."""
 
     def __init__(self, paths):
         self.paths, self.peak, self._stop = paths, tree_bytes(paths), threading.Event()
+        self.pid, self.hwm = None, 0
         self._thread = threading.Thread(target=self._poll, daemon=True)
 
     def _poll(self):
         while not self._stop.wait(0.2):
             self.peak = max(self.peak, tree_bytes(self.paths))
+            if self.pid is not None:
+                try:
+                    self.hwm = max(self.hwm, benchkit.rss_kib(self.pid, "VmHWM") * 1024)
+                except (FileNotFoundError, ProcessLookupError, RuntimeError):
+                    pass
 
     def __enter__(self):
         self._thread.start()
@@ -87,6 +95,7 @@ def run_measured(argv, disk_paths=()):
     with DiskPeak(disk_paths) as disk:
         t0 = time.perf_counter()
         child = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+        disk.pid = child.pid
         out_f, err_f = [], []
         readers = [
             threading.Thread(target=lambda: out_f.append(child.stdout.read()), daemon=True),
@@ -105,7 +114,7 @@ def run_measured(argv, disk_paths=()):
     return {
         "wall": wall,
         "cpu": usage.ru_utime + usage.ru_stime,
-        "rss": usage.ru_maxrss * 1024,
+        "rss": disk.hwm,
         "disk": disk.peak,
         "stdout": out,
         "stderr": err,
