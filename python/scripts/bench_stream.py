@@ -11,9 +11,9 @@ For each size (``--sizes``, default the issue's 50M and 500M points) a grid of g
   thread each; up to ``--dask-max`` points), each result compared with the reference as a set
   of triangles given by their vertices' coordinates, exactly (see ``triangle_set``).
 
-Each command is its own process: wall seconds, CPU seconds and peak RSS are the kernel's
-(``os.wait4``); peak disk is polled every 0.2 s (inputs, the temporary folder and the outputs,
-in bytes) and stated per phase. Throughput = points ÷ wall seconds, I/O (LAZ decoding,
+Each command is its own process: wall seconds; CPU seconds from the kernel (``os.wait4``);
+peak RSS the child's own ``VmHWM`` and peak disk (inputs, the temporary folder and the outputs,
+in bytes), both polled every 0.2 s, stated per phase. Throughput = points ÷ wall seconds, I/O (LAZ decoding,
 writing) included. Writes its tables into BENCHMARKS.md between ``<!-- bench-stream:start
 -->`` and ``<!-- bench-stream:end -->``.
 """
@@ -38,7 +38,6 @@ import benchkit
 
 REPO = pathlib.Path(__file__).resolve().parents[2]
 START, END = "<!-- bench-stream:start -->", "<!-- bench-stream:end -->"
-GIB = 1 << 30
 
 
 def tingrow_bin():
@@ -91,7 +90,7 @@ class DiskPeak:
 
 
 def run_measured(argv, disk_paths=()):
-    """``run`` with the child's own CPU time and peak RSS (``os.wait4``)."""
+    """Runs a command: wall and CPU seconds, peak RSS and disk (see ``DiskPeak``), its output."""
     with DiskPeak(disk_paths) as disk:
         t0 = time.perf_counter()
         child = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
@@ -213,7 +212,6 @@ def generate(folder, n, per_tile):
     folder.mkdir(parents=True, exist_ok=True)
     tiles = math.ceil(n / per_tile)
     cols = math.ceil(math.sqrt(tiles))
-    made = 0
     t0 = time.perf_counter()
     for k in range(tiles):
         c, r = k % cols, k // cols
@@ -223,7 +221,6 @@ def generate(folder, n, per_tile):
                 [tingrow_bin(), "generate", "-o", str(path), "--n", str(per_tile), "--tile", f"{c},{r}", "-q"],
                 check=True,
             )
-        made += per_tile
     return tiles * per_tile, time.perf_counter() - t0
 
 
@@ -255,6 +252,7 @@ def measure_size(n_wanted, args, lines):
     inputs = work / f"tiles-{n_wanted}"
     n, t_gen = generate(inputs, n_wanted, args.tile_points)
     input_bytes = tree_bytes([inputs])
+    files = len(list(inputs.iterdir()))
     tmp = work / f"tmp-{n_wanted}"
     out = work / f"out-{n_wanted}"
     shutil.rmtree(tmp, ignore_errors=True)
@@ -263,7 +261,7 @@ def measure_size(n_wanted, args, lines):
     out.mkdir(parents=True)
     limit = args.memory_limit
     rows = []
-    print(f"{n:,} points in {len(list(inputs.iterdir()))} tiles ({input_bytes / 1e9:.2f} GB; generated in {t_gen:.0f} s)", flush=True)
+    print(f"{n:,} points in {files} tiles ({input_bytes / 1e9:.2f} GB; generated in {t_gen:.0f} s)", flush=True)
 
     s_ply = out / "s.ply"
     streamed = run_measured(
@@ -321,7 +319,7 @@ def measure_size(n_wanted, args, lines):
     shutil.rmtree(out, ignore_errors=True)
     shutil.rmtree(tmp, ignore_errors=True)
 
-    lines.append(f"### {n:,} points ({len(list(inputs.iterdir()))} LAZ tiles of {args.tile_points:,}, {input_bytes / 1e9:.2f} GB)\n")
+    lines.append(f"### {n:,} points ({files} LAZ tiles of {args.tile_points:,}, {input_bytes / 1e9:.2f} GB)\n")
     lines.append("| run | wall s | CPU s | peak RSS | peak disk (inputs + temporary + outputs) | points/s end to end |")
     lines.append("|---|---:|---:|---:|---:|---:|")
     for name, r, _ in rows:
