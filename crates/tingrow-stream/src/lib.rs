@@ -41,6 +41,7 @@ mod grid;
 mod hull;
 pub mod job;
 mod lines;
+mod peek;
 mod sink;
 mod tiles;
 
@@ -80,6 +81,10 @@ pub struct StreamOptions {
     /// Breaklines: the constrained Delaunay triangulation of the points and these segments
     /// (their vertices join the points; see the crate documentation).
     pub breaklines: Option<std::sync::Arc<tingrow_io::Breaklines>>,
+    /// Threads each window's growth runs on (default 1; `0`: all cores for windows of at
+    /// least [`tingrow::PARALLEL_MIN_POINTS`] points). The triangle set, and so every output
+    /// byte, is the same for any count.
+    pub threads: usize,
 }
 
 impl Default for StreamOptions {
@@ -93,6 +98,7 @@ impl Default for StreamOptions {
             crs: None,
             chunk_points: 4096,
             breaklines: None,
+            threads: 1,
         }
     }
 }
@@ -128,6 +134,10 @@ impl StreamOptions {
     }
     pub fn breaklines(mut self, lines: Option<std::sync::Arc<tingrow_io::Breaklines>>) -> Self {
         self.breaklines = lines;
+        self
+    }
+    pub fn threads(mut self, threads: usize) -> Self {
+        self.threads = threads;
         self
     }
 }
@@ -202,6 +212,10 @@ pub struct StreamStats {
     /// taken from the last widened window without a triangulation of their own.
     pub window_points: u64,
     pub tiles_reused: u64,
+    /// Tiles finished by a small patch window instead of a widened one, and the window
+    /// triangles proven final by the points of the chunks their disks may meet.
+    pub patched: u64,
+    pub proven_by_points: u64,
     /// The most points a window held, and the most front vertices held at once.
     pub peak_window_points: u64,
     pub peak_front_vertices: u64,

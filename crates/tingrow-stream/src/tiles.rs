@@ -6,13 +6,14 @@ use std::time::Instant;
 
 use rustc_hash::{FxHashMap, FxHashSet};
 use tingrow::predicates::lex_less;
-use tingrow::region::{triangulate_region, triangulate_region_constrained, Rect, Seed};
+use tingrow::region::{triangulate_region_threads, Rect, Seed};
 use tingrow::{Control, Duplicates, NONE};
 
 use crate::bucket::{read_chunk, Bucketed, Rec};
 use crate::grid::Grid;
 use crate::hull::{key, HullNeighbours, Key};
 use crate::lines::Lines;
+use crate::peek::{Allowance, Peek};
 use crate::sink::{write_tile, Layout, MeshSink};
 use crate::{
     Output, StreamError, StreamOptions, StreamStats, StreamSummary, FILE_BYTES_PER_POINT,
@@ -29,6 +30,12 @@ pub struct TileInfo {
     pub triangles: u64,
 }
 
+/// The points a window may hold: a window of `(m + 2)²` chunks must fit three quarters of
+/// the memory limit.
+fn window_points(limit: u64) -> usize {
+    (limit.max(1 << 16) / 4 * 3 / WINDOW_BYTES_PER_POINT).max(64) as usize
+}
+
 /// The grid and budgets of a run.
 pub(crate) struct Plan {
     pub grid: Grid,
@@ -39,8 +46,7 @@ pub(crate) struct Plan {
 impl Plan {
     pub fn new(options: &StreamOptions, extent: [f64; 4], n: u64) -> Plan {
         let limit = options.memory_limit.max(1 << 16);
-        // A window of (m + 2)² chunks must fit three quarters of the limit.
-        let window_points = (limit / 4 * 3 / WINDOW_BYTES_PER_POINT).max(64);
+        let window_points = window_points(limit) as u64;
         let k = options.chunk_points.clamp(1, (window_points / 9) as usize);
         let m = match options.tile_size {
             Some(s) => {
@@ -134,6 +140,50 @@ pub(crate) struct Owned {
     pub duplicates: u64,
 }
 
+/// The vertices a share is taken from: a window's distinct points, and for a patched tile
+/// the patch's vertices that the window lacks (numbered after it) and the window's added hull
+/// vertices the patch loaded (their loaded records).
+struct Reps<'a> {
+    base: &'a [Rec],
+    added: &'a [Rec],
+    replaced: &'a FxHashMap<u32, Rec>,
+}
+
+impl<'a> Reps<'a> {
+    fn of(base: &'a [Rec], none: &'a FxHashMap<u32, Rec>) -> Reps<'a> {
+        Reps {
+            base,
+            added: &[],
+            replaced: none,
+        }
+    }
+
+    fn len(&self) -> usize {
+        self.base.len() + self.added.len()
+    }
+
+    fn get(&self, v: u32) -> Rec {
+        let v = v as usize;
+        match self.base.get(v) {
+            Some(r) if r.file == EXTRA => *self.replaced.get(&(v as u32)).unwrap_or(r),
+            Some(r) => *r,
+            None => self.added[v - self.base.len()],
+        }
+    }
+}
+
+/// A tile's first window as [`Sweep::patch`] reads it: its distinct points, triangulation,
+/// which points lie in the tile, and each point's degree there.
+struct Starts<'w> {
+    reps: &'w [Rec],
+    tri: &'w tingrow::Triangulation,
+    in_tile: &'w [bool],
+    degree: &'w [u32],
+}
+
+/// Rounds a patch window may widen before the tile's whole window widens instead.
+const PATCH_ROUNDS: u32 = 4;
+
 /// What tile growth shares.
 pub(crate) struct Sweep<'a> {
     plan: &'a Plan,
@@ -145,6 +195,11 @@ pub(crate) struct Sweep<'a> {
     extras: Vec<Rec>,
     hull_tiles: FxHashSet<usize>,
     policy: Duplicates,
+    /// Threads of each window's growth.
+    threads: usize,
+    /// Chunks outside a window read to prove a triangle final point by point.
+    peek: Peek,
+    memory_limit: u64,
     /// The breaklines, when the TIN is constrained.
     lines: Option<&'a Lines>,
     /// The window the last tile had to widen, until [`Sweep::tiles_from_kept`] takes the
@@ -387,6 +442,9 @@ impl<'a> Sweep<'a> {
             hull_tiles: hull_tiles(g, &b.hull.records()),
             extras: b.hull.records(),
             policy: options.duplicates,
+            threads: options.threads,
+            peek: Peek::new(window_points(options.memory_limit) / 8),
+            memory_limit: options.memory_limit,
             lines: None,
             kept: None,
             stats,
@@ -477,6 +535,41 @@ impl<'a> Sweep<'a> {
             }
         }
         true
+    }
+
+    /// [`Sweep::disk_misses`], then the point test ([`Peek`]) on the chunks it found: when no
+    /// point of theirs is inside the disk they are taken back out of `out` (the triangle is
+    /// final). Without breaklines only; within the run's `allowance`; not for a triangle with
+    /// an added hull vertex (`extra`: one not loaded with its chunk, whose record has no
+    /// attributes and may not be its location's representative): its chunk is loaded first.
+    #[allow(clippy::too_many_arguments)]
+    fn disk_needs(
+        &self,
+        abc: [[f64; 2]; 3],
+        extra: bool,
+        constrained: [bool; 3],
+        blockers: &[[[f64; 2]; 2]],
+        window: &FxHashSet<usize>,
+        allowance: &mut Allowance,
+        out: &mut Vec<usize>,
+    ) -> Result<bool, StreamError> {
+        let before = out.len();
+        if !self.disk_misses(abc, constrained, blockers, window, out) {
+            return Ok(false);
+        }
+        if out.len() == before || self.lines.is_some() || extra {
+            return Ok(true);
+        }
+        let disk = FloatDisk::of(abc).expect("disk_misses found the disk");
+        let may_hold = |p: [f64; 2]| disk.may_meet(&Rect::new(p, p));
+        let ids = &out[before..];
+        if self
+            .peek
+            .try_disk_empty(self.dir, abc, ids, &self.b.counts, allowance, may_hold)?
+        {
+            out.truncate(before);
+        }
+        Ok(true)
     }
 
     /// The point-holding chunks outside `window` around an open fan at `v` whose window-hull
@@ -586,6 +679,7 @@ impl<'a> Sweep<'a> {
         self.stats.tiles_with_points += 1;
         // A window not taken by [`Sweep::tiles_from_kept`] is dropped before the next one.
         self.kept = None;
+        self.peek.clear();
         // The tile and one ring of chunks: always loaded, the rectangle given to `region`.
         let rx = (cx.0.saturating_sub(1), (cx.1 + 1).min(g.nx()));
         let ry = (cy.0.saturating_sub(1), (cy.1 + 1).min(g.ny()));
@@ -622,6 +716,9 @@ impl<'a> Sweep<'a> {
                 let near = Near::of(tri);
                 more.clear();
                 let mut unbounded = false;
+                let mut allowance = Allowance::new(4 * nv);
+                // The tile vertices whose window star is not surely their whole star.
+                let mut bad: Vec<u32> = Vec::new();
                 for (t, tv) in tri.triangles.chunks_exact(3).enumerate() {
                     if part.is_final[t] || !tv.iter().any(|&v| in_tile[v as usize]) {
                         continue;
@@ -630,11 +727,22 @@ impl<'a> Sweep<'a> {
                     let before = more.len();
                     let constrained = constrained_edges(tri, t);
                     let blockers = near.blockers(tri, t, |w| xy[w as usize]);
-                    if !self.disk_misses(abc, constrained, &blockers, &window, &mut more) {
+                    let extra = tv.iter().any(|&v| reps[v as usize].file == EXTRA);
+                    let bounded = self.disk_needs(
+                        abc,
+                        extra,
+                        constrained,
+                        &blockers,
+                        &window,
+                        &mut allowance,
+                        &mut more,
+                    )?;
+                    if !bounded {
                         unbounded = true;
                     } else if more.len() == before {
                         continue; // final: no point-holding chunk outside may meet the disk
                     }
+                    bad.extend(tv.iter().copied().filter(|&v| in_tile[v as usize]));
                 }
                 // A window-hull point of the tile must be a hull vertex of the whole set with
                 // the same two neighbours; else load the chunks around it.
@@ -650,6 +758,7 @@ impl<'a> Sweep<'a> {
                     let next = xy[h[(k + 1) % h.len()] as usize];
                     if self.hull.get(&key(xy[v])) != Some(&(key(prev), key(next))) {
                         open_fan = true;
+                        bad.push(v as u32);
                         if !extras_before {
                             continue;
                         }
@@ -657,6 +766,27 @@ impl<'a> Sweep<'a> {
                     }
                 }
                 if !more.is_empty() || unbounded || open_fan {
+                    // A few tile vertices short of their stars (slivers along the data's
+                    // edge, mostly): a small patch window finishes them, else the whole
+                    // window widens.
+                    let patchable = runs == 1
+                        && !unbounded
+                        && self.lines.is_none()
+                        && (!open_fan || extras_before);
+                    if patchable {
+                        bad.sort_unstable();
+                        bad.dedup();
+                        let starts = Starts {
+                            reps: &reps,
+                            tri,
+                            in_tile: &in_tile,
+                            degree: &degree,
+                        };
+                        if let Some(share) = self.patch(&starts, &bad, &more, with_extras, own)? {
+                            self.stats.patched += 1;
+                            return Ok(Some(share));
+                        }
+                    }
                     let before = window.len();
                     window.extend(more.iter().copied());
                     // The first open fan brings the hull vertices in; later ones widen.
@@ -685,8 +815,9 @@ impl<'a> Sweep<'a> {
                 .collect();
             let tile_vertices: Vec<u32> = (0..nv as u32).filter(|&v| in_tile[v as usize]).collect();
             let share = self.share(
-                &reps,
-                tri,
+                &Reps::of(&reps, &FxHashMap::default()),
+                &tri.triangles,
+                &tri.constrained,
                 &tile_vertices,
                 |v| degree[v as usize],
                 &owned,
@@ -697,6 +828,222 @@ impl<'a> Sweep<'a> {
             }
             return Ok(Some(share));
         }
+    }
+
+    /// The tile from its first window `w` and a small *patch* window for the tile vertices
+    /// `bad` whose stars there are not surely whole (`more`: the chunks their disks asked
+    /// for); `None` when the patch does not settle within [`PATCH_ROUNDS`] rounds and half of
+    /// `w`'s points in all (the caller then widens the whole window, as without patches).
+    ///
+    /// **Why the tile is the same.** The patch `P` holds the chunks around every bad vertex
+    /// (its chunk and their ring), the chunks asked for, and the whole set's hull vertices
+    /// when `w` had them. A bad vertex `v` is settled when every triangle at `v` in `DT(P)`
+    /// is final (no point-holding chunk outside `P` may meet its disk, or their points are
+    /// all outside it: [`Sweep::disk_needs`]; `region`'s rectangle test is not used) and its
+    /// fan in `DT(P)` is closed or ends at its two hull neighbours in the whole set: then, by
+    /// the argument at [`Sweep::tile`], `v`'s star in `DT(P)` is its star in `DT(S)`. The
+    /// other tile vertices have their whole stars in `DT(w)`. A triangle is owned by its
+    /// lexicographically smallest vertex, so taking the owned triangles from the star of
+    /// their smallest vertex (in `DT(P)` for a bad one, `DT(w)` else) gives each owned
+    /// triangle of `DT(S)` exactly once, and the degrees are the stars' sizes: the share is
+    /// the one a widened window would give, the same bytes after the canonical order of
+    /// [`Sweep::share`]. Not with breaklines (their patch would need the segments too).
+    fn patch(
+        &mut self,
+        w: &Starts<'_>,
+        bad: &[u32],
+        more: &[usize],
+        with_extras: bool,
+        own: u64,
+    ) -> Result<Option<Owned>, StreamError> {
+        let g = &self.plan.grid;
+        let nv = w.reps.len();
+        let mut pw: FxHashSet<usize> = FxHashSet::default();
+        for &v in bad {
+            let (x, y) = g.chunk_of(w.reps[v as usize].xy);
+            let sx = (x.saturating_sub(1), (x + 2).min(g.nx()));
+            let sy = (y.saturating_sub(1), (y + 2).min(g.ny()));
+            add_rect(&mut pw, sx, sy, g, &self.b.counts);
+        }
+        pw.extend(more.iter().copied());
+        // No rectangle is loaded whole: finality by the chunk and point tests only.
+        let nowhere = Rect::new(self.domain.min, self.domain.min);
+        // The patch's rounds together grow at most half the first window (so a tile costs at
+        // most 1.5 times its window more than without patches, whatever the shape: shapes
+        // whose windows widen far, points on one circle, are left to widening and
+        // [`Kept`]), and one round fits the quarter of the limit that the bucket buffers had.
+        let extras = if with_extras { self.extras.len() } else { 0 };
+        let mut spent = 0;
+        for _ in 0..PATCH_ROUNDS {
+            let points = pw.iter().map(|&id| self.b.counts[id]).sum::<u64>() as usize + extras;
+            spent += points;
+            if spent > nv / 2 || points > window_points(self.memory_limit) / 3 {
+                return Ok(None);
+            }
+            let Some((preps, part, _)) = self.grow(&pw, with_extras, &nowhere)? else {
+                return Ok(None);
+            };
+            self.stats.peak_window_points =
+                self.stats.peak_window_points.max((nv + preps.len()) as u64);
+            let ptri = &part.triangulation;
+            let np = preps.len();
+            // The bad vertices in P (by exact key: both windows hold their chunk).
+            let slot_of: FxHashMap<Key, u32> = bad
+                .iter()
+                .enumerate()
+                .map(|(i, &v)| (key(w.reps[v as usize].xy), i as u32))
+                .collect();
+            let mut slot = vec![NONE; np];
+            let mut at = vec![NONE; bad.len()];
+            for (u, r) in preps.iter().enumerate() {
+                if let Some(&i) = slot_of.get(&key(r.xy)) {
+                    slot[u] = i;
+                    at[i as usize] = u as u32;
+                }
+            }
+            if at.contains(&NONE) {
+                return Ok(None);
+            }
+            // Each bad vertex's star in P.
+            let mut stars: Vec<Vec<u32>> = vec![Vec::new(); bad.len()];
+            for (t, tv) in ptri.triangles.chunks_exact(3).enumerate() {
+                for &u in tv {
+                    if slot[u as usize] != NONE {
+                        stars[slot[u as usize] as usize].push(t as u32);
+                    }
+                }
+            }
+            let h = &ptri.hull;
+            let mut hull_nb: FxHashMap<u32, (u32, u32)> = FxHashMap::default();
+            for k in 0..h.len() {
+                if slot[h[k] as usize] != NONE {
+                    let nb = (h[(k + h.len() - 1) % h.len()], h[(k + 1) % h.len()]);
+                    hull_nb.insert(h[k], nb);
+                }
+            }
+            let mut state = vec![UNKNOWN; ptri.triangles.len() / 3];
+            let mut need: Vec<usize> = Vec::new();
+            let mut allowance = Allowance::new(4 * np);
+            for (i, star) in stars.iter().enumerate() {
+                for &t in star {
+                    let t = t as usize;
+                    if state[t] != UNKNOWN {
+                        continue;
+                    }
+                    let tv = ptri.triangle(t);
+                    let abc = tv.map(|u| preps[u as usize].xy);
+                    let extra = tv.iter().any(|&u| preps[u as usize].file == EXTRA);
+                    let before = need.len();
+                    let bounded = self.disk_needs(
+                        abc,
+                        extra,
+                        [false; 3],
+                        &[],
+                        &pw,
+                        &mut allowance,
+                        &mut need,
+                    )?;
+                    if !bounded {
+                        return Ok(None);
+                    }
+                    state[t] = if need.len() == before { FINAL } else { OPEN };
+                }
+                let u = at[i];
+                if let Some(&(prev, next)) = hull_nb.get(&u) {
+                    let p = |q: u32| preps[q as usize].xy;
+                    if self.hull.get(&key(p(u))) != Some(&(key(p(prev)), key(p(next)))) {
+                        self.fan_chunks(p(u), [p(prev), p(next)], &pw, &mut need);
+                    }
+                }
+            }
+            if !need.is_empty() {
+                let before = pw.len();
+                pw.extend(need);
+                if pw.len() == before {
+                    return Ok(None);
+                }
+                continue;
+            }
+            // Settled: the owned triangles from the stars of their smallest vertices.
+            let mut is_bad = vec![false; nv];
+            for &v in bad {
+                is_bad[v as usize] = true;
+            }
+            let low = |t: [u32; 3], reps: &[Rec]| {
+                t.into_iter()
+                    .reduce(|a, b| {
+                        if lex_less(reps[b as usize].xy, reps[a as usize].xy) {
+                            b
+                        } else {
+                            a
+                        }
+                    })
+                    .expect("three vertices")
+            };
+            let mut triangles: Vec<u32> = Vec::new();
+            for t in w.tri.triangle_iter() {
+                let v = low(t, w.reps) as usize;
+                if w.in_tile[v] && !is_bad[v] {
+                    triangles.extend_from_slice(&t);
+                }
+            }
+            // `w`'s points are its distinct points in key order ([`distinct`]).
+            let find = |k: Key| w.reps.binary_search_by_key(&k, |r| key(r.xy)).ok();
+            let mut added: Vec<Rec> = Vec::new();
+            let mut replaced: FxHashMap<u32, Rec> = FxHashMap::default();
+            let mut merged = vec![NONE; np];
+            for (i, star) in stars.iter().enumerate() {
+                for &t in star {
+                    let tv = ptri.triangle(t as usize);
+                    if low(tv, &preps) != at[i] {
+                        continue;
+                    }
+                    for u in tv {
+                        let m = &mut merged[u as usize];
+                        if *m == NONE {
+                            let r = preps[u as usize];
+                            *m = match find(key(r.xy)) {
+                                Some(v) => {
+                                    // An added hull vertex of `w` whose chunk `P` loaded:
+                                    // the loaded record (the policy's representative).
+                                    if w.reps[v].file == EXTRA && r.file != EXTRA {
+                                        replaced.insert(v as u32, r);
+                                    }
+                                    v as u32
+                                }
+                                None => {
+                                    added.push(r);
+                                    (nv + added.len() - 1) as u32
+                                }
+                            };
+                        }
+                        triangles.push(*m);
+                    }
+                }
+            }
+            let tile_vertices: Vec<u32> =
+                (0..nv as u32).filter(|&v| w.in_tile[v as usize]).collect();
+            let degree = |v: u32| match slot_of.get(&key(w.reps[v as usize].xy)) {
+                Some(&i) if is_bad[v as usize] => stars[i as usize].len() as u32,
+                _ => w.degree[v as usize],
+            };
+            let owned: Vec<usize> = (0..triangles.len() / 3).collect();
+            let reps = Reps {
+                base: w.reps,
+                added: &added,
+                replaced: &replaced,
+            };
+            return Ok(Some(self.share(
+                &reps,
+                &triangles,
+                &[],
+                &tile_vertices,
+                degree,
+                &owned,
+                own,
+            )));
+        }
+        Ok(None)
     }
 
     /// Loads the chunks of `window` (with the whole set's hull vertices when `with_extras`,
@@ -738,13 +1085,12 @@ impl<'a> Sweep<'a> {
         self.stats.window_points += records.len() as u64;
         drop(records);
         let xy: Vec<[f64; 2]> = reps.iter().map(|r| r.xy).collect();
-        let result = match self.lines {
-            None => triangulate_region(&xy, region, &self.domain, Seed::Hull),
-            Some(lines) => {
-                let pairs = constraint_pairs(lines, &segments, &reps)?;
-                triangulate_region_constrained(&xy, &pairs, region, &self.domain, Seed::Hull)
-            }
+        let pairs = match self.lines {
+            None => Vec::new(),
+            Some(lines) => constraint_pairs(lines, &segments, &reps)?,
         };
+        let result =
+            triangulate_region_threads(&xy, &pairs, region, &self.domain, Seed::Hull, self.threads);
         match result {
             Ok(part) => Ok(Some((reps, part, full))),
             Err(tingrow::Error::TooFewPoints { .. } | tingrow::Error::AllCollinear { .. })
@@ -780,6 +1126,8 @@ impl<'a> Sweep<'a> {
                 y = (y.0.min(cy / g.m), y.1.max(cy / g.m + 1));
             }
             let mut need = Need::default();
+            let mut allowance = Allowance::new(4 * kept.reps.len());
+            self.peek.clear();
             for ty in y.0..y.1.min(rows) {
                 for tx in x.0..x.1.min(cols) {
                     if done[ty * cols + tx] {
@@ -789,7 +1137,9 @@ impl<'a> Sweep<'a> {
                     if own == 0 {
                         continue;
                     }
-                    if let Some(share) = self.kept_share(&mut kept, tx, ty, own, &mut need) {
+                    if let Some(share) =
+                        self.kept_share(&mut kept, tx, ty, own, &mut need, &mut allowance)?
+                    {
                         done[ty * cols + tx] = true;
                         self.stats.tiles_with_points += 1;
                         self.stats.tiles_reused += 1;
@@ -833,7 +1183,8 @@ impl<'a> Sweep<'a> {
         ty: usize,
         own: u64,
         need: &mut Need,
-    ) -> Option<Owned> {
+        allowance: &mut Allowance,
+    ) -> Result<Option<Owned>, StreamError> {
         let g = &self.plan.grid;
         let m = g.m;
         if !kept.full {
@@ -841,7 +1192,7 @@ impl<'a> Sweep<'a> {
                 for cx in tx * m..(tx + 1) * m {
                     let id = g.chunk_id(cx, cy);
                     if self.b.counts[id] > 0 && !kept.window.contains(&id) {
-                        return None;
+                        return Ok(None);
                     }
                 }
             }
@@ -883,13 +1234,20 @@ impl<'a> Sweep<'a> {
                         .near
                         .blockers(&kept.tri, k, |w| kept.reps[w as usize].xy);
                     let before = need.chunks.len();
-                    let bounded = self.disk_misses(
+                    let extra = kept
+                        .tri
+                        .triangle(k)
+                        .iter()
+                        .any(|&w| kept.reps[w as usize].file == EXTRA);
+                    let bounded = self.disk_needs(
                         abc,
+                        extra,
                         constrained,
                         &blockers,
                         &kept.window,
+                        allowance,
                         &mut need.chunks,
-                    );
+                    )?;
                     need.unbounded |= !bounded;
                     let fin = bounded && need.chunks.len() == before;
                     kept.state[k] = if fin { FINAL } else { OPEN };
@@ -913,7 +1271,7 @@ impl<'a> Sweep<'a> {
                 }
             }
             if !complete {
-                return None;
+                return Ok(None);
             }
         }
         let mut owned: Vec<usize> = Vec::new();
@@ -931,7 +1289,15 @@ impl<'a> Sweep<'a> {
         }
         owned.sort_unstable();
         let degree = |v: u32| kept.star(v).len() as u32;
-        Some(self.share(&kept.reps, &kept.tri, verts, degree, &owned, own))
+        Ok(Some(self.share(
+            &Reps::of(&kept.reps, &FxHashMap::default()),
+            &kept.tri.triangles,
+            &kept.tri.constrained,
+            verts,
+            degree,
+            &owned,
+            own,
+        )))
     }
 
     /// A tile's share of a complete window, renumbered compactly: the tile's vertices first
@@ -940,10 +1306,12 @@ impl<'a> Sweep<'a> {
     /// edges the tile lists; the duplicates merged in the tile, which holds `own` records
     /// (each distinct location of the tile is one tile vertex: the tile's chunks are loaded,
     /// so no added record stands for a location there).
+    #[allow(clippy::too_many_arguments)]
     fn share(
         &self,
-        reps: &[Rec],
-        tri: &tingrow::Triangulation,
+        reps: &Reps<'_>,
+        triangles: &[u32],
+        constrained: &[bool],
         tile_vertices: &[u32],
         degree: impl Fn(u32) -> u32,
         owned: &[usize],
@@ -962,7 +1330,7 @@ impl<'a> Sweep<'a> {
         };
         for &v in tile_vertices {
             local[v as usize] = out.reps.len() as u32;
-            out.reps.push(reps[v as usize]);
+            out.reps.push(reps.get(v));
             out.in_tile.push(true);
             out.degree.push(degree(v));
         }
@@ -970,7 +1338,7 @@ impl<'a> Sweep<'a> {
             let slot = &mut local[v as usize];
             if *slot == NONE {
                 *slot = out.reps.len() as u32;
-                out.reps.push(reps[v as usize]);
+                out.reps.push(reps.get(v));
                 out.in_tile.push(false);
                 out.degree.push(0);
             }
@@ -985,14 +1353,14 @@ impl<'a> Sweep<'a> {
         let mut rank: Vec<u32> = vec![NONE; reps.len()];
         let mut used: Vec<u32> = Vec::with_capacity(tile_vertices.len());
         for &k in owned {
-            for &v in &tri.triangles[3 * k..3 * k + 3] {
+            for &v in &triangles[3 * k..3 * k + 3] {
                 if rank[v as usize] == NONE {
                     rank[v as usize] = 0;
                     used.push(v);
                 }
             }
         }
-        used.sort_unstable_by_key(|&v| key(reps[v as usize].xy));
+        used.sort_unstable_by_key(|&v| key(reps.get(v).xy));
         for (r, &v) in used.iter().enumerate() {
             rank[v as usize] = r as u32;
         }
@@ -1000,8 +1368,8 @@ impl<'a> Sweep<'a> {
         let mut order: Vec<(u64, u32, u32, u8)> = owned
             .iter()
             .map(|&k| {
-                let v = |i: usize| tri.triangles[3 * k + i % 3] as usize;
-                let p = |i: usize| reps[v(i)].xy;
+                let v = |i: usize| triangles[3 * k + i % 3] as usize;
+                let p = |i: usize| reps.get(v(i) as u32).xy;
                 let r = (0..3)
                     .reduce(|lo, i| if lex_less(p(i), p(lo)) { i } else { lo })
                     .unwrap_or(0);
@@ -1019,17 +1387,17 @@ impl<'a> Sweep<'a> {
         for (slot, &(_, _, k, r)) in order.iter().enumerate() {
             let (k, r) = (k as usize, r as usize);
             let e = |i: usize| 3 * k + (r + i) % 3;
-            let t = [0, 1, 2].map(|i| id(tri.triangles[e(i)], &mut out));
+            let t = [0, 1, 2].map(|i| id(triangles[e(i)], &mut out));
             out.triangles.push(t);
             // A constrained edge is listed by the triangle on its left when it runs from its
             // lexicographically smaller end, or else (a hull edge of the whole set, with no
             // triangle on that side) by its one triangle: each edge once, by the owner of
             // that triangle.
-            if tri.constrained.is_empty() {
+            if constrained.is_empty() {
                 continue;
             }
             for i in 0..3 {
-                if !tri.constrained[e(i)] {
+                if !constrained[e(i)] {
                     continue;
                 }
                 let (u, v) = (t[i], t[(i + 1) % 3]);
@@ -1454,6 +1822,7 @@ pub(crate) fn run(
     // Tiles taken from a widened window came out of the sweep's order.
     tiles.sort_by_key(|t| (t.row, t.col));
     sweep.stats.seconds[2] = t0.elapsed().as_secs_f64();
+    sweep.stats.proven_by_points = sweep.peek.proven();
     let t1 = Instant::now();
     if sweep.stats.triangles == 0 && sweep.stats.dropped_by_max_edge == 0 {
         return Err(tingrow::Error::AllCollinear {

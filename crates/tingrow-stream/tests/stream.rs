@@ -467,3 +467,40 @@ fn the_streaming_validator_accepts_the_tins_and_rejects_broken_ones() {
         );
     }
 }
+
+/// Uniform points in a square, mm-rounded: the hull runs along the square's sides within
+/// millimetres, and the slivers there have disks reaching far along the side into the next
+/// tiles' chunks, whose points are all outside them. Those tiles are finished by a small patch
+/// window (or by the points of those chunks) instead of growing their whole window again.
+/// The streamed triangles are still exactly the in-memory set, and any number of threads
+/// writes the same bytes.
+#[test]
+fn slivers_along_the_edge_are_patched_not_widened() {
+    let n = 60_000;
+    let pts: Vec<[f64; 2]> = tingrow_gen::uniform(n, 31)
+        .iter()
+        .map(|p| p.map(|v| (v * 1_000_000.0).round() / 1000.0))
+        .collect();
+    let s = compare("mm square", &pts, 64, 250.0);
+    eprintln!("{s:?}");
+    assert!(s.patched > 0 && s.proven_by_points > 0, "{s:?}");
+    // (A patch may hold a third of a planned window: these windows are small, so some tiles
+    // still widen; at 1 GiB a patch is a few percent of its window.)
+    assert!(s.widened < s.tiles_with_points, "{s:?}");
+
+    let dir = tempfile::tempdir().unwrap();
+    let paths = write_inputs(dir.path(), &pts, 2);
+    let run = |threads: usize| {
+        let out = dir.path().join(format!("t{threads}.ply"));
+        triangulate(
+            &paths,
+            &ReadOptions::default(),
+            &stream_options(64, n).threads(threads),
+            &Output::Mesh(out.clone()),
+            &tingrow::NoControl,
+        )
+        .unwrap();
+        std::fs::read(out).unwrap()
+    };
+    assert!(run(1) == run(2), "two threads wrote other bytes");
+}

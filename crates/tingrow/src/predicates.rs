@@ -60,6 +60,15 @@ pub fn lex_less(p: Point, q: Point) -> bool {
     p[0] < q[0] || (p[0] == q[0] && p[1] < q[1])
 }
 
+/// The perturbed incircle the engines decide with ([`Predicates::in_circle`]), without the
+/// counters: is `d` inside the circle through the CCW triangle `(a, b, c)`? Never "on": an
+/// exact tie is decided by the symbolic perturbation of the module docs. Requires `(a, b, c)`
+/// strictly CCW and `d` distinct from `a`, `b` and `c`; in the engine's working units (see
+/// [`crate::PointSet::working_coords`]) it is exact.
+pub fn in_circle_perturbed(a: Point, b: Point, c: Point, d: Point) -> bool {
+    Predicates::default().in_circle(a, b, c, d)
+}
+
 /// Predicate evaluator that counts calls. All geometric decisions of the engines go through it.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct Predicates {

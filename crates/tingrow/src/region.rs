@@ -95,7 +95,7 @@ pub fn triangulate_region(
     domain: &Rect,
     seed: Seed,
 ) -> Result<RegionTriangulation, Error> {
-    region_run(loaded, &[], region, domain, seed)
+    region_run(loaded, &[], region, domain, seed, 1)
 }
 
 /// [`triangulate_region`] with constraint segments: the constrained Delaunay triangulation
@@ -129,7 +129,23 @@ pub fn triangulate_region_constrained(
     domain: &Rect,
     seed: Seed,
 ) -> Result<RegionTriangulation, Error> {
-    region_run(loaded, constraints, region, domain, seed)
+    region_run(loaded, constraints, region, domain, seed, 1)
+}
+
+/// [`triangulate_region_constrained`] on `threads` threads (`0`: all cores for inputs of at
+/// least [`crate::PARALLEL_MIN_POINTS`] points). The loaded points are triangulated by the
+/// multi-core engine when growth starts from the hull ([`Seed::Hull`]; from a given edge it
+/// runs on one thread), which gives the same triangle set for any thread count, so the
+/// result's triangles and their finality are those of one thread (maybe in another order).
+pub fn triangulate_region_threads(
+    loaded: &[[f64; 2]],
+    constraints: &[[u32; 2]],
+    region: &Rect,
+    domain: &Rect,
+    seed: Seed,
+    threads: usize,
+) -> Result<RegionTriangulation, Error> {
+    region_run(loaded, constraints, region, domain, seed, threads)
 }
 
 fn region_run(
@@ -138,6 +154,7 @@ fn region_run(
     region: &Rect,
     domain: &Rect,
     seed: Seed,
+    threads: usize,
 ) -> Result<RegionTriangulation, Error> {
     let set = PointSet::new(loaded)?;
     let e = set.scale_exponent();
@@ -148,6 +165,7 @@ fn region_run(
     };
     let options = RunOptions {
         constraints,
+        threads,
         ..RunOptions::default()
     };
     let triangulation = crate::pipeline::run(set, &options, seed)?;

@@ -152,6 +152,7 @@ pub fn run(ctx: &Context, args: &Args, reason: Option<String>) -> CliResult {
         .max_edge(args.max_edge)
         .crs(args.crs.map(tingrow_io::Crs::from_epsg))
         .chunk_points(args.chunk_points.max(1))
+        .threads(args.tin.threads)
         .breaklines(breaklines);
     let progress = ctx.progress("streaming");
     let result = tingrow_stream::triangulate(&paths, &read, &options, &output, &progress);
@@ -235,6 +236,8 @@ pub fn run(ctx: &Context, args: &Args, reason: Option<String>) -> CliResult {
             "windows": s.windows,
             "widened": s.widened,
             "window_points": s.window_points,
+            "patched": s.patched,
+            "proven_by_points": s.proven_by_points,
             "tiles_reused": s.tiles_reused,
             "peak_window_points": s.peak_window_points,
             "peak_front_vertices": s.peak_front_vertices,
