@@ -952,7 +952,12 @@ impl<'a> Sweep<'a> {
                 if let Some(&(prev, next)) = hull_nb.get(&u) {
                     let p = |q: u32| preps[q as usize].xy;
                     if self.hull.get(&key(p(u))) != Some(&(key(p(prev)), key(p(next)))) {
+                        // An open fan that no chunk outside `P` can close: widen instead.
+                        let before = need.len();
                         self.fan_chunks(p(u), [p(prev), p(next)], &pw, &mut need);
+                        if need.len() == before {
+                            return Ok(None);
+                        }
                     }
                 }
             }
