@@ -98,26 +98,37 @@ pub(crate) const EXTRA: u32 = u32::MAX;
 /// (records of one location come in input order, as their chunk holds them); an added hull
 /// vertex ([`EXTRA`]) only stands for a location no loaded record has.
 pub(crate) fn distinct(records: &[Rec], policy: Duplicates) -> (Vec<Rec>, u64) {
-    let mut order: Vec<u32> = (0..records.len() as u32).collect();
-    order.sort_by_key(|&i| key(records[i as usize].xy));
+    // (key, index) pairs sorted whole: by key, records of one location in input order (the
+    // order a stable sort by key gives, without its indirect key reads).
+    let mut order: Vec<(Key, u32)> = records
+        .iter()
+        .enumerate()
+        .map(|(i, r)| (key(r.xy), i as u32))
+        .collect();
+    order.sort_unstable();
     let mut reps = Vec::with_capacity(records.len());
     let mut merged = 0u64;
     let mut s = 0;
+    let mut run: Vec<u32> = Vec::new();
     while s < order.len() {
-        let k = key(records[order[s] as usize].xy);
+        let k = order[s].0;
         let mut e = s + 1;
-        while e < order.len() && key(records[order[e] as usize].xy) == k {
+        while e < order.len() && order[e].0 == k {
             e += 1;
         }
-        // Stable sort: `order[s..e]` is in input order, added hull vertices last.
-        let mut run = &order[s..e];
+        if e == s + 1 {
+            reps.push(records[order[s].1 as usize]);
+            s = e;
+            continue;
+        }
+        // `order[s..e]` is in input order, added hull vertices last.
+        run.clear();
+        run.extend(order[s..e].iter().map(|o| o.1));
         let real = run
             .iter()
             .take_while(|&&i| records[i as usize].file != EXTRA)
             .count();
-        if real > 0 {
-            run = &run[..real];
-        }
+        let run = if real > 0 { &run[..real] } else { &run[..] };
         let pick = run[policy.representative(run.len(), |k| records[run[k] as usize].z)];
         reps.push(records[pick as usize]);
         merged += (run.len() - 1) as u64;
@@ -1356,17 +1367,18 @@ impl<'a> Sweep<'a> {
         // triangles' vertices sorted by key), so the triangles sort by three ranks, the same
         // order as by the keys themselves.
         let mut rank: Vec<u32> = vec![NONE; reps.len()];
-        let mut used: Vec<u32> = Vec::with_capacity(tile_vertices.len());
+        let mut used: Vec<(Key, u32)> = Vec::with_capacity(tile_vertices.len());
         for &k in owned {
             for &v in &triangles[3 * k..3 * k + 3] {
                 if rank[v as usize] == NONE {
                     rank[v as usize] = 0;
-                    used.push(v);
+                    used.push((key(reps.get(v).xy), v));
                 }
             }
         }
-        used.sort_unstable_by_key(|&v| key(reps.get(v).xy));
-        for (r, &v) in used.iter().enumerate() {
+        // Distinct vertices have distinct keys: the order of the keys.
+        used.sort_unstable();
+        for (r, &(_, v)) in used.iter().enumerate() {
             rank[v as usize] = r as u32;
         }
         drop(used);

@@ -127,7 +127,8 @@ pub fn run(ctx: &Context, args: &Args, reason: Option<String>) -> CliResult {
         }
     }
     let label = label_of(&paths);
-    let read = args.points.read_options()?;
+    // LAZ decodes on the run's threads, as in memory.
+    let read = args.points.read_options()?.threads(args.tin.threads);
     let breaklines = if args.tin.breaklines.is_empty() {
         None
     } else {
