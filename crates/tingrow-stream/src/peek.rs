@@ -88,7 +88,7 @@ impl Peek {
     }
 
     /// [`Peek::disk_empty`] within `allowance`: false (not proven, the caller widens) when
-    /// the run may not test, or when the chunks hold more points than half the cache.
+    /// the run may not test.
     pub fn try_disk_empty(
         &self,
         dir: &Path,
@@ -99,8 +99,7 @@ impl Peek {
         may_hold: impl Fn([f64; 2]) -> bool,
     ) -> Result<bool, StreamError> {
         let points: u64 = ids.iter().map(|&id| counts[id]).sum();
-        if allowance.failed || points as usize > allowance.left || points as usize > self.budget / 2
-        {
+        if allowance.failed || points as usize > allowance.left {
             allowance.failed = true;
             return Ok(false);
         }
@@ -133,25 +132,27 @@ impl Peek {
         may_hold: impl Fn([f64; 2]) -> bool,
     ) -> Result<bool, StreamError> {
         let mut near: Vec<[f64; 2]> = abc.to_vec();
+        let keep = |p: &[f64; 2]| !abc.contains(p) && may_hold(*p);
         for &id in ids {
             let mut c = self.cache.borrow_mut();
-            if !c.chunks.contains_key(&id) {
-                let mut recs = Vec::new();
-                read_chunk(dir, id, &mut recs)?;
-                if c.held + recs.len() > self.budget {
-                    c.chunks.clear();
-                    c.held = 0;
-                }
+            if let Some(pts) = c.chunks.get(&id) {
+                near.extend(pts.iter().filter(|p| keep(p)));
+                continue;
+            }
+            let mut recs = Vec::new();
+            read_chunk(dir, id, &mut recs)?;
+            c.reads += 1;
+            near.extend(recs.iter().map(|r| r.xy).filter(keep));
+            // Cached while the budget allows (emptied first when full); else read again
+            // when asked again.
+            if c.held + recs.len() > self.budget {
+                c.chunks.clear();
+                c.held = 0;
+            }
+            if recs.len() <= self.budget {
                 c.held += recs.len();
-                c.reads += 1;
                 c.chunks.insert(id, recs.iter().map(|r| r.xy).collect());
             }
-            near.extend(
-                c.chunks[&id]
-                    .iter()
-                    .copied()
-                    .filter(|&p| !abc.contains(&p) && may_hold(p)),
-            );
         }
         if near.len() == 3 {
             return Ok(true);

@@ -454,7 +454,7 @@ impl<'a> Sweep<'a> {
             extras: b.hull.records(),
             policy: options.duplicates,
             threads: options.threads,
-            peek: Peek::new(window_points(options.memory_limit) / 8),
+            peek: Peek::new(window_points(options.memory_limit) / 2),
             memory_limit: options.memory_limit,
             lines: None,
             kept: None,
