@@ -95,7 +95,7 @@ pub fn triangulate_region(
     domain: &Rect,
     seed: Seed,
 ) -> Result<RegionTriangulation, Error> {
-    region_run(loaded, &[], region, domain, seed, 1)
+    triangulate_region_threads(loaded, &[], region, domain, seed, 1)
 }
 
 /// [`triangulate_region`] with constraint segments: the constrained Delaunay triangulation
@@ -129,7 +129,7 @@ pub fn triangulate_region_constrained(
     domain: &Rect,
     seed: Seed,
 ) -> Result<RegionTriangulation, Error> {
-    region_run(loaded, constraints, region, domain, seed, 1)
+    triangulate_region_threads(loaded, constraints, region, domain, seed, 1)
 }
 
 /// [`triangulate_region_constrained`] on `threads` threads (`0`: all cores for inputs of at
@@ -138,17 +138,6 @@ pub fn triangulate_region_constrained(
 /// runs on one thread), which gives the same triangle set for any thread count, so the
 /// result's triangles and their finality are those of one thread (maybe in another order).
 pub fn triangulate_region_threads(
-    loaded: &[[f64; 2]],
-    constraints: &[[u32; 2]],
-    region: &Rect,
-    domain: &Rect,
-    seed: Seed,
-    threads: usize,
-) -> Result<RegionTriangulation, Error> {
-    region_run(loaded, constraints, region, domain, seed, threads)
-}
-
-fn region_run(
     loaded: &[[f64; 2]],
     constraints: &[[u32; 2]],
     region: &Rect,
