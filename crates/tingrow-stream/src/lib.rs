@@ -13,12 +13,15 @@
 //! 3. **Grow tiles** in row-major sweep order. A tile loads its chunks and a ring of
 //!    neighbouring chunks (the halo), merges exact duplicates by the one
 //!    [`tingrow::Duplicates`] policy (duplicates share a chunk, and a chunk keeps input order),
-//!    and triangulates them with [`tingrow::region::triangulate_region`]. The tile is *done*
-//!    when every point in it has only final triangles in the window and either a closed fan
-//!    or, on the window's hull, the same two hull neighbours as in the whole set's hull: then
-//!    every point's window fan is its whole fan in the full triangulation. Otherwise the halo
-//!    ring is doubled and the tile grown again (at worst the window is the whole set, where
-//!    every triangle is final): no triangle is ever dropped. A tile **owns** the triangles
+//!    and triangulates them with [`tingrow::region::triangulate_region_threads`] (on
+//!    [`StreamOptions::threads`] threads). The tile is *done* when every point in it has only
+//!    final triangles in the window and either a closed fan or, on the window's hull, the same
+//!    two hull neighbours as in the whole set's hull: then every point's window fan is its
+//!    whole fan in the full triangulation. A triangle whose disk may meet a few chunks outside
+//!    the window is proven final by their points when none is inside it; the few points still
+//!    short of their stars are finished by a small patch window. Otherwise the window widens
+//!    and the tile is grown again (at worst the window is the whole set, where every triangle
+//!    is final): no triangle is ever dropped. A tile **owns** the triangles
 //!    whose lexicographically smallest vertex lies in it and writes them at once.
 //! 4. **Write**: one binary PLY (vertices numbered in the order written, each with its
 //!    source file and point number; the vertex of a point is kept in memory only until all
