@@ -44,8 +44,8 @@ pub(crate) struct Peek {
 /// where) or once it scanned `allowance` points (a few times the window: the tests never
 /// cost more than growing the window again, so no input makes them superlinear).
 pub(crate) struct Allowance {
-    pub left: usize,
-    pub failed: bool,
+    left: usize,
+    failed: bool,
 }
 
 impl Allowance {

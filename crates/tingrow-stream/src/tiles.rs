@@ -157,15 +157,15 @@ pub(crate) struct Owned {
 struct Reps<'a> {
     base: &'a [Rec],
     added: &'a [Rec],
-    replaced: &'a FxHashMap<u32, Rec>,
+    replaced: Option<&'a FxHashMap<u32, Rec>>,
 }
 
 impl<'a> Reps<'a> {
-    fn of(base: &'a [Rec], none: &'a FxHashMap<u32, Rec>) -> Reps<'a> {
+    fn of(base: &'a [Rec]) -> Reps<'a> {
         Reps {
             base,
             added: &[],
-            replaced: none,
+            replaced: None,
         }
     }
 
@@ -176,7 +176,10 @@ impl<'a> Reps<'a> {
     fn get(&self, v: u32) -> Rec {
         let v = v as usize;
         match self.base.get(v) {
-            Some(r) if r.file == EXTRA => *self.replaced.get(&(v as u32)).unwrap_or(r),
+            Some(r) if r.file == EXTRA => self
+                .replaced
+                .and_then(|m| m.get(&(v as u32)))
+                .map_or(*r, |q| *q),
             Some(r) => *r,
             None => self.added[v - self.base.len()],
         }
@@ -210,7 +213,6 @@ pub(crate) struct Sweep<'a> {
     threads: usize,
     /// Chunks outside a window read to prove a triangle final point by point.
     peek: Peek,
-    memory_limit: u64,
     /// The breaklines, when the TIN is constrained.
     lines: Option<&'a Lines>,
     /// The window the last tile had to widen, until [`Sweep::tiles_from_kept`] takes the
@@ -455,7 +457,6 @@ impl<'a> Sweep<'a> {
             policy: options.duplicates,
             threads: options.threads,
             peek: Peek::new(window_points(options.memory_limit) / 2),
-            memory_limit: options.memory_limit,
             lines: None,
             kept: None,
             stats,
@@ -813,20 +814,12 @@ impl<'a> Sweep<'a> {
             let owned: Vec<usize> = tri
                 .triangle_iter()
                 .enumerate()
-                .filter(|(_, t)| {
-                    let mut low = xy[t[0] as usize];
-                    for &v in &t[1..] {
-                        if lex_less(xy[v as usize], low) {
-                            low = xy[v as usize];
-                        }
-                    }
-                    self.in_tile(low, cx, cy)
-                })
+                .filter(|(_, t)| in_tile[smallest(*t, |v| xy[v as usize]) as usize])
                 .map(|(k, _)| k)
                 .collect();
             let tile_vertices: Vec<u32> = (0..nv as u32).filter(|&v| in_tile[v as usize]).collect();
             let share = self.share(
-                &Reps::of(&reps, &FxHashMap::default()),
+                &Reps::of(&reps),
                 &tri.triangles,
                 &tri.constrained,
                 &tile_vertices,
@@ -888,7 +881,8 @@ impl<'a> Sweep<'a> {
         for _ in 0..PATCH_ROUNDS {
             let points = pw.iter().map(|&id| self.b.counts[id]).sum::<u64>() as usize + extras;
             spent += points;
-            if spent > nv / 2 || points > window_points(self.memory_limit) / 3 {
+            let quarter = (self.plan.bucket_budget / WINDOW_BYTES_PER_POINT) as usize;
+            if spent > nv / 2 || points > quarter {
                 return Ok(None);
             }
             let Some((preps, part, _)) = self.grow(&pw, with_extras, &nowhere)? else {
@@ -898,22 +892,17 @@ impl<'a> Sweep<'a> {
                 self.stats.peak_window_points.max((nv + preps.len()) as u64);
             let ptri = &part.triangulation;
             let np = preps.len();
-            // The bad vertices in P (by exact key: both windows hold their chunk).
-            let slot_of: FxHashMap<Key, u32> = bad
-                .iter()
-                .enumerate()
-                .map(|(i, &v)| (key(w.reps[v as usize].xy), i as u32))
-                .collect();
+            // The bad vertices in P, by exact key (both windows hold their chunk; distinct
+            // points are in key order, [`distinct`]).
             let mut slot = vec![NONE; np];
-            let mut at = vec![NONE; bad.len()];
-            for (u, r) in preps.iter().enumerate() {
-                if let Some(&i) = slot_of.get(&key(r.xy)) {
-                    slot[u] = i;
-                    at[i as usize] = u as u32;
-                }
-            }
-            if at.contains(&NONE) {
-                return Ok(None);
+            let mut at = Vec::with_capacity(bad.len());
+            for (i, &v) in bad.iter().enumerate() {
+                let k = key(w.reps[v as usize].xy);
+                let Ok(u) = preps.binary_search_by_key(&k, |r| key(r.xy)) else {
+                    return Ok(None);
+                };
+                slot[u] = i as u32;
+                at.push(u as u32);
             }
             // Each bad vertex's star in P.
             let mut stars: Vec<Vec<u32>> = vec![Vec::new(); bad.len()];
@@ -981,25 +970,14 @@ impl<'a> Sweep<'a> {
                 continue;
             }
             // Settled: the owned triangles from the stars of their smallest vertices.
-            let mut is_bad = vec![false; nv];
-            for &v in bad {
-                is_bad[v as usize] = true;
+            let mut bad_slot = vec![NONE; nv];
+            for (i, &v) in bad.iter().enumerate() {
+                bad_slot[v as usize] = i as u32;
             }
-            let low = |t: [u32; 3], reps: &[Rec]| {
-                t.into_iter()
-                    .reduce(|a, b| {
-                        if lex_less(reps[b as usize].xy, reps[a as usize].xy) {
-                            b
-                        } else {
-                            a
-                        }
-                    })
-                    .expect("three vertices")
-            };
             let mut triangles: Vec<u32> = Vec::new();
             for t in w.tri.triangle_iter() {
-                let v = low(t, w.reps) as usize;
-                if w.in_tile[v] && !is_bad[v] {
+                let v = smallest(t, |u| w.reps[u as usize].xy) as usize;
+                if w.in_tile[v] && bad_slot[v] == NONE {
                     triangles.extend_from_slice(&t);
                 }
             }
@@ -1011,7 +989,7 @@ impl<'a> Sweep<'a> {
             for (i, star) in stars.iter().enumerate() {
                 for &t in star {
                     let tv = ptri.triangle(t as usize);
-                    if low(tv, &preps) != at[i] {
+                    if smallest(tv, |u| preps[u as usize].xy) != at[i] {
                         continue;
                     }
                     for u in tv {
@@ -1039,15 +1017,15 @@ impl<'a> Sweep<'a> {
             }
             let tile_vertices: Vec<u32> =
                 (0..nv as u32).filter(|&v| w.in_tile[v as usize]).collect();
-            let degree = |v: u32| match slot_of.get(&key(w.reps[v as usize].xy)) {
-                Some(&i) if is_bad[v as usize] => stars[i as usize].len() as u32,
-                _ => w.degree[v as usize],
+            let degree = |v: u32| match bad_slot[v as usize] {
+                NONE => w.degree[v as usize],
+                i => stars[i as usize].len() as u32,
             };
             let owned: Vec<usize> = (0..triangles.len() / 3).collect();
             let reps = Reps {
                 base: w.reps,
                 added: &added,
-                replaced: &replaced,
+                replaced: Some(&replaced),
             };
             return Ok(Some(self.share(
                 &reps,
@@ -1306,7 +1284,7 @@ impl<'a> Sweep<'a> {
         owned.sort_unstable();
         let degree = |v: u32| kept.star(v).len() as u32;
         Ok(Some(self.share(
-            &Reps::of(&kept.reps, &FxHashMap::default()),
+            &Reps::of(&kept.reps),
             &kept.tri.triangles,
             &kept.tri.constrained,
             verts,
@@ -1430,6 +1408,14 @@ impl<'a> Sweep<'a> {
 }
 
 type Span = (usize, usize);
+
+/// The lexicographically smallest vertex of `t` (the one whose tile owns it), with `at`
+/// giving coordinates.
+fn smallest(t: [u32; 3], at: impl Fn(u32) -> [f64; 2]) -> u32 {
+    t.into_iter()
+        .reduce(|a, b| if lex_less(at(b), at(a)) { b } else { a })
+        .expect("three vertices")
+}
 
 /// Which edges of triangle `t` are constrained (edge `i`: from its vertex `i` to `i + 1`).
 fn constrained_edges(tri: &tingrow::Triangulation, t: usize) -> [bool; 3] {
