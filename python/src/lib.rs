@@ -47,7 +47,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(spatial::convex_hull, m)?)?;
     m.add_function(wrap_pyfunction!(spatial::orient, m)?)?;
     m.add_function(wrap_pyfunction!(spatial::furthest_site, m)?)?;
-    m.add_function(wrap_pyfunction!(stream::prepare, m)?)?;
+    m.add_function(wrap_pyfunction!(stream::plan, m)?)?;
+    m.add_function(wrap_pyfunction!(stream::bucket, m)?)?;
+    m.add_function(wrap_pyfunction!(stream::merge, m)?)?;
     m.add_function(wrap_pyfunction!(stream::tile, m)?)?;
     m.add_function(wrap_pyfunction!(stream::finish, m)?)?;
     m.add_function(wrap_pyfunction!(stream::remove, m)?)?;

@@ -68,12 +68,12 @@ fn result_of(d: &Bound<'_, PyDict>) -> PyResult<TileResult> {
     })
 }
 
-/// `_core._stream_prepare(sources, job, tile_size, duplicates, max_edge, classes)`: buckets
-/// the points of `sources` into the job folder `job`; returns a dict with `tiles` (list of
-/// `(col, row)` with points), `files`, `file_points`, `points`, `columns`, `rows`.
+/// `_core._stream_plan(sources, job, tile_size, duplicates, max_edge, classes)`: checks the
+/// options and plans the job folder `job` (`tingrow_stream::job::plan`); returns a dict with
+/// `files`, the input files in the order read (each bucketed by `_stream_bucket(job, k)`).
 #[pyfunction]
-#[pyo3(name = "_stream_prepare", signature = (sources, job, tile_size, duplicates = "first", max_edge = None, classes = None))]
-pub fn prepare<'py>(
+#[pyo3(name = "_stream_plan", signature = (sources, job, tile_size, duplicates = "first", max_edge = None, classes = None))]
+pub fn plan<'py>(
     py: Python<'py>,
     sources: &Bound<'py, PyAny>,
     job: PathBuf,
@@ -99,22 +99,53 @@ pub fn prepare<'py>(
         .max_edge(max_edge)
         .tile_size(Some(tile_size))
         .memory_limit(tingrow_stream::default_memory_limit());
+    let planned = py
+        .detach(|| job::plan(&paths, &read, &options, &job, &tingrow::NoControl))
+        .map_err(|e| stream_error(py, &e))?;
+    let d = PyDict::new(py);
+    d.set_item("files", path_strings(&planned.files))?;
+    Ok(d)
+}
+
+/// `_core._stream_bucket(job, k, classes)`: buckets input file `k` of the planned job into its
+/// part (`tingrow_stream::job::bucket_part`; `classes` as given to `_stream_plan`).
+#[pyfunction]
+#[pyo3(name = "_stream_bucket", signature = (job, k, classes = None))]
+pub fn bucket<'py>(
+    py: Python<'py>,
+    job: PathBuf,
+    k: usize,
+    classes: Option<Bound<'py, PyAny>>,
+) -> PyResult<()> {
+    let read = crate::read::read_options(classes.as_ref(), None, None, None, None, true)?;
+    py.detach(|| job::bucket_part(&job, k, &read, &tingrow::NoControl))
+        .map_err(|e| stream_error(py, &e))
+}
+
+/// `_core._stream_merge(job)`: joins the job's bucketed parts (`tingrow_stream::job::merge`);
+/// returns a dict with `tiles` (list of `(col, row)` with points), `files`, `file_points`,
+/// `points`, `columns`, `rows`.
+#[pyfunction]
+#[pyo3(name = "_stream_merge")]
+pub fn merge(py: Python<'_>, job: PathBuf) -> PyResult<Bound<'_, PyDict>> {
     let prepared = py
-        .detach(|| job::prepare(&paths, &read, &options, &job, &tingrow::NoControl))
+        .detach(|| job::merge(&job))
         .map_err(|e| stream_error(py, &e))?;
     let d = PyDict::new(py);
     d.set_item("tiles", PyList::new(py, &prepared.tiles)?)?;
-    let files: Vec<String> = prepared
-        .files
-        .iter()
-        .map(|p| p.to_string_lossy().into_owned())
-        .collect();
-    d.set_item("files", files)?;
+    d.set_item("files", path_strings(&prepared.files))?;
     d.set_item("file_points", prepared.file_points)?;
     d.set_item("points", prepared.points)?;
     d.set_item("columns", prepared.columns)?;
     d.set_item("rows", prepared.rows)?;
     Ok(d)
+}
+
+fn path_strings(paths: &[PathBuf]) -> Vec<String> {
+    paths
+        .iter()
+        .map(|p| p.to_string_lossy().into_owned())
+        .collect()
 }
 
 /// `_core._stream_tile(job, col, row, out)`: grows tile `(col, row)` of the job and writes

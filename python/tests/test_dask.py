@@ -160,6 +160,15 @@ def test_bad_input_fails_the_job_and_leaves_nothing(client, laz_tiles, tmp_path)
         tingrow.dask.triangulate([laz_tiles / "0_0.laz", bad], out=out, tile_size=300, client=client)
     assert info.value.kind == "parse"
     assert os.listdir(out) == []
+    # A LAZ file whose header reads but whose points stop half-way: planned, then refused by
+    # its bucketing task (one task a file), with the file named.
+    cut = tmp_path / "cut.laz"
+    data = (laz_tiles / "1_1.laz").read_bytes()
+    cut.write_bytes(data[: len(data) // 2])
+    with pytest.raises(tingrow.ReadError, match="cut.laz"):
+        tingrow.dask.triangulate([laz_tiles / "0_0.laz", cut, laz_tiles / "0_1.laz"], out=out, tile_size=300,
+                                 client=client)
+    assert os.listdir(out) == []
     # Mixed CRSs: the sample is EPSG:7415, the generated tiles EPSG:28992.
     with pytest.raises(tingrow.ReadError, match="mixed CRSs"):
         tingrow.dask.triangulate([data_file("lidar_delft_small/small.laz"), laz_tiles / "0_0.laz"],

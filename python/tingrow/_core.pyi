@@ -787,7 +787,7 @@ def _write_mesh(
 ) -> list[os.PathLike[str]]:
     """:meth:`Triangulation.write` over plain arrays. For tingrow's own Python layer."""
 
-def _stream_prepare(
+def _stream_plan(
     sources: Any,
     job: str,
     tile_size: float,
@@ -795,9 +795,15 @@ def _stream_prepare(
     max_edge: float | None = None,
     classes: Any = None,
 ) -> dict[str, Any]:
-    """Buckets the points of ``sources`` into the job folder ``job`` (the first stage of
-    ``tingrow.dask.triangulate``): a dict with ``tiles`` ((col, row) with points), ``files``,
-    ``file_points``, ``points``, ``columns``, ``rows``."""
+    """Plans the job folder ``job`` for the points of ``sources`` (the first stage of
+    ``tingrow.dask.triangulate``): a dict with ``files``, the inputs in the order read."""
+
+def _stream_bucket(job: str, k: int, classes: Any = None) -> None:
+    """Buckets input file ``k`` of the planned job into its part (one task a file)."""
+
+def _stream_merge(job: str) -> dict[str, Any]:
+    """Joins the job's bucketed parts in input order: a dict with ``tiles`` ((col, row) with
+    points), ``files``, ``file_points``, ``points``, ``columns``, ``rows``."""
 
 def _stream_tile(job: str, col: int, row: int, out: str) -> dict[str, Any]:
     """Grows tile ``(col, row)`` of the job and writes ``out/{col}_{row}.ply`` atomically; its

@@ -3,9 +3,13 @@
 ``tingrow.dask.triangulate(sources, out=..., tile_size=...)`` runs the streaming engine's
 tiled mode (``tingrow triangulate --tile-size S -o DIR/``) with its stages as Dask tasks:
 
-1. **bucketing** (one task): every point of ``sources`` goes to a chunk file of a job folder
-   inside ``out`` (``out/.tingrow-job-…``), with the grid, the chunk counts and the whole set's
-   hull in ``job.json``;
+1. **bucketing**: a planning task expands ``sources`` and plans the grid from the inputs'
+   extent (LAS/LAZ headers) in a job folder inside ``out`` (``out/.tingrow-job-…``); then
+   **one task per input file** puts its points into chunk files of its own (made apart and
+   renamed into place, so a re-run task leaves one whole part); then a merging task joins
+   the parts in input order into the job's chunk files, exactly as one pass over the files
+   in order would (one CRS, all with z or none: the readers' checks), with the grid, the
+   chunk counts and the whole set's hull in ``job.json``;
 2. **one task per tile**: the tile's chunks and a halo, widened until every triangle at a
    point of the tile is final (no triangle dropped: the widening is the finishing step); its
    owned triangles (those whose lexicographically smallest vertex lies in it) are written to
@@ -113,7 +117,7 @@ def triangulate(
     cluster's workers are the parallelism); plus ``max_edge`` (drop triangles with a longer
     2-D edge), ``classes`` (LAS classes to keep) and ``retries`` (re-runs of a task whose
     worker died). Bad input (an unreadable file, mixed CRSs) raises the reader's or the
-    engine's error from the bucketing task; the job folder is removed.
+    engine's error from the bucketing tasks; the job folder is removed.
     """
     for name in options:
         if name in _REFUSED:
@@ -147,17 +151,36 @@ def triangulate(
     job = os.path.join(out, f".tingrow-job-{token}")
     paths = _absolute(sources)
     try:
-        prepared = client.submit(
-            _core._stream_prepare,
+        planned = client.submit(
+            _core._stream_plan,
             paths,
             job,
             size,
             duplicates,
             max_edge,
             classes,
-            key=f"tingrow-bucket-{token}",
+            key=f"tingrow-plan-{token}",
             pure=False,
         ).result()
+        parts = [
+            client.submit(
+                _core._stream_bucket,
+                job,
+                k,
+                classes,
+                key=f"tingrow-bucket-{k}-{token}",
+                retries=retries,
+                pure=False,
+            )
+            for k in range(len(planned["files"]))
+        ]
+        try:
+            for future in as_completed(parts):
+                future.result()
+        except BaseException:
+            client.cancel(parts)
+            raise
+        prepared = client.submit(_core._stream_merge, job, key=f"tingrow-merge-{token}", pure=False).result()
         futures = [
             client.submit(
                 _core._stream_tile,

@@ -195,6 +195,21 @@ pub(crate) struct Bucketed {
     pub file_points: Vec<u64>,
 }
 
+impl Bucketed {
+    /// The metadata of the inputs bucketed, as a cloud without points: what
+    /// `tingrow_io::concatenate` checks and merges when parts bucketed apart are joined.
+    pub(crate) fn stub(&self) -> PointCloud {
+        let mut s = PointCloud::from_xyz(Vec::new(), Some(Vec::new()));
+        s.has_z = self.has_z;
+        s.crs = self.crs.clone();
+        s.classification = self.classification.then(Vec::new);
+        s.intensity = self.intensity.then(Vec::new);
+        s.source.points_in_file = self.points_in_file;
+        s.source.filtered_out = self.filtered_out;
+        s
+    }
+}
+
 /// A cloud's metadata without its points, for `tingrow_io::concatenate`'s checks.
 fn stub(c: &PointCloud) -> PointCloud {
     let mut s = PointCloud::from_xyz(Vec::new(), Some(Vec::new()));
@@ -248,8 +263,12 @@ impl Buffers<'_> {
 }
 
 /// Reads every input once, in order, and writes each point to its chunk file under `dir`.
+/// The records of `paths[i]` carry file number `first_file + i` (a distributed run buckets
+/// its inputs one file a task, [`crate::job::bucket_part`]).
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn bucket(
     paths: &[PathBuf],
+    first_file: usize,
     read: &ReadOptions,
     grid: &Grid,
     dir: &Path,
@@ -276,7 +295,8 @@ pub(crate) fn bucket(
     let mut stubs: Vec<(PathBuf, PointCloud)> = Vec::with_capacity(paths.len());
     let (mut points, mut largest) = (0u64, 0u64);
     let mut file_points = Vec::with_capacity(paths.len());
-    for (fi, path) in paths.iter().enumerate() {
+    for (i, path) in paths.iter().enumerate() {
+        let fi = first_file + i;
         let cloud = tingrow_io::read_points_with(path, read, control)?;
         stubs.push((path.clone(), stub(&cloud)));
         // The checks of `concatenate` (one CRS, all with z or none), on the metadata only.
@@ -316,7 +336,7 @@ pub(crate) fn bucket(
         points += cloud.len() as u64;
         file_points.push(cloud.len() as u64);
         hull.add(&cloud.xy);
-        if !control.keep_going(fi as u64 + 1, paths.len() as u64) {
+        if !control.keep_going(i as u64 + 1, paths.len() as u64) {
             return Err(StreamError::Core(tingrow::Error::Cancelled));
         }
     }

@@ -375,7 +375,16 @@ pub fn check<P: AsRef<Path>>(
     .map_err(|e| IoError::from_io(temp_dir.unwrap_or(&std::env::temp_dir()), e))?;
     let pdir = temp.path().join("points");
     std::fs::create_dir(&pdir).map_err(|e| IoError::from_io(&pdir, e))?;
-    let b = bucket(&paths, read, &grid, &pdir, memory_limit / 4, None, control)?;
+    let b = bucket(
+        &paths,
+        0,
+        read,
+        &grid,
+        &pdir,
+        memory_limit / 4,
+        None,
+        control,
+    )?;
     let hull = b.hull.neighbours();
     let mut out = StreamCheck {
         hull: hull.len() as u64,

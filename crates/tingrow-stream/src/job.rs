@@ -2,10 +2,14 @@
 //! machines (`tingrow.dask`), with a *job folder* every process can see as the only state
 //! between them:
 //!
-//! 1. [`prepare`] (once): the estimate and the bucketing pass of [`crate::triangulate`], into
-//!    the job folder's chunk files, plus `job.json` (the grid, the chunk counts, the whole
-//!    set's hull, the options; every float as its IEEE bits, so a reader gets exactly the
-//!    values the writer had).
+//! 1. The estimate and the bucketing pass of [`crate::triangulate`], in three steps:
+//!    [`plan`] (once: the options checked, the inputs expanded, the grid planned from their
+//!    estimated extent, into `plan.json`), [`bucket_part`] (one task per input file, any
+//!    order: the file's points into chunk files of its own, `parts/k/`) and [`merge`] (once:
+//!    the parts joined in input order into the job's chunk files, exactly what one pass over
+//!    the files in order writes, plus `job.json`: the grid, the chunk counts, the whole set's
+//!    hull, the options; every float as its IEEE bits, so a reader gets exactly the values
+//!    the writer had). [`prepare`] runs the three in one process.
 //! 2. [`run_tile`] (one task per tile, any order, any process): grows one tile exactly as the
 //!    single-process sweep does (the same [`Sweep::tile`], halo widened until complete) and
 //!    writes its mesh `{col}_{row}.ply` by renaming a complete temporary file. A tile run twice
@@ -22,7 +26,7 @@
 
 use std::path::{Path, PathBuf};
 
-use serde_json::{json, Value};
+use serde_json::{json, Map, Value};
 use tingrow::region::Rect;
 use tingrow::{Control, Duplicates};
 use tingrow_io::{Crs, IoError, ReadOptions};
@@ -36,6 +40,11 @@ use crate::{StreamError, StreamOptions, StreamStats};
 
 /// The state file of a job folder.
 const JOB_FILE: &str = "job.json";
+/// The plan of a job folder, before its parts are merged.
+const PLAN_FILE: &str = "plan.json";
+/// The folder of the bucketed parts (one a file) before they are merged, and a part's file.
+const PARTS: &str = "parts";
+const PART_FILE: &str = "part.json";
 /// The folder of the chunk files inside a job folder.
 const CHUNKS: &str = "chunks";
 /// The layout version of `job.json`.
@@ -83,8 +92,16 @@ fn corrupt(dir: &Path, what: &str) -> StreamError {
     .into()
 }
 
+/// What [`plan`] found: the input files, in the order they are read (folders and patterns
+/// expanded); [`bucket_part`] takes them by their position in this list.
+#[derive(Clone, Debug)]
+pub struct Planned {
+    pub files: Vec<PathBuf>,
+}
+
 /// Estimates and buckets `inputs` into the job folder `dir` (created; it must not hold a job
-/// already) for tiles of `options.tile_size`. On error the folder is removed.
+/// already) for tiles of `options.tile_size`, in this process: [`plan`], [`bucket_part`] of
+/// every file in order, [`merge`]. On error the folder is removed.
 pub fn prepare<P: AsRef<Path>>(
     inputs: &[P],
     read: &ReadOptions,
@@ -92,6 +109,27 @@ pub fn prepare<P: AsRef<Path>>(
     dir: &Path,
     control: &dyn Control,
 ) -> Result<Prepared, StreamError> {
+    let planned = plan(inputs, read, options, dir, control)?;
+    let result = (0..planned.files.len())
+        .try_for_each(|k| bucket_part(dir, k, read, control))
+        .and_then(|()| merge(dir));
+    if result.is_err() {
+        let _ = std::fs::remove_dir_all(dir);
+    }
+    result
+}
+
+/// Stage 1a (once): checks the options, expands the inputs and plans the grid from the
+/// inputs' estimated extent and count (LAS/LAZ headers; text and PLY files are read for it),
+/// into `plan.json` of the new job folder `dir` (it must not hold a job already). On error
+/// the folder is removed.
+pub fn plan<P: AsRef<Path>>(
+    inputs: &[P],
+    read: &ReadOptions,
+    options: &StreamOptions,
+    dir: &Path,
+    control: &dyn Control,
+) -> Result<Planned, StreamError> {
     let Some(size) = options.tile_size else {
         return Err(StreamError::Options(
             "a distributed run needs a tile size".into(),
@@ -112,7 +150,7 @@ pub fn prepare<P: AsRef<Path>>(
     if paths.is_empty() {
         return Err(StreamError::Options("no input".into()));
     }
-    if dir.join(JOB_FILE).exists() {
+    if dir.join(JOB_FILE).exists() || dir.join(PLAN_FILE).exists() {
         return Err(StreamError::Options(format!(
             "{}: holds a job already",
             dir.display()
@@ -120,70 +158,173 @@ pub fn prepare<P: AsRef<Path>>(
     }
     let chunks = dir.join(CHUNKS);
     std::fs::create_dir_all(&chunks).map_err(|e| IoError::from_io(&chunks, e))?;
-    let result = prepare_in(&paths, read, options, dir, &chunks, control);
+    let result = (|| {
+        let (extent, n_est) = bucket::estimate(&paths, read, control)?;
+        let plan = Plan::new(options, extent, n_est);
+        let doc = plan_doc(&plan, options, &paths);
+        tingrow_io::write_file_atomically(&dir.join(PLAN_FILE), |w| {
+            serde_json::to_writer(&mut *w, &doc).map_err(std::io::Error::other)
+        })?;
+        Ok(Planned { files: paths })
+    })();
     if result.is_err() {
         let _ = std::fs::remove_dir_all(dir);
     }
     result
 }
 
-fn prepare_in(
-    paths: &[PathBuf],
-    read: &ReadOptions,
-    options: &StreamOptions,
+/// Stage 1b (one task per input file, any order, any process): buckets file `k` of the plan
+/// into chunk files of its own, `parts/k/`, with what it learnt (counts, box, hull, CRS,
+/// attributes) in `parts/k/part.json`. The part is made in a folder of its own and renamed
+/// into place once complete, so a task re-run after its worker died finds it done or makes
+/// it again: never half a part.
+pub fn bucket_part(
     dir: &Path,
-    chunks: &Path,
+    k: usize,
+    read: &ReadOptions,
     control: &dyn Control,
-) -> Result<Prepared, StreamError> {
-    let (extent, n_est) = bucket::estimate(paths, read, control)?;
-    let plan = Plan::new(options, extent, n_est);
-    let b = bucket::bucket(
-        paths,
-        read,
-        &plan.grid,
-        chunks,
-        plan.bucket_budget,
-        None,
-        control,
-    )?;
-    // The same refusals as the single-process run, before any tile is started.
-    Sweep::new(&plan, &b, chunks, options)?;
-    let crs = options.crs.clone().or_else(|| b.crs.clone());
+) -> Result<(), StreamError> {
+    let (plan, _, files) = load_plan(dir)?;
+    let Some(path) = files.get(k) else {
+        return Err(StreamError::Options(format!(
+            "file {k} is outside the job's {} input files",
+            files.len()
+        )));
+    };
+    let parts = dir.join(PARTS);
+    let done = parts.join(k.to_string());
+    if done.join(PART_FILE).exists() {
+        return Ok(());
+    }
+    let nanos = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_nanos());
+    let tmp = parts.join(format!("{k}.{}-{nanos}.tmp", std::process::id()));
+    std::fs::create_dir_all(&tmp).map_err(|e| IoError::from_io(&tmp, e))?;
+    let result = (|| {
+        let b = bucket::bucket(
+            std::slice::from_ref(path),
+            k,
+            read,
+            &plan.grid,
+            &tmp,
+            plan.bucket_budget,
+            None,
+            control,
+        )?;
+        let doc = Value::Object(bucketed_doc(&b, true));
+        tingrow_io::write_file_atomically(&tmp.join(PART_FILE), |w| {
+            serde_json::to_writer(&mut *w, &doc).map_err(std::io::Error::other)
+        })?;
+        match std::fs::rename(&tmp, &done) {
+            Ok(()) => Ok(()),
+            // Another run of this task finished first: its part is the same.
+            Err(_) if done.join(PART_FILE).exists() => {
+                let _ = std::fs::remove_dir_all(&tmp);
+                Ok(())
+            }
+            Err(e) => Err(IoError::from_io(&done, e).into()),
+        }
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_dir_all(&tmp);
+    }
+    result
+}
+
+/// Stage 1c (once, after every [`bucket_part`]): joins the parts in input order, as one
+/// bucketing pass over the files in that order would have made them. The inputs' metadata
+/// go through `tingrow_io::concatenate`'s checks (one CRS, all with z or none: the same
+/// errors); each chunk's records are its parts' records in file order (a part's file is
+/// renamed into place when it is the chunk's first, else appended), so a chunk holds the
+/// records of one location in input order, as the duplicate policy needs; counts and
+/// sizes add up, the box is the union of the boxes and the hull the hull of the parts'
+/// hulls (the same vertices: a vertex of the whole hull is one of its own file's hull, and
+/// collinear boundary points are kept throughout). Then the single-process run's refusals,
+/// and `job.json`.
+pub fn merge(dir: &Path) -> Result<Prepared, StreamError> {
+    let (plan, options, files) = load_plan(dir)?;
     let g = &plan.grid;
-    let doc = json!({
-        "version": VERSION,
-        "grid": {
-            "xs": g.xs.iter().map(|&v| v.to_bits()).collect::<Vec<_>>(),
-            "ys": g.ys.iter().map(|&v| v.to_bits()).collect::<Vec<_>>(),
-            "m": g.m,
-            "tile_size": g.tile_size.map(bits),
-            "origin": [bits(g.origin[0]), bits(g.origin[1])],
-        },
-        "bucket_budget": plan.bucket_budget,
-        "chunk_points": plan.chunk_points,
-        "counts": b.counts,
-        "domain": b.domain.map(|r| [bits(r.min[0]), bits(r.min[1]), bits(r.max[0]), bits(r.max[1])]),
-        "hull": b.hull.vertices().iter().map(|p| [p[0].to_bits(), p[1].to_bits()]).collect::<Vec<_>>(),
-        "crs": crs.as_ref().map(|c| json!({
-            "epsg": c.epsg, "horizontal_epsg": c.horizontal_epsg, "name": c.name, "wkt": c.wkt,
-        })),
-        "has_z": b.has_z,
-        "classification": b.classification,
-        "intensity": b.intensity,
-        "points": b.points,
-        "points_in_file": b.points_in_file,
-        "filtered_out": b.filtered_out,
-        "peak_buffer_bytes": b.peak_buffer_bytes,
-        "largest_file": b.largest_file,
-        "chunk_bytes": b.chunk_bytes,
-        "file_points": b.file_points,
-        "files": paths.iter().map(|p| p.to_string_lossy().into_owned()).collect::<Vec<_>>(),
-        "duplicates": options.duplicates.name(),
-        "max_edge": options.max_edge.map(bits),
-        "memory_limit": options.memory_limit,
-    });
+    let chunks = dir.join(CHUNKS);
+    let parts = dir.join(PARTS);
+    let mut b = Bucketed {
+        counts: vec![0; g.chunks()],
+        domain: None,
+        hull: StreamingHull::default(),
+        crs: None,
+        has_z: false,
+        classification: false,
+        intensity: false,
+        points: 0,
+        points_in_file: 0,
+        filtered_out: 0,
+        peak_buffer_bytes: 0,
+        largest_file: 0,
+        chunk_bytes: 0,
+        file_points: Vec::with_capacity(files.len()),
+    };
+    let mut stubs = Vec::with_capacity(files.len());
+    for (k, path) in files.iter().enumerate() {
+        let part_dir = parts.join(k.to_string());
+        let file = part_dir.join(PART_FILE);
+        let text = std::fs::read(&file).map_err(|e| IoError::from_io(&file, e))?;
+        let v: Value =
+            serde_json::from_slice(&text).map_err(|_| corrupt(dir, "a part is not JSON"))?;
+        let part = bucketed_from(&v, dir, g.chunks(), true)?;
+        for (c, n) in b.counts.iter_mut().zip(&part.counts) {
+            *c += n;
+        }
+        b.domain = match (b.domain, part.domain) {
+            (Some(a), Some(p)) => Some(Rect::new(
+                [a.min[0].min(p.min[0]), a.min[1].min(p.min[1])],
+                [a.max[0].max(p.max[0]), a.max[1].max(p.max[1])],
+            )),
+            (a, p) => a.or(p),
+        };
+        b.hull.add(part.hull.vertices());
+        b.points += part.points;
+        b.peak_buffer_bytes = b.peak_buffer_bytes.max(part.peak_buffer_bytes);
+        b.largest_file = b.largest_file.max(part.largest_file);
+        b.chunk_bytes += part.chunk_bytes;
+        b.file_points.extend_from_slice(&part.file_points);
+        stubs.push((path.clone(), part.stub()));
+        let entries = std::fs::read_dir(&part_dir).map_err(|e| IoError::from_io(&part_dir, e))?;
+        for entry in entries {
+            let entry = entry.map_err(|e| IoError::from_io(&part_dir, e))?;
+            let name = entry.file_name();
+            if name == PART_FILE {
+                continue;
+            }
+            let from = entry.path();
+            let to = chunks.join(&name);
+            if to.exists() {
+                let mut src = std::fs::File::open(&from).map_err(|e| IoError::from_io(&from, e))?;
+                let mut dst = std::fs::OpenOptions::new()
+                    .append(true)
+                    .open(&to)
+                    .map_err(|e| IoError::from_io(&to, e))?;
+                std::io::copy(&mut src, &mut dst).map_err(|e| IoError::from_io(&to, e))?;
+            } else {
+                std::fs::rename(&from, &to).map_err(|e| IoError::from_io(&to, e))?;
+            }
+        }
+    }
+    let all = tingrow_io::concatenate(stubs)?;
+    b.crs = all.crs;
+    b.has_z = all.has_z;
+    b.classification = all.classification.is_some();
+    b.intensity = all.intensity.is_some();
+    b.points_in_file = all.source.points_in_file;
+    b.filtered_out = all.source.filtered_out;
+    remove(&parts)?;
+    // The same refusals as the single-process run, before any tile is started.
+    Sweep::new(&plan, &b, &chunks, &options)?;
+    let crs = options.crs.clone().or_else(|| b.crs.clone());
+    let mut doc = plan_doc(&plan, &options, &files);
+    doc.extend(bucketed_doc(&b, false));
+    doc.insert("crs".into(), crs_doc(crs.as_ref()));
     tingrow_io::write_file_atomically(&dir.join(JOB_FILE), |w| {
-        serde_json::to_writer(&mut *w, &doc).map_err(std::io::Error::other)
+        serde_json::to_writer(&mut *w, &Value::Object(doc)).map_err(std::io::Error::other)
     })?;
     let (columns, rows) = g.tiles();
     let mut tiles = Vec::new();
@@ -196,12 +337,249 @@ fn prepare_in(
     }
     Ok(Prepared {
         tiles,
-        files: paths.to_vec(),
+        files,
         file_points: b.file_points.clone(),
         points: b.points,
         columns,
         rows,
     })
+}
+
+/// The plan's part of `plan.json` and `job.json`: the grid, the buffers, the inputs and the
+/// options.
+fn plan_doc(plan: &Plan, options: &StreamOptions, paths: &[PathBuf]) -> Map<String, Value> {
+    let g = &plan.grid;
+    let doc = json!({
+        "version": VERSION,
+        "grid": {
+            "xs": g.xs.iter().map(|&v| v.to_bits()).collect::<Vec<_>>(),
+            "ys": g.ys.iter().map(|&v| v.to_bits()).collect::<Vec<_>>(),
+            "m": g.m,
+            "tile_size": g.tile_size.map(bits),
+            "origin": [bits(g.origin[0]), bits(g.origin[1])],
+        },
+        "bucket_budget": plan.bucket_budget,
+        "chunk_points": plan.chunk_points,
+        "files": paths.iter().map(|p| p.to_string_lossy().into_owned()).collect::<Vec<_>>(),
+        "duplicates": options.duplicates.name(),
+        "max_edge": options.max_edge.map(bits),
+        "memory_limit": options.memory_limit,
+    });
+    match doc {
+        Value::Object(m) => m,
+        _ => unreachable!("a JSON object"),
+    }
+}
+
+/// What a bucketing pass learnt, for `job.json` (`sparse`: for a part, only the chunks it
+/// holds points of, as `[id, count]` pairs).
+fn bucketed_doc(b: &Bucketed, sparse: bool) -> Map<String, Value> {
+    let counts = if sparse {
+        json!(b
+            .counts
+            .iter()
+            .enumerate()
+            .filter(|(_, &n)| n > 0)
+            .map(|(id, &n)| [id as u64, n])
+            .collect::<Vec<_>>())
+    } else {
+        json!(b.counts)
+    };
+    let doc = json!({
+        "counts": counts,
+        "domain": b.domain.map(|r| [bits(r.min[0]), bits(r.min[1]), bits(r.max[0]), bits(r.max[1])]),
+        "hull": b.hull.vertices().iter().map(|p| [p[0].to_bits(), p[1].to_bits()]).collect::<Vec<_>>(),
+        "file_crs": crs_doc(b.crs.as_ref()),
+        "has_z": b.has_z,
+        "classification": b.classification,
+        "intensity": b.intensity,
+        "points": b.points,
+        "points_in_file": b.points_in_file,
+        "filtered_out": b.filtered_out,
+        "peak_buffer_bytes": b.peak_buffer_bytes,
+        "largest_file": b.largest_file,
+        "chunk_bytes": b.chunk_bytes,
+        "file_points": b.file_points,
+    });
+    match doc {
+        Value::Object(m) => m,
+        _ => unreachable!("a JSON object"),
+    }
+}
+
+fn crs_doc(crs: Option<&Crs>) -> Value {
+    crs.map_or(Value::Null, |c| {
+        json!({ "epsg": c.epsg, "horizontal_epsg": c.horizontal_epsg, "name": c.name, "wkt": c.wkt })
+    })
+}
+
+fn crs_from(v: &Value) -> Option<Crs> {
+    match v {
+        Value::Null => None,
+        c => {
+            let mut crs = Crs::default();
+            crs.epsg = c["epsg"].as_u64().map(|e| e as u32);
+            crs.horizontal_epsg = c["horizontal_epsg"].as_u64().map(|e| e as u32);
+            crs.name = c["name"].as_str().map(str::to_string);
+            crs.wkt = c["wkt"].as_str().map(str::to_string);
+            Some(crs)
+        }
+    }
+}
+
+fn u64_of(dir: &Path, v: &Value, what: &str) -> Result<u64, StreamError> {
+    v.as_u64().ok_or_else(|| corrupt(dir, what))
+}
+
+fn float_of(dir: &Path, v: &Value, what: &str) -> Result<f64, StreamError> {
+    u64_of(dir, v, what).map(f64::from_bits)
+}
+
+fn floats_of(dir: &Path, v: &Value, what: &str) -> Result<Vec<f64>, StreamError> {
+    v.as_array()
+        .ok_or_else(|| corrupt(dir, what))?
+        .iter()
+        .map(|x| float_of(dir, x, what))
+        .collect()
+}
+
+fn ints_of(dir: &Path, v: &Value, what: &str) -> Result<Vec<u64>, StreamError> {
+    v.as_array()
+        .ok_or_else(|| corrupt(dir, what))?
+        .iter()
+        .map(|x| u64_of(dir, x, what))
+        .collect()
+}
+
+/// The plan of `plan.json` or `job.json`: the grid and buffers, the options, the inputs.
+fn plan_from(v: &Value, dir: &Path) -> Result<(Plan, StreamOptions, Vec<PathBuf>), StreamError> {
+    if v["version"].as_u64() != Some(VERSION) {
+        return Err(corrupt(dir, "unknown version"));
+    }
+    let gv = &v["grid"];
+    let origin = floats_of(dir, &gv["origin"], "origin")?;
+    if origin.len() != 2 {
+        return Err(corrupt(dir, "origin"));
+    }
+    let grid = Grid {
+        xs: floats_of(dir, &gv["xs"], "xs")?,
+        ys: floats_of(dir, &gv["ys"], "ys")?,
+        m: u64_of(dir, &gv["m"], "m")? as usize,
+        tile_size: if gv["tile_size"].is_null() {
+            None
+        } else {
+            Some(float_of(dir, &gv["tile_size"], "tile_size")?)
+        },
+        origin: [origin[0], origin[1]],
+    };
+    if grid.xs.len() < 2 || grid.ys.len() < 2 || grid.m == 0 {
+        return Err(corrupt(dir, "grid"));
+    }
+    let duplicates = v["duplicates"]
+        .as_str()
+        .and_then(|name| Duplicates::ALL.iter().copied().find(|d| d.name() == name))
+        .ok_or_else(|| corrupt(dir, "duplicates"))?;
+    let max_edge = if v["max_edge"].is_null() {
+        None
+    } else {
+        Some(float_of(dir, &v["max_edge"], "max_edge")?)
+    };
+    let files = v["files"]
+        .as_array()
+        .ok_or_else(|| corrupt(dir, "files"))?
+        .iter()
+        .map(|f| {
+            f.as_str()
+                .map(PathBuf::from)
+                .ok_or_else(|| corrupt(dir, "files"))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let plan = Plan {
+        grid,
+        bucket_budget: u64_of(dir, &v["bucket_budget"], "bucket_budget")?,
+        chunk_points: u64_of(dir, &v["chunk_points"], "chunk_points")? as usize,
+    };
+    let options = StreamOptions::default()
+        .duplicates(duplicates)
+        .max_edge(max_edge)
+        .memory_limit(u64_of(dir, &v["memory_limit"], "memory_limit")?)
+        .tile_size(plan.grid.tile_size);
+    Ok((plan, options, files))
+}
+
+/// The bucketing pass's part of `job.json` or of a `part.json` (`sparse` counts).
+fn bucketed_from(
+    v: &Value,
+    dir: &Path,
+    chunks: usize,
+    sparse: bool,
+) -> Result<Bucketed, StreamError> {
+    let counts = if sparse {
+        let mut counts = vec![0u64; chunks];
+        for pair in v["counts"]
+            .as_array()
+            .ok_or_else(|| corrupt(dir, "counts"))?
+        {
+            let p = ints_of(dir, pair, "counts")?;
+            match p[..] {
+                [id, n] if (id as usize) < chunks => counts[id as usize] = n,
+                _ => return Err(corrupt(dir, "counts")),
+            }
+        }
+        counts
+    } else {
+        ints_of(dir, &v["counts"], "counts")?
+    };
+    if counts.len() != chunks {
+        return Err(corrupt(dir, "counts"));
+    }
+    let domain = if v["domain"].is_null() {
+        None
+    } else {
+        let d = floats_of(dir, &v["domain"], "domain")?;
+        if d.len() != 4 {
+            return Err(corrupt(dir, "domain"));
+        }
+        Some(Rect::new([d[0], d[1]], [d[2], d[3]]))
+    };
+    let hull = v["hull"]
+        .as_array()
+        .ok_or_else(|| corrupt(dir, "hull"))?
+        .iter()
+        .map(|p| {
+            let xy = floats_of(dir, p, "hull")?;
+            if xy.len() == 2 {
+                Ok([xy[0], xy[1]])
+            } else {
+                Err(corrupt(dir, "hull"))
+            }
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let flag = |k: &str| v[k].as_bool().ok_or_else(|| corrupt(dir, k));
+    let u = |k: &str| u64_of(dir, &v[k], k);
+    Ok(Bucketed {
+        counts,
+        domain,
+        hull: StreamingHull::from_vertices(hull),
+        crs: crs_from(&v["file_crs"]),
+        has_z: flag("has_z")?,
+        classification: flag("classification")?,
+        intensity: flag("intensity")?,
+        points: u("points")?,
+        points_in_file: u("points_in_file")?,
+        filtered_out: u("filtered_out")?,
+        peak_buffer_bytes: u("peak_buffer_bytes")?,
+        largest_file: u("largest_file")?,
+        chunk_bytes: u("chunk_bytes")?,
+        file_points: ints_of(dir, &v["file_points"], "file_points")?,
+    })
+}
+
+fn load_plan(dir: &Path) -> Result<(Plan, StreamOptions, Vec<PathBuf>), StreamError> {
+    let path = dir.join(PLAN_FILE);
+    let text = std::fs::read(&path).map_err(|e| IoError::from_io(&path, e))?;
+    let v: Value = serde_json::from_slice(&text).map_err(|_| corrupt(dir, "not JSON"))?;
+    plan_from(&v, dir)
 }
 
 /// A job read back from its folder.
@@ -216,118 +594,10 @@ fn load(dir: &Path) -> Result<Job, StreamError> {
     let path = dir.join(JOB_FILE);
     let text = std::fs::read(&path).map_err(|e| IoError::from_io(&path, e))?;
     let v: Value = serde_json::from_slice(&text).map_err(|_| corrupt(dir, "not JSON"))?;
-    if v["version"].as_u64() != Some(VERSION) {
-        return Err(corrupt(dir, "unknown version"));
-    }
-    let u = |v: &Value, what: &str| v.as_u64().ok_or_else(|| corrupt(dir, what));
-    let f = |v: &Value, what: &str| u(v, what).map(f64::from_bits);
-    let floats = |v: &Value, what: &str| -> Result<Vec<f64>, StreamError> {
-        v.as_array()
-            .ok_or_else(|| corrupt(dir, what))?
-            .iter()
-            .map(|x| f(x, what))
-            .collect()
-    };
-    let ints = |v: &Value, what: &str| -> Result<Vec<u64>, StreamError> {
-        v.as_array()
-            .ok_or_else(|| corrupt(dir, what))?
-            .iter()
-            .map(|x| u(x, what))
-            .collect()
-    };
-    let gv = &v["grid"];
-    let origin = floats(&gv["origin"], "origin")?;
-    if origin.len() != 2 {
-        return Err(corrupt(dir, "origin"));
-    }
-    let grid = Grid {
-        xs: floats(&gv["xs"], "xs")?,
-        ys: floats(&gv["ys"], "ys")?,
-        m: u(&gv["m"], "m")? as usize,
-        tile_size: if gv["tile_size"].is_null() {
-            None
-        } else {
-            Some(f(&gv["tile_size"], "tile_size")?)
-        },
-        origin: [origin[0], origin[1]],
-    };
-    if grid.xs.len() < 2 || grid.ys.len() < 2 || grid.m == 0 {
-        return Err(corrupt(dir, "grid"));
-    }
-    let counts = ints(&v["counts"], "counts")?;
-    if counts.len() != grid.chunks() {
-        return Err(corrupt(dir, "counts"));
-    }
-    let domain = if v["domain"].is_null() {
-        None
-    } else {
-        let d = floats(&v["domain"], "domain")?;
-        if d.len() != 4 {
-            return Err(corrupt(dir, "domain"));
-        }
-        Some(Rect::new([d[0], d[1]], [d[2], d[3]]))
-    };
-    let hull = v["hull"]
-        .as_array()
-        .ok_or_else(|| corrupt(dir, "hull"))?
-        .iter()
-        .map(|p| {
-            let xy = floats(p, "hull")?;
-            if xy.len() == 2 {
-                Ok([xy[0], xy[1]])
-            } else {
-                Err(corrupt(dir, "hull"))
-            }
-        })
-        .collect::<Result<Vec<_>, _>>()?;
-    let crs = match &v["crs"] {
-        Value::Null => None,
-        c => {
-            let mut crs = Crs::default();
-            crs.epsg = c["epsg"].as_u64().map(|e| e as u32);
-            crs.horizontal_epsg = c["horizontal_epsg"].as_u64().map(|e| e as u32);
-            crs.name = c["name"].as_str().map(str::to_string);
-            crs.wkt = c["wkt"].as_str().map(str::to_string);
-            Some(crs)
-        }
-    };
-    let flag = |k: &str| v[k].as_bool().ok_or_else(|| corrupt(dir, k));
-    let b = Bucketed {
-        counts,
-        domain,
-        hull: StreamingHull::from_vertices(hull),
-        crs: crs.clone(),
-        has_z: flag("has_z")?,
-        classification: flag("classification")?,
-        intensity: flag("intensity")?,
-        points: u(&v["points"], "points")?,
-        points_in_file: u(&v["points_in_file"], "points_in_file")?,
-        filtered_out: u(&v["filtered_out"], "filtered_out")?,
-        peak_buffer_bytes: u(&v["peak_buffer_bytes"], "peak_buffer_bytes")?,
-        largest_file: u(&v["largest_file"], "largest_file")?,
-        chunk_bytes: u(&v["chunk_bytes"], "chunk_bytes")?,
-        file_points: ints(&v["file_points"], "file_points")?,
-    };
-    let duplicates = v["duplicates"]
-        .as_str()
-        .and_then(|name| Duplicates::ALL.iter().copied().find(|d| d.name() == name))
-        .ok_or_else(|| corrupt(dir, "duplicates"))?;
-    let max_edge = if v["max_edge"].is_null() {
-        None
-    } else {
-        Some(f(&v["max_edge"], "max_edge")?)
-    };
-    let plan = Plan {
-        grid,
-        bucket_budget: u(&v["bucket_budget"], "bucket_budget")?,
-        chunk_points: u(&v["chunk_points"], "chunk_points")? as usize,
-    };
-    let options = StreamOptions::default()
-        .duplicates(duplicates)
-        .max_edge(max_edge)
-        .memory_limit(u(&v["memory_limit"], "memory_limit")?)
-        .tile_size(plan.grid.tile_size)
-        .crs(crs.clone());
+    let (plan, options, _) = plan_from(&v, dir)?;
+    let b = bucketed_from(&v, dir, plan.grid.chunks(), false)?;
+    let crs = crs_from(&v["crs"]);
+    let options = options.crs(crs.clone());
     Ok(Job {
         plan,
         b,

@@ -385,6 +385,7 @@ pub fn triangulate<P: AsRef<Path>>(
     };
     let bucketed = bucket::bucket(
         &paths,
+        0,
         read,
         &plan.grid,
         temp.path(),

@@ -1,6 +1,7 @@
 //! The staged job (`tingrow_stream::job`, what `tingrow.dask` runs on a cluster) against the
-//! single-process tiled run: tiles run in any order, one of them twice (a task re-run after
-//! its worker died), give byte-identical tile files and the same `tiles.json` (also on points
+//! single-process tiled run: the files' parts bucketed in any order, one of them twice, and
+//! tiles run in any order, one of them twice (tasks re-run after their worker died), give
+//! byte-identical tile files and the same `tiles.json` (also on points
 //! of one circle, where one task's window serves every tile); the job folder
 //! is gone afterwards; a bad input fails `prepare` and leaves no job folder. (The
 //! single-process tiled output is proven equal to the in-memory triangle set in
@@ -34,14 +35,17 @@ fn options(tile: f64) -> StreamOptions {
 
 fn staged(paths: &[PathBuf], tile: f64, work: &Path, out: &Path) -> Vec<TileResult> {
     let jobdir = work.join("job");
-    let prepared = job::prepare(
-        paths,
-        &ReadOptions::default(),
-        &options(tile),
-        &jobdir,
-        &tingrow::NoControl,
-    )
-    .unwrap();
+    let read = ReadOptions::default();
+    let planned = job::plan(paths, &read, &options(tile), &jobdir, &tingrow::NoControl).unwrap();
+    assert_eq!(planned.files.len(), paths.len());
+    // The files' parts in reverse order, the last one twice (a task re-run after its worker
+    // died finds its part done).
+    for k in (0..paths.len()).rev() {
+        job::bucket_part(&jobdir, k, &read, &tingrow::NoControl).unwrap();
+    }
+    job::bucket_part(&jobdir, 0, &read, &tingrow::NoControl).unwrap();
+    let prepared = job::merge(&jobdir).unwrap();
+    assert!(!jobdir.join("parts").exists(), "the parts are merged away");
     assert_eq!(prepared.files.len(), paths.len());
     assert!(prepared.tiles.len() > 3, "{prepared:?}");
     let mut results = Vec::new();
@@ -72,6 +76,18 @@ fn staged_tiles_are_the_single_process_tiles_byte_for_byte() {
         // Every window widens to the whole set: the first task grows it and writes every
         // tile; the other tasks return the results it recorded.
         ("circle", tingrow_gen::circle(3_000, 13), 0.3),
+        // Every third point again in a later file (other z): exact duplicates across files,
+        // merged under the policy in input order, which the parts must keep.
+        (
+            "duplicates across files",
+            {
+                let mut p = tingrow_gen::lidar_tile(4_000, 14);
+                let again: Vec<_> = p.iter().step_by(3).copied().collect();
+                p.extend(again);
+                p
+            },
+            300.0,
+        ),
     ] {
         let dir = tempfile::tempdir().unwrap();
         let inputs = dir.path().join("in");
