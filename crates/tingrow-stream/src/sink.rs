@@ -159,7 +159,10 @@ impl MeshSink {
         Ok(())
     }
 
-    /// Writes `out`: the header with the final counts, then both bodies; atomically.
+    /// Writes `out`: the header with the final counts, then the bodies, each body file
+    /// removed once copied (so the disk holds the output and at most the bodies not yet
+    /// copied: at 500M points 30.5 GB of output, not that plus 30.5 GB of bodies);
+    /// atomically.
     pub fn finish(self, out: &Path, layout: &Layout) -> Result<(), StreamError> {
         let MeshSink {
             vertices,
@@ -181,9 +184,10 @@ impl MeshSink {
         let header = layout.header(vertex_count, face_count, edge_count);
         tingrow_io::write_file_atomically(out, |w| {
             w.write_all(header.as_bytes())?;
-            std::io::copy(&mut File::open(&vpath)?, w)?;
-            std::io::copy(&mut File::open(&fpath)?, w)?;
-            std::io::copy(&mut File::open(&epath)?, w)?;
+            for body in [&vpath, &fpath, &epath] {
+                std::io::copy(&mut File::open(body)?, w)?;
+                std::fs::remove_file(body)?;
+            }
             Ok(())
         })?;
         Ok(())

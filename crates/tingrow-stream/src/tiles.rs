@@ -1833,6 +1833,16 @@ pub(crate) fn run(
         }
         .into());
     }
+    // The sweep is over: no window reads a chunk again. Their disk goes before the output is
+    // assembled (at 500M points the chunks are 17.5 GB beside the bodies and the PLY).
+    for id in 0..g.chunks() {
+        let path = crate::bucket::chunk_path(dir, id);
+        match std::fs::remove_file(&path) {
+            Ok(()) => {}
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+            Err(e) => return Err(tingrow_io::IoError::from_io(&path, e).into()),
+        }
+    }
     let mut outputs = Vec::new();
     match output {
         Output::Mesh(out) => {
