@@ -1051,10 +1051,13 @@ impl<'a> Sweep<'a> {
         with_extras: bool,
         region: &Rect,
     ) -> Result<Option<(Vec<Rec>, tingrow::region::RegionTriangulation, bool)>, StreamError> {
-        let mut records = Vec::new();
         let mut segments: Vec<u32> = Vec::new();
         let mut ids: Vec<usize> = window.iter().copied().collect();
         ids.sort_unstable();
+        // Sized once from the chunk counts (growing by doubling copies the window's records
+        // several times and touches twice their memory).
+        let loaded: u64 = ids.iter().map(|&id| self.b.counts[id]).sum();
+        let mut records = Vec::with_capacity(loaded as usize + self.extras.len());
         for &id in &ids {
             read_chunk(self.dir, id, &mut records)?;
         }
