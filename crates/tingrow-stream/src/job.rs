@@ -364,6 +364,8 @@ fn plan_doc(plan: &Plan, options: &StreamOptions, paths: &[PathBuf]) -> Map<Stri
         "duplicates": options.duplicates.name(),
         "max_edge": options.max_edge.map(bits),
         "memory_limit": options.memory_limit,
+        // The CRS given for the output, if any (`job.json`: the output's CRS, given or read).
+        "crs": crs_doc(options.crs.as_ref()),
     });
     match doc {
         Value::Object(m) => m,
@@ -503,7 +505,8 @@ fn plan_from(v: &Value, dir: &Path) -> Result<(Plan, StreamOptions, Vec<PathBuf>
         .duplicates(duplicates)
         .max_edge(max_edge)
         .memory_limit(u64_of(dir, &v["memory_limit"], "memory_limit")?)
-        .tile_size(plan.grid.tile_size);
+        .tile_size(plan.grid.tile_size)
+        .crs(crs_from(&v["crs"]));
     Ok((plan, options, files))
 }
 
@@ -596,8 +599,7 @@ fn load(dir: &Path) -> Result<Job, StreamError> {
     let v: Value = serde_json::from_slice(&text).map_err(|_| corrupt(dir, "not JSON"))?;
     let (plan, options, _) = plan_from(&v, dir)?;
     let b = bucketed_from(&v, dir, plan.grid.chunks(), false)?;
-    let crs = crs_from(&v["crs"]);
-    let options = options.crs(crs.clone());
+    let crs = options.crs.clone();
     Ok(Job {
         plan,
         b,

@@ -132,6 +132,7 @@ fn staged_tiles_are_the_single_process_tiles_byte_for_byte() {
             "triangles",
             "vertices",
             "tiles",
+            "crs",
         ] {
             assert_eq!(a[k], b[k], "{name}: tiles.json {k}");
         }
@@ -229,4 +230,29 @@ fn a_bad_input_fails_prepare_and_leaves_no_job() {
     )
     .unwrap_err();
     assert!(err.to_string().contains("tile size"), "{err}");
+}
+
+#[test]
+fn a_crs_given_for_the_output_reaches_the_staged_tiles() {
+    let dir = tempfile::tempdir().unwrap();
+    let paths = write_inputs(dir.path(), &tingrow_gen::lidar_tile(2_000, 15), 2);
+    let crs = tingrow_io::Crs::from_epsg(28992);
+    let options = options(500.0).crs(Some(crs.clone()));
+    let read = ReadOptions::default();
+    let jobdir = dir.path().join("job");
+    job::plan(&paths, &read, &options, &jobdir, &tingrow::NoControl).unwrap();
+    for k in 0..paths.len() {
+        job::bucket_part(&jobdir, k, &read, &tingrow::NoControl).unwrap();
+    }
+    let prepared = job::merge(&jobdir).unwrap();
+    let out = dir.path().join("out");
+    let results: Vec<TileResult> = prepared
+        .tiles
+        .iter()
+        .map(|&(c, r)| job::run_tile(&jobdir, c, r, &out).unwrap())
+        .collect();
+    let index = job::finish(&jobdir, &out, &results).unwrap();
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(index).unwrap()).unwrap();
+    assert_eq!(v["crs"]["epsg"], 28992, "{v}");
 }
