@@ -437,20 +437,26 @@ fn float_of(dir: &Path, v: &Value, what: &str) -> Result<f64, StreamError> {
     u64_of(dir, v, what).map(f64::from_bits)
 }
 
-fn floats_of(dir: &Path, v: &Value, what: &str) -> Result<Vec<f64>, StreamError> {
+/// The array `v`, each element read by `item`.
+fn array_of<T>(
+    dir: &Path,
+    v: &Value,
+    what: &str,
+    item: fn(&Path, &Value, &str) -> Result<T, StreamError>,
+) -> Result<Vec<T>, StreamError> {
     v.as_array()
         .ok_or_else(|| corrupt(dir, what))?
         .iter()
-        .map(|x| float_of(dir, x, what))
+        .map(|x| item(dir, x, what))
         .collect()
 }
 
+fn floats_of(dir: &Path, v: &Value, what: &str) -> Result<Vec<f64>, StreamError> {
+    array_of(dir, v, what, float_of)
+}
+
 fn ints_of(dir: &Path, v: &Value, what: &str) -> Result<Vec<u64>, StreamError> {
-    v.as_array()
-        .ok_or_else(|| corrupt(dir, what))?
-        .iter()
-        .map(|x| u64_of(dir, x, what))
-        .collect()
+    array_of(dir, v, what, u64_of)
 }
 
 /// The plan of `plan.json` or `job.json`: the grid and buffers, the options, the inputs.
