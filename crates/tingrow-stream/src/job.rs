@@ -50,7 +50,7 @@ const CHUNKS: &str = "chunks";
 /// The layout version of `job.json`.
 const VERSION: u64 = 1;
 
-/// What [`prepare`] found: the tiles that hold points, and the inputs.
+/// What [`merge`] (and so [`prepare`]) found: the tiles that hold points, and the inputs.
 #[derive(Clone, Debug)]
 pub struct Prepared {
     /// `(col, row)` of every tile with points, in sweep order.
