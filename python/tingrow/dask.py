@@ -92,6 +92,17 @@ def _absolute(sources) -> list:
     return out
 
 
+def _results(client, futures) -> list:
+    """The futures' results as they complete; the first error cancels the others and is raised."""
+    from dask.distributed import as_completed
+
+    try:
+        return [future.result() for future in as_completed(futures)]
+    except BaseException:
+        client.cancel(futures)
+        raise
+
+
 def triangulate(
     sources,
     *,
@@ -139,7 +150,7 @@ def triangulate(
     if not (size > 0 and size != float("inf")):
         raise ValueError(f"tile_size must be a positive length, got {tile_size!r}")
     try:
-        from dask.distributed import as_completed, get_client
+        from dask.distributed import get_client
     except ImportError as e:  # pragma: no cover - the extra is installed in the tests
         raise ImportError("tingrow.dask needs dask[distributed]: pip install 'tingrow[dask]'") from e
     if client is None:
@@ -174,12 +185,7 @@ def triangulate(
             )
             for k in range(len(planned["files"]))
         ]
-        try:
-            for future in as_completed(parts):
-                future.result()
-        except BaseException:
-            client.cancel(parts)
-            raise
+        _results(client, parts)
         prepared = client.submit(_core._stream_merge, job, key=f"tingrow-merge-{token}", pure=False).result()
         futures = [
             client.submit(
@@ -194,13 +200,7 @@ def triangulate(
             )
             for col, row in prepared["tiles"]
         ]
-        results = []
-        try:
-            for future in as_completed(futures):
-                results.append(future.result())
-        except BaseException:
-            client.cancel(futures)
-            raise
+        results = _results(client, futures)
         index = client.submit(
             _core._stream_finish, job, out, results, key=f"tingrow-finish-{token}", pure=False
         ).result()

@@ -267,9 +267,7 @@ pub fn merge(dir: &Path) -> Result<Prepared, StreamError> {
     for (k, path) in files.iter().enumerate() {
         let part_dir = parts.join(k.to_string());
         let file = part_dir.join(PART_FILE);
-        let text = std::fs::read(&file).map_err(|e| IoError::from_io(&file, e))?;
-        let v: Value =
-            serde_json::from_slice(&text).map_err(|_| corrupt(dir, "a part is not JSON"))?;
+        let v = read_json(dir, &file, "a part is not JSON")?;
         let part = bucketed_from(&v, dir, g.chunks(), true)?;
         for (c, n) in b.counts.iter_mut().zip(&part.counts) {
             *c += n;
@@ -367,10 +365,7 @@ fn plan_doc(plan: &Plan, options: &StreamOptions, paths: &[PathBuf]) -> Map<Stri
         // The CRS given for the output, if any (`job.json`: the output's CRS, given or read).
         "crs": crs_doc(options.crs.as_ref()),
     });
-    match doc {
-        Value::Object(m) => m,
-        _ => unreachable!("a JSON object"),
-    }
+    object(doc)
 }
 
 /// What a bucketing pass learnt, for `job.json` (`sparse`: for a part, only the chunks it
@@ -403,6 +398,11 @@ fn bucketed_doc(b: &Bucketed, sparse: bool) -> Map<String, Value> {
         "chunk_bytes": b.chunk_bytes,
         "file_points": b.file_points,
     });
+    object(doc)
+}
+
+/// The fields of a JSON object made with `json!({...})`.
+fn object(doc: Value) -> Map<String, Value> {
     match doc {
         Value::Object(m) => m,
         _ => unreachable!("a JSON object"),
@@ -584,11 +584,14 @@ fn bucketed_from(
     })
 }
 
+/// A JSON file of the job folder `dir` (`what` says what is wrong when it is not JSON).
+fn read_json(dir: &Path, path: &Path, what: &str) -> Result<Value, StreamError> {
+    let text = std::fs::read(path).map_err(|e| IoError::from_io(path, e))?;
+    serde_json::from_slice(&text).map_err(|_| corrupt(dir, what))
+}
+
 fn load_plan(dir: &Path) -> Result<(Plan, StreamOptions, Vec<PathBuf>), StreamError> {
-    let path = dir.join(PLAN_FILE);
-    let text = std::fs::read(&path).map_err(|e| IoError::from_io(&path, e))?;
-    let v: Value = serde_json::from_slice(&text).map_err(|_| corrupt(dir, "not JSON"))?;
-    plan_from(&v, dir)
+    plan_from(&read_json(dir, &dir.join(PLAN_FILE), "not JSON")?, dir)
 }
 
 /// A job read back from its folder.
@@ -600,9 +603,7 @@ struct Job {
 }
 
 fn load(dir: &Path) -> Result<Job, StreamError> {
-    let path = dir.join(JOB_FILE);
-    let text = std::fs::read(&path).map_err(|e| IoError::from_io(&path, e))?;
-    let v: Value = serde_json::from_slice(&text).map_err(|_| corrupt(dir, "not JSON"))?;
+    let v = read_json(dir, &dir.join(JOB_FILE), "not JSON")?;
     let (plan, options, _) = plan_from(&v, dir)?;
     let b = bucketed_from(&v, dir, plan.grid.chunks(), false)?;
     let crs = options.crs.clone();
