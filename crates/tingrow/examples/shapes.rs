@@ -1,6 +1,12 @@
 //! Time and search counters of the production engine on every named family
 //! (`tingrow_gen::shapes::FAMILIES`), one thread, each result validated exactly:
 //! `cargo run --release --example shapes -- N [family,...] [reps]`.
+//!
+//! Examples are built with the test suite's `self-check` feature, so every `build` here also
+//! validates its result exactly before returning: the times include that validation. The
+//! counters (and the engine's bytes a point, `engine_bytes`) are the engine's own. For the
+//! engine's time use `bash bench/run.sh --shapes N`; for instructions, callgrind on the CLI
+//! (`tingrow triangulate F --threads 1`) with `--toggle-collect='tingrow::pipeline::*'`.
 use std::time::Instant;
 
 fn main() {
@@ -35,7 +41,7 @@ fn main() {
         let s = &tri.stats;
         let per_tri = |v: u64| v as f64 / s.triangles.max(1) as f64;
         println!(
-            "{name:>17} n={:>8}: {:>9.0} ns/pt  evals/tri {:>7.2}  cells/tri {:>7.2}  bounded/tri {:>7.2}  rounds/search {:>5.2}  exact {:>6.2}%  valid {valid}",
+            "{name:>17} n={:>8}: {:>9.0} ns/pt  evals/tri {:>7.2}  cells/tri {:>7.2}  bounded/tri {:>7.2}  rounds/search {:>5.2}  exact {:>6.2}%  engine {:>5.1} B/pt  valid {valid}",
             pts.len(),
             times[times.len() / 2] * 1e9 / pts.len() as f64,
             per_tri(s.points_evaluated),
@@ -43,6 +49,7 @@ fn main() {
             per_tri(s.cells_bounded),
             s.search_rounds as f64 / s.searches.max(1) as f64,
             100.0 * s.exact_share(),
+            s.engine_bytes as f64 / pts.len() as f64,
         );
     }
 }
