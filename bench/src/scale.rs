@@ -6,7 +6,7 @@
 //!    and two threads with several tile counts (the order rotates every round), medians; every
 //!    run's triangle set is compared with the single-threaded one (fingerprint), which is
 //!    itself checked with `tingrow::check_flat`. The tile counts that 16 and 64 cores would use
-//!    (4 tiles per thread) are measured on two threads and feed the model of [`crate::scale_report`].
+//!    (16 tiles per thread) are measured on two threads and feed the model of [`crate::scale_report`].
 //! 2. **Memory of the multi-core engine**, from outside: the same 4M points in fresh child
 //!    processes, one and two threads ([`crate::measure`]: peak RSS minus RSS after loading).
 //! 3. **Size**: 1M-point sets (uniform and LiDAR-like) in child processes, several
@@ -99,20 +99,21 @@ impl ScaleArgs {
 
 /// The two-thread settings of the speed-up part: tiles per thread, and whether it is one of
 /// the main settings (repeated `reps` times) or of the sweep (`sweep_reps`).
-const TILE_SETTINGS: [(usize, bool); 8] = [
+const TILE_SETTINGS: [(usize, bool); 9] = [
+    (16, true),
     (4, true),
     (1, true),
-    (2, true),
+    (2, false),
     (8, false),
-    (16, false),
     (32, false),
     (64, false),
     (128, false),
+    (512, false),
 ];
-const QUICK_TILE_SETTINGS: [(usize, bool); 3] = [(4, true), (1, true), (32, false)];
+const QUICK_TILE_SETTINGS: [(usize, bool); 3] = [(16, true), (1, true), (128, false)];
 
 /// The default tiles per thread of the engine (what the model's cores would use).
-pub const DEFAULT_TILES_PER_THREAD: usize = 4;
+pub const DEFAULT_TILES_PER_THREAD: usize = 16;
 
 /// Runs of one setting of the speed-up part.
 #[derive(Debug, Clone)]

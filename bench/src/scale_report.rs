@@ -229,8 +229,8 @@ fn model(sp: &crate::scale::Speedup) -> Vec<ModelRow> {
     let s2 = med(&two.runs, Run::serial) / t1;
     let mut rows = Vec::new();
     for p in MODEL_CORES {
-        // p cores with the default 4 tiles per thread use 4p tiles: measured as 2 threads with 2p
-        // tiles per thread.
+        // p cores with the default k tiles per thread use kp tiles: measured as 2 threads with
+        // kp/2 tiles per thread.
         let Some(c) = config(sp, 2, DEFAULT_TILES_PER_THREAD * p / 2) else {
             continue;
         };
@@ -786,17 +786,18 @@ fn speedup_section(s: &mut String, rec: &Record, sp: &crate::scale::Speedup) {
     let rows = model(sp);
     if let (Some(two), false) = (default_two(sp), rows.is_empty()) {
         let s2 = med(&two.runs, Run::serial) / t1;
+        let k = DEFAULT_TILES_PER_THREAD;
         let _ = writeln!(s, "#### Model for more cores\n");
         let _ = writeln!(
             s,
-            "With `p` cores and the default {DEFAULT_TILES_PER_THREAD} tiles per thread the engine makes `4p` tiles. \
+            "With `p` cores and the default {DEFAULT_TILES_PER_THREAD} tiles per thread the engine makes `{k}p` tiles. \
              Each tile count was measured above on two threads, so the split's costs at that count — halo \
-             redundancy `h(4p)`, final-pass share `φ(4p)` and the serial seconds of stitching `St(4p)` and of the \
-             final pass `F(4p)` — are measured, not guessed; only the division of the tile work by `p` is modelled:\n"
+             redundancy `h({k}p)`, final-pass share `φ({k}p)` and the serial seconds of stitching `St({k}p)` and of the \
+             final pass `F({k}p)` — are measured, not guessed; only the division of the tile work by `p` is modelled:\n"
         );
         let _ = writeln!(
             s,
-            "    T(p) = S0 + St(4p) + F(4p) + W(4p) / p,    speed-up(p) = T1 / T(p)\n"
+            "    T(p) = S0 + St({k}p) + F({k}p) + W({k}p) / p,    speed-up(p) = T1 / T(p)\n"
         );
         let _ = writeln!(
             s,

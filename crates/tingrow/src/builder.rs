@@ -69,8 +69,11 @@ impl<'c> TriangulationBuilder<'c> {
         self
     }
 
-    /// Tiles per thread of the multi-core engine (default 4; more tiles balance load better and
-    /// leave more triangles to the final serial pass). Mostly for tests and benchmarks.
+    /// Tiles per thread of the multi-core engine (default 16). More tiles balance the load
+    /// better and hold less memory (each worker holds about one tile's arrays: at 4M uniform
+    /// points on two threads the peak is about 83 B/pt with 16, 91–97 with 4), and leave
+    /// more triangles to the final serial pass and more halo points to load twice. Mostly for
+    /// tests and benchmarks.
     pub fn tiles_per_thread(mut self, tiles: usize) -> Self {
         self.options.tiles_per_thread = tiles.max(1);
         self

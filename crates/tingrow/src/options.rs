@@ -236,7 +236,7 @@ impl Default for RunOptions<'_> {
             algorithm: Algorithm::Growth,
             duplicates: Duplicates::First,
             threads: 1,
-            tiles_per_thread: 4,
+            tiles_per_thread: 16,
             halo: 6.0,
             control: &NoControl,
             constraints: &[],

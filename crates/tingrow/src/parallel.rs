@@ -162,8 +162,9 @@ struct Merge {
     error: Option<Error>,
     /// Tile seconds: preparation, growth, keeping, hand-over.
     seconds: [f64; 4],
-    /// Emptied output arrays of committed tiles, for the workers to reuse (at most
-    /// `spare_max`, one per worker: more would only hold memory).
+    /// Emptied output arrays of committed tiles (a tile's own triangle and half-edge arrays,
+    /// compacted to what it kept), for the workers' next tiles (at most `spare_max`, one per
+    /// worker: more would only hold memory).
     spare: Vec<(Vec<u32>, Vec<u32>)>,
     spare_max: usize,
 }
@@ -221,13 +222,12 @@ impl Merge {
 struct TileBuffers {
     ids: Vec<u32>,
     coords: Vec<Point>,
-    /// Scratch of the tile's index build, then the tile engine's output triangles.
+    /// Scratch of the tile's index build, then the tile engine's output triangles; handed
+    /// over as the tile's kept triangles and their twins (compacted in place), and replaced by
+    /// the arrays of a committed tile.
     triangles: Vec<u32>,
     halfedges: Vec<u32>,
     slot: Vec<u32>,
-    /// Output arrays of a committed tile, for the next tile's kept triangles and twins.
-    kept: Vec<u32>,
-    twins: Vec<u32>,
 }
 
 /// What one tile produced.
@@ -304,8 +304,13 @@ pub(crate) fn triangulate(
         loaded,
         made,
         seconds,
+        spare,
+        open,
         ..
     } = merged;
+    // Freed before the final pass allocates its own arrays (a partly moved value would keep
+    // them to the end of the call).
+    drop((spare, open));
     [
         stats.tile_prep_seconds,
         stats.tile_growth_seconds,
@@ -460,8 +465,10 @@ impl TileContext<'_> {
             }
             m.waiting.insert(t, out);
             m.commit_ready();
-            if let Some((kept, twins)) = m.spare.pop() {
-                (buffers.kept, buffers.twins) = (kept, twins);
+            if buffers.triangles.capacity() == 0 {
+                if let Some((triangles, halfedges)) = m.spare.pop() {
+                    (buffers.triangles, buffers.halfedges) = (triangles, halfedges);
+                }
             }
             m.seconds[3] += handover.elapsed().as_secs_f64();
         }
@@ -515,15 +522,11 @@ impl TileContext<'_> {
             out.over_budget = mesh.over_budget;
             if mesh.over_budget {
                 // An incomplete mesh: its triangles may not be final. The run gives way.
-                out.kept = std::mem::take(&mut buffers.kept);
-                out.kept.clear();
-                out.twins = std::mem::take(&mut buffers.twins);
-                out.twins.clear();
+                (buffers.triangles, buffers.halfedges) = (mesh.triangles, mesh.halfedges);
             } else {
                 out.made = mesh.triangles.len() / 3;
-                (out.kept, out.twins) = self.keep(t, &loaded_box, &coords, &ids, &mesh, buffers);
+                (out.kept, out.twins) = self.keep(t, &loaded_box, &coords, &ids, mesh, buffers);
             }
-            (buffers.triangles, buffers.halfedges) = (mesh.triangles, mesh.halfedges);
         }
         (buffers.ids, buffers.coords) = (ids, coords);
         out.seconds = [
@@ -535,25 +538,35 @@ impl TileContext<'_> {
     }
 
     /// The final triangles of tile `t`'s mesh that it owns, in global working ids, and their
-    /// twins among themselves.
+    /// twins among themselves: the mesh's own two arrays, compacted in place (kept triangle
+    /// `k` is at most local triangle `t ≥ k`, so each write lands where nothing is read any
+    /// more), so the tile needs no second pair of arrays.
     fn keep(
         &self,
         t: usize,
         loaded_box: &Rect,
         coords: &[Point],
         ids: &[u32],
-        mesh: &TileMesh,
+        mesh: TileMesh,
         buffers: &mut TileBuffers,
     ) -> (Vec<u32>, Vec<u32>) {
-        let made = mesh.triangles.len() / 3;
+        let TileMesh {
+            triangles: mut kept,
+            halfedges: mut twins,
+            ..
+        } = mesh;
+        let made = kept.len() / 3;
         // Kept triangles, renumbered densely; `slot[t]` is the new number of local triangle t.
         let mut slot = std::mem::take(&mut buffers.slot);
         slot.clear();
         slot.resize(made, NONE);
-        let mut kept = std::mem::take(&mut buffers.kept);
-        kept.clear();
-        kept.reserve(3 * made);
-        for (t_local, tri) in mesh.triangles.chunks_exact(3).enumerate() {
+        let mut count = 0usize;
+        for t_local in 0..made {
+            let tri = [
+                kept[3 * t_local],
+                kept[3 * t_local + 1],
+                kept[3 * t_local + 2],
+            ];
             let (a, b, c) = (
                 coords[tri[0] as usize],
                 coords[tri[1] as usize],
@@ -569,24 +582,35 @@ impl TileContext<'_> {
                 continue;
             }
             if final_triangle(a, b, c, loaded_box, &self.domain) {
-                slot[t_local] = (kept.len() / 3) as u32;
-                kept.extend(tri.iter().map(|&v| ids[v as usize]));
+                slot[t_local] = count as u32;
+                for k in 0..3 {
+                    kept[3 * count + k] = ids[tri[k] as usize];
+                }
+                count += 1;
             }
         }
-        let mut twins = std::mem::take(&mut buffers.twins);
-        twins.clear();
-        twins.resize(kept.len(), NONE);
-        for (t_local, &new) in slot.iter().enumerate() {
+        kept.truncate(3 * count);
+        // The same order for the twins: new ≤ t_local, and the three half-edges of t_local are
+        // read before the slots 3·new.. are written.
+        for t_local in 0..made {
+            let new = slot[t_local];
             if new == NONE {
                 continue;
             }
-            for k in 0..3 {
-                let f = mesh.halfedges[3 * t_local + k];
-                if f != NONE && slot[(f / 3) as usize] != NONE {
-                    twins[(3 * new) as usize + k] = 3 * slot[(f / 3) as usize] + f % 3;
-                }
+            let f3 = [
+                twins[3 * t_local],
+                twins[3 * t_local + 1],
+                twins[3 * t_local + 2],
+            ];
+            for (k, f) in f3.into_iter().enumerate() {
+                twins[(3 * new) as usize + k] = if f != NONE && slot[(f / 3) as usize] != NONE {
+                    3 * slot[(f / 3) as usize] + f % 3
+                } else {
+                    NONE
+                };
             }
         }
+        twins.truncate(3 * count);
         buffers.slot = slot;
         (kept, twins)
     }
