@@ -123,8 +123,9 @@ pub fn bucket<'py>(
 }
 
 /// `_core._stream_merge(job)`: joins the job's bucketed parts (`tingrow_stream::job::merge`);
-/// returns a dict with `tiles` (list of `(col, row)` with points), `files`, `file_points`,
-/// `points`, `columns`, `rows`.
+/// returns a dict with `tiles` (list of `(col, row)` with points), `tile_points` and
+/// `outline_chunks` (one a tile: its points, and its first window's chunks at the data's
+/// outline, `job::Prepared`), `files`, `file_points`, `points`, `columns`, `rows`.
 #[pyfunction]
 #[pyo3(name = "_stream_merge")]
 pub fn merge(py: Python<'_>, job: PathBuf) -> PyResult<Bound<'_, PyDict>> {
@@ -133,6 +134,8 @@ pub fn merge(py: Python<'_>, job: PathBuf) -> PyResult<Bound<'_, PyDict>> {
         .map_err(|e| stream_error(py, &e))?;
     let d = PyDict::new(py);
     d.set_item("tiles", PyList::new(py, &prepared.tiles)?)?;
+    d.set_item("tile_points", prepared.tile_points)?;
+    d.set_item("outline_chunks", prepared.outline_chunks)?;
     d.set_item("files", path_strings(&prepared.files))?;
     d.set_item("file_points", prepared.file_points)?;
     d.set_item("points", prepared.points)?;

@@ -184,3 +184,63 @@ def test_bad_input_fails_the_job_and_leaves_nothing(client, laz_tiles, tmp_path)
         with pytest.raises(ValueError, match=match):
             tingrow.dask.triangulate([laz_tiles / "0_0.laz"], out=out, client=client, **bad_option)
     assert os.listdir(out) == []
+
+
+def test_tiles_at_the_outline_are_submitted_first(client, tmp_path):
+    """The tile tasks' order: the estimate's inputs from the merged job for a known layout (a
+    4 × 4 grid of tiles with the top right one missing: a concave corner), the tiles ranked
+    by ``tile_points × (1 + outline_chunks)``, and the tasks carrying those priorities on the
+    workers; the result is still the in-memory triangle set."""
+    from tingrow import _core
+
+    rng = np.random.default_rng(21)
+    xy = rng.random((260_000, 2)) * 100
+    xy = xy[~((xy[:, 0] >= 75) & (xy[:, 1] >= 75))][:180_000]
+    path = tmp_path / "notch.csv"
+    np.savetxt(path, np.column_stack([np.round(xy, 3), np.round(xy[:, 0] * 0.01, 2)]),
+               delimiter=",", header="x,y,z", comments="", fmt="%.17g")
+    job = str(tmp_path / "job")
+    _core._stream_plan([str(path)], job, 25.0)
+    _core._stream_bucket(job, 0)
+    prepared = _core._stream_merge(job)
+    _core._stream_remove(job)
+    tiles = [tuple(t) for t in prepared["tiles"]]
+    assert sorted(tiles) == sorted((c, r) for c in range(4) for r in range(4) if (c, r) != (3, 3))
+    assert sum(prepared["tile_points"]) == prepared["points"] == len(xy)
+    at = dict(zip(tiles, prepared["outline_chunks"]))
+    side = at[(1, 0)]  # a ring side beyond the grid: m + 2 chunks
+    assert side >= 3
+    assert [at[t] for t in [(1, 1), (2, 1), (1, 2)]] == [0, 0, 0]  # rings inside the data
+    assert at[(2, 2)] == 1  # its ring's corner chunk is the missing tile's
+    assert [at[t] for t in [(2, 0), (0, 1), (0, 2), (3, 1), (1, 3)]] == [side] * 5
+    assert [at[t] for t in [(0, 0), (3, 0), (0, 3)]] == [2 * side - 1] * 3  # corners
+    # Beside the missing tile: one side beyond the grid, and m chunks of it in the ring.
+    assert [at[t] for t in [(3, 2), (2, 3)]] == [2 * side - 2] * 2
+    order = tingrow.dask._tile_order(prepared)
+    estimate = {t: n * (1 + k) for t, n, k in zip(tiles, prepared["tile_points"], prepared["outline_chunks"])}
+    assert [estimate[t] for t in order] == sorted(estimate.values(), reverse=True)
+    assert set(order[-3:]) == {(1, 1), (2, 1), (1, 2)} and order[-4] == (2, 2)
+
+    class Priorities(distributed.WorkerPlugin):
+        """Records the priority each tile task carries when it starts on a worker."""
+
+        def setup(self, worker):
+            self.worker, self.seen = worker, {}
+
+        def transition(self, key, start, finish, **kwargs):
+            if finish == "executing" and "tingrow-tile" in str(key):
+                self.seen[str(key)] = self.worker.state.tasks[key].priority[0]
+
+    client.register_plugin(Priorities(), name="tingrow-priorities")
+    try:
+        result = tingrow.dask.triangulate(path, out=tmp_path / "tin", tile_size=25, client=client)
+        seen = {}
+        for d in client.run(lambda dask_worker: dask_worker.plugins["tingrow-priorities"].seen).values():
+            seen.update(d)
+    finally:
+        client.unregister_worker_plugin("tingrow-priorities")
+    # Dask runs the highest priority first and stores it negated.
+    want = {f"{c}-{r}": len(order) - rank for rank, (c, r) in enumerate(order)}
+    got = {"-".join(k.split("-")[2:4]): -p for k, p in seen.items()}
+    assert got == want
+    assert_same_as_in_memory(result, [path])

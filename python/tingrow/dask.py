@@ -14,7 +14,14 @@ tiled mode (``tingrow triangulate --tile-size S -o DIR/``) with its stages as Da
    point of the tile is final (no triangle dropped: the widening is the finishing step); its
    owned triangles (those whose lexicographically smallest vertex lies in it) are written to
    ``out/{col}_{row}.ply`` by renaming a complete temporary file, so a task re-run after its
-   worker died leaves one whole file — no duplicate, no gap;
+   worker died leaves one whole file — no duplicate, no gap. The costly tasks go first
+   (longest first, so that no long task is left running alone at the end): the tasks are
+   submitted, with descending Dask ``priority``, in the order of the estimate
+   ``tile_points × (1 + outline_chunks)`` that the merging task returns for each tile — its
+   points, weighted by the chunks of its first window (the tile and one ring of chunks) at
+   the data's outline: beyond the points' bounding box, empty, or holding under 1/16 of the
+   tile's mean chunk count. Near a concave outline or a hole the triangles are far larger
+   than a chunk and the window widens;
 3. **finish** (one task): ``out/tiles.json``, and the job folder is removed.
 
 ``out`` must be a folder every worker can see (a shared file system; on one machine any
@@ -90,6 +97,17 @@ def _absolute(sources) -> list:
     if not out:
         raise ValueError("sources: give a file, a folder, a pattern or a non-empty list of them")
     return out
+
+
+def _tile_order(prepared) -> list:
+    """The tiles of a merged job (the dict ``_core._stream_merge`` returns: ``tiles``,
+    ``tile_points``, ``outline_chunks``), costliest first by the estimate
+    ``tile_points × (1 + outline_chunks)``; equal estimates keep the sweep order (row by row).
+    The estimate ranks tasks, it is not a time: a tile whose window meets the outline may
+    widen it once or several times, which the chunk counts cannot tell."""
+    tiles = [tuple(t) for t in prepared["tiles"]]
+    estimate = [n * (1 + k) for n, k in zip(prepared["tile_points"], prepared["outline_chunks"])]
+    return [tiles[i] for i in sorted(range(len(tiles)), key=lambda i: -estimate[i])]
 
 
 def _results(client, futures) -> list:
@@ -187,6 +205,9 @@ def triangulate(
         ]
         _results(client, parts)
         prepared = client.submit(_core._stream_merge, job, key=f"tingrow-merge-{token}", pure=False).result()
+        # Costliest first: submitted in that order (the first tasks reach idle workers before
+        # the rest arrive) and with that priority (the scheduler's queue and each worker's).
+        order = _tile_order(prepared)
         futures = [
             client.submit(
                 _core._stream_tile,
@@ -197,8 +218,9 @@ def triangulate(
                 key=f"tingrow-tile-{col}-{row}-{token}",
                 retries=retries,
                 pure=False,
+                priority=len(order) - rank,
             )
-            for col, row in prepared["tiles"]
+            for rank, (col, row) in enumerate(order)
         ]
         results = _results(client, futures)
         index = client.submit(

@@ -19,6 +19,11 @@ pub(crate) fn below(v: f64) -> f64 {
     f64::from_bits(if v > 0.0 { bits - 1 } else { bits + 1 })
 }
 
+/// A chunk holding less than `1 / OUTLINE_SPARSE` of its tile's mean chunk count is at the
+/// data's outline ([`Grid::outline_chunks`]): a density 16 times lower, point spacing 4 times
+/// wider.
+pub(crate) const OUTLINE_SPARSE: u64 = 16;
+
 #[derive(Clone, Debug)]
 pub(crate) struct Grid {
     pub xs: Vec<f64>,
@@ -117,6 +122,43 @@ impl Grid {
             .sum()
     }
 
+    /// The chunk columns and rows of tile `(tx, ty)` and one ring of chunks around it, within
+    /// the grid: the rectangle of the tile's first window.
+    pub fn tile_and_ring(&self, tx: usize, ty: usize) -> ((usize, usize), (usize, usize)) {
+        let m = self.m;
+        let x = (
+            (tx * m).saturating_sub(1),
+            ((tx + 1) * m + 1).min(self.nx()),
+        );
+        let y = (
+            (ty * m).saturating_sub(1),
+            ((ty + 1) * m + 1).min(self.ny()),
+        );
+        (x, y)
+    }
+
+    /// The chunks of tile `(tx, ty)`'s first window at the data's outline, from the chunk
+    /// counts `counts`: of the `(m + 2)²` chunks of the tile and its ring, those beyond the grid
+    /// (outside the points' bounding box) and those holding less than
+    /// `1 / OUTLINE_SPARSE` of the tile's mean chunk count (empty ones included). A
+    /// concave outline or a hole there leaves triangles far larger than a chunk, whose disks
+    /// leave the window: such tiles are the ones whose windows widen. Zero for a tile without
+    /// points.
+    pub fn outline_chunks(&self, counts: &[u64], tx: usize, ty: usize) -> u64 {
+        let own = self.tile_points(counts, tx, ty);
+        if own == 0 {
+            return 0;
+        }
+        let (x, y) = self.tile_and_ring(tx, ty);
+        let inside = (x.1 - x.0) * (y.1 - y.0);
+        let chunks = (self.m * self.m) as u64;
+        let sparse = (y.0..y.1)
+            .flat_map(|cy| (x.0..x.1).map(move |cx| (cx, cy)))
+            .filter(|&(cx, cy)| counts[self.chunk_id(cx, cy)] * OUTLINE_SPARSE * chunks < own)
+            .count();
+        ((self.m + 2) * (self.m + 2) - inside + sparse) as u64
+    }
+
     /// The chunk column and row of `p`.
     pub fn chunk_of(&self, p: [f64; 2]) -> (usize, usize) {
         let find = |e: &[f64], v: f64| e[1..e.len() - 1].partition_point(|&b| b <= v);
@@ -191,6 +233,34 @@ mod tests {
             }
             assert!(cy < g.ny());
         }
+    }
+
+    #[test]
+    fn outline_chunks_count_the_rim_the_empty_and_the_sparse_chunks_of_a_first_window() {
+        // 3 × 3 tiles of 2 × 2 chunks (6 × 6 chunks), 100 points a chunk, except: the chunks
+        // of tile (2, 2) are empty (a notch in the top right corner) and chunk (2, 3) holds 3.
+        let g = Grid::new([0.0, 0.0, 5.9, 5.9], 3600, 100, 2, Some(2.0));
+        assert_eq!((g.nx(), g.ny(), g.tiles()), (6, 6, (3, 3)));
+        let mut counts = vec![100u64; 36];
+        for (cx, cy) in [(4, 4), (5, 4), (4, 5), (5, 5)] {
+            counts[g.chunk_id(cx, cy)] = 0;
+        }
+        counts[g.chunk_id(2, 3)] = 3;
+        assert_eq!(g.tile_and_ring(1, 1), ((1, 5), (1, 5)));
+        assert_eq!(g.tile_and_ring(0, 0), ((0, 3), (0, 3)));
+        // The middle tile: its ring meets the notch at chunk (4, 4); its own chunk (2, 3) holds
+        // 3 points, under 1/16 of its mean 75.75.
+        assert_eq!(g.outline_chunks(&counts, 1, 1), 2);
+        // A corner tile: 16 chunks of which 7 beyond the grid; nothing sparse.
+        assert_eq!(g.outline_chunks(&counts, 0, 0), 7);
+        // Beside the notch, at the grid's right edge: 4 beyond the grid, the notch's (4, 4) and
+        // (5, 4) in its ring.
+        assert_eq!(g.outline_chunks(&counts, 2, 1), 6);
+        // Tile (1, 2): 4 beyond the top edge; the ring's (4, 4) and (4, 5) empty, and its
+        // (2, 3) with 3 points, under 1/16 of the tile's mean 100.
+        assert_eq!(g.outline_chunks(&counts, 1, 2), 7);
+        // No points, no estimate.
+        assert_eq!(g.outline_chunks(&counts, 2, 2), 0);
     }
 
     #[test]

@@ -50,11 +50,19 @@ const CHUNKS: &str = "chunks";
 /// The layout version of `job.json`.
 const VERSION: u64 = 1;
 
-/// What [`merge`] (and so [`prepare`]) found: the tiles that hold points, and the inputs.
+/// What [`merge`] (and so [`prepare`]) found: the tiles that hold points, what their tasks may
+/// cost, and the inputs.
 #[derive(Clone, Debug)]
 pub struct Prepared {
     /// `(col, row)` of every tile with points, in sweep order.
     pub tiles: Vec<(usize, usize)>,
+    /// For each of `tiles`, from the chunk counts: the points it holds, and the chunks of its
+    /// first window (the tile and one ring) at the data's outline: beyond the grid, empty, or
+    /// holding under 1/16 of the tile's mean chunk count. Near a concave outline or a hole the
+    /// triangles are far larger than a chunk and the window widens, so a scheduler can start
+    /// those tiles first (`tingrow.dask`).
+    pub tile_points: Vec<u64>,
+    pub outline_chunks: Vec<u64>,
     /// The input files, in the order read (folders and patterns expanded).
     pub files: Vec<PathBuf>,
     /// Points read from each file.
@@ -325,16 +333,21 @@ pub fn merge(dir: &Path) -> Result<Prepared, StreamError> {
         serde_json::to_writer(&mut *w, &Value::Object(doc)).map_err(std::io::Error::other)
     })?;
     let (columns, rows) = g.tiles();
-    let mut tiles = Vec::new();
+    let (mut tiles, mut tile_points, mut outline_chunks) = (Vec::new(), Vec::new(), Vec::new());
     for ty in 0..rows {
         for tx in 0..columns {
-            if g.tile_points(&b.counts, tx, ty) > 0 {
+            let own = g.tile_points(&b.counts, tx, ty);
+            if own > 0 {
                 tiles.push((tx, ty));
+                tile_points.push(own);
+                outline_chunks.push(g.outline_chunks(&b.counts, tx, ty));
             }
         }
     }
     Ok(Prepared {
         tiles,
+        tile_points,
+        outline_chunks,
         files,
         file_points: b.file_points.clone(),
         points: b.points,

@@ -693,8 +693,7 @@ impl<'a> Sweep<'a> {
         self.kept = None;
         self.peek.clear();
         // The tile and one ring of chunks: always loaded, the rectangle given to `region`.
-        let rx = (cx.0.saturating_sub(1), (cx.1 + 1).min(g.nx()));
-        let ry = (cy.0.saturating_sub(1), (cy.1 + 1).min(g.ny()));
+        let (rx, ry) = g.tile_and_ring(tx, ty);
         let mut window: FxHashSet<usize> = FxHashSet::default();
         add_rect(&mut window, rx, ry, g, &self.b.counts);
         let mut more: Vec<usize> = Vec::new();
@@ -1200,8 +1199,7 @@ impl<'a> Sweep<'a> {
         // what it needs: one at the window's edge fails for want of its ring, and widening
         // the window for it would grow it over tiles that need no more than their own.
         let mut scratch = Need::default();
-        let rx = ((tx * m).saturating_sub(1), ((tx + 1) * m + 1).min(g.nx()));
-        let ry = ((ty * m).saturating_sub(1), ((ty + 1) * m + 1).min(g.ny()));
+        let (rx, ry) = g.tile_and_ring(tx, ty);
         let inside = (ry.0..ry.1).all(|cy| {
             (rx.0..rx.1).all(|cx| {
                 let id = g.chunk_id(cx, cy);

@@ -48,6 +48,11 @@ fn staged(paths: &[PathBuf], tile: f64, work: &Path, out: &Path) -> Vec<TileResu
     assert!(!jobdir.join("parts").exists(), "the parts are merged away");
     assert_eq!(prepared.files.len(), paths.len());
     assert!(prepared.tiles.len() > 3, "{prepared:?}");
+    // Each tile's points, for the scheduler's estimate: every point in exactly one tile.
+    assert_eq!(prepared.tile_points.len(), prepared.tiles.len());
+    assert_eq!(prepared.outline_chunks.len(), prepared.tiles.len());
+    assert!(prepared.tile_points.iter().all(|&n| n > 0));
+    assert_eq!(prepared.tile_points.iter().sum::<u64>(), prepared.points);
     let mut results = Vec::new();
     // Reverse sweep order, and the first tile once more at the end (a re-run).
     for &(c, r) in prepared.tiles.iter().rev() {
