@@ -1142,8 +1142,17 @@ mod tests {
         let one = config(1, 4, vec![run(0.1, 0.5, 9.2, 10.0, None); 3]);
         // Two threads: serial S0 = 0.1 + 0.5 + 0.1 + 0.1 = 0.8, stitch 0.2, final 0.05;
         // tile phase 4.5 s (growth 4.75 s with stitch and final pass), total 5.55 s.
-        let two = config(2, 4, vec![run(0.1, 0.5, 4.75, 9.0, Some((9, 4.5))); 3]);
-        let sixteen = config(2, 32, vec![run(0.1, 0.5, 6.25, 10.0, Some((64, 6.0))); 3]);
+        let two = config(
+            2,
+            DEFAULT_TILES_PER_THREAD,
+            vec![run(0.1, 0.5, 4.75, 9.0, Some((9, 4.5))); 3],
+        );
+        // 16 cores with the default k tiles per thread: 16k tiles, 8k a thread on two threads.
+        let sixteen = config(
+            2,
+            DEFAULT_TILES_PER_THREAD * 8,
+            vec![run(0.1, 0.5, 6.25, 10.0, Some((64, 6.0))); 3],
+        );
         let sp = Speedup {
             set: SetSpec::uniform(1000, 3),
             reference_check: (true, "valid".into()),
