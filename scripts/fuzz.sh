@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # `make fuzz`: a long randomized run of the core, outside `make test`: "no panic, and the
 # validator passes" (or the right typed error), plus permutation invariance, the brute-force
-# oracle on tiny sets and all four algorithms alike on small ones
+# oracle on tiny sets, all four algorithms alike on small ones and two threads alike on growth
 # (fuzz/fuzz_targets/triangulate.rs: the check of the test kit, crates/tingrow-testkit,
 # which the test suite uses too). Every crash found so far is fixed and replayed by `make test`.
 #

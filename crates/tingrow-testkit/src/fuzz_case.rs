@@ -8,6 +8,9 @@
 //! * on sets of at most 16 distinct points, the brute-force oracle gives the same triangles;
 //! * on sets of at most 64 points, the other three algorithms give the same triangles (the
 //!   decoder picks each of the four equally often as the fully checked one);
+//! * growth: the multi-core engine (two threads, 1 to 8 tiles a thread by the set's size, so
+//!   tiles hold a few points and most triangles go to its final pass) gives the same
+//!   triangles, with every property of `props::assert_triangulation`;
 //! * constrained: with the edges of the Delaunay triangulation of every other point as
 //!   segments (they never cross, and may pass through other points), the same algorithm gives
 //!   a mesh the exact constrained validator accepts, and the reversed input the same triangles.
@@ -41,6 +44,9 @@ pub fn check_case(case: &FuzzCase) {
         "{algorithm}: reversed input gives other triangles"
     );
 
+    if algorithm == Algorithm::Growth {
+        check_threads(pts, &case.z, policy, &tri);
+    }
     if tri.stats.vertices <= 16 {
         assert!(
             oracle::brute_force_triangles(pts) == coords,
@@ -64,6 +70,26 @@ pub fn check_case(case: &FuzzCase) {
     if pts.len() <= 256 {
         check_constrained(pts, &case.z, policy, algorithm);
     }
+}
+
+/// The multi-core part of [`check_case`]: two threads give `one`'s triangles (same indices;
+/// the set is known to triangulate on one thread).
+fn check_threads(pts: &[[f64; 2]], z: &[f64], policy: Duplicates, one: &Triangulation) {
+    let tiles = 1 + pts.len() % 8;
+    let two = Triangulation::builder()
+        .algorithm(Algorithm::Growth)
+        .duplicates(policy)
+        .threads(2)
+        .tiles_per_thread(tiles)
+        .build_with_z(pts, z)
+        .unwrap_or_else(|e| {
+            panic!("one thread triangulates, two threads × {tiles} tiles fail: {e}")
+        });
+    props::assert_triangulation(pts, Some(z), policy, &two);
+    assert!(
+        props::index_triangles(&two.triangles) == props::index_triangles(&one.triangles),
+        "two threads × {tiles} tiles give other triangles than one thread"
+    );
 }
 
 /// The constrained part of [`check_case`] (the set is known to triangulate).

@@ -40,6 +40,14 @@ fn final_box(disk: &Disk, loaded: &Rect, domain: &Rect) -> bool {
 /// within (1 + u) of the true distance. The comparison carries a factor `1 ± 64u` on each side,
 /// which covers all of these and the roundings of the products themselves. `false` (then the
 /// caller uses [`final_box`]) whenever a value is not finite or the triangle is too flat.
+///
+/// Underflow: those relative bounds hold only while no product is subnormal, and the degree-6
+/// products underflow on working coordinates near `2^−192` (the smallest the rescaled input
+/// has, `input`'s module docs): a length product rounded to 0 would pass the test for any
+/// disk. So the test also asks each squared length and `m²` to be at least `2^−340` and `dl²`
+/// at least `2^−680`: every partial product of three of them (and `m²·dl²`) is then at least
+/// `2^−1020`, above the smallest normal `2^−1022`. Below that it answers `false`. (Found by
+/// the fuzz check on two threads: cases scaled by `2^−1000` made wrong tiles' triangles final.)
 #[inline]
 fn surely_inside(a: Point, b: Point, c: Point, loaded: &Rect) -> bool {
     let m = (a[0] - loaded.min[0])
@@ -59,8 +67,14 @@ fn surely_inside(a: Point, b: Point, c: Point, loaded: &Rect) -> bool {
     if dl.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
         return false;
     }
-    let lengths = (x1 * x1 + y1 * y1) * (x2 * x2 + y2 * y2) * (x3 * x3 + y3 * y3);
-    let room = (m * m) * (dl * dl);
+    let (l1, l2, l3) = (x1 * x1 + y1 * y1, x2 * x2 + y2 * y2, x3 * x3 + y3 * y3);
+    let (mm, dd) = (m * m, dl * dl);
+    let small = f64::powi(2.0, -340);
+    if l1 < small || l2 < small || l3 < small || mm < small || dd < small * small {
+        return false;
+    }
+    let lengths = l1 * l2 * l3;
+    let room = mm * dd;
     room.is_finite() && lengths * (1.0 + 64.0 * U) <= room * (1.0 - 64.0 * U)
 }
 
@@ -101,8 +115,11 @@ mod tests {
 
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(4096))]
-        /// The fast test never says "inside" when the exact disk is not inside; and it is not
-        /// vacuous: well-shaped triangles far from the sides pass it.
+        /// The fast test never says "inside" when the exact disk is not inside, at every
+        /// power-of-two scale the working coordinates can have (lowest set bit down to
+        /// `2^−200`, highest up to `2^100`: scaling is exact and keeps the answer), where its
+        /// degree-6 products underflow included; and it is not vacuous: well-shaped triangles
+        /// far from the sides pass it.
         #[test]
         fn surely_inside_is_conservative(
             a in prop::array::uniform2(-1000i64..1000),
@@ -110,10 +127,12 @@ mod tests {
             c in prop::array::uniform2(-1000i64..1000),
             lo in prop::array::uniform2(-3000i64..0),
             hi in prop::array::uniform2(1i64..3000),
+            k in prop_oneof![Just(0i32), -200i32..=88],
         ) {
             let loaded = [lo[0], lo[1], hi[0], hi[1]];
-            let f = |p: [i64; 2]| [p[0] as f64, p[1] as f64];
-            let box_f = Rect::new([lo[0] as f64, lo[1] as f64], [hi[0] as f64, hi[1] as f64]);
+            let s = crate::input::scale(1.0, k);
+            let f = |p: [i64; 2]| [p[0] as f64 * s, p[1] as f64 * s];
+            let box_f = Rect::new(f(lo), f(hi));
             let fast = surely_inside(f(a), f(b), f(c), &box_f);
             if fast {
                 prop_assert!(disk_inside_exact(a, b, c, loaded));
