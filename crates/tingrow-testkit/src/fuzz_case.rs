@@ -10,7 +10,7 @@
 //!   decoder picks each of the four equally often as the fully checked one);
 //! * growth: the multi-core engine (two threads, 1 to 8 tiles a thread by the set's size, so
 //!   tiles hold a few points and most triangles go to its final pass) gives the same
-//!   triangles, with every property of `props::assert_triangulation`;
+//!   triangles, with every property of `props::assert_triangulation`, or the same error;
 //! * constrained: with the edges of the Delaunay triangulation of every other point as
 //!   segments (they never cross, and may pass through other points), the same algorithm gives
 //!   a mesh the exact constrained validator accepts, and the reversed input the same triangles.
@@ -31,6 +31,9 @@ pub fn check_case(case: &FuzzCase) {
     let pts = &case.points;
     let z = Some(&case.z[..]);
     let Some(tri) = props::checked(pts, z, policy, algorithm) else {
+        if algorithm == Algorithm::Growth {
+            check_threads_refuse(pts, &case.z, policy);
+        }
         return;
     };
     let coords = props::coord_triangles(pts, &tri.triangles);
@@ -90,6 +93,29 @@ fn check_threads(pts: &[[f64; 2]], z: &[f64], policy: Duplicates, one: &Triangul
         props::index_triangles(&two.triangles) == props::index_triangles(&one.triangles),
         "two threads × {tiles} tiles give other triangles than one thread"
     );
+}
+
+/// The multi-core part of [`check_case`] for a set one thread refuses: two threads refuse it
+/// with the same error.
+fn check_threads_refuse(pts: &[[f64; 2]], z: &[f64], policy: Duplicates) {
+    let want = props::expected_error(pts, Some(z), policy).expect("one thread refused the set");
+    let tiles = 1 + pts.len() % 8;
+    match Triangulation::builder()
+        .algorithm(Algorithm::Growth)
+        .duplicates(policy)
+        .threads(2)
+        .tiles_per_thread(tiles)
+        .build_with_z(pts, z)
+    {
+        Err(e) => assert!(
+            props::same_error(&e, &want),
+            "two threads × {tiles} tiles: got error {e:?}, one thread {want:?}"
+        ),
+        Ok(t) => panic!(
+            "one thread refuses ({want:?}), two threads × {tiles} tiles give {} triangles",
+            t.num_triangles()
+        ),
+    }
 }
 
 /// The constrained part of [`check_case`] (the set is known to triangulate).
