@@ -32,7 +32,7 @@ pub fn check_case(case: &FuzzCase) {
     let z = Some(&case.z[..]);
     let Some(tri) = props::checked(pts, z, policy, algorithm) else {
         if algorithm == Algorithm::Growth {
-            check_threads_refuse(pts, &case.z, policy);
+            check_threads(pts, &case.z, policy, None);
         }
         return;
     };
@@ -48,7 +48,7 @@ pub fn check_case(case: &FuzzCase) {
     );
 
     if algorithm == Algorithm::Growth {
-        check_threads(pts, &case.z, policy, &tri);
+        check_threads(pts, &case.z, policy, Some(&tri));
     }
     if tri.stats.vertices <= 16 {
         assert!(
@@ -75,44 +75,36 @@ pub fn check_case(case: &FuzzCase) {
     }
 }
 
-/// The multi-core part of [`check_case`]: two threads give `one`'s triangles (same indices;
-/// the set is known to triangulate on one thread).
-fn check_threads(pts: &[[f64; 2]], z: &[f64], policy: Duplicates, one: &Triangulation) {
+/// The multi-core part of [`check_case`]: two threads give one thread's triangles `one`
+/// (same indices), or, where one thread refused the set (`None`), the same error.
+fn check_threads(pts: &[[f64; 2]], z: &[f64], policy: Duplicates, one: Option<&Triangulation>) {
     let tiles = 1 + pts.len() % 8;
     let two = Triangulation::builder()
         .algorithm(Algorithm::Growth)
         .duplicates(policy)
         .threads(2)
         .tiles_per_thread(tiles)
-        .build_with_z(pts, z)
-        .unwrap_or_else(|e| {
+        .build_with_z(pts, z);
+    match (one, two) {
+        (Some(one), Ok(two)) => {
+            props::assert_triangulation(pts, Some(z), policy, &two);
+            assert!(
+                props::index_triangles(&two.triangles) == props::index_triangles(&one.triangles),
+                "two threads × {tiles} tiles give other triangles than one thread"
+            );
+        }
+        (Some(_), Err(e)) => {
             panic!("one thread triangulates, two threads × {tiles} tiles fail: {e}")
-        });
-    props::assert_triangulation(pts, Some(z), policy, &two);
-    assert!(
-        props::index_triangles(&two.triangles) == props::index_triangles(&one.triangles),
-        "two threads × {tiles} tiles give other triangles than one thread"
-    );
-}
-
-/// The multi-core part of [`check_case`] for a set one thread refuses: two threads refuse it
-/// with the same error.
-fn check_threads_refuse(pts: &[[f64; 2]], z: &[f64], policy: Duplicates) {
-    let want = props::expected_error(pts, Some(z), policy).expect("one thread refused the set");
-    let tiles = 1 + pts.len() % 8;
-    match Triangulation::builder()
-        .algorithm(Algorithm::Growth)
-        .duplicates(policy)
-        .threads(2)
-        .tiles_per_thread(tiles)
-        .build_with_z(pts, z)
-    {
-        Err(e) => assert!(
-            props::same_error(&e, &want),
-            "two threads × {tiles} tiles: got error {e:?}, one thread {want:?}"
-        ),
-        Ok(t) => panic!(
-            "one thread refuses ({want:?}), two threads × {tiles} tiles give {} triangles",
+        }
+        (None, Err(e)) => {
+            let want = props::expected_error(pts, Some(z), policy).expect("one thread refused");
+            assert!(
+                props::same_error(&e, &want),
+                "two threads × {tiles} tiles: got error {e:?}, one thread {want:?}"
+            );
+        }
+        (None, Ok(t)) => panic!(
+            "one thread refuses the set, two threads × {tiles} tiles give {} triangles",
             t.num_triangles()
         ),
     }
