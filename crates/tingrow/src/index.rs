@@ -258,6 +258,22 @@ const BLOCK_CELLS: u64 = 16;
 /// costs more than the few cells' bounds (a child grid along a scan line has about 7 cells).
 const DIRECT_CELLS: u64 = 8;
 
+/// A node of at least `2 · BAND_CELLS` cells scatters its points in two passes: first into
+/// bands of `BAND_CELLS` consecutive cells, then from each band into its cells. One pass
+/// would write every point to one of `ncells` places spread over the whole arrays (at 100M
+/// points the root has 195k cells over 2 GB: a cache and TLB miss a point); a band's points
+/// occupy one contiguous range, and `ncells / BAND_CELLS` bands are few enough places to
+/// write to. Both passes are stable, so each cell receives its points in the same order as
+/// with one pass.
+const BAND_CELLS: usize = 256;
+
+/// The scatter's record of a point: its coordinates' bits and its id, five words.
+#[inline(always)]
+fn record(p: Point, id: u32) -> [u32; 5] {
+    let (x, y) = (p[0].to_bits(), p[1].to_bits());
+    [x as u32, (x >> 32) as u32, y as u32, (y >> 32) as u32, id]
+}
+
 impl Frontier {
     /// Bytes held.
     pub fn heap_bytes(&self) -> usize {
@@ -443,15 +459,23 @@ impl GridIndex {
         }
         if ncells > 1 {
             scratch.clear();
-            for k in s..e {
-                let (x, y) = (coords[k][0].to_bits(), coords[k][1].to_bits());
-                scratch.extend_from_slice(&[
-                    x as u32,
-                    (x >> 32) as u32,
-                    y as u32,
-                    (y >> 32) as u32,
-                    ids[k],
-                ]);
+            if ncells < 2 * BAND_CELLS {
+                for k in s..e {
+                    scratch.extend_from_slice(&record(coords[k], ids[k]));
+                }
+            } else {
+                // Two passes (see `BAND_CELLS`): the records go to `scratch` grouped by band
+                // of cells, each band in input order, then from there to their cells.
+                let bands = ncells.div_ceil(BAND_CELLS);
+                fill.clear();
+                fill.extend((0..bands).map(|b| self.starts[sb + b * BAND_CELLS] - s as u32));
+                scratch.resize(5 * (e - s), 0);
+                for k in s..e {
+                    let b = node.cell_of(coords[k]) as usize / BAND_CELLS;
+                    let at = 5 * fill[b] as usize;
+                    fill[b] += 1;
+                    scratch[at..at + 5].copy_from_slice(&record(coords[k], ids[k]));
+                }
             }
             fill.clear();
             fill.extend_from_slice(&self.starts[sb..sb + ncells]);
@@ -1144,6 +1168,63 @@ mod tests {
             assert_eq!(v.found, expect, "query {q:?}");
             assert!(!expect.is_empty());
         }
+    }
+
+    #[test]
+    fn a_node_of_many_cells_scatters_in_bands_stably() {
+        // 40,000 points, a third of them exact copies of earlier points: the root has more
+        // than `2 · BAND_CELLS` cells, so its scatter takes the two passes.
+        let mut s = 0x2545F4914F6CDD1Du64;
+        let mut next = || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut input: Vec<Point> = Vec::new();
+        for i in 0..40_000usize {
+            let p = if i % 3 == 2 {
+                input[(next() * i as f64) as usize]
+            } else {
+                [next() * 1000.0, next() * 10.0]
+            };
+            input.push(p);
+        }
+        let mut pts = input.clone();
+        let mut ids: Vec<u32> = (0..pts.len() as u32).collect();
+        let bbox = Rect::of_points(&pts);
+        let built = GridIndex::build(&mut pts, &mut ids, bbox, &mut Vec::new());
+        let index = &built.index;
+        let root = &index.nodes[0];
+        assert!((root.nx * root.ny) as usize >= 2 * BAND_CELLS);
+        // The same points, each in the cell its coordinates map to.
+        for (k, &id) in ids.iter().enumerate() {
+            assert_eq!(pts[k], input[id as usize]);
+        }
+        let mut seen = ids.clone();
+        seen.sort_unstable();
+        assert!(seen.iter().enumerate().all(|(k, &id)| id == k as u32));
+        for c in 0..root.nx * root.ny {
+            let (cs, ce) = (index.starts[c as usize], index.starts[c as usize + 1]);
+            for k in cs..ce {
+                assert_eq!(root.cell_of(pts[k as usize]), c);
+            }
+        }
+        // Each leaf sorted, and equal points in input order: in a leaf of at most 16 points
+        // (a stable insertion sort) that holds only if both scatter passes kept it.
+        let mut leaves = 0;
+        index.for_each_leaf(&mut |_| false, &mut |cs, ce| {
+            leaves += 1;
+            for k in cs as usize + 1..ce as usize {
+                let (p, q) = (pts[k - 1], pts[k]);
+                assert!(p[0] < q[0] || (p[0] == q[0] && p[1] <= q[1]));
+                if p == q {
+                    assert!(ids[k - 1] < ids[k]);
+                }
+            }
+        });
+        assert!(leaves > 2 * BAND_CELLS);
+        assert!(built.duplicate_runs.len() > 1000);
     }
 
     #[test]
