@@ -370,7 +370,13 @@ impl GridIndex {
                 work.extend(index.add_children(node_id, dense));
             }
         } else {
-            let dense = index.split_node(root, 0..n, coords, ids, &mut buffers);
+            let root_cells =
+                (index.nodes[root as usize].nx * index.nodes[root as usize].ny) as usize;
+            let dense = if root_cells >= 2 * BAND_CELLS {
+                index.split_root_parallel(coords, ids, &mut buffers)
+            } else {
+                index.split_node(root, 0..n, coords, ids, &mut buffers)
+            };
             // Carve the points into the dense cells' disjoint slices, build their subtrees in
             // parallel, then append them in cell order.
             // (cell, child box, first position, its points, their ids)
@@ -490,25 +496,118 @@ impl GridIndex {
             }
         }
         let mut dense: Vec<(u32, Rect)> = Vec::new();
-        for c in 0..ncells {
-            let cs = self.starts[sb + c] as usize;
-            let ce = self.starts[sb + c + 1] as usize;
-            let cnt = ce - cs;
-            if cnt as u32 > LEAF_MAX {
-                let b = crate::geometry::Rect::of_points(&coords[cs..ce]);
-                if b.min[0] < b.max[0] || b.min[1] < b.max[1] {
-                    dense.push((c as u32, b));
-                    continue;
+        inspect_cells(
+            &self.starts[sb..sb + ncells + 1],
+            0..ncells,
+            0,
+            coords,
+            ids,
+            &mut dense,
+            duplicate_runs,
+        );
+        dense
+    }
+
+    /// [`GridIndex::split_node`] of the root (node 0) over all the points, on the current
+    /// rayon pool, for a root of at least `2 · BAND_CELLS` cells: the same cell starts, the
+    /// same order in every cell, the same dense cells and duplicate runs in the same order.
+    /// Each thread counts and partitions one contiguous chunk of the input into the bands
+    /// (chunk `k`'s points of a band follow chunk `k − 1`'s, so every band keeps input order);
+    /// then each band is scattered into its cells and inspected on its own.
+    fn split_root_parallel(
+        &mut self,
+        coords: &mut [Point],
+        ids: &mut [u32],
+        buffers: &mut SplitBuffers<'_>,
+    ) -> Vec<(u32, Rect)> {
+        use rayon::prelude::*;
+        let node = self.nodes[0].clone();
+        let n = coords.len();
+        let ncells = (node.nx * node.ny) as usize;
+        let sb = node.start_base as usize;
+        let bands = ncells.div_ceil(BAND_CELLS);
+        let band_cells = |b: usize| b * BAND_CELLS..((b + 1) * BAND_CELLS).min(ncells);
+        let chunk = n.div_ceil(rayon::current_num_threads()).max(1);
+        // Points per chunk and cell (a thread's counts: 4 bytes a cell).
+        let counts: Vec<Vec<u32>> = coords
+            .par_chunks(chunk)
+            .map(|part| {
+                let mut count = vec![0u32; ncells];
+                for p in part {
+                    count[node.cell_of(*p) as usize] += 1;
                 }
+                count
+            })
+            .collect();
+        let starts = &mut self.starts[sb..sb + ncells + 1];
+        starts[0] = 0;
+        for c in 0..ncells {
+            starts[c + 1] = starts[c] + counts.iter().map(|count| count[c]).sum::<u32>();
+        }
+        let starts = &self.starts[sb..sb + ncells + 1];
+        // The scratch cut into one piece per band and chunk, band by band.
+        let scratch = &mut *buffers.scratch;
+        scratch.clear();
+        scratch.resize(5 * n, 0);
+        let mut pieces: Vec<Vec<&mut [u32]>> = counts.iter().map(|_| Vec::new()).collect();
+        let mut rest: &mut [u32] = &mut scratch[..];
+        for b in 0..bands {
+            for (k, count) in counts.iter().enumerate() {
+                let len = 5 * count[band_cells(b)].iter().sum::<u32>() as usize;
+                let (piece, tail) = std::mem::take(&mut rest).split_at_mut(len);
+                pieces[k].push(piece);
+                rest = tail;
             }
-            if cnt >= 2 {
-                sort_and_find_duplicates(
-                    &mut coords[cs..ce],
-                    &mut ids[cs..ce],
-                    cs as u32,
-                    duplicate_runs,
-                );
-            }
+        }
+        drop(counts);
+        coords
+            .par_chunks(chunk)
+            .zip(ids.par_chunks(chunk))
+            .zip(pieces.into_par_iter())
+            .for_each(|((part, part_ids), mut mine)| {
+                let mut at = vec![0usize; bands];
+                for (p, &id) in part.iter().zip(part_ids) {
+                    let b = node.cell_of(*p) as usize / BAND_CELLS;
+                    let a = at[b];
+                    mine[b][a..a + 5].copy_from_slice(&record(*p, id));
+                    at[b] = a + 5;
+                }
+            });
+        // Each band: its records into its cells, then its cells inspected.
+        let mut jobs = Vec::with_capacity(bands);
+        let (mut rest_c, mut rest_i, mut rest_s) = (&mut coords[..], &mut ids[..], &scratch[..]);
+        for b in 0..bands {
+            let cells = band_cells(b);
+            let len = (starts[cells.end] - starts[cells.start]) as usize;
+            let (band_c, tail_c) = std::mem::take(&mut rest_c).split_at_mut(len);
+            let (band_i, tail_i) = std::mem::take(&mut rest_i).split_at_mut(len);
+            let (band_s, tail_s) = rest_s.split_at(5 * len);
+            jobs.push((cells, band_c, band_i, band_s));
+            (rest_c, rest_i, rest_s) = (tail_c, tail_i, tail_s);
+        }
+        let found: Vec<_> = jobs
+            .into_par_iter()
+            .map(|(cells, band_c, band_i, band_s)| {
+                let base = starts[cells.start];
+                let mut fill: Vec<u32> = starts[cells.clone()].iter().map(|&x| x - base).collect();
+                for w in band_s.chunks_exact(5) {
+                    let x = f64::from_bits(w[0] as u64 | (w[1] as u64) << 32);
+                    let y = f64::from_bits(w[2] as u64 | (w[3] as u64) << 32);
+                    let c = node.cell_of([x, y]) as usize - cells.start;
+                    let dst = fill[c] as usize;
+                    fill[c] += 1;
+                    band_c[dst] = [x, y];
+                    band_i[dst] = w[4];
+                }
+                let (mut dense, mut runs) = (Vec::new(), Vec::new());
+                inspect_cells(starts, cells, base, band_c, band_i, &mut dense, &mut runs);
+                (dense, runs)
+            })
+            .collect();
+        let mut dense = Vec::new();
+        for (band_dense, runs) in found {
+            dense.extend(band_dense);
+            buffers.duplicate_runs.extend(runs);
         }
         dense
     }
@@ -1046,6 +1145,37 @@ impl GridIndex {
     }
 }
 
+/// The last step of a node's split over its cells `cells`: each cell of more than
+/// [`LEAF_MAX`] points that are not all identical is returned in `dense` with the tight box
+/// of its points (it becomes a child grid); every other cell is sorted, its runs of equal
+/// points appended to `runs`. `starts` are the node's cell starts (positions); `coords` and
+/// `ids` hold the positions from `base` on.
+fn inspect_cells(
+    starts: &[u32],
+    cells: std::ops::Range<usize>,
+    base: u32,
+    coords: &mut [Point],
+    ids: &mut [u32],
+    dense: &mut Vec<(u32, Rect)>,
+    runs: &mut Vec<(u32, u32)>,
+) {
+    for c in cells {
+        let (cs, ce) = (starts[c], starts[c + 1]);
+        let (ls, le) = ((cs - base) as usize, (ce - base) as usize);
+        let cnt = le - ls;
+        if cnt as u32 > LEAF_MAX {
+            let b = Rect::of_points(&coords[ls..le]);
+            if b.min[0] < b.max[0] || b.min[1] < b.max[1] {
+                dense.push((c as u32, b));
+                continue;
+            }
+        }
+        if cnt >= 2 {
+            sort_and_find_duplicates(&mut coords[ls..le], &mut ids[ls..le], cs, runs);
+        }
+    }
+}
+
 /// Sorts a leaf cell lexicographically by (x, y) and records runs of identical points.
 fn sort_and_find_duplicates(
     coords: &mut [Point],
@@ -1225,6 +1355,56 @@ mod tests {
         });
         assert!(leaves > 2 * BAND_CELLS);
         assert!(built.duplicate_runs.len() > 1000);
+    }
+
+    #[test]
+    fn the_parallel_root_split_gives_the_serial_order() {
+        let mut s = 0x9E3779B97F4A7C15u64;
+        let mut next = || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut input: Vec<Point> = Vec::new();
+        for i in 0..60_000usize {
+            let p = match i % 4 {
+                3 => input[(next() * i as f64) as usize],
+                2 => [(next() * 300.0).floor(), (next() * 40.0).floor()],
+                _ => [next() * 300.0, next() * 40.0],
+            };
+            input.push(p);
+        }
+        let bbox = Rect::of_points(&input);
+        let (mut serial, mut serial_ids) =
+            (input.clone(), (0..input.len() as u32).collect::<Vec<_>>());
+        let one =
+            GridIndex::build_split(&mut serial, &mut serial_ids, bbox, &mut Vec::new(), false);
+        let root = &one.index.nodes[0];
+        assert!((root.nx * root.ny) as usize >= 2 * BAND_CELLS);
+        for threads in [1, 2, 3] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            let (mut pts, mut ids) = (input.clone(), (0..input.len() as u32).collect::<Vec<_>>());
+            let par = pool.install(|| {
+                GridIndex::build_split(&mut pts, &mut ids, bbox, &mut Vec::new(), true)
+            });
+            let first = ids.iter().zip(&serial_ids).position(|(a, b)| a != b);
+            assert_eq!(
+                first, None,
+                "{threads} threads: the first position out of order"
+            );
+            assert!(pts == serial);
+            let mut runs = par.duplicate_runs.clone();
+            let mut expect = one.duplicate_runs.clone();
+            runs.sort_unstable();
+            expect.sort_unstable();
+            assert_eq!(runs, expect);
+            assert_eq!(par.index.live_points(), one.index.live_points());
+            assert_eq!(par.index.starts.len(), one.index.starts.len());
+        }
     }
 
     #[test]
