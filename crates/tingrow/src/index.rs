@@ -274,6 +274,29 @@ fn record(p: Point, id: u32) -> [u32; 5] {
     [x as u32, (x >> 32) as u32, y as u32, (y >> 32) as u32, id]
 }
 
+/// Writes scatter records (see [`record`]) to their cells of `node`, in order: a point of cell
+/// `c` goes to position `fill[c − first]` of `coords` and `ids`, which then advances. Every
+/// record's cell is at least `first` and within `fill`.
+#[inline(always)]
+fn scatter_records(
+    node: &Node,
+    records: &[u32],
+    first: usize,
+    fill: &mut [u32],
+    coords: &mut [Point],
+    ids: &mut [u32],
+) {
+    for w in records.chunks_exact(5) {
+        let x = f64::from_bits(w[0] as u64 | (w[1] as u64) << 32);
+        let y = f64::from_bits(w[2] as u64 | (w[3] as u64) << 32);
+        let c = node.cell_of([x, y]) as usize - first;
+        let dst = fill[c] as usize;
+        fill[c] += 1;
+        coords[dst] = [x, y];
+        ids[dst] = w[4];
+    }
+}
+
 impl Frontier {
     /// Bytes held.
     pub fn heap_bytes(&self) -> usize {
@@ -485,15 +508,7 @@ impl GridIndex {
             }
             fill.clear();
             fill.extend_from_slice(&self.starts[sb..sb + ncells]);
-            for w in scratch.chunks_exact(5) {
-                let x = f64::from_bits(w[0] as u64 | (w[1] as u64) << 32);
-                let y = f64::from_bits(w[2] as u64 | (w[3] as u64) << 32);
-                let c = node.cell_of([x, y]) as usize;
-                let dst = fill[c] as usize;
-                fill[c] += 1;
-                coords[dst] = [x, y];
-                ids[dst] = w[4];
-            }
+            scatter_records(&node, scratch, 0, fill, coords, ids);
         }
         let mut dense: Vec<(u32, Rect)> = Vec::new();
         inspect_cells(
@@ -590,15 +605,7 @@ impl GridIndex {
             .map(|(cells, band_c, band_i, band_s)| {
                 let base = starts[cells.start];
                 let mut fill: Vec<u32> = starts[cells.clone()].iter().map(|&x| x - base).collect();
-                for w in band_s.chunks_exact(5) {
-                    let x = f64::from_bits(w[0] as u64 | (w[1] as u64) << 32);
-                    let y = f64::from_bits(w[2] as u64 | (w[3] as u64) << 32);
-                    let c = node.cell_of([x, y]) as usize - cells.start;
-                    let dst = fill[c] as usize;
-                    fill[c] += 1;
-                    band_c[dst] = [x, y];
-                    band_i[dst] = w[4];
-                }
+                scatter_records(&node, band_s, cells.start, &mut fill, band_c, band_i);
                 let (mut dense, mut runs) = (Vec::new(), Vec::new());
                 inspect_cells(starts, cells, base, band_c, band_i, &mut dense, &mut runs);
                 (dense, runs)
