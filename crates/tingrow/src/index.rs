@@ -1255,15 +1255,19 @@ mod tests {
         }
     }
 
-    fn clustered(n: usize) -> Vec<Point> {
-        // Deterministic multi-scale clusters without a RNG dependency.
-        let mut s = 0x9E3779B97F4A7C15u64;
-        let mut next = || {
+    /// A deterministic xorshift generator of floats in [0, 1) (no RNG dependency).
+    fn xorshift(mut s: u64) -> impl FnMut() -> f64 {
+        move || {
             s ^= s << 13;
             s ^= s >> 7;
             s ^= s << 17;
             (s >> 11) as f64 / (1u64 << 53) as f64
-        };
+        }
+    }
+
+    fn clustered(n: usize) -> Vec<Point> {
+        // Deterministic multi-scale clusters.
+        let mut next = xorshift(0x9E3779B97F4A7C15);
         (0..n)
             .map(|i| {
                 let scale = [1.0, 1e-3, 1e-6][i % 3];
@@ -1311,13 +1315,7 @@ mod tests {
     fn a_node_of_many_cells_scatters_in_bands_stably() {
         // 40,000 points, a third of them exact copies of earlier points: the root has more
         // than `2 · BAND_CELLS` cells, so its scatter takes the two passes.
-        let mut s = 0x2545F4914F6CDD1Du64;
-        let mut next = || {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            (s >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut next = xorshift(0x2545F4914F6CDD1D);
         let mut input: Vec<Point> = Vec::new();
         for i in 0..40_000usize {
             let p = if i % 3 == 2 {
@@ -1366,13 +1364,7 @@ mod tests {
 
     #[test]
     fn the_parallel_root_split_gives_the_serial_order() {
-        let mut s = 0x9E3779B97F4A7C15u64;
-        let mut next = || {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            (s >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut next = xorshift(0x9E3779B97F4A7C15);
         let mut input: Vec<Point> = Vec::new();
         for i in 0..60_000usize {
             let p = match i % 4 {
