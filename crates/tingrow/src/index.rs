@@ -17,8 +17,13 @@
 //! boxes used for pruning are widened by a proven bound on the rounding of the cell
 //! assignment (see [`Node::cell_box`]).
 //!
-//! Memory: 4 bytes per cell start plus 1 byte per cell live count, about 2.5 bytes a point at
-//! [`RHO`] = 2 points a cell, plus the small node array.
+//! Memory, once built: a cell costs a 16-bit start (an offset from its node's first point;
+//! whole 32-bit positions, two slots, only in nodes of `2^16` points or more), a live-count
+//! byte and a child bit (with a `u32` rank every 64 cells); a node 64 bytes plus its 4-byte
+//! live count; the root a `u32` child table. About 3.4 bytes a point on even data (0.55
+//! cells a point), 9 on points along lines (1.2 cells and a node every 13 points). The
+//! build's own arrays (`u32` starts, parent cells) are reserved once, so they never grow by
+//! doubling (the abandoned copies stayed resident), and freed when it ends.
 
 use crate::geometry::Rect;
 use crate::mesh::NONE;
@@ -49,19 +54,30 @@ pub(crate) struct Node {
     /// Cell size.
     cw: f64,
     ch: f64,
-    /// Margins covering the rounding of the cell assignment.
-    mx: f64,
-    my: f64,
-    pub nx: u32,
-    pub ny: u32,
-    /// Offset of this node's `nx·ny + 1` cell starts in [`GridIndex::starts`].
+    /// Grid columns and rows (at most `u16::MAX` each).
+    nx: u16,
+    ny: u16,
+    /// While the tree is built: the offset of the node's `nx·ny + 1` cell starts in
+    /// [`GridIndex::starts`] (one `u32` each). Once built: the offset of its first 16-bit
+    /// slot in [`GridIndex::slots`] (see [`GridIndex::cell_points`]); cell `c`'s live count
+    /// and child bit are then `live[start_base + c]` and bit `start_base + c`.
     start_base: u32,
-    /// Offset of this node's `nx·ny` live counts in [`GridIndex::live`].
-    cell_base: u32,
-    /// Offset of this node's child table in [`GridIndex::children`], or [`NONE`].
-    child_base: u32,
-    /// Live points in the subtree.
-    pub live: u32,
+    /// Id of the first of this node's child grids, or [`NONE`]: the children of a node have
+    /// consecutive ids in the order of their cells (see [`GridIndex::child`]).
+    first_child: u32,
+    /// Once built: the position of the node's first point, its cell starts being 16-bit
+    /// offsets from it; or [`WIDE`]: a node of `2^16` points or more, whose cell starts are
+    /// whole `u32` positions.
+    first: u32,
+}
+
+/// [`Node::first`] of a node whose cell starts are whole positions.
+const WIDE: u32 = u32::MAX;
+
+/// The bits of a `u64` word of a bitmap below bit `g` of the bitmap.
+#[inline(always)]
+fn low_bits(g: usize) -> u64 {
+    (1u64 << (g & 63)) - 1
 }
 
 impl Node {
@@ -83,8 +99,10 @@ impl Node {
             let ny = (target / nx).ceil().clamp(1.0, target.ceil());
             (nx, ny)
         };
-        let nx = nx as u32;
-        let ny = ny as u32;
+        // Dimensions fit 16 bits; only a grid over a strip of more than 65,535 cells in one
+        // direction is capped (its cells then hold more points, which its children spread).
+        let nx = nx.min(u16::MAX as f64) as u32;
+        let ny = ny.min(u16::MAX as f64) as u32;
         let sx = if w > 0.0 { nx as f64 / w } else { 0.0 };
         let sy = if h > 0.0 { ny as f64 / h } else { 0.0 };
         Node {
@@ -94,33 +112,46 @@ impl Node {
             sy,
             cw: if nx > 0 { w / nx as f64 } else { 0.0 },
             ch: if ny > 0 { h / ny as f64 } else { 0.0 },
-            mx: 16.0 * U * (bbox.min[0].abs() + 4.0 * w),
-            my: 16.0 * U * (bbox.min[1].abs() + 4.0 * h),
-            nx,
-            ny,
+            nx: nx as u16,
+            ny: ny as u16,
             start_base: 0,
-            cell_base: 0,
-            child_base: NONE,
-            live: 0,
+            first_child: NONE,
+            first: 0,
         }
+    }
+
+    #[inline(always)]
+    pub fn nx(&self) -> u32 {
+        self.nx as u32
+    }
+
+    #[inline(always)]
+    pub fn ny(&self) -> u32 {
+        self.ny as u32
+    }
+
+    /// Cells of the grid.
+    #[inline(always)]
+    fn cells(&self) -> usize {
+        self.nx as usize * self.ny as usize
     }
 
     #[inline(always)]
     fn ix(&self, x: f64) -> u32 {
         let t = (x - self.x0) * self.sx;
         // `as` saturates: negatives (and -0) give 0.
-        (t as u32).min(self.nx - 1)
+        (t as u32).min(self.nx() - 1)
     }
 
     #[inline(always)]
     fn iy(&self, y: f64) -> u32 {
         let t = (y - self.y0) * self.sy;
-        (t as u32).min(self.ny - 1)
+        (t as u32).min(self.ny() - 1)
     }
 
     #[inline(always)]
     fn cell_of(&self, p: Point) -> u32 {
-        self.iy(p[1]) * self.nx + self.ix(p[0])
+        self.iy(p[1]) * self.nx() + self.ix(p[0])
     }
 
     /// A box that surely contains every point assigned to cell `(i, j)`.
@@ -128,15 +159,17 @@ impl Node {
     /// Assignment computes `t = fl(fl(x − x0)·sx)` and takes `⌊t⌋`: three roundings, so a
     /// point of cell `i` has `x − x0 ∈ [i, i+1]·cw·(1 ± 4u)`, within `4u·W` of the nominal edge;
     /// the nominal edge `fl(x0 + fl(i·cw))` is itself within `u(|x0| + W) + 2uW` of
-    /// `x0 + i·W/nx`. The margin `16u(|x0| + 4W)` covers both with room to spare.
+    /// `x0 + i·W/nx`: `u|x0| + 7uW` in all. The margin is `16u(|x0| + 4W')` with
+    /// `W' = fl(cw·nx)`, computed in floating point (not stored: 16 bytes a node less);
+    /// `W' ≥ W(1 − u)²` and the margin's own three roundings take off at most a relative
+    /// `4u`, so it is at least `15u|x0| + 59uW`, far more than needed.
     #[inline(always)]
     fn cell_box(&self, i: u32, j: u32) -> Rect {
+        let mx = 16.0 * U * (self.x0.abs() + 4.0 * (self.cw * self.nx() as f64));
+        let my = 16.0 * U * (self.y0.abs() + 4.0 * (self.ch * self.ny() as f64));
         let x = self.x0 + i as f64 * self.cw;
         let y = self.y0 + j as f64 * self.ch;
-        Rect::new(
-            [x - self.mx, y - self.my],
-            [x + self.cw + self.mx, y + self.ch + self.my],
-        )
+        Rect::new([x - mx, y - my], [x + self.cw + mx, y + self.ch + my])
     }
 
     /// A box that surely contains every point assigned to the cells of `range`: the cell
@@ -311,9 +344,32 @@ pub(crate) struct GridIndex {
     /// Exact bounding box of the points.
     bbox: Rect,
     pub nodes: Vec<Node>,
+    /// Live points in each node's subtree, by node id.
+    node_live: Vec<u32>,
+    /// While the tree is built: each node's cell starts, whole positions. Emptied by
+    /// [`GridIndex::finish`], which packs them into `slots`.
     starts: Vec<u32>,
+    /// The cell starts of the built tree, 16 bits a start (see [`GridIndex::cell_points`]).
+    slots: Vec<u16>,
+    /// Live points of each leaf cell (saturated at 255), or whether a cell's child grid has
+    /// any (0 or 1); indexed like `starts`.
     live: Vec<u8>,
-    children: Vec<u32>,
+    /// One bit a cell (indexed like `starts`): the cell holds a child grid.
+    has_child: Vec<u64>,
+    /// For each word of `has_child`, the bits set in the words before it.
+    child_rank: Vec<u32>,
+    /// The root's child of each of its cells, or [`NONE`]: every search starts at the root,
+    /// and most of its cells hold a child, so it keeps a table (4 bytes a root cell, about
+    /// `max(4√n, n/512)` of them) rather than counting bits.
+    root_children: Vec<u32>,
+}
+
+/// A tree under construction: the index without its child bitmap and live counts, and for
+/// each node the global index of the cell it refines (the root: [`NONE`]).
+struct Tree {
+    index: GridIndex,
+    parent_cell: Vec<u32>,
+    duplicate_runs: Vec<(u32, u32)>,
 }
 
 /// Result of building the index: the index, and the positions of exact duplicates.
@@ -354,31 +410,58 @@ impl GridIndex {
         scratch: &mut Vec<u32>,
         parallel: bool,
     ) -> Built {
+        let mut tree = Self::grow_tree(coords, ids, bbox, scratch, parallel);
+        tree.index.finish(&tree.parent_cell);
+        Built {
+            index: tree.index,
+            duplicate_runs: tree.duplicate_runs,
+        }
+    }
+
+    /// The tree of [`GridIndex::build_split`], before [`GridIndex::finish`].
+    fn grow_tree(
+        coords: &mut [Point],
+        ids: &mut [u32],
+        bbox: Rect,
+        scratch: &mut Vec<u32>,
+        parallel: bool,
+    ) -> Tree {
         let n = coords.len();
         let mut index = GridIndex {
             bbox,
             nodes: Vec::new(),
+            node_live: Vec::new(),
             starts: Vec::new(),
+            slots: Vec::new(),
             live: Vec::new(),
-            children: Vec::new(),
+            has_child: Vec::new(),
+            child_rank: Vec::new(),
+            root_children: Vec::new(),
         };
+        let mut parent_cell = Vec::new();
         if n == 0 {
-            let mut root = Node::new(Rect::new([0.0, 0.0], [0.0, 0.0]), 0);
-            root.start_base = 0;
+            let root = Node::new(Rect::new([0.0, 0.0], [0.0, 0.0]), 0);
             index.starts.extend([0, 0]);
-            index.live.push(0);
             index.nodes.push(root);
-            return Built {
+            parent_cell.push(NONE);
+            return Tree {
                 index,
+                parent_cell,
                 duplicate_runs: Vec::new(),
             };
         }
-        // Leaf cells number about n / RHO; reserving that keeps the arrays from doubling past
-        // it (allocators keep the abandoned halves resident).
-        let estimate = (n as f64 / RHO * 1.25) as usize + 64;
-        index.starts.reserve(estimate);
-        index.live.reserve(estimate);
-        let root = index.new_node(bbox, n);
+        // The arrays are reserved once, generously, so that they do not grow by doubling:
+        // allocators keep the abandoned smaller copies resident (they showed as 3–6 bytes a
+        // point of peak RSS on curve-like data), while reserved pages never touched cost no
+        // memory. Leaf cells number about n / RHO on even data and up to about 1.2 n on
+        // points along lines (the child grids over a line's runs are mostly empty); nodes
+        // about n / 13 there. Past these the vectors still grow as usual.
+        let cells = n + n / 2 + 64;
+        let nodes = n / 8 + 64;
+        index.starts.reserve(cells);
+        index.nodes.reserve(nodes);
+        parent_cell.reserve(nodes);
+        let root = index.new_node(bbox, n, NONE, &mut parent_cell);
         let mut buffers = SplitBuffers {
             scratch,
             fill: Vec::new(),
@@ -390,11 +473,11 @@ impl GridIndex {
             while let Some((node_id, s, e)) = work.pop() {
                 let dense =
                     index.split_node(node_id, s as usize..e as usize, coords, ids, &mut buffers);
-                work.extend(index.add_children(node_id, dense));
+                work.extend(index.add_children(node_id, dense, &mut parent_cell));
             }
         } else {
             let root_cells =
-                (index.nodes[root as usize].nx * index.nodes[root as usize].ny) as usize;
+                (index.nodes[root as usize].nx() * index.nodes[root as usize].ny()) as usize;
             let dense = if root_cells >= 2 * BAND_CELLS {
                 index.split_root_parallel(coords, ids, &mut buffers)
             } else {
@@ -420,33 +503,148 @@ impl GridIndex {
                 (rest_c, rest_i, at) = (next_c, next_i, ce);
             }
             use rayon::prelude::*;
-            let subtrees: Vec<(u32, u32, Built)> = jobs
+            let subtrees: Vec<(u32, u32, Tree)> = jobs
                 .into_par_iter()
-                .map(|(c, b, cs, pc, pi)| (c, cs, GridIndex::build(pc, pi, b, &mut Vec::new())))
+                .map(|(c, b, cs, pc, pi)| {
+                    let tree = GridIndex::grow_tree(pc, pi, b, &mut Vec::new(), false);
+                    (c, cs, tree)
+                })
                 .collect();
-            let child_base = index.children.len() as u32;
-            index.children.resize(
-                index.children.len()
-                    + (index.nodes[root as usize].nx * index.nodes[root as usize].ny) as usize,
-                NONE,
-            );
-            index.nodes[root as usize].child_base = child_base;
-            for (c, cs, sub) in subtrees {
-                index.children[(child_base + c) as usize] = index.nodes.len() as u32;
-                index.append_subtree(sub.index, cs);
+            // The subtrees' roots become nodes 1, 2, ... (the root's children, consecutive in
+            // cell order), their other nodes follow, subtree after subtree.
+            if !subtrees.is_empty() {
+                index.nodes[root as usize].first_child = index.nodes.len() as u32;
+            }
+            let roots = subtrees.len() as u32;
+            let mut rest = index.nodes.len() as u32 + roots;
+            let mut placed = Vec::with_capacity(subtrees.len());
+            for (k, (_, _, sub)) in subtrees.iter().enumerate() {
+                placed.push((index.nodes.len() as u32 + k as u32, rest));
+                rest += sub.index.nodes.len() as u32 - 1;
+            }
+            let mut tails: Vec<Node> = Vec::new();
+            let mut tail_parents: Vec<u32> = Vec::new();
+            for ((c, cs, sub), (at, base)) in subtrees.into_iter().zip(placed) {
+                let map = |j: u32| if j == 0 { at } else { base + j - 1 };
+                let (starts_off, parent) = (index.starts.len() as u32, sb as u32 + c);
+                let shifted = |mut node: Node| {
+                    node.start_base += starts_off;
+                    if node.first_child != NONE {
+                        node.first_child = map(node.first_child);
+                    }
+                    node
+                };
+                let mut nodes = sub.index.nodes.into_iter();
+                index
+                    .nodes
+                    .push(shifted(nodes.next().expect("a subtree has a root")));
+                parent_cell.push(parent);
+                tails.extend(nodes.map(shifted));
+                tail_parents.extend(sub.parent_cell[1..].iter().map(|&g| g + starts_off));
+                index
+                    .starts
+                    .extend(sub.index.starts.iter().map(|&s| s + cs));
                 buffers
                     .duplicate_runs
                     .extend(sub.duplicate_runs.iter().map(|&(s, e)| (s + cs, e + cs)));
             }
+            index.nodes.append(&mut tails);
+            parent_cell.append(&mut tail_parents);
         }
-        index.recount();
-        index.nodes.shrink_to_fit();
-        index.starts.shrink_to_fit();
-        index.live.shrink_to_fit();
-        index.children.shrink_to_fit();
-        Built {
+        Tree {
             index,
+            parent_cell,
             duplicate_runs: buffers.duplicate_runs,
+        }
+    }
+
+    /// Completes a built tree: packs the cell starts into `slots` (one 16-bit offset a start
+    /// for a node of at most `2^16 − 1` points, two slots holding the whole position for a
+    /// larger one), frees the build's starts, and makes the live counts, the child bitmap
+    /// with its ranks and the root's child table.
+    fn finish(&mut self, parent_cell: &[u32]) {
+        let old_base: Vec<u32> = self.nodes.iter().map(|node| node.start_base).collect();
+        let mut slot = 0usize;
+        for node in &mut self.nodes {
+            let (ob, ncells) = (node.start_base as usize, node.cells());
+            let (first, last) = (self.starts[ob], self.starts[ob + ncells]);
+            node.first = if last - first <= u16::MAX as u32 {
+                first
+            } else {
+                WIDE
+            };
+            node.start_base = slot as u32;
+            slot += (ncells + 1) * if node.first == WIDE { 2 } else { 1 };
+        }
+        assert!(slot < u32::MAX as usize, "the index has too many cells");
+        let mut slots = Vec::with_capacity(slot);
+        for (node, &ob) in self.nodes.iter().zip(&old_base) {
+            let starts = &self.starts[ob as usize..ob as usize + node.cells() + 1];
+            if node.first != WIDE {
+                slots.extend(starts.iter().map(|&s| (s - node.first) as u16));
+            } else {
+                slots.extend(starts.iter().flat_map(|&s| [s as u16, (s >> 16) as u16]));
+            }
+        }
+        debug_assert_eq!(slots.len(), slot);
+        self.slots = slots;
+        self.starts = Vec::new();
+        self.live = vec![0u8; slot];
+        // A child's parent cell, once packed: its parent's new first slot plus the cell (the
+        // children of a node are consecutive, so they follow its `first_child`).
+        self.has_child = vec![0u64; slot.div_ceil(64)];
+        for (node, &ob) in self.nodes.iter().zip(&old_base) {
+            if node.first_child == NONE {
+                continue;
+            }
+            let ncells = node.cells() as u32;
+            let mut child = node.first_child as usize;
+            while child < parent_cell.len() && (ob..ob + ncells).contains(&parent_cell[child]) {
+                let g = (node.start_base + parent_cell[child] - ob) as usize;
+                self.has_child[g >> 6] |= 1u64 << (g & 63);
+                child += 1;
+            }
+        }
+        // The root's children, consecutive from its first child in the order of its cells.
+        let root = &self.nodes[0];
+        let mut next = root.first_child;
+        self.root_children = (root.start_base as usize..root.start_base as usize + root.cells())
+            .map(|g| {
+                if self.has_child[g >> 6] >> (g & 63) & 1 == 0 {
+                    return NONE;
+                }
+                next += 1;
+                next - 1
+            })
+            .collect();
+        let mut before = 0u32;
+        self.child_rank = self
+            .has_child
+            .iter()
+            .map(|w| {
+                let r = before;
+                before += w.count_ones();
+                r
+            })
+            .collect();
+        self.node_live = vec![0; self.nodes.len()];
+        self.recount();
+        self.nodes.shrink_to_fit();
+    }
+
+    /// The positions `start..end` of the points of cell `c` of `node` (a built index).
+    #[inline(always)]
+    fn cell_points(&self, node: &Node, c: u32) -> (u32, u32) {
+        if node.first != WIDE {
+            let k = node.start_base as usize + c as usize;
+            (
+                node.first + self.slots[k] as u32,
+                node.first + self.slots[k + 1] as u32,
+            )
+        } else {
+            let k = node.start_base as usize + 2 * c as usize;
+            let at = |k: usize| self.slots[k] as u32 | (self.slots[k + 1] as u32) << 16;
+            (at(k), at(k + 2))
         }
     }
 
@@ -473,7 +671,7 @@ impl GridIndex {
             duplicate_runs,
         } = buffers;
         let node = self.nodes[node_id as usize].clone();
-        let ncells = (node.nx * node.ny) as usize;
+        let ncells = (node.nx() * node.ny()) as usize;
         let sb = node.start_base as usize;
         {
             let starts = &mut self.starts[sb..sb + ncells + 1];
@@ -538,7 +736,7 @@ impl GridIndex {
         use rayon::prelude::*;
         let node = self.nodes[0].clone();
         let n = coords.len();
-        let ncells = (node.nx * node.ny) as usize;
+        let ncells = (node.nx() * node.ny()) as usize;
         let sb = node.start_base as usize;
         let bands = ncells.div_ceil(BAND_CELLS);
         let band_cells = |b: usize| b * BAND_CELLS..((b + 1) * BAND_CELLS).min(ncells);
@@ -619,76 +817,72 @@ impl GridIndex {
         dense
     }
 
-    /// Makes child grids for the dense cells of a node; returns their work items.
-    fn add_children(&mut self, node_id: u32, dense: Vec<(u32, Rect)>) -> Vec<(u32, u32, u32)> {
+    /// Makes child grids for the dense cells of a node (in the order of their cells, so
+    /// with consecutive ids); returns their work items.
+    fn add_children(
+        &mut self,
+        node_id: u32,
+        dense: Vec<(u32, Rect)>,
+        parent_cell: &mut Vec<u32>,
+    ) -> Vec<(u32, u32, u32)> {
         if dense.is_empty() {
             return Vec::new();
         }
-        let node = self.nodes[node_id as usize].clone();
-        let (ncells, sb) = ((node.nx * node.ny) as usize, node.start_base as usize);
-        let child_base = self.children.len() as u32;
-        self.children.resize(self.children.len() + ncells, NONE);
-        self.nodes[node_id as usize].child_base = child_base;
+        let sb = self.nodes[node_id as usize].start_base;
+        self.nodes[node_id as usize].first_child = self.nodes.len() as u32;
         let mut work = Vec::with_capacity(dense.len());
         for (c, b) in dense {
             let (cs, ce) = (
-                self.starts[sb + c as usize],
-                self.starts[sb + c as usize + 1],
+                self.starts[(sb + c) as usize],
+                self.starts[(sb + c) as usize + 1],
             );
-            let child = self.new_node(b, (ce - cs) as usize);
-            self.children[(child_base + c) as usize] = child;
+            let child = self.new_node(b, (ce - cs) as usize, sb + c, parent_cell);
             work.push((child, cs, ce));
         }
         work
     }
 
-    /// Appends a subtree built over the points at positions `offset..` (its positions start
-    /// at 0); its root becomes node `self.nodes.len()` before the call.
-    fn append_subtree(&mut self, sub: GridIndex, offset: u32) {
-        let (node_off, starts_off, cells_off, children_off) = (
-            self.nodes.len() as u32,
-            self.starts.len() as u32,
-            self.live.len() as u32,
-            self.children.len() as u32,
-        );
-        self.nodes.extend(sub.nodes.into_iter().map(|mut node| {
-            node.start_base += starts_off;
-            node.cell_base += cells_off;
-            if node.child_base != NONE {
-                node.child_base += children_off;
-            }
-            node
-        }));
-        self.starts.extend(sub.starts.iter().map(|&s| s + offset));
-        self.live.extend_from_slice(&sub.live);
-        self.children.extend(
-            sub.children
-                .iter()
-                .map(|&c| if c == NONE { NONE } else { c + node_off }),
-        );
-    }
-
-    fn new_node(&mut self, bbox: Rect, count: usize) -> u32 {
+    /// Appends a node over `count` points refining the cell `parent` (a global cell index,
+    /// [`NONE`] for the root); its cells start zeroed.
+    fn new_node(
+        &mut self,
+        bbox: Rect,
+        count: usize,
+        parent: u32,
+        parent_cell: &mut Vec<u32>,
+    ) -> u32 {
         let mut node = Node::new(bbox, count);
-        let ncells = (node.nx * node.ny) as usize;
+        let ncells = (node.nx() * node.ny()) as usize;
         node.start_base = self.starts.len() as u32;
-        node.cell_base = self.live.len() as u32;
         self.starts.resize(self.starts.len() + ncells + 1, 0);
-        self.live.resize(self.live.len() + ncells, 0);
         self.nodes.push(node);
+        parent_cell.push(parent);
         // Node ids leave the two flag bits free: every node but the root holds more than
         // `LEAF_MAX` points, so there are fewer than 2³²/7 < 2³⁰ of them.
         debug_assert!(self.nodes.len() < CELL as usize);
         (self.nodes.len() - 1) as u32
     }
 
+    /// The child grid of cell `c` of `node` (a built index), or [`NONE`]: the node's first
+    /// child plus the number of its cells before `c` that hold one (bits of `has_child`
+    /// from the node's first cell to `c`).
     #[inline(always)]
     fn child(&self, node: &Node, c: u32) -> u32 {
-        if node.child_base == NONE {
-            NONE
-        } else {
-            self.children[(node.child_base + c) as usize]
+        if node.first_child == NONE {
+            return NONE;
         }
+        if node.start_base == 0 {
+            // The root: its slots come first (no other node's start at 0).
+            return self.root_children[c as usize];
+        }
+        let g = (node.start_base + c) as usize;
+        if self.has_child[g >> 6] >> (g & 63) & 1 == 0 {
+            return NONE;
+        }
+        let rank = |k: usize| {
+            self.child_rank[k >> 6] + (self.has_child[k >> 6] & low_bits(k)).count_ones()
+        };
+        node.first_child + rank(g) - rank(node.start_base as usize)
     }
 
     /// Recomputes every live count from the cell starts (all points live).
@@ -701,17 +895,14 @@ impl GridIndex {
         // Children are created after their parents, so a reverse pass sees children first.
         for id in (0..self.nodes.len()).rev() {
             let node = self.nodes[id].clone();
-            let ncells = node.nx * node.ny;
+            let ncells = node.nx() * node.ny();
             let sb = node.start_base as usize;
             let mut total = 0u32;
             for c in 0..ncells {
-                let (cs, ce) = (
-                    self.starts[sb + c as usize],
-                    self.starts[sb + c as usize + 1],
-                );
+                let (cs, ce) = self.cell_points(&node, c);
                 let child = self.child(&node, c);
                 let v = if child != NONE {
-                    let sub = self.nodes[child as usize].live;
+                    let sub = self.node_live[child as usize];
                     total += sub;
                     u32::from(sub > 0)
                 } else {
@@ -719,9 +910,9 @@ impl GridIndex {
                     total += cnt;
                     cnt.min(255)
                 };
-                self.live[(node.cell_base + c) as usize] = v as u8;
+                self.live[sb + c as usize] = v as u8;
             }
-            self.nodes[id].live = total;
+            self.node_live[id] = total;
         }
     }
 
@@ -737,8 +928,22 @@ impl GridIndex {
             return;
         }
         let shift = |s: u32| s - removed.partition_point(|&r| r < s) as u32;
-        for s in self.starts.iter_mut() {
-            *s = shift(*s);
+        for id in 0..self.nodes.len() {
+            let node = self.nodes[id].clone();
+            let (sb, ncells) = (node.start_base as usize, node.cells());
+            if node.first == WIDE {
+                for k in (sb..sb + 2 * (ncells + 1)).step_by(2) {
+                    let s = shift(self.slots[k] as u32 | (self.slots[k + 1] as u32) << 16);
+                    (self.slots[k], self.slots[k + 1]) = (s as u16, (s >> 16) as u16);
+                }
+                continue;
+            }
+            // Offsets only shrink, so they still fit their 16 bits.
+            let first = shift(node.first);
+            for k in sb..sb + ncells + 1 {
+                self.slots[k] = (shift(node.first + self.slots[k] as u32) - first) as u16;
+            }
+            self.nodes[id].first = first;
         }
         let mut w = 0usize;
         let mut r = 0usize;
@@ -758,48 +963,47 @@ impl GridIndex {
 
     /// Marks the point `p` (at some position, with coordinates `pt`) dead.
     pub fn remove(&mut self, pt: Point) {
-        let mut node_id = 0usize;
+        self.node_live[0] -= 1;
+        let mut node = &self.nodes[0];
         loop {
-            let node = &mut self.nodes[node_id];
-            node.live -= 1;
             let c = node.cell_of(pt);
-            let cell = (node.cell_base + c) as usize;
-            let node = &self.nodes[node_id];
+            let cell = (node.start_base + c) as usize;
             let child = self.child(node, c);
             if child == NONE {
                 self.live[cell] -= 1;
                 return;
             }
-            if self.nodes[child as usize].live == 1 {
+            let left = &mut self.node_live[child as usize];
+            *left -= 1;
+            if *left == 0 {
                 self.live[cell] = 0;
             }
-            node_id = child as usize;
+            node = &self.nodes[child as usize];
         }
     }
 
     /// Marks a point that [`GridIndex::remove`] removed live again.
     pub fn restore(&mut self, pt: Point) {
-        let mut node_id = 0usize;
+        self.node_live[0] += 1;
+        let mut node = &self.nodes[0];
         loop {
-            let node = &mut self.nodes[node_id];
-            node.live += 1;
             let c = node.cell_of(pt);
-            let cell = (node.cell_base + c) as usize;
-            let node = &self.nodes[node_id];
+            let cell = (node.start_base + c) as usize;
             let child = self.child(node, c);
             if child == NONE {
                 self.live[cell] += 1;
                 return;
             }
+            self.node_live[child as usize] += 1;
             self.live[cell] = 1;
-            node_id = child as usize;
+            node = &self.nodes[child as usize];
         }
     }
 
     /// Live points in the whole index.
     #[cfg(test)]
     pub fn live_points(&self) -> u32 {
-        self.nodes[0].live
+        self.node_live[0]
     }
 
     /// The exact bounding box of the points the index was built on.
@@ -816,8 +1020,8 @@ impl GridIndex {
         let root = &self.nodes[0];
         let (i0, i1, j0, j1) = root.range(query);
         if i0 == i1 && j0 == j1 {
-            let c = j0 * root.nx + i0;
-            if self.live[(root.cell_base + c) as usize] == 0 {
+            let c = j0 * root.nx() + i0;
+            if self.live[(root.start_base + c) as usize] == 0 {
                 return 0;
             }
             let child = self.child(root, c);
@@ -837,23 +1041,23 @@ impl GridIndex {
         visitor: &mut V,
         scanned: &mut u64,
     ) {
-        let node = &self.nodes[node_id as usize];
-        if node.live == 0 {
+        if self.node_live[node_id as usize] == 0 {
             return;
         }
+        let node = &self.nodes[node_id as usize];
         let (i0, i1, j0, j1) = node.range(query);
-        let (sb, cb) = (node.start_base as usize, node.cell_base as usize);
+        let sb = node.start_base as usize;
         // A small query's few leaf cells are cheaper to scan than to test; a large one (a
         // sliver's huge circle) prunes its leaf cells with the visitor's box test too.
         let large = (i1 - i0 + 1) * (j1 - j0 + 1) > 16;
         let mut j = j0;
         while j <= j1 {
-            let row = j * node.nx;
+            let row = j * node.nx();
             let mut i = i0;
             while i <= i1 {
                 let c = row + i;
                 i += 1;
-                if self.live[cb + c as usize] == 0 {
+                if self.live[sb + c as usize] == 0 {
                     continue;
                 }
                 let child = self.child(node, c);
@@ -862,10 +1066,8 @@ impl GridIndex {
                         continue;
                     }
                     *scanned += 1;
-                    visitor.scan(
-                        self.starts[sb + c as usize],
-                        self.starts[sb + c as usize + 1],
-                    );
+                    let (cs, ce) = self.cell_points(node, c);
+                    visitor.scan(cs, ce);
                 } else if visitor.may_meet(&node.cell_box(i - 1, j)) {
                     self.visit_plain(child, query, visitor, scanned);
                 }
@@ -896,14 +1098,14 @@ impl GridIndex {
         let root = &self.nodes[0];
         let (i0, i1, j0, j1) = root.range(query);
         if i0 == i1 && j0 == j1 {
-            let c = j0 * root.nx + i0;
+            let c = j0 * root.nx() + i0;
             let child = self.child(root, c);
             if child != NONE {
                 // The root cell is fully in range of any query it holds; the child's own
                 // range is recorded when it is opened, so a later widening covers both (the
                 // root's added cells, the child's added cells).
                 frontier.opened.push((entered, (i0, i1, j0, j1)));
-                if self.live[(root.cell_base + c) as usize] != 0 {
+                if self.live[(root.start_base + c) as usize] != 0 {
                     self.open(frontier, child | entered, query, visitor);
                 }
                 return;
@@ -988,15 +1190,12 @@ impl GridIndex {
                 }
                 continue;
             }
-            let c = j0 * node.nx + i0;
+            let c = j0 * node.nx() + i0;
             let child = self.child(node, c);
             if child == NONE {
                 scanned += 1;
-                let sb = node.start_base as usize;
-                visitor.scan(
-                    self.starts[sb + c as usize],
-                    self.starts[sb + c as usize + 1],
-                );
+                let (cs, ce) = self.cell_points(node, c);
+                visitor.scan(cs, ce);
             } else {
                 // The visit entered the child if it entered this node with the cell in range.
                 let entered = tag & ENTERED != 0
@@ -1019,10 +1218,11 @@ impl GridIndex {
         query: &Rect,
         visitor: &V,
     ) {
-        let node = &self.nodes[(tag & !ENTERED) as usize];
-        if node.live == 0 {
+        let id = (tag & !ENTERED) as usize;
+        if self.node_live[id] == 0 {
             return;
         }
+        let node = &self.nodes[id];
         let range = node.range(query);
         self.push_block(frontier, tag, range, visitor);
         frontier.opened.push((tag, range));
@@ -1077,10 +1277,10 @@ impl GridIndex {
             Some(q) if tag & ENTERED != 0 => Some(node.range(&q)),
             _ => None,
         };
-        let cb = node.cell_base as usize;
+        let cb = node.start_base as usize;
         let limit = visitor.limit();
         for j in j0..=j1 {
-            let row = j * node.nx;
+            let row = j * node.nx();
             for i in i0..=i1 {
                 let c = row + i;
                 if self.live[cb + c as usize] == 0
@@ -1122,14 +1322,10 @@ impl GridIndex {
         f: &mut impl FnMut(u32, u32),
     ) {
         let node = &self.nodes[node_id as usize];
-        let sb = node.start_base as usize;
-        for j in 0..node.ny {
-            for i in 0..node.nx {
-                let c = j * node.nx + i;
-                let (s, e) = (
-                    self.starts[sb + c as usize],
-                    self.starts[sb + c as usize + 1],
-                );
+        for j in 0..node.ny() {
+            for i in 0..node.nx() {
+                let c = j * node.nx() + i;
+                let (s, e) = self.cell_points(node, c);
                 if s == e || prune(&node.cell_box(i, j)) {
                     continue;
                 }
@@ -1146,9 +1342,13 @@ impl GridIndex {
     /// Bytes held by the index.
     pub fn heap_bytes(&self) -> usize {
         self.nodes.capacity() * std::mem::size_of::<Node>()
+            + self.node_live.capacity() * 4
             + self.starts.capacity() * 4
+            + self.slots.capacity() * 2
             + self.live.capacity()
-            + self.children.capacity() * 4
+            + self.has_child.capacity() * 8
+            + self.child_rank.capacity() * 4
+            + self.root_children.capacity() * 4
     }
 }
 
@@ -1331,7 +1531,7 @@ mod tests {
         let built = GridIndex::build(&mut pts, &mut ids, bbox, &mut Vec::new());
         let index = &built.index;
         let root = &index.nodes[0];
-        assert!((root.nx * root.ny) as usize >= 2 * BAND_CELLS);
+        assert!((root.nx() * root.ny()) as usize >= 2 * BAND_CELLS);
         // The same points, each in the cell its coordinates map to.
         for (k, &id) in ids.iter().enumerate() {
             assert_eq!(pts[k], input[id as usize]);
@@ -1339,8 +1539,8 @@ mod tests {
         let mut seen = ids.clone();
         seen.sort_unstable();
         assert!(seen.iter().enumerate().all(|(k, &id)| id == k as u32));
-        for c in 0..root.nx * root.ny {
-            let (cs, ce) = (index.starts[c as usize], index.starts[c as usize + 1]);
+        for c in 0..root.nx() * root.ny() {
+            let (cs, ce) = index.cell_points(root, c);
             for k in cs..ce {
                 assert_eq!(root.cell_of(pts[k as usize]), c);
             }
@@ -1380,7 +1580,7 @@ mod tests {
         let one =
             GridIndex::build_split(&mut serial, &mut serial_ids, bbox, &mut Vec::new(), false);
         let root = &one.index.nodes[0];
-        assert!((root.nx * root.ny) as usize >= 2 * BAND_CELLS);
+        assert!((root.nx() * root.ny()) as usize >= 2 * BAND_CELLS);
         for threads in [1, 2, 3] {
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(threads)
@@ -1402,7 +1602,16 @@ mod tests {
             expect.sort_unstable();
             assert_eq!(runs, expect);
             assert_eq!(par.index.live_points(), one.index.live_points());
-            assert_eq!(par.index.starts.len(), one.index.starts.len());
+            assert_eq!(par.index.slots.len(), one.index.slots.len());
+            // The same tree: the same leaves in the same order (a walk in cell order that
+            // follows `child`, whatever the nodes' ids).
+            let leaves = |index: &GridIndex| {
+                let mut out = Vec::new();
+                index.for_each_leaf(&mut |_| false, &mut |s, e| out.push((s, e)));
+                out
+            };
+            assert_eq!(leaves(&par.index), leaves(&one.index));
+            assert_eq!(par.index.nodes.len(), one.index.nodes.len());
         }
     }
 
