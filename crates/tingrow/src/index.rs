@@ -450,17 +450,7 @@ impl GridIndex {
                 duplicate_runs: Vec::new(),
             };
         }
-        // The arrays are reserved once, generously, so that they do not grow by doubling:
-        // allocators keep the abandoned smaller copies resident (they showed as 3–6 bytes a
-        // point of peak RSS on curve-like data), while reserved pages never touched cost no
-        // memory. Leaf cells number about n / RHO on even data and up to about 1.2 n on
-        // points along lines (the child grids over a line's runs are mostly empty); nodes
-        // about n / 13 there. Past these the vectors still grow as usual.
-        let cells = n + n / 2 + 64;
-        let nodes = n / 8 + 64;
-        index.starts.reserve(cells);
-        index.nodes.reserve(nodes);
-        parent_cell.reserve(nodes);
+        index.reserve_build(n, &mut parent_cell);
         let root = index.new_node(bbox, n, NONE, &mut parent_cell);
         let mut buffers = SplitBuffers {
             scratch,
@@ -556,6 +546,31 @@ impl GridIndex {
             parent_cell,
             duplicate_runs: buffers.duplicate_runs,
         }
+    }
+
+    /// Reserves the build's arrays for `n` points.
+    fn reserve_build(&mut self, n: usize, parent_cell: &mut Vec<u32>) {
+        // The arrays are reserved once, generously, so that they do not grow by doubling:
+        // allocators keep the abandoned smaller copies resident (they showed as 3–6 bytes a
+        // point of peak RSS on curve-like data), while reserved pages never touched cost no
+        // memory. Leaf cells number about n / RHO on even data and up to about 1.2 n on
+        // points along lines (the child grids over a line's runs are mostly empty); nodes
+        // about n / 13 there. Past these the vectors still grow as usual.
+        // The build's starts are freed when it ends (the built index keeps 16-bit ones), so
+        // they are reserved at 32 MiB at least: allocations that large get their own mapping
+        // from the system allocator (glibc maps every request of 32 MiB or more, whatever its
+        // adaptive threshold; other allocators map large requests too), and freeing one
+        // unmaps it instead of leaving a touched hole in the heap (1 B/pt of peak RSS on the
+        // cocircular rings, where later allocations did not fill it). Small builds (tiles,
+        // windows, small inputs) skip that: their hole would be small, a mapping not free.
+        let mut cells = n + n / 2 + 64;
+        if n >= 1 << 16 {
+            cells = cells.max((32 << 20) / 4);
+        }
+        let nodes = n / 8 + 64;
+        self.starts.reserve(cells);
+        self.nodes.reserve(nodes);
+        parent_cell.reserve(nodes);
     }
 
     /// Completes a built tree: packs the cell starts into `slots` (one 16-bit offset a start
