@@ -1631,6 +1631,77 @@ mod tests {
     }
 
     #[test]
+    fn wide_nodes_hold_whole_positions_through_queries_and_merges() {
+        // 70,500 points: 66,000 in one tiny cluster, so that the root and the cluster's node
+        // both hold 2^16 points or more (their starts are whole positions), 4,000 spread, and
+        // 500 exact copies of earlier points, merged by `remove_positions`.
+        let mut next = xorshift(0xD1B54A32D192ED03);
+        let mut input: Vec<Point> = (0..70_000usize)
+            .map(|i| {
+                if i % 35 < 2 {
+                    [next(), next()]
+                } else {
+                    [0.5 + 1e-6 * next(), 0.5 + 1e-6 * next()]
+                }
+            })
+            .collect();
+        for k in 0..500 {
+            input.push(input[k * 97]);
+        }
+        let mut pts = input.clone();
+        let mut ids: Vec<u32> = (0..pts.len() as u32).collect();
+        let bbox = Rect::of_points(&pts);
+        let mut built = GridIndex::build(&mut pts, &mut ids, bbox, &mut Vec::new());
+        let wide = built.index.nodes.iter().filter(|n| n.first == WIDE).count();
+        assert!(
+            wide >= 2,
+            "the root and the cluster's node are wide ({wide})"
+        );
+        let check = |index: &GridIndex, pts: &[Point]| {
+            let queries = [
+                [0.0, 0.0, 1.0, 1.0],
+                [0.5, 0.5, 0.5 + 5e-7, 0.5 + 3e-7],
+                [0.2, 0.1, 0.7, 0.9],
+            ];
+            for [x0, y0, x1, y1] in queries {
+                let q = Rect::new([x0, y0], [x1, y1]);
+                let mut v = Collect {
+                    pts,
+                    q,
+                    found: Vec::new(),
+                };
+                index.visit(&q, &mut v);
+                let mut expect: Vec<u32> = (0..pts.len() as u32)
+                    .filter(|&i| q.contains(pts[i as usize]))
+                    .collect();
+                v.found.sort_unstable();
+                expect.sort_unstable();
+                assert_eq!(v.found, expect, "query {q:?}");
+                assert!(!expect.is_empty());
+            }
+            // The leaves tile the positions in order.
+            let mut at = 0;
+            index.for_each_leaf(&mut |_| false, &mut |s, e| {
+                assert_eq!(s, at);
+                at = e;
+            });
+            assert_eq!(at as usize, pts.len());
+        };
+        check(&built.index, &pts);
+        let mut removed: Vec<u32> = built
+            .duplicate_runs
+            .iter()
+            .flat_map(|&(s, e)| s + 1..e)
+            .collect();
+        removed.sort_unstable();
+        assert_eq!(removed.len(), 500);
+        built.index.remove_positions(&removed, &mut pts, &mut ids);
+        assert_eq!(pts.len(), 70_000);
+        assert_eq!(built.index.live_points(), 70_000);
+        check(&built.index, &pts);
+    }
+
+    #[test]
     fn removal_hides_points_and_duplicates_are_found() {
         let mut pts: Vec<Point> = (0..400)
             .map(|i| [(i % 20) as f64, (i / 20) as f64])
