@@ -74,6 +74,18 @@ pub(crate) struct Node {
 /// [`Node::first`] of a node whose cell starts are whole positions.
 const WIDE: u32 = u32::MAX;
 
+/// The whole position held by the two 16-bit slots `k`, `k + 1` of a wide node's cell starts.
+#[inline(always)]
+fn wide_start(slots: &[u16], k: usize) -> u32 {
+    slots[k] as u32 | (slots[k + 1] as u32) << 16
+}
+
+/// Bit `g` of a bitmap.
+#[inline(always)]
+fn bit(bits: &[u64], g: usize) -> bool {
+    bits[g >> 6] >> (g & 63) & 1 != 0
+}
+
 /// The bits of a `u64` word of a bitmap below bit `g` of the bitmap.
 #[inline(always)]
 fn low_bits(g: usize) -> u64 {
@@ -625,7 +637,7 @@ impl GridIndex {
         let mut next = root.first_child;
         self.root_children = (root.start_base as usize..root.start_base as usize + root.cells())
             .map(|g| {
-                if self.has_child[g >> 6] >> (g & 63) & 1 == 0 {
+                if !bit(&self.has_child, g) {
                     return NONE;
                 }
                 next += 1;
@@ -658,8 +670,7 @@ impl GridIndex {
             )
         } else {
             let k = node.start_base as usize + 2 * c as usize;
-            let at = |k: usize| self.slots[k] as u32 | (self.slots[k + 1] as u32) << 16;
-            (at(k), at(k + 2))
+            (wide_start(&self.slots, k), wide_start(&self.slots, k + 2))
         }
     }
 
@@ -891,7 +902,7 @@ impl GridIndex {
             return self.root_children[c as usize];
         }
         let g = (node.start_base + c) as usize;
-        if self.has_child[g >> 6] >> (g & 63) & 1 == 0 {
+        if !bit(&self.has_child, g) {
             return NONE;
         }
         let rank = |k: usize| {
@@ -948,7 +959,7 @@ impl GridIndex {
             let (sb, ncells) = (node.start_base as usize, node.cells());
             if node.first == WIDE {
                 for k in (sb..sb + 2 * (ncells + 1)).step_by(2) {
-                    let s = shift(self.slots[k] as u32 | (self.slots[k + 1] as u32) << 16);
+                    let s = shift(wide_start(&self.slots, k));
                     (self.slots[k], self.slots[k + 1]) = (s as u16, (s >> 16) as u16);
                 }
                 continue;
