@@ -32,11 +32,14 @@ use crate::predicates::{Point, Predicates};
 use crate::Algorithm;
 
 /// The work budget of a single-thread growth run over `n` points: points evaluated plus
-/// [`EXACT_WEIGHT`] per incircle test that needed the exact stage. Uniform data use about 16
-/// a point, contours about 34 and scan lines about 46 (BENCHMARKS.md, "Shapes"); the quadratic
-/// shapes pass any constant per point as `n` grows (two rows of 50k mm-rounded points: 180 a
-/// point and rising). The constant term keeps small inputs on growth. Growth stops after at
-/// most this much work, so the wasted part of a fallback run is linear in `n`.
+/// [`EXACT_WEIGHT`] per incircle test that needed the exact stage. Uniform data use about 17
+/// a point, contours about 37 and scan lines about 68 at 250k points, rising slowly with `n`
+/// (BENCHMARKS.md, "Larger leaves"); the quadratic shapes pass any constant per point as `n`
+/// grows (two rows of 50k mm-rounded points: 180 a point and rising). The constant term keeps
+/// small inputs on growth. Growth stops after at most this much work, so the wasted part of a
+/// fallback run is linear in `n`. A run that passes the budget by accident is still correct,
+/// but slower and larger (the second engine holds about 130 bytes a point): with 64 a point,
+/// scan lines of a few million points came within 3% of it.
 pub(crate) fn budget(n: usize) -> u64 {
     WORK_PER_POINT * n as u64 + (1 << 20)
 }
@@ -51,19 +54,19 @@ pub(crate) fn tile_budget(loaded: usize, n: usize) -> u64 {
 }
 
 /// Work allowed per point before growth gives way (see [`budget`]).
-const WORK_PER_POINT: u64 = 64;
+const WORK_PER_POINT: u64 = 128;
 
 /// Work allowed per triangle made, beyond [`RATE_FLOOR`], before a single-thread growth run
-/// gives way. The budget alone lets a quadratic shape spend `64 n` before the second engine
+/// gives way. The budget alone lets a quadratic shape spend `128 n` before the second engine
 /// starts; the rate catches it when the work runs ahead of the triangles. On the quadratic
 /// shapes it does so at once: on points on one circle the first search from a hull edge
 /// evaluates every point, and on two rows of 250k mm-rounded points the work passes the floor
 /// within 120 triangles (about 2,500 a triangle), so the wasted growth is small (two-rows-mm
 /// 250k, `examples/shapes`: 14.2 → 3.4 µs a point). Every other family of
-/// `tingrow_gen::shapes` uses at most about 30 a triangle on average (scan lines: 25.9
-/// points evaluated a triangle, plus the exact incircle tests' weight), so 96 leaves them
-/// three times the room; a run that passes it by accident is still correct, only slower (the
-/// second engine is about 1.6× growth's time on uniform points).
+/// `tingrow_gen::shapes` uses at most about 40 a triangle on average (scan lines: 34 points
+/// evaluated a triangle at 250k, plus the exact incircle tests' weight), so 96 leaves them
+/// more than twice the room; a run that passes it by accident is still correct, only slower
+/// (the second engine is about 1.6× growth's time on uniform points).
 pub(crate) const RATE: u64 = 96;
 
 /// Work a single-thread growth run may spend before [`RATE`] applies (the first searches of

@@ -21,7 +21,9 @@
 //! whole 32-bit positions, two slots, only in nodes of `2^16` points or more), a live-count
 //! byte and a child bit (with a `u32` rank every 64 cells); a node 64 bytes plus its 4-byte
 //! live count; the root a `u32` child table. About 3.4 bytes a point on even data (0.55
-//! cells a point), 9 on points along lines (1.2 cells and a node every 13 points). The
+//! cells a point), and about as much on points along lines since leaves hold up to
+//! [`LEAF_MAX`] = 16 points (with 6, scan lines took 9: 1.2 cells and a node every 13
+//! points). The
 //! build's own arrays (`u32` starts, parent cells) are reserved once, so they never grow by
 //! doubling (the abandoned copies stayed resident), and freed when it ends.
 
@@ -32,7 +34,17 @@ use crate::predicates::{Point, U};
 /// Target mean number of points in a leaf cell.
 pub(crate) const RHO: f64 = 2.0;
 /// A cell with more points than this becomes a child grid.
-pub(crate) const LEAF_MAX: u32 = 6;
+///
+/// A child grid costs a 64-byte node, its cells, and in every search that reaches it a
+/// lower bound per cell and a visit; scanning a leaf's points costs a disk rejection a point
+/// (a few float operations, [`crate::growth`]'s `consider`). Measured with callgrind on the
+/// CLI (100k points, one thread, `tingrow::pipeline::*`; BENCHMARKS.md, "Larger leaves"),
+/// raising this from 6 to 16 cut the instructions on every family that has dense cells:
+/// scan lines by 29%, cocircular rings by 11%, clustered points by 9%, contours by 6%
+/// (uniform points, whose cells rarely hold more than 6, by 0.7%), while the points
+/// evaluated a triangle rose (scan lines 26 → 34, contours 16.6 → 18.5). On curve-like data
+/// it also removes most nodes: scan lines had a node every 13 points.
+pub(crate) const LEAF_MAX: u32 = 16;
 /// A node's grid has at most `max(4√count, NODE_CELLS_MIN)` cells (so that empty space costs
 /// little at the coarse levels)...
 const NODE_CELLS_MIN: f64 = 256.0;
@@ -884,7 +896,7 @@ impl GridIndex {
         self.nodes.push(node);
         parent_cell.push(parent);
         // Node ids leave the two flag bits free: every node but the root holds more than
-        // `LEAF_MAX` points, so there are fewer than 2³²/7 < 2³⁰ of them.
+        // `LEAF_MAX` points, so there are fewer than 2³²/17 < 2³⁰ of them.
         debug_assert!(self.nodes.len() < CELL as usize);
         (self.nodes.len() - 1) as u32
     }

@@ -11,25 +11,26 @@
 //! families where an exact growth search is quadratic (points on one circle; two rows whose
 //! hull runs are nearly collinear) growth gives way to the second engine (`crate::fallback`)
 //! once its work runs ahead of the triangles made (`fallback::RATE`, 96 a triangle past a
-//! floor of 2^18) or its budget is spent (`64 n + 2^20`, about 43 a triangle at 50k points).
+//! floor of 2^18) or its budget is spent (`128 n + 2^20`, about 75 a triangle at 50k points).
 //! Their bounds are the rate's measured counts: without the rate, only the budget stops
-//! growth, and two mm-rounded rows of 50k points evaluate 37 points a triangle (bound 4).
+//! growth, and two mm-rounded rows of 50k points evaluated 37 points a triangle with a budget
+//! of `64 n` (bound 4).
 
 use tingrow::Triangulation;
 
 /// (family, n, most points evaluated per triangle, most cells bounded per triangle).
 const BOUNDS: &[(&str, usize, f64, f64)] = &[
     ("uniform", 20_000, 10.0, 1.0),
-    ("clustered", 20_000, 12.0, 1.0),
-    ("multiscale", 20_000, 12.0, 1.0),
+    ("clustered", 20_000, 17.0, 1.0),
+    ("multiscale", 20_000, 16.5, 1.0),
     ("grid", 20_000, 6.0, 1.0),
     ("lidar-like", 20_000, 10.0, 1.0),
-    ("contours", 20_000, 21.0, 8.5),
-    ("scan-lines", 20_000, 27.0, 13.5),
+    ("contours", 20_000, 22.0, 8.5),
+    ("scan-lines", 20_000, 36.0, 8.5),
     ("corridor", 20_000, 12.0, 2.5),
     ("clipped-tile", 20_000, 12.0, 3.5),
-    ("cocircular-rings", 20_000, 13.5, 1.5),
-    ("collinear-runs", 20_000, 10.0, 1.0),
+    ("cocircular-rings", 20_000, 15.5, 1.5),
+    ("collinear-runs", 20_000, 10.5, 1.0),
     ("circle", 50_000, 3.0, 2.0),
     ("two-rows-float", 50_000, 1.0, 1.0),
     ("two-rows-mm", 50_000, 4.0, 3.5),
@@ -79,7 +80,7 @@ fn families_give_the_same_triangles_on_two_threads() {
 
 /// The multi-core engine on the families where exact growth is quadratic: its tiles and its
 /// final pass have work budgets (`crate::parallel`), so the points evaluated stay within a
-/// linear bound — the budgets, `64` a loaded point plus `64 n + 2^21`, with room for the one
+/// linear bound — the budgets, `128` a loaded point plus `128 n + 2^21`, with room for the one
 /// search each run may finish past its budget — and the result is the one-thread triangle set,
 /// proven by the validator. Without the budgets two rows of 20k points evaluate billions.
 #[test]
@@ -95,7 +96,7 @@ fn multi_core_runs_on_quadratic_shapes_stay_linear() {
         let report = tingrow::check_flat(&pts, &two.triangles);
         assert!(report.is_valid(), "{name}: {report:?}");
         let split = two.stats.parallel.expect("two threads split the work");
-        let bound = 100 * (split.loaded_points + n) as u64 + (1 << 22);
+        let bound = 160 * (split.loaded_points + n) as u64 + (1 << 22);
         assert!(
             two.stats.points_evaluated <= bound,
             "{name}: {} points evaluated on two threads, linear bound {bound}",
