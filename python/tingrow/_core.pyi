@@ -172,6 +172,8 @@ class Stats:
 
     algorithm: str
     """The algorithm that ran: "growth", "paper-a", "paper-b" or "paper-c"."""
+    made_by: str
+    """The engine that made the triangles: "growth", "convex" (points in strictly convex position) or "second-engine" (growth passed its work budget)."""
     input_points: int
     """Points given, duplicates included."""
     vertices: int

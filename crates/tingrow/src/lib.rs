@@ -81,6 +81,7 @@ pub use options::{Algorithm, Crossings, Duplicates, UnknownName};
 pub use pipeline::{WorkingMesh, PARALLEL_MIN_POINTS};
 pub use raster::{GridError, RasterGrid, MAX_CELLS};
 pub use stats::{
-    ConstraintStats, ParallelStats, PhaseTimes, StatFieldError, StatRecord, StatValue, Stats,
+    ConstraintStats, MadeBy, ParallelStats, PhaseTimes, StatFieldError, StatRecord, StatValue,
+    Stats,
 };
 pub use triangulation::Triangulation;

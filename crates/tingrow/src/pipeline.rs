@@ -22,7 +22,7 @@ use crate::input::{PointSet, MAX_POINTS};
 use crate::options::{Algorithm, Duplicates, RunOptions};
 use crate::paper;
 use crate::predicates::{Point, Predicates};
-use crate::stats::{ConstraintStats, ParallelStats, PhaseTimes, Stats};
+use crate::stats::{ConstraintStats, MadeBy, ParallelStats, PhaseTimes, Stats};
 use crate::triangulation::Triangulation;
 use crate::Control;
 
@@ -313,6 +313,7 @@ struct Grown {
     /// Bytes of the index and engine structures at their peak.
     engine_bytes: usize,
     parallel: Option<ParallelStats>,
+    made_by: MadeBy,
 }
 
 /// Step 2: the engine the options choose. Broken invariants name working ids (the caller maps
@@ -372,6 +373,7 @@ fn grow_convex(work: &Working, preds: &mut Predicates) -> Result<Option<Grown>, 
         counters: GrowthCounters::default(),
         engine_bytes,
         parallel: None,
+        made_by: MadeBy::Convex,
     }))
 }
 
@@ -418,6 +420,11 @@ fn grow_one_thread(
         counters,
         engine_bytes,
         parallel: None,
+        made_by: if over_budget {
+            MadeBy::SecondEngine
+        } else {
+            MadeBy::Growth
+        },
     })
 }
 
@@ -496,6 +503,11 @@ fn grow_tiles(
         counters: out.counters,
         engine_bytes,
         parallel: Some(out.stats),
+        made_by: if out.over_budget {
+            MadeBy::SecondEngine
+        } else {
+            MadeBy::Growth
+        },
     })
 }
 
@@ -513,6 +525,7 @@ fn grow_paper(work: &Working, algorithm: Algorithm, control: &dyn Control) -> Re
         counters: out.counters,
         engine_bytes: 0,
         parallel: None,
+        made_by: MadeBy::Growth,
     })
 }
 
@@ -583,6 +596,7 @@ fn finish(
         counters,
         engine_bytes,
         parallel,
+        made_by,
     } = grown;
     for v in triangles.iter_mut() {
         *v = ids[*v as usize];
@@ -597,6 +611,7 @@ fn finish(
     halfedges.shrink_to_fit();
     let mut stats = Stats {
         algorithm,
+        made_by,
         input_points,
         vertices,
         duplicates: merged.len(),

@@ -15,12 +15,69 @@ pub struct PhaseTimes {
     pub output: f64,
 }
 
+/// The engine that made a run's triangles ([`Stats::made_by`]); one name each in Rust, the
+/// CLI's `--stats json` and Python (`"growth"`, `"convex"`, `"second-engine"`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum MadeBy {
+    /// The requested algorithm's growth: the production engine on any thread count, or the
+    /// paper's algorithm.
+    #[default]
+    Growth,
+    /// Points in strictly convex position: Chew's algorithm for convex polygons
+    /// ([`crate::convex`]), before any growth.
+    Convex,
+    /// Growth passed its work budget (a shape where an exact growth search is quadratic) and
+    /// gave way to the second engine ([`crate::fallback`]): the same triangles, made by
+    /// insertion and flips, proven by the validator.
+    SecondEngine,
+}
+
+impl MadeBy {
+    /// The name used by the CLI and Python.
+    pub fn name(self) -> &'static str {
+        match self {
+            MadeBy::Growth => "growth",
+            MadeBy::Convex => "convex",
+            MadeBy::SecondEngine => "second-engine",
+        }
+    }
+}
+
+impl std::fmt::Display for MadeBy {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl MadeBy {
+    /// Every engine, in the order of [`MadeBy::NAMES`].
+    pub const ALL: [MadeBy; 3] = [MadeBy::Growth, MadeBy::Convex, MadeBy::SecondEngine];
+    /// Their names.
+    pub const NAMES: [&'static str; 3] = ["growth", "convex", "second-engine"];
+}
+
+impl std::str::FromStr for MadeBy {
+    type Err = crate::UnknownName;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        MadeBy::ALL
+            .into_iter()
+            .find(|m| m.name() == s)
+            .ok_or_else(|| crate::UnknownName {
+                given: s.to_string(),
+                allowed: &MadeBy::NAMES,
+            })
+    }
+}
+
 /// What a run did. Counters of the paper's experiment are `triangles`, `pending_peak` (the
 /// paper's k), `points_evaluated` and `closed_points`.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Stats {
     /// The algorithm that ran.
     pub algorithm: Algorithm,
+    /// The engine that made the triangles: growth, or for the shapes that have their own
+    /// engine, `convex` or `second-engine` (the counters are then those of growth's part).
+    pub made_by: MadeBy,
     /// Points given, duplicates included.
     pub input_points: usize,
     /// Distinct points, i.e. vertices.
@@ -322,6 +379,18 @@ impl StatField for Algorithm {
     }
 }
 
+impl StatField for MadeBy {
+    fn to_value(&self) -> StatValue {
+        StatValue::Text(self.name().to_string())
+    }
+    fn from_value(v: &StatValue) -> Result<Self, StatFieldError> {
+        match v {
+            StatValue::Text(t) => t.parse().or_else(|_| wrong_kind()),
+            _ => wrong_kind(),
+        }
+    }
+}
+
 impl<T: StatField> StatField for Option<T> {
     fn to_value(&self) -> StatValue {
         match self {
@@ -376,6 +445,7 @@ record_type!(ConstraintStats {
 });
 record_type!(Stats {
     algorithm,
+    made_by,
     input_points,
     vertices,
     duplicates,
@@ -433,6 +503,7 @@ mod tests {
     fn distinct() -> Stats {
         Stats {
             algorithm: Algorithm::PaperB,
+            made_by: MadeBy::SecondEngine,
             input_points: 1,
             vertices: 2,
             duplicates: 3,
@@ -498,6 +569,14 @@ mod tests {
         assert_eq!(r.get("cells_bounded"), Some(&StatValue::Count(33)));
         assert_eq!(r.get("scale_exponent"), Some(&StatValue::Integer(-16)));
         assert_eq!(r.get("algorithm"), Some(&StatValue::Text("paper-b".into())));
+        assert_eq!(
+            r.get("made_by"),
+            Some(&StatValue::Text("second-engine".into()))
+        );
+        for m in MadeBy::ALL {
+            assert_eq!(m.name().parse::<MadeBy>(), Ok(m));
+        }
+        assert!("fallback".parse::<MadeBy>().is_err());
         let Some(StatValue::Record(c)) = r.get("constraints") else {
             panic!("constraints group")
         };
@@ -518,7 +597,7 @@ mod tests {
         assert_eq!(group("seconds"), ["index", "hull", "growth", "output"]);
         assert_eq!(group("parallel").len(), 13);
         assert_eq!(group("constraints").len(), 8);
-        assert_eq!(schema.names().count(), 19);
+        assert_eq!(schema.names().count(), 20);
     }
 
     #[test]

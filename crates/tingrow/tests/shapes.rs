@@ -16,7 +16,7 @@
 //! growth, and two mm-rounded rows of 50k points evaluated 37 points a triangle with a budget
 //! of `64 n` (bound 4).
 
-use tingrow::Triangulation;
+use tingrow::{MadeBy, Triangulation};
 
 /// (family, n, most points evaluated per triangle, most cells bounded per triangle).
 const BOUNDS: &[(&str, usize, f64, f64)] = &[
@@ -65,7 +65,32 @@ fn families_are_exact_and_within_their_search_bounds() {
             bounded <= bounded_bound,
             "{name} (n = {n}): {bounded:.2} cells bounded per triangle, bound {bounded_bound}"
         );
+        let engine = match name {
+            "circle" => MadeBy::Convex,
+            "two-rows-float" | "two-rows-mm" => MadeBy::SecondEngine,
+            _ => MadeBy::Growth,
+        };
+        assert_eq!(s.made_by, engine, "{name} (n = {n})");
     }
+}
+
+/// The costliest family growth handles in linear time, scan lines (about 70 work a point;
+/// contours about 37, uniform points 17), stays on growth where its work budget's constant
+/// term no longer covers it (`128 n + 2^20`). With a budget of 64 a point, scan lines of 250k
+/// points gave way to the second engine (BENCHMARKS.md, "Larger leaves"); this test fails so.
+#[test]
+fn scan_lines_stay_on_growth_past_the_budget_constant() {
+    let pts = tingrow_gen::shapes::family("scan-lines").expect("known family")(250_000, 1);
+    let tri = Triangulation::builder().threads(1).build(&pts).unwrap();
+    assert!(tingrow::check_flat(&pts, &tri.triangles).is_valid());
+    let s = &tri.stats;
+    assert_eq!(s.made_by, MadeBy::Growth);
+    let work = s.points_evaluated + 32 * s.predicates.incircle_exact;
+    assert!(
+        work < 100 * pts.len() as u64,
+        "{work} work for {} points",
+        pts.len()
+    );
 }
 
 #[test]
