@@ -42,7 +42,7 @@ pub(crate) const RHO: f64 = 2.0;
 /// raising this from 6 to 16 cut the instructions on every family that has dense cells:
 /// scan lines by 29%, cocircular rings by 11%, clustered points by 9%, contours by 6%
 /// (uniform points, whose cells rarely hold more than 6, by 0.7%), while the points
-/// evaluated a triangle rose (scan lines 26 → 34, contours 16.6 → 18.5). On curve-like data
+/// evaluated a triangle rose (scan lines 26 → 38, contours 16.6 → 18.5, at 250k). On curve-like data
 /// it also removes most nodes: scan lines had a node every 13 points.
 pub(crate) const LEAF_MAX: u32 = 16;
 /// A node's grid has at most `max(4√count, NODE_CELLS_MIN)` cells (so that empty space costs

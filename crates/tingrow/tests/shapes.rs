@@ -74,7 +74,7 @@ fn families_are_exact_and_within_their_search_bounds() {
     }
 }
 
-/// The costliest family growth handles in linear time, scan lines (about 70 work a point;
+/// The costliest family growth handles in linear time, scan lines (about 77 work a point;
 /// contours about 37, uniform points 17), stays on growth where its work budget's constant
 /// term no longer covers it (`128 n + 2^20`). With a budget of 64 a point, scan lines of 250k
 /// points gave way to the second engine (BENCHMARKS.md, "Larger leaves"); this test fails so.
