@@ -246,6 +246,49 @@ fn quiet_silences_the_summary_and_stats_json_goes_to_stdout() {
     assert!(v["seconds"]["triangulate"].as_f64().expect("t") > 0.0);
 }
 
+/// The summary and `--stats json` name the engine that made the triangles when it is not
+/// growth: two mm-rounded rows (nearly collinear hull runs) go to the second engine, points on
+/// one circle to the convex engine; a LiDAR tile stays on growth. Every mesh passes the check.
+#[test]
+fn the_engine_that_made_the_triangles_is_reported() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    for (kind, n, engine) in [
+        ("two-rows-mm", "50000", "second-engine"),
+        ("circle", "5000", "convex"),
+        ("lidar", "20000", "growth"),
+    ] {
+        let pts = dir.path().join(format!("{kind}.csv"));
+        let out = dir.path().join(format!("{kind}.ply"));
+        tingrow(&[
+            "generate",
+            "-o",
+            s(&pts),
+            "--n",
+            n,
+            "--distribution",
+            kind,
+            "-q",
+        ])
+        .ok();
+        let run = tingrow(&[
+            "triangulate",
+            s(&pts),
+            "-o",
+            s(&out),
+            "--threads",
+            "1",
+            "--stats",
+            "json",
+        ])
+        .ok();
+        let v: serde_json::Value = serde_json::from_str(&run.stdout).expect("stats are JSON");
+        assert_eq!(v["made_by"], engine, "{kind}");
+        let named = run.stderr.contains(&format!("({engine})"));
+        assert_eq!(named, engine != "growth", "{kind}: {}", run.stderr);
+        tingrow(&["check", s(&pts), s(&out)]).ok();
+    }
+}
+
 /// Checks that `json` carries every field of the core's record `schema` with the same nesting
 /// and kind of value (`parallel` may be null: a one-thread run has none; so may `constraints`:
 /// a run without breaklines has none, `tests/breaklines.rs` checks the group's fields).

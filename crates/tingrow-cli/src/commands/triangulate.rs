@@ -406,8 +406,14 @@ pub fn run(ctx: &Context, args: &Args) -> CliResult {
                     "seconds": {"read": t_read, "triangulate": t_tri, "write": t_write},
                 }),
             );
+            // The engine, when it is not growth: points in convex position, or a shape past
+            // growth's work budget (the same triangles, another engine's time).
+            let engine = match s.made_by {
+                tingrow::MadeBy::Growth => String::new(),
+                other => format!(" ({other})"),
+            };
             format!(
-                "read {}, {} {}, write {}",
+                "read {}, {} {}{engine}, write {}",
                 seconds(t_read),
                 s.algorithm.name(),
                 seconds(t_tri),
