@@ -95,13 +95,12 @@ impl fmt::Display for Method {
 impl FromStr for Method {
     type Err = UnknownName;
     fn from_str(s: &str) -> Result<Self, Self::Err> {
-        Method::ALL
-            .into_iter()
-            .find(|m| m.name() == s)
-            .ok_or_else(|| UnknownName {
-                given: s.to_string(),
-                allowed: &["linear", "natural", "nearest"],
-            })
+        UnknownName::parse(
+            &Method::ALL,
+            Method::name,
+            &["linear", "natural", "nearest"],
+            s,
+        )
     }
 }
 

@@ -69,16 +69,30 @@ impl fmt::Display for UnknownName {
 
 impl std::error::Error for UnknownName {}
 
+impl UnknownName {
+    /// The one value of `all` whose `name` is `given`, else the error listing `allowed` (the
+    /// `FromStr` of every named choice: algorithms, duplicate policies, crossings, methods,
+    /// engines).
+    pub(crate) fn parse<T: Copy>(
+        all: &[T],
+        name: impl Fn(T) -> &'static str,
+        allowed: &'static [&'static str],
+        given: &str,
+    ) -> Result<T, UnknownName> {
+        all.iter()
+            .copied()
+            .find(|&v| name(v) == given)
+            .ok_or_else(|| UnknownName {
+                given: given.to_string(),
+                allowed,
+            })
+    }
+}
+
 impl FromStr for Algorithm {
     type Err = UnknownName;
     fn from_str(s: &str) -> Result<Self, Self::Err> {
-        Algorithm::ALL
-            .into_iter()
-            .find(|a| a.name() == s)
-            .ok_or_else(|| UnknownName {
-                given: s.to_string(),
-                allowed: &Algorithm::NAMES,
-            })
+        UnknownName::parse(&Algorithm::ALL, Algorithm::name, &Algorithm::NAMES, s)
     }
 }
 
@@ -155,13 +169,7 @@ impl fmt::Display for Duplicates {
 impl FromStr for Duplicates {
     type Err = UnknownName;
     fn from_str(s: &str) -> Result<Self, Self::Err> {
-        Duplicates::ALL
-            .into_iter()
-            .find(|d| d.name() == s)
-            .ok_or_else(|| UnknownName {
-                given: s.to_string(),
-                allowed: &Duplicates::NAMES,
-            })
+        UnknownName::parse(&Duplicates::ALL, Duplicates::name, &Duplicates::NAMES, s)
     }
 }
 
@@ -202,13 +210,7 @@ impl fmt::Display for Crossings {
 impl FromStr for Crossings {
     type Err = UnknownName;
     fn from_str(s: &str) -> Result<Self, Self::Err> {
-        Crossings::ALL
-            .into_iter()
-            .find(|c| c.name() == s)
-            .ok_or_else(|| UnknownName {
-                given: s.to_string(),
-                allowed: &Crossings::NAMES,
-            })
+        UnknownName::parse(&Crossings::ALL, Crossings::name, &Crossings::NAMES, s)
     }
 }
 

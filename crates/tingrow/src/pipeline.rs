@@ -420,11 +420,7 @@ fn grow_one_thread(
         counters,
         engine_bytes,
         parallel: None,
-        made_by: if over_budget {
-            MadeBy::SecondEngine
-        } else {
-            MadeBy::Growth
-        },
+        made_by: MadeBy::growth_unless(over_budget),
     })
 }
 
@@ -503,11 +499,7 @@ fn grow_tiles(
         counters: out.counters,
         engine_bytes,
         parallel: Some(out.stats),
-        made_by: if out.over_budget {
-            MadeBy::SecondEngine
-        } else {
-            MadeBy::Growth
-        },
+        made_by: MadeBy::growth_unless(out.over_budget),
     })
 }
 

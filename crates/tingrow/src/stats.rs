@@ -33,12 +33,23 @@ pub enum MadeBy {
 }
 
 impl MadeBy {
-    /// The name used by the CLI and Python.
+    /// Every engine.
+    pub const ALL: [MadeBy; 3] = [MadeBy::Growth, MadeBy::Convex, MadeBy::SecondEngine];
+
+    /// The names of [`MadeBy::ALL`], in the same order.
+    pub const NAMES: [&'static str; 3] = ["growth", "convex", "second-engine"];
+
+    /// The name used by the CLI and Python: `growth`, `convex`, `second-engine`.
     pub fn name(self) -> &'static str {
-        match self {
-            MadeBy::Growth => "growth",
-            MadeBy::Convex => "convex",
-            MadeBy::SecondEngine => "second-engine",
+        MadeBy::NAMES[self as usize]
+    }
+
+    /// The engine of a growth run that did (`true`) or did not pass its work budget.
+    pub(crate) fn growth_unless(over_budget: bool) -> MadeBy {
+        if over_budget {
+            MadeBy::SecondEngine
+        } else {
+            MadeBy::Growth
         }
     }
 }
@@ -49,23 +60,10 @@ impl std::fmt::Display for MadeBy {
     }
 }
 
-impl MadeBy {
-    /// Every engine, in the order of [`MadeBy::NAMES`].
-    pub const ALL: [MadeBy; 3] = [MadeBy::Growth, MadeBy::Convex, MadeBy::SecondEngine];
-    /// Their names.
-    pub const NAMES: [&'static str; 3] = ["growth", "convex", "second-engine"];
-}
-
 impl std::str::FromStr for MadeBy {
     type Err = crate::UnknownName;
     fn from_str(s: &str) -> Result<Self, Self::Err> {
-        MadeBy::ALL
-            .into_iter()
-            .find(|m| m.name() == s)
-            .ok_or_else(|| crate::UnknownName {
-                given: s.to_string(),
-                allowed: &MadeBy::NAMES,
-            })
+        crate::UnknownName::parse(&MadeBy::ALL, MadeBy::name, &MadeBy::NAMES, s)
     }
 }
 
@@ -367,29 +365,24 @@ impl StatField for f64 {
     }
 }
 
-impl StatField for Algorithm {
-    fn to_value(&self) -> StatValue {
-        StatValue::Text(self.name().to_string())
-    }
-    fn from_value(v: &StatValue) -> Result<Self, StatFieldError> {
-        match v {
-            StatValue::Text(t) => t.parse().or_else(|_| wrong_kind()),
-            _ => wrong_kind(),
+/// Fields that are one of a list of names (carried as [`StatValue::Text`]).
+macro_rules! named_field {
+    ($($ty:ty),*) => {$(
+        impl StatField for $ty {
+            fn to_value(&self) -> StatValue {
+                StatValue::Text(self.name().to_string())
+            }
+            fn from_value(v: &StatValue) -> Result<Self, StatFieldError> {
+                match v {
+                    StatValue::Text(t) => t.parse().or_else(|_| wrong_kind()),
+                    _ => wrong_kind(),
+                }
+            }
         }
-    }
+    )*};
 }
 
-impl StatField for MadeBy {
-    fn to_value(&self) -> StatValue {
-        StatValue::Text(self.name().to_string())
-    }
-    fn from_value(v: &StatValue) -> Result<Self, StatFieldError> {
-        match v {
-            StatValue::Text(t) => t.parse().or_else(|_| wrong_kind()),
-            _ => wrong_kind(),
-        }
-    }
-}
+named_field!(Algorithm, MadeBy);
 
 impl<T: StatField> StatField for Option<T> {
     fn to_value(&self) -> StatValue {
