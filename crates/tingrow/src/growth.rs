@@ -52,6 +52,9 @@ const S0: f64 = 0.6;
 /// [`Engine::find_third`]).
 const DIRECT_SECOND_S: f64 = 8.0 * S0;
 
+/// Triangles [`Engine::front_neighbours`] walks round a vertex for the front edge entering it.
+const FAN_STEPS: usize = 4;
+
 /// How often (in triangles) the engine calls its [`Control`].
 pub(crate) const CONTROL_EVERY: usize = 1 << 16;
 
@@ -208,7 +211,7 @@ impl<'a> Engine<'a> {
     /// Grows the whole triangulation from the hull edge `hull[0] → hull[1]`.
     pub fn run(&mut self, control: &dyn Control) -> Result<(), Error> {
         let [a, b] = self.start;
-        let k = self.find_third(a, b);
+        let k = self.find_third(a, b, [NONE; 2]);
         if k == NONE {
             // The hull has three or more non-collinear points, so its first edge has a point on
             // its left: this cannot happen with exact predicates.
@@ -221,8 +224,8 @@ impl<'a> Engine<'a> {
     /// True if `a — b` is an edge of the (perturbed) Delaunay triangulation: the circle through
     /// it and its best point on the left does not contain its best point on the right.
     pub fn is_delaunay_edge(&mut self, a: u32, b: u32) -> bool {
-        let left = self.find_third(a, b);
-        let right = self.find_third(b, a);
+        let left = self.find_third(a, b, [NONE; 2]);
+        let right = self.find_third(b, a, [NONE; 2]);
         if left == NONE || right == NONE {
             // One side is empty: an edge only if it joins consecutive hull points.
             return self.hull_next.get(&a) == Some(&b) || self.hull_next.get(&b) == Some(&a);
@@ -235,8 +238,8 @@ impl<'a> Engine<'a> {
     /// makes the triangle left of `a → b` (or of `b → a` if that side is empty) and leaves the
     /// edge pending for its other side. Call [`Engine::grow`] next.
     pub fn seed_edge(&mut self, a: u32, b: u32) -> Result<(), Error> {
-        let (a, b, k) = match self.find_third(a, b) {
-            NONE => (b, a, self.find_third(b, a)),
+        let (a, b, k) = match self.find_third(a, b, [NONE; 2]) {
+            NONE => (b, a, self.find_third(b, a, [NONE; 2])),
             k => (a, b, k),
         };
         if k == NONE {
@@ -343,7 +346,7 @@ impl<'a> Engine<'a> {
             // Existing half-edge x → y; the new triangle lies left of y → x.
             let x = self.triangles[h as usize];
             let y = self.triangles[next_halfedge(h) as usize];
-            let k = self.find_third(y, x);
+            let k = self.find_third(y, x, self.front_neighbours(h));
             if k == NONE {
                 return Err(no_third_point(y, x));
             }
@@ -597,6 +600,33 @@ impl<'a> Engine<'a> {
         }
     }
 
+    /// The growth front's two vertices next to the pending half-edge `h = x → y`: the head of
+    /// a pending edge leaving `y` and the tail of the front edge entering `x` (found by
+    /// walking clockwise round `x` from `h`, at most [`FAN_STEPS`] triangles), each [`NONE`]
+    /// when not found. The triangle left of `y → x` is often an ear of the front, so one of
+    /// them is often its third point: [`Engine::find_third`] starts from them.
+    #[inline]
+    fn front_neighbours(&self, h: u32) -> [u32; 2] {
+        let y = self.triangles[next_halfedge(h) as usize];
+        let e = self.out[y as usize];
+        let after = if e == NONE {
+            NONE
+        } else {
+            self.triangles[next_halfedge(e) as usize]
+        };
+        let mut before = NONE;
+        let mut g = prev_halfedge(h);
+        for _ in 0..FAN_STEPS {
+            let twin = self.halfedges[g as usize];
+            if twin == NONE {
+                before = self.triangles[g as usize];
+                break;
+            }
+            g = prev_halfedge(twin);
+        }
+        [after, before]
+    }
+
     /// Finds the third point of the triangle left of `a → b`: the live point strictly left of
     /// the edge whose circle through `a`, `b` contains no other such point (the perturbed
     /// incircle decides), i.e. the point maximising the angle `a-k-b` (the paper's eq. 3).
@@ -620,12 +650,38 @@ impl<'a> Engine<'a> {
     /// (`s_0 = `[`S0`]); when the best candidate is not surely inside that circle (or there is
     /// none yet), the box grows to the candidate's upper bound (or to `4·s_k`) and only the
     /// cells it adds are queued: nothing is scanned twice.
-    pub fn find_third(&mut self, a: u32, b: u32) -> u32 {
+    ///
+    /// **Warm start.** The live points of `warm` (the front's neighbours of the edge, see
+    /// [`Engine::front_neighbours`]) are examined first, like any other point. When the best
+    /// of them is surely inside the first round's circle, that round's box shrinks to its
+    /// circle (`s = best_hi`, at least 0: the left parts of the pencil circles are nested, so
+    /// the box still holds every point that could beat it); either way the pruning disk
+    /// exists from the first cell on. This changes which cells are examined, never the
+    /// answer: the search's invariant only needs the best candidate to be a live point left
+    /// of the edge. On contour lines and scan lines, whose searches go past the first round
+    /// most often, it saves a sixth to a fifth of growth's instructions (BENCHMARKS.md,
+    /// "Warm start from the front").
+    pub fn find_third(&mut self, a: u32, b: u32, warm: [u32; 2]) -> u32 {
         let pa = self.pts[a as usize];
         let pb = self.pts[b as usize];
         let mut search = ThirdPoint::new(self.pts, &self.state, a, b, pa, pb, &mut self.preds);
+        for k in warm {
+            if k != NONE
+                && k != a
+                && k != b
+                && k != search.best
+                && self.state[k as usize] & CLOSED == 0
+            {
+                search.evaluated += 1;
+                search.consider_warm(k, self.pts[k as usize]);
+            }
+        }
         let (index, frontier) = (&self.index, &mut self.frontier);
-        let mut s = S0;
+        let mut s = if search.best != NONE && search.best_hi < S0 {
+            search.best_hi.max(0.0)
+        } else {
+            S0
+        };
         let mut rounds = 1u64;
         // Round 1 scans its small box directly: on even data it holds the answer three times
         // in four, and a direct scan of a few cells costs less than ordering them. So does a
@@ -819,6 +875,20 @@ impl<'s> ThirdPoint<'s> {
     /// Examines a candidate point.
     #[inline(always)]
     fn consider(&mut self, i: u32, p: Point) {
+        self.examine::<false>(i, p)
+    }
+
+    /// Examines a warm-start candidate ([`Engine::find_third`]): as [`ThirdPoint::consider`],
+    /// but a point the float filter cannot show to lie left of the edge is skipped (the
+    /// search examines it again if it matters; on a lattice the front's neighbours often lie
+    /// on the edge's line, where the exact orientation would be paid for nothing).
+    #[inline(always)]
+    fn consider_warm(&mut self, i: u32, p: Point) {
+        self.examine::<true>(i, p)
+    }
+
+    #[inline(always)]
+    fn examine<const WARM: bool>(&mut self, i: u32, p: Point) {
         if let Some(disk) = &self.disk {
             if disk.surely_excludes(p) {
                 return; // surely outside the best candidate's pencil circle
@@ -830,8 +900,8 @@ impl<'s> ThirdPoint<'s> {
         let d1 = dx.abs() + dy.abs();
         let e_dn = 4.0 * U * self.n1 * (self.big_m + 2.0 * d1);
         if dn <= 2.0 * e_dn {
-            if dn < -e_dn {
-                return; // surely right of the edge
+            if WARM || dn < -e_dn {
+                return; // surely right of the edge (or a warm start that cannot tell)
             }
             // Too close to the edge's line for the float filter.
             if self.preds.left_of(self.pa, self.pb, p)
