@@ -53,7 +53,12 @@ const S0: f64 = 0.6;
 const DIRECT_SECOND_S: f64 = 8.0 * S0;
 
 /// Triangles [`Engine::front_neighbours`] walks round a vertex for the front edge entering it.
-const FAN_STEPS: usize = 4;
+/// A cap, so the walk is constant work whatever a vertex's degree (a point at the centre of a
+/// fan of thousands of slivers is walked from many edges). On contours and scan lines the
+/// front edge is often 5–16 triangles away: a cap of 4 saved 23% and 18% of growth's
+/// instructions there, 16 saves 34% and 31%, 64 no more (BENCHMARKS.md, "Warm start from
+/// the front").
+const FAN_STEPS: usize = 16;
 
 /// How often (in triangles) the engine calls its [`Control`].
 pub(crate) const CONTROL_EVERY: usize = 1 << 16;
@@ -659,8 +664,8 @@ impl<'a> Engine<'a> {
     /// exists from the first cell on. This changes which cells are examined, never the
     /// answer: the search's invariant only needs the best candidate to be a live point left
     /// of the edge. On contour lines and scan lines, whose searches go past the first round
-    /// most often, it saves a sixth to a fifth of growth's instructions (BENCHMARKS.md,
-    /// "Warm start from the front").
+    /// most often, it saves about a third of growth's instructions (BENCHMARKS.md, "Warm
+    /// start from the front").
     pub fn find_third(&mut self, a: u32, b: u32, warm: [u32; 2]) -> u32 {
         let pa = self.pts[a as usize];
         let pb = self.pts[b as usize];

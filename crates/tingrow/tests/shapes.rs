@@ -6,7 +6,7 @@
 //! cost of ordering the search): a search that queued every live cell of its query box, as the
 //! engine did before blocks (`index::BLOCK_CELLS`), bounds 12.4 cells a triangle on the
 //! contours at 20k points and 30 at 250k (it grows with n); with blocks 6.9 and 7.7; with the
-//! warm start from the front (`Engine::find_third`) 3.5 and 3.9.
+//! warm start from the front (`Engine::find_third`) 2.7 and 2.9.
 //!
 //! The bounds are the measured counts with about 20% of room (BENCHMARKS.md, "Shapes"). On the
 //! families where an exact growth search is quadratic (points on one circle; two rows whose
@@ -26,8 +26,8 @@ const BOUNDS: &[(&str, usize, f64, f64)] = &[
     ("multiscale", 20_000, 16.5, 1.0),
     ("grid", 20_000, 7.5, 1.0),
     ("lidar-like", 20_000, 10.0, 1.0),
-    ("contours", 20_000, 21.5, 4.5),
-    ("scan-lines", 20_000, 34.0, 7.0),
+    ("contours", 20_000, 19.0, 3.2),
+    ("scan-lines", 20_000, 31.0, 6.5),
     ("corridor", 20_000, 12.0, 2.5),
     ("clipped-tile", 20_000, 12.0, 3.5),
     ("cocircular-rings", 20_000, 15.5, 1.5),
