@@ -76,13 +76,12 @@ impl Method {
     /// All methods.
     pub const ALL: [Method; 3] = [Method::Linear, Method::Natural, Method::Nearest];
 
-    /// The name used by the CLI and Python.
+    /// The names of [`Method::ALL`], in the same order.
+    pub const NAMES: [&'static str; 3] = ["linear", "natural", "nearest"];
+
+    /// The name used by the CLI and Python: `linear`, `natural`, `nearest`.
     pub fn name(self) -> &'static str {
-        match self {
-            Method::Linear => "linear",
-            Method::Natural => "natural",
-            Method::Nearest => "nearest",
-        }
+        Method::NAMES[self as usize]
     }
 }
 
@@ -95,12 +94,7 @@ impl fmt::Display for Method {
 impl FromStr for Method {
     type Err = UnknownName;
     fn from_str(s: &str) -> Result<Self, Self::Err> {
-        UnknownName::parse(
-            &Method::ALL,
-            Method::name,
-            &["linear", "natural", "nearest"],
-            s,
-        )
+        UnknownName::parse(&Method::ALL, Method::name, &Method::NAMES, s)
     }
 }
 

@@ -265,6 +265,14 @@ mod tests {
             assert_eq!(c.name(), name);
             assert_eq!(name.parse::<Crossings>(), Ok(c));
         }
+        for (m, name) in crate::Method::ALL.into_iter().zip(crate::Method::NAMES) {
+            assert_eq!(m.name(), name);
+            assert_eq!(name.parse::<crate::Method>(), Ok(m));
+        }
+        for (m, name) in crate::MadeBy::ALL.into_iter().zip(crate::MadeBy::NAMES) {
+            assert_eq!(m.name(), name);
+            assert_eq!(name.parse::<crate::MadeBy>(), Ok(m));
+        }
         let e = "fifo".parse::<Algorithm>().unwrap_err();
         assert_eq!(e.allowed, &Algorithm::NAMES);
     }
