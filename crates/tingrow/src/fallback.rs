@@ -32,14 +32,15 @@ use crate::predicates::{Point, Predicates};
 use crate::Algorithm;
 
 /// The work budget of a single-thread growth run over `n` points: points evaluated plus
-/// [`EXACT_WEIGHT`] per incircle test that needed the exact stage. Uniform data use about 18
-/// a point, contours about 36 and scan lines about 71 at 250k points (BENCHMARKS.md, "Warm
-/// start from the front"; before it 17, 37 and 77, and scan lines 67 at 4M); the quadratic shapes pass any constant per point as `n`
-/// grows (two rows of 50k mm-rounded points: 180 a point and rising). The constant term keeps
-/// small inputs on growth. Growth stops after at most this much work, so the wasted part of a
-/// fallback run is linear in `n`. A run that passes the budget by accident is still correct,
-/// but slower and larger (the second engine holds about 130 bytes a point): with 64 a point,
-/// scan lines of a few million points came within 3% of it.
+/// [`EXACT_WEIGHT`] per incircle test that needed the exact stage. Uniform data use about 17
+/// a point, contours about 32 and scan lines about 64 at 250k points, scan lines 49 at 4M
+/// (BENCHMARKS.md, "Warm start from the front"; before it 17, 37 and 77, and 67 at 4M); the
+/// quadratic shapes pass any constant per point as `n` grows (two rows of 50k mm-rounded
+/// points: 180 a point and rising). The constant term keeps small inputs on growth. Growth
+/// stops after at most this much work, so the wasted part of a fallback run is linear in
+/// `n`. A run that passes the budget by accident is still correct, but slower and larger (the
+/// second engine holds about 130 bytes a point): with 64 a point, scan lines of a few million
+/// points came within 3% of it.
 pub(crate) fn budget(n: usize) -> u64 {
     WORK_PER_POINT * n as u64 + (1 << 20)
 }
@@ -63,7 +64,7 @@ const WORK_PER_POINT: u64 = 128;
 /// evaluates every point, and on two rows of 250k mm-rounded points the work passes the floor
 /// within 120 triangles (about 2,500 a triangle), so the wasted growth is small (two-rows-mm
 /// 250k, `examples/shapes`: 14.2 → 3.4 µs a point). Every other family of
-/// `tingrow_gen::shapes` uses at most about 40 a triangle on average (scan lines: 35 points
+/// `tingrow_gen::shapes` uses at most about 40 a triangle on average (scan lines: 32 points
 /// evaluated a triangle at 250k, plus the exact incircle tests' weight), so 96 leaves them
 /// more than twice the room; a run that passes it by accident is still correct, only slower
 /// (the second engine is about 1.6× growth's time on uniform points).
