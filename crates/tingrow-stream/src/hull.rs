@@ -17,6 +17,22 @@ pub(crate) fn key(p: [f64; 2]) -> (u64, u64) {
 /// A location's exact key.
 pub(crate) type Key = (u64, u64);
 
+/// Exact coordinates as a key whose order is the lexicographic order of the points (x, then
+/// y; `-0.0` and `0.0` are one location): each coordinate's bits with the sign bit flipped
+/// for a non-negative value and every bit flipped for a negative one, the usual map of the
+/// IEEE order onto unsigned integers (for non-NaN values).
+pub(crate) fn lex_key(p: [f64; 2]) -> Key {
+    let ordered = |x: f64| {
+        let b = (x + 0.0).to_bits();
+        if b >> 63 == 0 {
+            b | 1 << 63
+        } else {
+            !b
+        }
+    };
+    (ordered(p[0]), ordered(p[1]))
+}
+
 /// Each hull vertex's CCW predecessor and successor.
 pub(crate) type HullNeighbours = FxHashMap<Key, (Key, Key)>;
 
@@ -133,5 +149,41 @@ mod tests {
             .copied()
             .collect();
         assert_eq!(rotated, h.vertices());
+    }
+
+    proptest::proptest! {
+        /// `lex_key` orders points as `lex_less` does, negative coordinates, signed zeros,
+        /// subnormals and infinities included, and is equal exactly for one location.
+        #[test]
+        fn lex_key_order_is_the_lexicographic_order(
+            a in proptest::array::uniform2(coordinate()),
+            b in proptest::array::uniform2(coordinate()),
+        ) {
+            use std::cmp::Ordering;
+            use tingrow::predicates::lex_less;
+            let expected = if lex_less(a, b) {
+                Ordering::Less
+            } else if lex_less(b, a) {
+                Ordering::Greater
+            } else {
+                Ordering::Equal
+            };
+            proptest::prop_assert_eq!(lex_key(a).cmp(&lex_key(b)), expected);
+            proptest::prop_assert_eq!(lex_key(a) == lex_key(b), key(a) == key(b));
+        }
+    }
+
+    /// Finite coordinates of every kind, and a few values picked to collide.
+    fn coordinate() -> impl proptest::strategy::Strategy<Value = f64> {
+        use proptest::prelude::*;
+        prop_oneof![
+            proptest::num::f64::NORMAL
+                | proptest::num::f64::SUBNORMAL
+                | proptest::num::f64::ZERO
+                | proptest::num::f64::INFINITE
+                | proptest::num::f64::NEGATIVE
+                | proptest::num::f64::POSITIVE,
+            prop::sample::select(vec![0.0, -0.0, 1.0, -1.0, 1.5e-300, -1.5e-300, 1e300]),
+        ]
     }
 }

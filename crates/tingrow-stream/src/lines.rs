@@ -289,7 +289,7 @@ fn z_from_points(
                     }
                 }
             }
-            let (reps, _) = distinct(&records, Duplicates::First);
+            let (reps, _) = distinct(&records, Duplicates::First, None);
             let xy: Vec<[f64; 2]> = reps.iter().map(|r| r.xy).collect();
             let region = g.loaded_box(x, y, &domain);
             let part =

@@ -4,6 +4,7 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use rayon::prelude::*;
 use rustc_hash::{FxHashMap, FxHashSet};
 use tingrow::predicates::lex_less;
 use tingrow::region::{triangulate_region_threads, Rect, Seed};
@@ -11,7 +12,7 @@ use tingrow::{Control, Duplicates, NONE};
 
 use crate::bucket::{read_chunk, Bucketed, Rec};
 use crate::grid::Grid;
-use crate::hull::{key, HullNeighbours, Key};
+use crate::hull::{key, lex_key, HullNeighbours, Key};
 use crate::lines::Lines;
 use crate::peek::{Allowance, Peek};
 use crate::sink::{write_tile, Layout, MeshSink};
@@ -19,6 +20,18 @@ use crate::{
     Output, StreamError, StreamOptions, StreamStats, StreamSummary, FILE_BYTES_PER_POINT,
     FRONT_BYTES, WINDOW_BYTES_PER_POINT,
 };
+
+/// The sweep's pool of `threads` threads (`0`: every core).
+fn sweep_pool(threads: usize) -> Result<rayon::ThreadPool, StreamError> {
+    let threads = match threads {
+        0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
+        t => t,
+    };
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|_| tingrow::Error::ThreadPool { threads }.into())
+}
 
 /// One tile of a tiled output.
 #[derive(Clone, Debug, PartialEq)]
@@ -97,15 +110,29 @@ pub(crate) const EXTRA: u32 = u32::MAX;
 /// The distinct points of a window's records: exact duplicates merged by the policy
 /// (records of one location come in input order, as their chunk holds them); an added hull
 /// vertex ([`EXTRA`]) only stands for a location no loaded record has.
-pub(crate) fn distinct(records: &[Rec], policy: Duplicates) -> (Vec<Rec>, u64) {
+///
+/// With a `pool`, the pairs are made and sorted on its threads (the pairs are distinct, so
+/// the order, and everything after it, is the one a single thread gives).
+pub(crate) fn distinct(
+    records: &[Rec],
+    policy: Duplicates,
+    pool: Option<&rayon::ThreadPool>,
+) -> (Vec<Rec>, u64) {
     // (key, index) pairs sorted whole: by key, records of one location in input order (the
     // order a stable sort by key gives, without its indirect key reads).
-    let mut order: Vec<(Key, u32)> = records
-        .iter()
-        .enumerate()
-        .map(|(i, r)| (key(r.xy), i as u32))
-        .collect();
-    order.sort_unstable();
+    let pair = |(i, r): (usize, &Rec)| (key(r.xy), i as u32);
+    let order: Vec<(Key, u32)> = match pool {
+        Some(pool) => pool.install(|| {
+            let mut order: Vec<(Key, u32)> = records.par_iter().enumerate().map(pair).collect();
+            order.par_sort_unstable();
+            order
+        }),
+        None => {
+            let mut order: Vec<(Key, u32)> = records.iter().enumerate().map(pair).collect();
+            order.sort_unstable();
+            order
+        }
+    };
     let mut reps = Vec::with_capacity(records.len());
     let mut merged = 0u64;
     let mut s = 0;
@@ -211,6 +238,10 @@ pub(crate) struct Sweep<'a> {
     policy: Duplicates,
     /// Threads of each window's growth.
     threads: usize,
+    /// A pool of that many threads for the sweep's own sorts and key maps (a window's
+    /// distinct points, a share's canonical order): parallel sorts of distinct keys, so the
+    /// same bytes for any thread count.
+    pool: rayon::ThreadPool,
     /// Chunks outside a window read to prove a triangle final point by point.
     peek: Peek,
     /// The breaklines, when the TIN is constrained.
@@ -456,11 +487,18 @@ impl<'a> Sweep<'a> {
             extras: b.hull.records(),
             policy: options.duplicates,
             threads: options.threads,
+            pool: sweep_pool(options.threads)?,
             peek: Peek::new(window_points(options.memory_limit) / 2),
             lines: None,
             kept: None,
             stats,
         })
+    }
+
+    /// Runs `f` on the sweep's pool (its parallel iterators then use the sweep's threads, not
+    /// every core of rayon's global pool).
+    fn on_pool<R: Send>(&self, f: impl FnOnce() -> R + Send) -> R {
+        self.pool.install(f)
     }
 
     /// The sweep of a constrained TIN with the segments of `lines`.
@@ -1075,7 +1113,7 @@ impl<'a> Sweep<'a> {
         if let Some(lines) = self.lines {
             self.window_segments(lines, &ids, window, &mut segments, &mut records);
         }
-        let (reps, _) = distinct(&records, self.policy);
+        let (reps, _) = distinct(&records, self.policy, Some(&self.pool));
         self.stats.peak_window_points = self.stats.peak_window_points.max(records.len() as u64);
         self.stats.windows += 1;
         self.stats.window_points += records.len() as u64;
@@ -1341,46 +1379,61 @@ impl<'a> Sweep<'a> {
         };
         // One order whichever window the tile came from (so a tile's file is the same bytes
         // from its own window, from a widened neighbour's, or from a job's task): each
-        // triangle from its lexicographically smallest vertex, the triangles by the exact
-        // keys of their vertices in that order. The keys are ranked once (the owned
-        // triangles' vertices sorted by key), so the triangles sort by three ranks, the same
-        // order as by the keys themselves.
+        // triangle from its lexicographically smallest vertex, the triangles by their
+        // vertices' coordinates in that order, lexicographically. The vertices are ranked
+        // once (sorted by [`lex_key`], whose order is the lexicographic order of the exact
+        // coordinates), so a triangle's smallest vertex is the one of smallest rank and the
+        // triangles sort by ranks, the same order as by the coordinates themselves. (Before
+        // 2026-12-25 the vertices were ranked by [`key`], whose order differs for negative
+        // coordinates: such tiles list their triangles in another order now, the same set.)
         let mut rank: Vec<u32> = vec![NONE; reps.len()];
-        let mut used: Vec<(Key, u32)> = Vec::with_capacity(tile_vertices.len());
+        let mut vertices: Vec<u32> = Vec::with_capacity(tile_vertices.len());
         for &k in owned {
             for &v in &triangles[3 * k..3 * k + 3] {
                 if rank[v as usize] == NONE {
                     rank[v as usize] = 0;
-                    used.push((key(reps.get(v).xy), v));
+                    vertices.push(v);
                 }
             }
         }
-        // Distinct vertices have distinct keys: the order of the keys.
-        used.sort_unstable();
+        // The keys are read and sorted on the sweep's threads (one random record read a
+        // vertex); distinct vertices have distinct keys, so the order is one thread's.
+        let keyed = |v: &u32| (lex_key(reps.get(*v).xy), *v);
+        let used: Vec<(Key, u32)> = self.on_pool(|| {
+            let mut used: Vec<(Key, u32)> = vertices.par_iter().map(keyed).collect();
+            used.par_sort_unstable();
+            used
+        });
+        drop(vertices);
         for (r, &(_, v)) in used.iter().enumerate() {
             rank[v as usize] = r as u32;
         }
         drop(used);
-        let mut order: Vec<(u64, u32, u32, u8)> = owned
-            .iter()
-            .map(|&k| {
-                let v = |i: usize| triangles[3 * k + i % 3] as usize;
-                let p = |i: usize| reps.get(v(i) as u32).xy;
-                let r = (0..3)
-                    .reduce(|lo, i| if lex_less(p(i), p(lo)) { i } else { lo })
-                    .unwrap_or(0);
-                let rk = |i: usize| rank[v(r + i)];
-                (
-                    (rk(0) as u64) << 32 | rk(1) as u64,
-                    rk(2),
-                    k as u32,
-                    r as u8,
-                )
-            })
-            .collect();
+        // Each triangle as (its smallest rank and the next one in CCW order, the triangle,
+        // the rotation that starts it there). A directed edge belongs to one triangle, so
+        // the two ranks are a unique key: sorted on the sweep's threads, one order.
+        let ranked = |&k: &usize| {
+            let rk = [0, 1, 2].map(|i| rank[triangles[3 * k + i] as usize]);
+            let r = if rk[0] < rk[1] && rk[0] < rk[2] {
+                0
+            } else if rk[1] < rk[2] {
+                1
+            } else {
+                2
+            };
+            (
+                (rk[r] as u64) << 32 | rk[(r + 1) % 3] as u64,
+                k as u32,
+                r as u8,
+            )
+        };
+        let order: Vec<(u64, u32, u8)> = self.on_pool(|| {
+            let mut order: Vec<(u64, u32, u8)> = owned.par_iter().map(ranked).collect();
+            order.par_sort_unstable_by_key(|o| o.0);
+            order
+        });
         drop(rank);
-        order.sort_unstable_by_key(|o| (o.0, o.1));
-        for (slot, &(_, _, k, r)) in order.iter().enumerate() {
+        for (slot, &(_, k, r)) in order.iter().enumerate() {
             let (k, r) = (k as usize, r as usize);
             let e = |i: usize| 3 * k + (r + i) % 3;
             let t = [0, 1, 2].map(|i| id(triangles[e(i)], &mut out));
