@@ -217,6 +217,8 @@ impl<'a> Reps<'a> {
 /// which points lie in the tile, and each point's degree there.
 struct Starts<'w> {
     reps: &'w [Rec],
+    /// Their coordinates (read in the patch's pass over the window's triangles).
+    xy: &'w [[f64; 2]],
     tri: &'w tingrow::Triangulation,
     in_tile: &'w [bool],
     degree: &'w [u32],
@@ -827,6 +829,7 @@ impl<'a> Sweep<'a> {
                         bad.dedup();
                         let starts = Starts {
                             reps: &reps,
+                            xy: &xy,
                             tri,
                             in_tile: &in_tile,
                             degree: &degree,
@@ -1013,7 +1016,7 @@ impl<'a> Sweep<'a> {
             }
             let mut triangles: Vec<u32> = Vec::new();
             for t in w.tri.triangle_iter() {
-                let v = smallest(t, |u| w.reps[u as usize].xy) as usize;
+                let v = smallest(t, |u| w.xy[u as usize]) as usize;
                 if w.in_tile[v] && bad_slot[v] == NONE {
                     triangles.extend_from_slice(&t);
                 }
