@@ -71,11 +71,58 @@ fn monotone_chain(mut pts: Vec<[f64; 2]>) -> Vec<[f64; 2]> {
     hull
 }
 
+/// The CCW hull of the batch's points extreme in x, y, x + y and x − y (each the first in
+/// the batch's order attaining its extreme; the sums are only a choice of points, never a
+/// decision), or fewer than three points when those are collinear (no filter then).
+fn extremes_polygon(batch: &[[f64; 2]]) -> Vec<[f64; 2]> {
+    let Some(&first) = batch.first() else {
+        return Vec::new();
+    };
+    let scores: [fn([f64; 2]) -> f64; 4] = [|p| p[0], |p| p[1], |p| p[0] + p[1], |p| p[0] - p[1]];
+    let mut best = [first; 8];
+    for &p in &batch[1..] {
+        for (k, score) in scores.iter().enumerate() {
+            if score(p) < score(best[2 * k]) {
+                best[2 * k] = p;
+            }
+            if score(p) > score(best[2 * k + 1]) {
+                best[2 * k + 1] = p;
+            }
+        }
+    }
+    let hull = monotone_chain(best.to_vec());
+    let n = hull.len();
+    if n >= 3
+        && (0..n).all(|i| orient2d(hull[i], hull[(i + 1) % n], hull[(i + 2) % n]) >= 0.0)
+        && (0..n).any(|i| orient2d(hull[i], hull[(i + 1) % n], hull[(i + 2) % n]) > 0.0)
+    {
+        hull
+    } else {
+        Vec::new()
+    }
+}
+
 impl StreamingHull {
     /// Adds a batch of points.
+    ///
+    /// The batch's points strictly inside the polygon of its extreme points (Akl and
+    /// Toussaint's filter, "A fast convex hull algorithm", Information Processing Letters 7,
+    /// 1978) are left out first: that polygon's vertices are points of the set, so a point
+    /// strictly inside it (exact `orient2d > 0` against each of its CCW edges) is in the
+    /// interior of the whole set's hull, neither a vertex nor a collinear boundary point of
+    /// it. The hull is the same; on a LiDAR tile all but a few hundred of its points go
+    /// without being sorted.
     pub fn add(&mut self, batch: &[[f64; 2]]) {
         let mut all = std::mem::take(&mut self.points);
-        all.extend_from_slice(batch);
+        let polygon = extremes_polygon(batch);
+        if polygon.len() >= 3 {
+            let n = polygon.len();
+            let inside =
+                |p: [f64; 2]| (0..n).all(|i| orient2d(polygon[i], polygon[(i + 1) % n], p) > 0.0);
+            all.extend(batch.iter().copied().filter(|&p| !inside(p)));
+        } else {
+            all.extend_from_slice(batch);
+        }
         self.points = monotone_chain(all);
     }
 
@@ -170,6 +217,30 @@ mod tests {
             };
             proptest::prop_assert_eq!(lex_key(a).cmp(&lex_key(b)), expected);
             proptest::prop_assert_eq!(lex_key(a) == lex_key(b), key(a) == key(b));
+        }
+    }
+
+    use proptest::strategy::Strategy as _;
+
+    proptest::proptest! {
+        /// The filtered streaming hull is the hull of all the points at once, on lattices
+        /// (collinear boundary points, ties for every extreme) and scattered points alike.
+        #[test]
+        fn the_filter_keeps_the_hull(
+            pts in proptest::collection::vec(
+                proptest::prop_oneof![
+                    proptest::array::uniform2(-4i32..5).prop_map(|p| [p[0] as f64, p[1] as f64]),
+                    proptest::array::uniform2(-4.0f64..4.0),
+                ],
+                1..200,
+            ),
+            batch in 1usize..80,
+        ) {
+            let mut h = StreamingHull::default();
+            for part in pts.chunks(batch) {
+                h.add(part);
+            }
+            proptest::prop_assert_eq!(h.vertices(), &monotone_chain(pts.clone())[..]);
         }
     }
 
