@@ -165,6 +165,17 @@ impl Grid {
         (find(&self.xs, p[0]), find(&self.ys, p[1]))
     }
 
+    /// Whether `p` lies in a chunk of columns `cx.0..cx.1` and rows `cy.0..cy.1`: the same
+    /// answer as [`Grid::chunk_of`] (a chunk's column is the number of interior edges at or
+    /// below the coordinate, and the edges do not decrease, so "column ≥ c" is "edge `c` ≤
+    /// x"), by at most four comparisons instead of two binary searches.
+    pub fn in_chunks(&self, p: [f64; 2], cx: (usize, usize), cy: (usize, usize)) -> bool {
+        let within = |e: &[f64], (lo, hi): (usize, usize), v: f64| {
+            lo < hi && (lo == 0 || e[lo] <= v) && (hi >= e.len() - 1 || v < e[hi])
+        };
+        within(&self.xs, cx, p[0]) && within(&self.ys, cy, p[1])
+    }
+
     pub fn chunk_id(&self, cx: usize, cy: usize) -> usize {
         cy * self.nx() + cx
     }
@@ -232,6 +243,37 @@ mod tests {
                 );
             }
             assert!(cy < g.ny());
+            // `in_chunks` agrees with `chunk_of` on every span (empty ones included).
+            for (x0, x1) in [
+                (0, 0),
+                (0, 1),
+                (1, 3),
+                (2, g.nx()),
+                (0, g.nx()),
+                (g.nx(), g.nx()),
+            ] {
+                for (y0, y1) in [(0, 1), (1, 2), (0, g.ny()), (3, 3)] {
+                    assert_eq!(
+                        g.in_chunks(p, (x0, x1), (y0, y1)),
+                        (x0..x1).contains(&cx) && (y0..y1).contains(&cy),
+                        "{p:?} {x0}..{x1} {y0}..{y1}"
+                    );
+                }
+            }
+        }
+        // A degenerate extent: every edge at one value.
+        let flat = Grid::new([2.0, 0.0, 2.0, 7.0], 100, 10, 2, None);
+        for p in [[1.0, 3.0], [2.0, 3.0], [3.0, 3.0], [2.0, -1.0], [2.0, 9.0]] {
+            let (cx, cy) = flat.chunk_of(p);
+            for (x0, x1) in [(0, 1), (0, flat.nx()), (flat.nx() - 1, flat.nx())] {
+                for (y0, y1) in [(0, 1), (0, flat.ny()), (1, flat.ny())] {
+                    assert_eq!(
+                        flat.in_chunks(p, (x0, x1), (y0, y1)),
+                        (x0..x1).contains(&cx) && (y0..y1).contains(&cy),
+                        "{p:?}"
+                    );
+                }
+            }
         }
     }
 

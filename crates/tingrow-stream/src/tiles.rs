@@ -511,8 +511,7 @@ impl<'a> Sweep<'a> {
 
     /// Whether tile `(cx0..cx1, cy0..cy1)` (chunk ranges) holds chunk `(cx, cy)`.
     fn in_tile(&self, p: [f64; 2], cx: Span, cy: Span) -> bool {
-        let (x, y) = self.plan.grid.chunk_of(p);
-        (cx.0..cx.1).contains(&x) && (cy.0..cy.1).contains(&y)
+        self.plan.grid.in_chunks(p, cx, cy)
     }
 
     /// The non-empty chunks that the circumdisk of `(a, b, c)`, clipped to the domain, may
