@@ -63,18 +63,27 @@ impl Layout {
         h
     }
 
+    /// One vertex record, assembled on the stack and written with one call (the writer's
+    /// per-call checks were a visible part of the streamed write).
     pub fn put_vertex(&self, r: &Rec, has_z: bool, out: &mut impl Write) -> std::io::Result<()> {
-        out.write_all(&r.xy[0].to_le_bytes())?;
-        out.write_all(&r.xy[1].to_le_bytes())?;
-        out.write_all(&(if has_z { r.z } else { 0.0 }).to_le_bytes())?;
+        let mut rec = [0u8; 8 * 3 + 1 + 2 + 4 + 4];
+        let mut n = 0;
+        let mut put = |bytes: &[u8]| {
+            rec[n..n + bytes.len()].copy_from_slice(bytes);
+            n += bytes.len();
+        };
+        put(&r.xy[0].to_le_bytes());
+        put(&r.xy[1].to_le_bytes());
+        put(&(if has_z { r.z } else { 0.0 }).to_le_bytes());
         if self.classification {
-            out.write_all(&[r.class])?;
+            put(&[r.class]);
         }
         if self.intensity {
-            out.write_all(&r.intensity.to_le_bytes())?;
+            put(&r.intensity.to_le_bytes());
         }
-        out.write_all(&r.file.to_le_bytes())?;
-        out.write_all(&r.point.to_le_bytes())
+        put(&r.file.to_le_bytes());
+        put(&r.point.to_le_bytes());
+        out.write_all(&rec[..n])
     }
 }
 
