@@ -174,6 +174,39 @@ fn streamed_meshes_are_the_in_memory_triangle_set() {
     assert!(s.widened > 0 && s.peak_window_points >= 400 + 20, "{s:?}");
 }
 
+/// Points in unit blocks placed at `blocks` (block `(c, r)` covers `[c, c + 1] × [r, r + 1]`),
+/// shifted by `shift`, `per` uniform points a block.
+fn blocks(blocks: &[(i32, i32)], per: usize, shift: [f64; 2]) -> Vec<[f64; 2]> {
+    blocks
+        .iter()
+        .enumerate()
+        .flat_map(|(k, &(c, r))| {
+            tingrow_gen::uniform(per, 40 + k as u64)
+                .into_iter()
+                .map(move |p| [p[0] + c as f64 + shift[0], p[1] + r as f64 + shift[1]])
+        })
+        .collect()
+}
+
+/// Concave outlines, whose empty parts make the triangles with the widest disks (BENCHMARKS.md,
+/// "Concave outlines"): a row of blocks with one more above its first (a notch) and a
+/// diagonal staircase of blocks, at negative coordinates (where the share's lexicographic
+/// order differs from the raw bits' order). The streamed meshes are the in-memory triangle
+/// set.
+#[test]
+fn concave_outlines_are_the_in_memory_triangle_set() {
+    let notch = blocks(
+        &[(0, 0), (1, 0), (2, 0), (3, 0), (0, 1)],
+        1500,
+        [-2.5, -1.25],
+    );
+    let s = compare("notch", &notch, 64, 0.5);
+    assert!(s.tile_columns * s.tile_rows > 4, "{s:?}");
+    let stairs = blocks(&[(0, 0), (1, 1), (2, 2), (3, 3)], 1500, [-2.0, -2.0]);
+    let s = compare("staircase", &stairs, 64, 0.5);
+    assert!(s.tile_columns * s.tile_rows > 4, "{s:?}");
+}
+
 /// Shapes whose windows all widen to (nearly) the whole set: points on one circle, two rows
 /// nearly collinear in floating point or at the mm rounding, two circles side by side. The
 /// streamed meshes are the in-memory triangle set, and the sweep's growth work stays a small
