@@ -1,6 +1,7 @@
 //! The streaming engine against the in-memory engine: the streamed single mesh and the tiled
 //! output are exactly the in-memory engine's triangle set (as coordinate triples) on uniform,
-//! clustered, LiDAR-like, grid (every square cocircular), contour and sparse-tile inputs, split
+//! clustered, LiDAR-like, grid (every square cocircular), contour, sparse-tile and concave
+//! (a notch, a staircase) inputs, split
 //! over several files with duplicates across them; every vertex's source (file, point) names
 //! an input point at the same place; the memory model stays within the limit; bad input
 //! leaves no file.
