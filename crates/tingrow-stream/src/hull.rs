@@ -90,12 +90,10 @@ fn extremes_polygon(batch: &[[f64; 2]]) -> Vec<[f64; 2]> {
             }
         }
     }
+    // `monotone_chain` gives collinear input back in order, anything else as a CCW hull.
     let hull = monotone_chain(best.to_vec());
     let n = hull.len();
-    if n >= 3
-        && (0..n).all(|i| orient2d(hull[i], hull[(i + 1) % n], hull[(i + 2) % n]) >= 0.0)
-        && (0..n).any(|i| orient2d(hull[i], hull[(i + 1) % n], hull[(i + 2) % n]) > 0.0)
-    {
+    if (0..n).any(|i| orient2d(hull[i], hull[(i + 1) % n], hull[(i + 2) % n]) > 0.0) {
         hull
     } else {
         Vec::new()

@@ -242,7 +242,8 @@ pub(crate) struct Sweep<'a> {
     threads: usize,
     /// A pool of that many threads for the sweep's own sorts and key maps (a window's
     /// distinct points, a share's canonical order): parallel sorts of distinct keys, so the
-    /// same bytes for any thread count.
+    /// same bytes for any thread count. Its parallel iterators run inside `install`, so they
+    /// use these threads, not every core of rayon's global pool.
     pool: rayon::ThreadPool,
     /// Chunks outside a window read to prove a triangle final point by point.
     peek: Peek,
@@ -495,12 +496,6 @@ impl<'a> Sweep<'a> {
             kept: None,
             stats,
         })
-    }
-
-    /// Runs `f` on the sweep's pool (its parallel iterators then use the sweep's threads, not
-    /// every core of rayon's global pool).
-    fn on_pool<R: Send>(&self, f: impl FnOnce() -> R + Send) -> R {
-        self.pool.install(f)
     }
 
     /// The sweep of a constrained TIN with the segments of `lines`.
@@ -1401,7 +1396,7 @@ impl<'a> Sweep<'a> {
         // The keys are read and sorted on the sweep's threads (one random record read a
         // vertex); distinct vertices have distinct keys, so the order is one thread's.
         let keyed = |v: &u32| (lex_key(reps.get(*v).xy), *v);
-        let used: Vec<(Key, u32)> = self.on_pool(|| {
+        let used: Vec<(Key, u32)> = self.pool.install(|| {
             let mut used: Vec<(Key, u32)> = vertices.par_iter().map(keyed).collect();
             used.par_sort_unstable();
             used
@@ -1429,7 +1424,7 @@ impl<'a> Sweep<'a> {
                 r as u8,
             )
         };
-        let order: Vec<(u64, u32, u8)> = self.on_pool(|| {
+        let order: Vec<(u64, u32, u8)> = self.pool.install(|| {
             let mut order: Vec<(u64, u32, u8)> = owned.par_iter().map(ranked).collect();
             order.par_sort_unstable_by_key(|o| o.0);
             order
