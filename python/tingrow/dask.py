@@ -121,6 +121,19 @@ def _results(client, futures) -> list:
         raise
 
 
+def _release(futures) -> None:
+    """Lets the cluster forget finished tasks whose output a later stage has consumed.
+
+    While the client holds a future, the scheduler re-runs its task when the worker holding
+    its result dies: a bucketing task would then write its part into the job folder again,
+    after the merge read it, while the tile tasks or ``finish`` (which removes the folder)
+    run. Found by ``test_a_killed_worker_changes_nothing``: ``finish`` failed with
+    "Directory not empty".
+    """
+    for future in futures:
+        future.release()
+
+
 def triangulate(
     sources,
     *,
@@ -205,6 +218,7 @@ def triangulate(
         ]
         _results(client, parts)
         prepared = client.submit(_core._stream_merge, job, key=f"tingrow-merge-{token}", pure=False).result()
+        _release(parts)
         # Costliest first: submitted in that order (the first tasks reach idle workers before
         # the rest arrive) and with that priority (the scheduler's queue and each worker's).
         order = _tile_order(prepared)
@@ -223,6 +237,7 @@ def triangulate(
             for rank, (col, row) in enumerate(order)
         ]
         results = _results(client, futures)
+        _release(futures)
         index = client.submit(
             _core._stream_finish, job, out, results, key=f"tingrow-finish-{token}", pure=False
         ).result()
